@@ -1,0 +1,35 @@
+cmake_minimum_required(VERSION 3.25)
+project(uuvmpc VERSION 0.1.0 DESCRIPTION "MPC for thruster-driven underwater vehicles" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(UUVMPC_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(UUVMPC_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(UUVMPC_WERROR "Treat warnings as errors" OFF)
+
+# Every dependency comes from Debian's packages (scripts/bootstrap.sh installs them).
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(fmt REQUIRED)
+
+add_library(uuvmpc_warnings INTERFACE)
+target_compile_options(uuvmpc_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
+                                                 $<$<BOOL:${UUVMPC_WERROR}>:-Werror>)
+
+add_subdirectory(src)
+
+if(UUVMPC_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+if(UUVMPC_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

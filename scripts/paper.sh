@@ -1,0 +1,6 @@
+#!/usr/bin/env bash
+# The README's main command: installs what is missing, builds, reproduces the paper.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/build.sh
+build/default/uuvmpc paper --out "${1:-results/paper}"

@@ -1,0 +1,22 @@
+# One static library per layer; a layer links only the layers below it:
+#   model, qp, analysis  <-  sim (model), control (model, qp)  <-  io  <-  app
+function(uuvmpc_layer name)
+  cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/uuvmpc/${name}/*.cpp)
+  add_library(uuvmpc_${name} STATIC ${sources})
+  add_library(uuvmpc::${name} ALIAS uuvmpc_${name})
+  target_include_directories(uuvmpc_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(uuvmpc_${name} PUBLIC Eigen3::Eigen ${ARG_DEPS} PRIVATE uuvmpc_warnings)
+endfunction()
+
+uuvmpc_layer(model)
+uuvmpc_layer(qp)
+uuvmpc_layer(analysis)
+uuvmpc_layer(sim DEPS uuvmpc::model)
+uuvmpc_layer(control DEPS uuvmpc::model uuvmpc::qp)
+uuvmpc_layer(io DEPS uuvmpc::model uuvmpc::sim uuvmpc::control uuvmpc::qp uuvmpc::analysis
+                     tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt)
+
+file(GLOB app_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/uuvmpc/app/*.cpp)
+add_executable(uuvmpc ${app_sources})
+target_link_libraries(uuvmpc PRIVATE uuvmpc::io CLI11::CLI11 uuvmpc_warnings)

@@ -1,0 +1,28 @@
+include(GoogleTest)
+
+# One test program per layer (tests/<layer>/*_test.cpp), so that a layer's tests build
+# against that layer and what it needs only.
+function(uuvmpc_tests layer)
+  cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*_test.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(uuvmpc_${layer}_tests ${sources})
+  target_include_directories(uuvmpc_${layer}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(uuvmpc_${layer}_tests PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main uuvmpc_warnings)
+  # Tests find the project's own data files (vehicles/, scenarios/) and the CLI through these.
+  target_compile_definitions(uuvmpc_${layer}_tests PRIVATE
+    UUVMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    UUVMPC_CLI_PATH="$<TARGET_FILE:uuvmpc>")
+  add_dependencies(uuvmpc_${layer}_tests uuvmpc)
+  gtest_discover_tests(uuvmpc_${layer}_tests DISCOVERY_TIMEOUT 60)
+endfunction()
+
+uuvmpc_tests(model DEPS uuvmpc::io)
+uuvmpc_tests(qp DEPS uuvmpc::qp)
+uuvmpc_tests(analysis DEPS uuvmpc::analysis)
+uuvmpc_tests(sim DEPS uuvmpc::io)
+uuvmpc_tests(control DEPS uuvmpc::io)
+uuvmpc_tests(io DEPS uuvmpc::io)
+uuvmpc_tests(app DEPS uuvmpc::io)
