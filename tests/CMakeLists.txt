@@ -15,7 +15,9 @@ function(uuvmpc_tests layer)
   target_compile_definitions(uuvmpc_${layer}_tests PRIVATE
     UUVMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     UUVMPC_CLI_PATH="$<TARGET_FILE:uuvmpc>")
-  add_dependencies(uuvmpc_${layer}_tests uuvmpc)
+  if(layer STREQUAL "app")
+    add_dependencies(uuvmpc_${layer}_tests uuvmpc)  # the app tests run the CLI itself
+  endif()
   gtest_discover_tests(uuvmpc_${layer}_tests DISCOVERY_TIMEOUT 60)
 endfunction()
 
