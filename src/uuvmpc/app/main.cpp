@@ -1,1 +1,41 @@
-int main() { return 0; }
+// uuvmpc: motion control of thruster-driven underwater vehicles by model predictive control.
+#include <cstdio>
+#include <exception>
+
+#include <CLI/CLI.hpp>
+#include <fmt/core.h>
+
+#include "uuvmpc/app/commands.hpp"
+#include "uuvmpc/io/config_reader.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"uuvmpc: model predictive control of thruster-driven underwater vehicles "
+               "(4-DOF surge, sway, heave, yaw)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "uuvmpc 0.1.0");
+  uuvmpc::app::add_vehicle_command(app);
+  uuvmpc::app::add_model_command(app);
+  uuvmpc::app::add_simulate_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    fmt::print(stderr, "uuvmpc: error: {}\n", e.what());
+    return 2;
+  } catch (const uuvmpc::io::ConfigError& e) {
+    fmt::print(stderr, "uuvmpc: error: {}\n", e.what());
+    return 2;
+  } catch (const uuvmpc::app::UsageError& e) {
+    fmt::print(stderr, "uuvmpc: error: {}\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "uuvmpc: failed: {}\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,28 @@
+#pragma once
+// Sub-commands of the uuvmpc command line. Each add_* registers its sub-command and options;
+// the callbacks throw UsageError or io::ConfigError for bad input, which main() reports as one
+// line on stderr with exit status 2.
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "uuvmpc/model/types.hpp"
+
+namespace uuvmpc::app {
+
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Parses "a,b,c,..." into exactly n finite numbers; `what` names the option in errors.
+std::vector<double> parse_numbers(const std::string& text, std::size_t n, const std::string& what);
+Vec4 parse_vec4(const std::string& text, const std::string& what);
+
+void add_vehicle_command(CLI::App& app);
+void add_model_command(CLI::App& app);
+void add_simulate_command(CLI::App& app);
+
+}  // namespace uuvmpc::app

@@ -1,0 +1,66 @@
+#include "uuvmpc/io/output_files.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include <nlohmann/json.hpp>
+
+namespace uuvmpc::io {
+
+std::string trajectory_csv_header(bool with_reference) {
+  std::string h = "t";
+  for (const char* n : kStateNames) h += fmt::format(",{}", n);
+  for (const char* n : kThrustNames) h += fmt::format(",{}", n);
+  if (with_reference) {
+    for (const char* n : kOutputNames) h += fmt::format(",ref_{}", n);
+  }
+  return h;
+}
+
+void write_text_file(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".partial";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error(fmt::format("{}: cannot write file", path));
+    out << text;
+    if (!out.flush()) throw std::runtime_error(fmt::format("{}: write failed", path));
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error(fmt::format("{}: cannot write file", path));
+  }
+}
+
+void write_trajectory_csv(const std::string& path, const std::vector<TrajectorySample>& samples,
+                          bool with_reference) {
+  std::string text = trajectory_csv_header(with_reference) + "\n";
+  text.reserve(samples.size() * 220);
+  for (const TrajectorySample& s : samples) {
+    text += fmt::format("{:.4f}", s.t);
+    for (int i = 0; i < 8; ++i) text += fmt::format(",{:.9g}", s.x[i]);
+    for (int i = 0; i < 4; ++i) text += fmt::format(",{:.9g}", s.thrust[i]);
+    if (with_reference) {
+      for (int i = 0; i < 4; ++i) text += fmt::format(",{:.9g}", s.reference[i]);
+    }
+    text += '\n';
+  }
+  write_text_file(path, text);
+}
+
+void write_json_file(const std::string& path, const nlohmann::json& j) { write_text_file(path, j.dump(2) + "\n"); }
+
+void ensure_directory(const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir)) {
+    throw std::runtime_error(fmt::format("{}: cannot create output directory", dir));
+  }
+}
+
+}  // namespace uuvmpc::io

@@ -1,0 +1,33 @@
+#pragma once
+// Output files: trajectories as CSV, JSON documents, written atomically (to a temporary file that
+// is renamed into place) so a failed run never leaves a partial file behind.
+#include <string>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "uuvmpc/model/types.hpp"
+
+namespace uuvmpc::io {
+
+/// One logged sample of a run.
+struct TrajectorySample {
+  double t = 0.0;
+  Vec8 x = Vec8::Zero();        ///< true state [u v w r xi eta zeta psi]
+  Vec4 thrust = Vec4::Zero();   ///< delivered generalised thrust [Tx Ty Tz Mz]
+  Vec4 reference = Vec4::Zero();///< reference [xi eta zeta psi] (written when with_reference)
+};
+
+/// Header: t,u,v,w,r,xi,eta,zeta,psi,Tx,Ty,Tz,Mz[,ref_xi,ref_eta,ref_zeta,ref_psi]
+std::string trajectory_csv_header(bool with_reference);
+
+void write_trajectory_csv(const std::string& path, const std::vector<TrajectorySample>& samples,
+                          bool with_reference);
+
+void write_text_file(const std::string& path, const std::string& text);
+void write_json_file(const std::string& path, const nlohmann::json& j);
+
+/// Creates the directory (and parents) if needed; throws std::runtime_error naming it otherwise.
+void ensure_directory(const std::string& dir);
+
+}  // namespace uuvmpc::io

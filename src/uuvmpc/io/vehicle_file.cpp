@@ -1,0 +1,108 @@
+#include "uuvmpc/io/vehicle_file.hpp"
+
+#include <fmt/format.h>
+
+#include <nlohmann/json.hpp>
+
+#include "uuvmpc/io/config_reader.hpp"
+#include "uuvmpc/model/dynamics.hpp"
+
+namespace uuvmpc::io {
+namespace {
+
+bool required_coefficient(std::string_view key) {
+  for (const char* k : {"Xudot", "Yvdot", "Zwdot", "Nrdot", "Xuu", "Yvv", "Zww", "Nrr"}) {
+    if (key == k) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+Vehicle load_vehicle(const std::string& path) {
+  const toml::table root_table = parse_toml_file(path);
+  TableReader root(root_table, path, "");
+  Vehicle v;
+  v.name = root.string("name");
+
+  TableReader body = root.table("body");
+  v.rho = body.number("rho", Range::positive());
+  v.length = body.number("length", Range::positive());
+  v.mass = body.number("mass", Range::positive());
+  v.Iz = body.number("Iz", Range::positive());
+  v.net_buoyancy = body.number_or("net_buoyancy", 0.0, Range::any());
+  body.finish();
+
+  TableReader hydro = root.table("hydrodynamics");
+  const bool primed = hydro.choice_or("coefficients", "dimensional", {"dimensional", "primed"}) == "primed";
+  v.munk_moment = hydro.boolean_or("munk_moment", false);
+  std::optional<TableReader> linear = root.table_if("linear_damping");
+  for (const HydroCoefficientInfo& c : kHydroCoefficients) {
+    const Range range = c.dissipative ? Range::non_positive() : Range::any();
+    double value = 0.0;
+    if (c.length_power == 0) {  // linear damping: its own table, dimensional only
+      if (linear) value = linear->number_or(c.key, 0.0, range);
+    } else {
+      value = required_coefficient(c.key) ? hydro.number(c.key, range) : hydro.number_or(c.key, 0.0, range);
+      if (primed) value *= primed_scale(v, c.length_power);
+    }
+    v.hydro.*c.member = value;
+  }
+  // Ideal-fluid added mass is symmetric: one of Yrdot / Nvdot may be given for both.
+  const bool has_yr = hydro.has("Yrdot"), has_nv = hydro.has("Nvdot");
+  if (has_yr && !has_nv) v.hydro.Nvdot = v.hydro.Yrdot;
+  if (has_nv && !has_yr) v.hydro.Yrdot = v.hydro.Nvdot;
+  if (has_yr && has_nv && std::abs(v.hydro.Yrdot - v.hydro.Nvdot) > 1e-9 * std::max(1.0, std::abs(v.hydro.Yrdot))) {
+    hydro.fail("Nvdot", "must equal Yrdot (the added-mass matrix is symmetric)");
+  }
+  hydro.finish();
+  if (linear) linear->finish();
+
+  TableReader thr = root.table("thrusters");
+  v.thrusters.max = thr.vec4("max", Range::positive());
+  v.thrusters.min = thr.vec4_or("min", -v.thrusters.max, Range::negative());
+  v.thrusters.time_constant = thr.number_or("time_constant", 0.0, Range::closed(0.0, 60.0));
+  thr.finish();
+  root.finish();
+
+  try {
+    VehicleModel check(v);  // mass matrix symmetric positive definite
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(fmt::format("{}: [hydrodynamics] added mass: {}", path, e.what()));
+  }
+  return v;
+}
+
+nlohmann::json vehicle_to_json(const Vehicle& v, bool primed) {
+  using nlohmann::json;
+  const VehicleModel model(v);
+  json j;
+  j["name"] = v.name;
+  j["body"] = {{"rho", v.rho}, {"length", v.length}, {"mass", v.mass}, {"Iz", v.Iz}, {"net_buoyancy", v.net_buoyancy}};
+  json hydro = json::object(), lin = json::object(), pr = json::object();
+  for (const HydroCoefficientInfo& c : kHydroCoefficients) {
+    const double value = v.hydro.*c.member;
+    if (c.length_power == 0) {
+      lin[c.key] = value;
+    } else {
+      hydro[c.key] = value;
+      pr[c.key] = value / primed_scale(v, c.length_power);
+    }
+  }
+  hydro["munk_moment"] = v.munk_moment;
+  j["hydrodynamics"] = hydro;
+  j["linear_damping"] = lin;
+  if (primed) j["primed"] = pr;
+  json M = json::array();
+  for (int i = 0; i < 4; ++i) {
+    M.push_back({model.mass_matrix()(i, 0), model.mass_matrix()(i, 1), model.mass_matrix()(i, 2), model.mass_matrix()(i, 3)});
+  }
+  j["mass_matrix"] = M;
+  auto vec = [](const Vec4& x) { return json::array({x[0], x[1], x[2], x[3]}); };
+  j["thrusters"] = {{"max", vec(v.thrusters.max)}, {"min", vec(v.thrusters.min)},
+                    {"time_constant", v.thrusters.time_constant}};
+  j["units"] = "SI: N, N*m, kg, m, s; coefficients are forces on the vehicle";
+  return j;
+}
+
+}  // namespace uuvmpc::io

@@ -1,0 +1,97 @@
+#pragma once
+// Vehicle parameters of the 4-DOF model, resolved to one dimensional SI set.
+//
+// Naming follows the paper's (Gertler-Hagen / DTNSRDC) coefficients; a file may give them primed
+// (nondimensional, paper eq. 4) and the loader multiplies by 1/2 rho L^n. The exponent n of each
+// coefficient is listed in kHydroCoefficients below. Linear damping (Fossen style, N*s/m) has no
+// primed form without a reference speed and is always dimensional.
+#include <array>
+#include <string>
+
+#include "uuvmpc/model/types.hpp"
+
+namespace uuvmpc {
+
+/// Hydrodynamic coefficients, dimensional SI. Sign convention: a force ON the vehicle, so
+/// added-mass and damping coefficients are negative (or zero).
+struct HydroCoefficients {
+  // Added mass (kg, kg*m, kg*m^2). Yrdot/Nvdot couple sway and yaw (must be equal: M symmetric).
+  double Xudot = 0, Yvdot = 0, Zwdot = 0, Nrdot = 0, Yrdot = 0, Nvdot = 0;
+  // Linear damping (N*s/m, N*m*s): X = Xu*u, ... ; dominate at hovering speeds.
+  double Xu = 0, Yv = 0, Zw = 0, Nr = 0;
+  // Quadratic damping: X = Xuu*u|u|, Y = Yvv*v*sqrt(v^2+w^2), Z = Zww*w*sqrt(v^2+w^2), N = Nrr*r|r|.
+  double Xuu = 0, Yvv = 0, Zww = 0, Nrr = 0;
+  // Cross terms of the paper's eq. 4 (reading-notes section 2):
+  double Xrr = 0, Xvr = 0, Xvv = 0, Xww = 0;             // X: r^2, v r, v^2, w^2
+  double Yur = 0, Yrr = 0, Yuv = 0, Yvw = 0;             // Y: u r, r|r|, u v, v w
+  double Zrr = 0, Zvr = 0, Zuw = 0, Zuaw = 0, Zvv = 0;   // Z: r^2, v r, u w, u|w|, v^2
+  double Nur = 0, Nuv = 0, Nvv = 0, Nvw = 0;             // N: u r, u v, v*sqrt(v^2+w^2), v w
+};
+
+/// Description of one coefficient for loading, printing and nondimensionalising.
+struct HydroCoefficientInfo {
+  const char* key;          ///< key in the vehicle file and JSON output
+  double HydroCoefficients::*member;
+  int length_power;         ///< n in  dimensional = primed * 1/2 rho L^n ; 0 = no primed form
+  const char* term;         ///< the term it multiplies, for documentation
+  bool dissipative;         ///< must be <= 0 (damping, added mass)
+};
+
+inline constexpr std::array<HydroCoefficientInfo, 31> kHydroCoefficients{{
+    {"Xudot", &HydroCoefficients::Xudot, 3, "du/dt", true},
+    {"Yvdot", &HydroCoefficients::Yvdot, 3, "dv/dt", true},
+    {"Zwdot", &HydroCoefficients::Zwdot, 3, "dw/dt", true},
+    {"Nrdot", &HydroCoefficients::Nrdot, 5, "dr/dt", true},
+    {"Yrdot", &HydroCoefficients::Yrdot, 4, "dr/dt (in Y)", false},
+    {"Nvdot", &HydroCoefficients::Nvdot, 4, "dv/dt (in N)", false},
+    {"Xu", &HydroCoefficients::Xu, 0, "u", true},
+    {"Yv", &HydroCoefficients::Yv, 0, "v", true},
+    {"Zw", &HydroCoefficients::Zw, 0, "w", true},
+    {"Nr", &HydroCoefficients::Nr, 0, "r", true},
+    {"Xuu", &HydroCoefficients::Xuu, 2, "u|u|", true},
+    {"Yvv", &HydroCoefficients::Yvv, 2, "v sqrt(v^2+w^2)", true},
+    {"Zww", &HydroCoefficients::Zww, 2, "w sqrt(v^2+w^2)", true},
+    {"Nrr", &HydroCoefficients::Nrr, 5, "r|r|", true},
+    {"Xrr", &HydroCoefficients::Xrr, 4, "r^2", false},
+    {"Xvr", &HydroCoefficients::Xvr, 3, "v r", false},
+    {"Xvv", &HydroCoefficients::Xvv, 2, "v^2", false},
+    {"Xww", &HydroCoefficients::Xww, 2, "w^2", false},
+    {"Yur", &HydroCoefficients::Yur, 3, "u r", false},
+    {"Yrr", &HydroCoefficients::Yrr, 4, "r|r|", false},
+    {"Yuv", &HydroCoefficients::Yuv, 2, "u v", false},
+    {"Yvw", &HydroCoefficients::Yvw, 2, "v w", false},
+    {"Zrr", &HydroCoefficients::Zrr, 4, "r^2", false},
+    {"Zvr", &HydroCoefficients::Zvr, 3, "v r", false},
+    {"Zuw", &HydroCoefficients::Zuw, 2, "u w", false},
+    {"Zuaw", &HydroCoefficients::Zuaw, 2, "u|w|", false},
+    {"Zvv", &HydroCoefficients::Zvv, 2, "v^2", false},
+    {"Nur", &HydroCoefficients::Nur, 4, "u r", false},
+    {"Nuv", &HydroCoefficients::Nuv, 3, "u v", false},
+    {"Nvv", &HydroCoefficients::Nvv, 3, "v sqrt(v^2+w^2)", false},
+    {"Nvw", &HydroCoefficients::Nvw, 3, "v w", false},
+}};
+
+/// Thrusters, in generalised (per-DOF) form: limits on [Tx Ty Tz Mz] and a first-order lag.
+struct ThrusterLimits {
+  Vec4 max = Vec4::Constant(1.0);   ///< largest positive thrust per DOF (N, N*m), > 0
+  Vec4 min = Vec4::Constant(-1.0);  ///< most negative thrust per DOF, < 0
+  double time_constant = 0.0;       ///< first-order lag, s (0 = ideal thrusters)
+};
+
+/// Everything the plant and the control model need to know about a vehicle (SI).
+struct Vehicle {
+  std::string name;
+  double rho = 1025.0;     ///< water density, kg/m^3
+  double length = 1.0;     ///< reference length L of the primed coefficients, m
+  double mass = 1.0;       ///< m, kg
+  double Iz = 1.0;         ///< yaw moment of inertia about the centre of buoyancy, kg*m^2
+  double net_buoyancy = 0; ///< W - B, N; > 0 means heavy (sinks: +zeta, since zeta points down)
+  bool munk_moment = false;///< include added-mass Coriolis C_A(nu) nu (Munk moment in yaw)
+  HydroCoefficients hydro;
+  ThrusterLimits thrusters;
+};
+
+/// 1/2 rho L^n, the scale of a primed coefficient with length power n.
+double primed_scale(const Vehicle& v, int length_power);
+
+}  // namespace uuvmpc

@@ -1,0 +1,84 @@
+#pragma once
+// The plant: the nonlinear vehicle model (model/dynamics.hpp) integrated by fixed-step RK4, with
+// real thruster behaviour and disturbances.
+//
+// - The commanded generalised thrust is held between controller samples (zero-order hold).
+// - Each DOF is saturated to the vehicle's [min, max] and passes through a first-order lag
+//   tau_T * T' = sat(T_cmd) - T (time constant from the vehicle file; 0 = ideal). The lag state is
+//   integrated with the vehicle state, so what is logged is what the thrusters deliver.
+// - An optional thruster fault scales the delivered thrust of one DOF from a given time.
+// - An earth-frame ocean current (constant, or stepping at a given time) enters through the
+//   relative velocity.
+// - Measurements of [xi eta zeta psi] carry seeded Gaussian noise.
+#include <cstdint>
+#include <limits>
+#include <random>
+
+#include "uuvmpc/control/controller.hpp"
+#include "uuvmpc/model/dynamics.hpp"
+
+namespace uuvmpc {
+
+/// Earth-frame current: `before` until step_time, then `after`.
+struct CurrentProfile {
+  Current before = Current::Zero();
+  Current after = Current::Zero();
+  double step_time = std::numeric_limits<double>::infinity();
+  [[nodiscard]] Current at(double t) const noexcept { return t < step_time ? before : after; }
+};
+
+/// Loss of thrust in one DOF: from `time` on, that DOF delivers `efficiency` x its thrust.
+struct ThrusterFault {
+  int dof = -1;             ///< 0..3, or -1 for none
+  double time = 0.0;        ///< s
+  double efficiency = 1.0;  ///< in [0, 1]
+};
+
+struct PlantSettings {
+  double dt = 0.01;                 ///< RK4 step, s (> 0)
+  bool saturate = true;             ///< apply the vehicle's per-DOF thrust limits
+  bool thruster_lag = true;         ///< apply the first-order thruster lag
+  CurrentProfile current;
+  ThrusterFault fault;
+  Vec4 noise_std = Vec4::Zero();    ///< measurement noise on [xi eta zeta psi], m and rad
+  std::uint64_t seed = 1;           ///< noise seed (runs are reproducible)
+};
+
+class Plant {
+ public:
+  /// Throws std::invalid_argument on invalid settings (dt <= 0, negative noise, bad fault).
+  Plant(const VehicleModel& model, const PlantSettings& settings, const Vec8& x0,
+        const Vec4& thrust0 = Vec4::Zero());
+
+  /// Advances by `duration` (a whole number of steps dt, the last one shortened if needed)
+  /// holding `command`. No allocation.
+  void advance(const Vec4& command, double duration) noexcept;
+  /// One RK4 step of length h holding `command`.
+  void step(const Vec4& command, double h) noexcept;
+
+  [[nodiscard]] double time() const noexcept { return t_; }
+  [[nodiscard]] const Vec8& state() const noexcept { return x_; }
+  /// Generalised thrust the thrusters deliver now (after saturation, lag and fault).
+  [[nodiscard]] Vec4 delivered_thrust() const noexcept { return fault_scale(t_).cwiseProduct(thrust_); }
+  /// Thrust limits actually applied to the command.
+  [[nodiscard]] Vec4 saturate(const Vec4& command) const noexcept;
+  /// Noisy measurement of [xi eta zeta psi] at the current time.
+  [[nodiscard]] Measurement measure() noexcept;
+  [[nodiscard]] const PlantSettings& settings() const noexcept { return settings_; }
+  [[nodiscard]] const VehicleModel& model() const noexcept { return model_; }
+
+ private:
+  using Vec12 = Eigen::Matrix<double, 12, 1>;
+  [[nodiscard]] Vec12 rhs(double t, const Vec12& s, const Vec4& target) const noexcept;
+  [[nodiscard]] Vec4 fault_scale(double t) const noexcept;
+
+  const VehicleModel& model_;
+  PlantSettings settings_;
+  double t_ = 0.0;
+  Vec8 x_;
+  Vec4 thrust_;  ///< lag state (thrust before the fault scaling)
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+};
+
+}  // namespace uuvmpc
