@@ -1,0 +1,287 @@
+#ifndef EIGEN_RUNTIME_NO_MALLOC
+#define EIGEN_RUNTIME_NO_MALLOC
+#endif
+
+#include "uuvmpc/qp/active_set.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace uuvmpc::qp {
+
+namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+/// Replaces columns (i, j) of M by (c M_i + s M_j, -s M_i + c M_j): M <- M G^T for the plane
+/// rotation G that acts on coordinates (i, j). `scratch` must have M's row count.
+void rotate_columns(Eigen::MatrixXd& M, Eigen::Index i, Eigen::Index j, double c, double s,
+                    Eigen::VectorXd& scratch) noexcept {
+  scratch = M.col(i);
+  M.col(i) = c * scratch + s * M.col(j);
+  M.col(j) = c * M.col(j) - s * scratch;
+}
+
+}  // namespace
+
+ActiveSetSolver::ActiveSetSolver(Eigen::Index num_variables, Eigen::Index num_constraints,
+                                 const ActiveSetSettings& settings)
+    : QpSolver(num_variables, num_constraints),
+      settings_(settings),
+      cholesky_(num_variables),
+      J_(Eigen::MatrixXd::Zero(num_variables, num_variables)),
+      R_(Eigen::MatrixXd::Zero(num_variables, num_variables)),
+      d_(Eigen::VectorXd::Zero(num_variables)),
+      z_(Eigen::VectorXd::Zero(num_variables)),
+      r_(Eigen::VectorXd::Zero(num_variables)),
+      u_(Eigen::VectorXd::Zero(num_variables)),
+      work_(Eigen::VectorXd::Zero(num_variables)),
+      column_(Eigen::VectorXd::Zero(num_variables)),
+      row_norms_(Eigen::VectorXd::Zero(num_constraints)),
+      active_(Eigen::VectorXi::Zero(num_variables)),
+      in_working_set_(Eigen::VectorXi::Zero(num_constraints)),
+      seed_(Eigen::VectorXi::Zero(num_constraints)) {}
+
+bool ActiveSetSolver::set_warm_start(const Eigen::Ref<const Eigen::VectorXd>& lambda) noexcept {
+  if (lambda.size() != m_ || !lambda.allFinite()) return false;
+  seed_count_ = 0;
+  for (Eigen::Index i = 0; i < m_; ++i) {
+    if (lambda(i) > 0.0) seed_(seed_count_++) = static_cast<int>(i);
+  }
+  has_warm_start_ = true;
+  return true;
+}
+
+bool ActiveSetSolver::set_warm_start_working_set(
+    const Eigen::Ref<const Eigen::VectorXi>& indices) noexcept {
+  if (indices.size() > m_) return false;
+  seed_count_ = 0;
+  for (Eigen::Index k = 0; k < indices.size(); ++k) {
+    if (indices(k) >= 0 && indices(k) < m_) seed_(seed_count_++) = indices(k);
+  }
+  has_warm_start_ = true;
+  return true;
+}
+
+void ActiveSetSolver::compute_d(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                Eigen::Index p) noexcept {
+  work_ = -A.row(p).transpose();  // n_p
+  d_.noalias() = J_.transpose() * work_;
+}
+
+bool ActiveSetSolver::dependent_on_working_set() const noexcept {
+  const Eigen::Index q = active_count_;
+  return d_.tail(n_ - q).squaredNorm() <= settings_.dependency_tolerance * d_.squaredNorm();
+}
+
+void ActiveSetSolver::add_constraint(Eigen::Index p, double u_p) noexcept {
+  const Eigen::Index q = active_count_;
+  // Rotate d2 onto its first entry; J follows so that J^T n_p stays equal to d.
+  for (Eigen::Index j = n_ - 1; j > q; --j) {
+    const double lower = d_(j);
+    if (lower == 0.0) continue;
+    const double upper = d_(j - 1);
+    const double h = std::hypot(upper, lower);
+    const double c = upper / h;
+    const double s = lower / h;
+    d_(j - 1) = h;
+    d_(j) = 0.0;
+    rotate_columns(J_, j - 1, j, c, s, column_);
+  }
+  R_.col(q).head(q + 1) = d_.head(q + 1);
+  active_(q) = static_cast<int>(p);
+  u_(q) = u_p;
+  in_working_set_(p) = 1;
+  ++active_count_;
+}
+
+void ActiveSetSolver::drop_constraint(Eigen::Index k) noexcept {
+  const Eigen::Index q = active_count_;
+  in_working_set_(active_(k)) = 0;
+  for (Eigen::Index j = k; j + 1 < q; ++j) {
+    active_(j) = active_(j + 1);
+    u_(j) = u_(j + 1);
+    R_.col(j).head(q) = R_.col(j + 1).head(q);
+  }
+  // R is now upper Hessenberg from column k on: rotate rows (j, j+1) to clear R(j+1, j).
+  for (Eigen::Index j = k; j + 1 < q; ++j) {
+    const double lower = R_(j + 1, j);
+    if (lower == 0.0) continue;
+    const double upper = R_(j, j);
+    const double h = std::hypot(upper, lower);
+    const double c = upper / h;
+    const double s = lower / h;
+    for (Eigen::Index col = j; col + 1 < q; ++col) {
+      const double top = R_(j, col);
+      const double bottom = R_(j + 1, col);
+      R_(j, col) = c * top + s * bottom;
+      R_(j + 1, col) = c * bottom - s * top;
+    }
+    R_(j + 1, j) = 0.0;
+    rotate_columns(J_, j, j + 1, c, s, column_);
+  }
+  R_.col(q - 1).head(q).setZero();
+  u_(q - 1) = 0.0;
+  --active_count_;
+}
+
+void ActiveSetSolver::solve_on_working_set(const Eigen::Ref<const Eigen::VectorXd>& f,
+                                           const Eigen::Ref<const Eigen::VectorXd>& b) noexcept {
+  // With x = J y the objective is 1/2 y^T y + (J^T f)^T y and N_W^T x = c_W reads
+  // R^T y1 = c_W, so y1 = R^{-T} c_W, y2 = -(J^T f)_2, and R u = y1 + (J^T f)_1.
+  const Eigen::Index q = active_count_;
+  work_.noalias() = J_.transpose() * f;
+  auto y1 = r_.head(q);
+  for (Eigen::Index i = 0; i < q; ++i) y1(i) = -b(active_(i));
+  const auto R1 = R_.topLeftCorner(q, q).triangularView<Eigen::Upper>();
+  R1.transpose().solveInPlace(y1);
+  Eigen::VectorXd& x = result_.x;
+  x.noalias() = J_.leftCols(q) * y1;
+  x.noalias() -= J_.rightCols(n_ - q) * work_.tail(n_ - q);
+  auto u = u_.head(q);
+  u = y1 + work_.head(q);
+  R1.solveInPlace(u);
+}
+
+QpStatus ActiveSetSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
+                                const Eigen::Ref<const Eigen::VectorXd>& f,
+                                const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                const Eigen::Ref<const Eigen::VectorXd>& b) noexcept {
+  const QpDefect defect = validate_problem(H, f, A, b, n_, m_, cholesky_);
+  if (defect != QpDefect::kNone) {
+    previous_valid_ = false;
+    has_warm_start_ = false;
+    active_count_ = 0;
+    return reject(defect);
+  }
+  if (!has_warm_start_) {
+    if (settings_.warm_start && previous_valid_) {
+      seed_.head(active_count_) = active_.head(active_count_);
+      seed_count_ = active_count_;
+    } else {
+      seed_count_ = 0;
+    }
+  }
+  has_warm_start_ = false;
+  previous_valid_ = true;
+  const int max_iterations =
+      settings_.max_iterations > 0 ? settings_.max_iterations : static_cast<int>(10 * (n_ + m_));
+
+  // J = L^{-T} (Q = I), empty working set.
+  J_.setIdentity();
+  cholesky_.matrixU().solveInPlace(J_);
+  R_.setZero();
+  u_.setZero();
+  in_working_set_.setZero();
+  active_count_ = 0;
+  result_.lambda.setZero();
+  if (m_ > 0) row_norms_ = A.rowwise().norm();
+
+  auto finish_with = [&](QpStatus status, int iterations) noexcept {
+    result_.lambda.setZero();
+    for (Eigen::Index j = 0; j < active_count_; ++j) {
+      result_.lambda(active_(j)) = std::max(0.0, u_(j));
+    }
+    return finish(status, iterations, H, f, A, b);
+  };
+
+  // 0^T x <= b_i < 0 cannot hold for any x.
+  for (Eigen::Index i = 0; i < m_; ++i) {
+    if (row_norms_(i) == 0.0 && b(i) < 0.0) {
+      solve_on_working_set(f, b);
+      return finish_with(QpStatus::kInfeasible, 0);
+    }
+  }
+
+  // Warm start: seed the working set, then make the multipliers non-negative.
+  for (Eigen::Index k = 0; k < seed_count_ && active_count_ < n_; ++k) {
+    const Eigen::Index i = seed_(k);
+    if (row_norms_(i) == 0.0 || in_working_set_(i) != 0) continue;
+    compute_d(A, i);
+    if (dependent_on_working_set()) continue;
+    add_constraint(i, 0.0);
+  }
+  int iterations = 0;
+  solve_on_working_set(f, b);
+  while (active_count_ > 0) {
+    Eigen::Index k = 0;
+    if (u_.head(active_count_).minCoeff(&k) >= 0.0) break;
+    drop_constraint(k);
+    ++iterations;
+    solve_on_working_set(f, b);
+  }
+
+  Eigen::VectorXd& x = result_.x;
+  for (;;) {
+    // Step 1: the most violated constraint, by violation per unit row norm.
+    const double x_inf = x.lpNorm<Eigen::Infinity>();
+    Eigen::Index p = -1;
+    double worst = 0.0;
+    for (Eigen::Index i = 0; i < m_; ++i) {
+      if (in_working_set_(i) != 0 || row_norms_(i) == 0.0) continue;
+      const double violation = A.row(i).dot(x) - b(i);
+      if (violation > feasibility_threshold(row_norms_(i), b(i), x_inf,
+                                            settings_.primal_tolerance)) {
+        const double score = violation / row_norms_(i);
+        if (score > worst) {
+          worst = score;
+          p = i;
+        }
+      }
+    }
+    if (p < 0) return finish_with(QpStatus::kSolved, iterations);
+
+    // Step 2: move towards satisfying p until it is added to the working set.
+    double u_p = 0.0;
+    for (;;) {
+      if (iterations >= max_iterations) return finish_with(QpStatus::kMaxIterations, iterations);
+      ++iterations;
+      const Eigen::Index q = active_count_;
+      compute_d(A, p);
+      z_.noalias() = J_.rightCols(n_ - q) * d_.tail(n_ - q);
+      auto r = r_.head(q);
+      r = d_.head(q);
+      R_.topLeftCorner(q, q).triangularView<Eigen::Upper>().solveInPlace(r);
+
+      // Partial step: the first working-set multiplier to reach zero along -r.
+      const double r_floor = 1e-14 * std::max(1.0, q > 0 ? r.lpNorm<Eigen::Infinity>() : 0.0);
+      double t_partial = kInfinity;
+      Eigen::Index k_drop = -1;
+      for (Eigen::Index j = 0; j < q; ++j) {
+        if (r(j) > r_floor) {
+          const double ratio = u_(j) / r(j);
+          if (ratio < t_partial) {
+            t_partial = ratio;
+            k_drop = j;
+          }
+        }
+      }
+      t_partial = std::max(t_partial, 0.0);
+
+      if (dependent_on_working_set()) {
+        // z = 0: no primal step reduces the violation of p.
+        if (k_drop < 0) return finish_with(QpStatus::kInfeasible, iterations);
+        u_.head(q) -= t_partial * r;  // pure dual step
+        u_p += t_partial;
+        drop_constraint(k_drop);
+        continue;
+      }
+
+      const double zn = d_.tail(n_ - q).squaredNorm();  // z^T n_p = ||d2||^2 > 0
+      const double slack = b(p) - A.row(p).dot(x);     // s_p(x) < 0
+      const double t_full = std::max(0.0, -slack / zn);
+      const double t = std::min(t_partial, t_full);
+      x.noalias() += t * z_;
+      u_.head(q) -= t * r;
+      u_p += t;
+      if (t_full <= t_partial) {
+        add_constraint(p, u_p);
+        break;
+      }
+      drop_constraint(k_drop);
+    }
+  }
+}
+
+}  // namespace uuvmpc::qp

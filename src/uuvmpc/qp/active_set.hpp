@@ -1,0 +1,112 @@
+#pragma once
+// Exact dual active-set QP solver of Goldfarb-Idnani type (D. Goldfarb, A. Idnani, "A
+// numerically stable dual method for solving strictly convex quadratic programs",
+// Math. Programming 27, 1983).
+//
+// Problem: min 1/2 x^T H x + f^T x s.t. A x <= b. Internally each row is written in the
+// paper's form n_i^T x >= c_i with n_i = -a_i, c_i = -b_i, slack s_i(x) = b_i - a_i x.
+//
+// The method keeps a working set W of linearly independent constraints and a point x that
+// minimises J subject to n_i^T x = c_i for i in W with multipliers u >= 0 (a dual-feasible
+// "S-pair"). It starts from the unconstrained minimum x = -H^{-1} f, W = {}, and repeats:
+//   1. p = the most violated constraint, by normalised violation (a_p x - b_p)/||a_p||;
+//      none violated beyond the feasibility threshold -> solved.
+//   2. With H = L L^T and the factorisation  J = L^{-T} Q,  J^T N_W = [R; 0]
+//      (Q orthogonal, R upper triangular, N_W the normals of W), let d = J^T n_p = [d1; d2]:
+//        primal direction  z = J2 d2          (J2: the columns of J past |W|)
+//        dual direction    r = R^{-1} d1      (u changes by -t r, u_p by +t)
+//      full step   t2 = -s_p(x) / (z^T n_p)   (infinite when z = 0, i.e. n_p depends on N_W)
+//      partial step t1 = min_{j in W, r_j > 0} u_j / r_j   (a multiplier reaches zero)
+//      t = min(t1, t2). If both are infinite the QP is infeasible (no step can reduce the
+//      violation of p while keeping u >= 0) -> kInfeasible. Otherwise x += t z, u += t(-r, 1);
+//      if t == t2 add p to W (Givens rotations zero d2 below its first entry, R grows by the
+//      column d1, d2(0)); else drop the constraint attaining t1 (R loses a column, Givens
+//      rotations restore its triangular form) and repeat step 2 with the same p.
+// J and R are updated by plane rotations only: the method never re-factorises and never
+// forms H^{-1} explicitly; each add or drop costs O(n^2).
+//
+// Tolerances (ActiveSetSettings): a constraint is violated when a_i x - b_i exceeds
+// feasibility_threshold(||a_i||, b_i, ||x||_inf, primal_tolerance); n_p counts as dependent on
+// the working set when ||d2||^2 <= dependency_tolerance ||d||^2 (note ||d||^2 = n_p^T H^{-1} n_p);
+// r_j counts as positive when r_j > 1e-14 max(1, ||r||_inf).
+// Iteration = one add or drop of the working set; cap max_iterations (0: 10 (n + m)).
+//
+// Warm start: set_warm_start(lambda) seeds W with {i : lambda_i > 0} (or settings.warm_start
+// reuses the last solve's working set). The seeded rows are added in order (dependent ones are
+// skipped), x and u are computed for W by one equality-constrained solve through J and R, and
+// while some u_j < 0 the most negative is dropped (each drop counts as an iteration). The
+// result is a valid S-pair, so the iteration above proceeds unchanged and the answer is the
+// same as from a cold start.
+#include "uuvmpc/qp/qp_solver.hpp"
+
+namespace uuvmpc::qp {
+
+struct ActiveSetSettings {
+  int max_iterations = 0;               ///< 0: 10 (n + m)
+  double primal_tolerance = 1e-10;      ///< relative, see feasibility_threshold()
+  double dependency_tolerance = 1e-14;  ///< ||d2||^2 / ||d||^2 below this: n_p depends on W
+  /// Start every solve from the previous solve's working set (when no explicit
+  /// set_warm_start() is pending and the previous solve was not invalid).
+  bool warm_start = false;
+};
+
+class ActiveSetSolver final : public QpSolver {
+ public:
+  /// Allocates every workspace for n variables and m constraints (J and R are n x n).
+  ActiveSetSolver(Eigen::Index num_variables, Eigen::Index num_constraints,
+                  const ActiveSetSettings& settings = ActiveSetSettings{});
+
+  QpStatus solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
+                 const Eigen::Ref<const Eigen::VectorXd>& f,
+                 const Eigen::Ref<const Eigen::MatrixXd>& A,
+                 const Eigen::Ref<const Eigen::VectorXd>& b) noexcept override;
+
+  bool set_warm_start(const Eigen::Ref<const Eigen::VectorXd>& lambda) noexcept override;
+  void clear_warm_start() noexcept override { has_warm_start_ = false; }
+  const char* name() const noexcept override { return "active_set"; }
+
+  /// Seeds the next solve with an explicit working set (row indices; out-of-range and duplicate
+  /// indices are ignored). Returns false if more than m indices are given.
+  bool set_warm_start_working_set(const Eigen::Ref<const Eigen::VectorXi>& indices) noexcept;
+
+  /// Row indices of the final working set of the last solve (in the order they were added).
+  Eigen::Ref<const Eigen::VectorXi> working_set() const noexcept {
+    return active_.head(active_count_);
+  }
+
+  const ActiveSetSettings& settings() const noexcept { return settings_; }
+  void set_settings(const ActiveSetSettings& settings) noexcept { settings_ = settings; }
+
+ private:
+  /// d = J^T n_p with n_p = -a_p^T.
+  void compute_d(const Eigen::Ref<const Eigen::MatrixXd>& A, Eigen::Index p) noexcept;
+  /// Appends constraint p (d must be J^T n_p) with multiplier u_p.
+  void add_constraint(Eigen::Index p, double u_p) noexcept;
+  /// Removes working-set position k.
+  void drop_constraint(Eigen::Index k) noexcept;
+  /// x and u of the equality-constrained problem on the current working set.
+  void solve_on_working_set(const Eigen::Ref<const Eigen::VectorXd>& f,
+                            const Eigen::Ref<const Eigen::VectorXd>& b) noexcept;
+  bool dependent_on_working_set() const noexcept;
+
+  ActiveSetSettings settings_;
+  Eigen::LLT<Eigen::MatrixXd> cholesky_;
+  Eigen::MatrixXd J_;          // n x n, L^{-T} Q
+  Eigen::MatrixXd R_;          // n x n, upper triangular in its leading q x q block
+  Eigen::VectorXd d_;          // n
+  Eigen::VectorXd z_;          // n
+  Eigen::VectorXd r_;          // n
+  Eigen::VectorXd u_;          // n, multipliers of the working set, in working-set order
+  Eigen::VectorXd work_;       // n
+  Eigen::VectorXd column_;     // n, scratch of the Givens column rotations
+  Eigen::VectorXd row_norms_;  // m
+  Eigen::VectorXi active_;     // n, working-set row indices
+  Eigen::VectorXi in_working_set_;  // m, 1 when the row is in W
+  Eigen::VectorXi seed_;       // m, pending warm-start rows
+  Eigen::Index active_count_ = 0;
+  Eigen::Index seed_count_ = 0;
+  bool has_warm_start_ = false;
+  bool previous_valid_ = false;
+};
+
+}  // namespace uuvmpc::qp

@@ -1,0 +1,165 @@
+#ifndef EIGEN_RUNTIME_NO_MALLOC
+#define EIGEN_RUNTIME_NO_MALLOC
+#endif
+
+#include "uuvmpc/qp/hildreth.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace uuvmpc::qp {
+
+HildrethSolver::HildrethSolver(Eigen::Index num_variables, Eigen::Index num_constraints,
+                               const HildrethSettings& settings)
+    : QpSolver(num_variables, num_constraints),
+      settings_(settings),
+      cholesky_(num_variables),
+      x0_(Eigen::VectorXd::Zero(num_variables)),
+      Hinv_At_(Eigen::MatrixXd::Zero(num_variables, num_constraints)),
+      P_(Eigen::MatrixXd::Zero(num_constraints, num_constraints)),
+      d_(Eigen::VectorXd::Zero(num_constraints)),
+      g_(Eigen::VectorXd::Zero(num_constraints)),
+      row_norms_(Eigen::VectorXd::Zero(num_constraints)),
+      warm_lambda_(Eigen::VectorXd::Zero(num_constraints)),
+      Hx_(Eigen::VectorXd::Zero(num_variables)) {}
+
+bool HildrethSolver::set_warm_start(const Eigen::Ref<const Eigen::VectorXd>& lambda) noexcept {
+  if (lambda.size() != m_ || !lambda.allFinite()) return false;
+  warm_lambda_ = lambda.cwiseMax(0.0);
+  has_warm_start_ = true;
+  return true;
+}
+
+void HildrethSolver::refresh_dual_gradient() noexcept {
+  g_ = d_;
+  g_.noalias() += P_ * result_.lambda;
+}
+
+void HildrethSolver::update_primal() noexcept {
+  result_.x = x0_;
+  result_.x.noalias() -= Hinv_At_ * result_.lambda;
+}
+
+bool HildrethSolver::kkt_satisfied(const Eigen::Ref<const Eigen::MatrixXd>& H,
+                                   const Eigen::Ref<const Eigen::VectorXd>& f,
+                                   const Eigen::Ref<const Eigen::VectorXd>& b) noexcept {
+  update_primal();
+  const Eigen::VectorXd& x = result_.x;
+  const double x_inf = x.lpNorm<Eigen::Infinity>();
+  double gap = 0.0;
+  for (Eigen::Index i = 0; i < m_; ++i) {
+    // g_i = b_i - a_i x: a negative g_i is a violation.
+    if (-g_(i) > feasibility_threshold(row_norms_(i), b(i), x_inf, settings_.primal_tolerance)) {
+      return false;
+    }
+    gap += result_.lambda(i) * std::abs(g_(i));
+  }
+  Hx_.noalias() = H * x;
+  const double objective = 0.5 * x.dot(Hx_) + f.dot(x);
+  return gap <= settings_.gap_tolerance * (1.0 + std::abs(objective));
+}
+
+QpStatus HildrethSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
+                               const Eigen::Ref<const Eigen::VectorXd>& f,
+                               const Eigen::Ref<const Eigen::MatrixXd>& A,
+                               const Eigen::Ref<const Eigen::VectorXd>& b) noexcept {
+  const QpDefect defect = validate_problem(H, f, A, b, n_, m_, cholesky_);
+  if (defect != QpDefect::kNone) {
+    previous_valid_ = false;
+    has_warm_start_ = false;
+    return reject(defect);
+  }
+
+  // The starting multipliers are chosen before result_ is overwritten.
+  if (has_warm_start_) {
+    result_.lambda = warm_lambda_;
+  } else if (!(settings_.warm_start && previous_valid_)) {
+    result_.lambda.setZero();
+  }
+  has_warm_start_ = false;
+  previous_valid_ = true;
+
+  // 1. Unconstrained optimum.
+  x0_ = f;
+  cholesky_.solveInPlace(x0_);
+  x0_ = -x0_;
+  result_.x = x0_;
+  if (m_ == 0) {
+    return finish(QpStatus::kSolved, 0, H, f, A, b);
+  }
+  row_norms_ = A.rowwise().norm();
+  d_ = b;
+  d_.noalias() -= A * x0_;  // d = b - A x0 = slack of x0
+
+  // Zero rows: 0 <= b_i is always true or never; either way they take no multiplier.
+  bool zero_row_infeasible = false;
+  for (Eigen::Index i = 0; i < m_; ++i) {
+    if (row_norms_(i) == 0.0) {
+      result_.lambda(i) = 0.0;
+      if (b(i) < 0.0) zero_row_infeasible = true;
+    }
+  }
+  if (zero_row_infeasible) {
+    result_.lambda.setZero();
+    return finish(QpStatus::kInfeasible, 0, H, f, A, b);
+  }
+
+  const double x0_inf = x0_.lpNorm<Eigen::Infinity>();
+  bool x0_feasible = true;
+  for (Eigen::Index i = 0; i < m_ && x0_feasible; ++i) {
+    x0_feasible = -d_(i) <= feasibility_threshold(row_norms_(i), b(i), x0_inf,
+                                                  settings_.primal_tolerance);
+  }
+  if (x0_feasible) {
+    result_.lambda.setZero();
+    return finish(QpStatus::kSolved, 0, H, f, A, b);
+  }
+
+  // 2. Dual data.
+  Hinv_At_ = A.transpose();
+  cholesky_.solveInPlace(Hinv_At_);
+  P_.noalias() = A * Hinv_At_;
+  refresh_dual_gradient();
+
+  const bool kkt_rule = settings_.stop_rule == HildrethStopRule::kKkt;
+  if (kkt_rule && kkt_satisfied(H, f, b)) {  // a warm start may already be optimal
+    return finish(QpStatus::kSolved, 0, H, f, A, b);
+  }
+
+  Eigen::VectorXd& lambda = result_.lambda;
+  int sweep = 0;
+  bool converged = false;
+  while (sweep < settings_.max_sweeps && !converged) {
+    ++sweep;
+    double change_squared = 0.0;
+    for (Eigen::Index i = 0; i < m_; ++i) {
+      const double p_ii = P_(i, i);
+      if (!(p_ii > 0.0)) continue;  // zero row (or a row H^{-1} cannot see): lambda_i stays 0
+      // g_i - P_ii lambda_i = d_i + sum_{j != i} P_ij lambda_j
+      const double off_diagonal = g_(i) - p_ii * lambda(i);
+      const double updated = std::max(0.0, -off_diagonal / p_ii);
+      const double delta = updated - lambda(i);
+      if (delta != 0.0) {
+        lambda(i) = updated;
+        g_.noalias() += delta * P_.col(i);  // P symmetric: column i is row i
+        change_squared += delta * delta;
+      }
+    }
+    if (kkt_rule) {
+      // Cheap test on the running g first; confirm on a freshly computed one.
+      converged = kkt_satisfied(H, f, b);
+      if (converged) {
+        refresh_dual_gradient();
+        converged = kkt_satisfied(H, f, b);
+      }
+    } else {
+      converged = change_squared < settings_.multiplier_tolerance;
+    }
+  }
+
+  // 3. Primal answer of the final multipliers.
+  update_primal();
+  return finish(converged ? QpStatus::kSolved : QpStatus::kMaxIterations, sweep, H, f, A, b);
+}
+
+}  // namespace uuvmpc::qp

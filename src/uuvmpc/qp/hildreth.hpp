@@ -1,0 +1,105 @@
+#pragma once
+// Hildreth's quadratic programming procedure (reading-notes section 6; L. Wang, "Model
+// Predictive Control System Design and Implementation Using MATLAB", 2009, section 2.4).
+//
+// Primal:  min 1/2 x^T H x + f^T x   s.t.  A x <= b.
+// 1. x0 = -H^{-1} f. If A x0 <= b (to the feasibility threshold), x0 is the answer: 0 sweeps.
+// 2. Otherwise work on the dual  min_{lambda >= 0} 1/2 lambda^T P lambda + lambda^T d  with
+//        P = A H^{-1} A^T,   d = b + A H^{-1} f = b - A x0,
+//    by Gauss-Seidel sweeps (coordinate-wise exact minimisation, projected on lambda_i >= 0):
+//        lambda_i <- max(0, -(d_i + sum_{j != i} P_ij lambda_j) / P_ii),   i = 1..m.
+// 3. x = -H^{-1}(f + A^T lambda) = x0 - H^{-1} A^T lambda.
+//
+// The dual gradient g = d + P lambda equals the primal slack b - A x of x(lambda), so the
+// implementation keeps g up to date (O(m) per changed lambda_i) and gets the primal
+// violation and the duality gap  sum_i lambda_i |g_i|  of every sweep for free.
+//
+// Stopping rules (HildrethSettings::stop_rule):
+//  - kKkt (default): stop when  max_i (-g_i - threshold_i) <= 0  (primal violation, threshold
+//    of feasibility_threshold() with primal_tolerance) and
+//    sum_i lambda_i |g_i| <= gap_tolerance (1 + |J(x)|)  (duality gap = complementarity).
+//    Stationarity and lambda >= 0 hold by construction.
+//  - kMultiplierChange (textbook): stop when ||lambda_k - lambda_{k-1}||_2^2 < multiplier_tolerance.
+//    This says "the sweeps stalled", not "x is optimal".
+// Both: QpStatus::kSolved only when the rule was met, kMaxIterations when max_sweeps ran out
+// (x is then the last iterate and may violate A x <= b; look at result().max_violation).
+//
+// What Hildreth cannot do: it cannot detect infeasibility. With contradictory constraints the
+// dual is unbounded, lambda grows every sweep and the answer is a "compromise" that violates
+// the constraints; the status is then kMaxIterations (never kSolved, because the violation
+// stays). The only infeasibility it reports (kInfeasible) is the trivially provable one of a
+// zero row 0^T x <= b_i with b_i < 0. A zero row with b_i >= 0 is always satisfied and gets
+// lambda_i = 0 (the textbook code would divide by P_ii = 0). Convergence is linear and slows
+// down when H is ill-conditioned or rows are nearly dependent; use ActiveSetSolver for an
+// exact answer.
+#include "uuvmpc/qp/qp_solver.hpp"
+
+namespace uuvmpc::qp {
+
+enum class HildrethStopRule {
+  kKkt,               ///< primal violation and duality gap small (default)
+  kMultiplierChange,  ///< ||delta lambda||^2 < multiplier_tolerance (Wang's textbook)
+};
+
+struct HildrethSettings {
+  int max_sweeps = 500;  ///< cap on Gauss-Seidel sweeps (kMaxIterations beyond it)
+  HildrethStopRule stop_rule = HildrethStopRule::kKkt;
+  double primal_tolerance = 1e-9;      ///< relative, see feasibility_threshold()
+  double gap_tolerance = 1e-12;        ///< duality gap relative to 1 + |J(x)|
+  double multiplier_tolerance = 1e-7;  ///< for kMultiplierChange: bound on ||delta lambda||^2
+  /// Start every solve from the previous solve's multipliers (when no explicit
+  /// set_warm_start() is pending and the previous solve was not invalid).
+  bool warm_start = false;
+
+  /// Wang's textbook procedure: 38 sweeps, stop when ||delta lambda||^2 < 1e-7.
+  static HildrethSettings textbook() noexcept {
+    HildrethSettings s;
+    s.max_sweeps = 38;
+    s.stop_rule = HildrethStopRule::kMultiplierChange;
+    s.multiplier_tolerance = 1e-7;
+    return s;
+  }
+};
+
+class HildrethSolver final : public QpSolver {
+ public:
+  /// Allocates every workspace for n variables and m constraints (P is m x m).
+  HildrethSolver(Eigen::Index num_variables, Eigen::Index num_constraints,
+                 const HildrethSettings& settings = HildrethSettings{});
+
+  QpStatus solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
+                 const Eigen::Ref<const Eigen::VectorXd>& f,
+                 const Eigen::Ref<const Eigen::MatrixXd>& A,
+                 const Eigen::Ref<const Eigen::VectorXd>& b) noexcept override;
+
+  bool set_warm_start(const Eigen::Ref<const Eigen::VectorXd>& lambda) noexcept override;
+  void clear_warm_start() noexcept override { has_warm_start_ = false; }
+  const char* name() const noexcept override { return "hildreth"; }
+
+  const HildrethSettings& settings() const noexcept { return settings_; }
+  void set_settings(const HildrethSettings& settings) noexcept { settings_ = settings; }
+
+ private:
+  /// Fresh g = d + P lambda (drops the round-off the incremental updates accumulate).
+  void refresh_dual_gradient() noexcept;
+  /// Primal violation and gap test of the kKkt rule, on x = x0 - H^{-1}A^T lambda.
+  bool kkt_satisfied(const Eigen::Ref<const Eigen::MatrixXd>& H,
+                     const Eigen::Ref<const Eigen::VectorXd>& f,
+                     const Eigen::Ref<const Eigen::VectorXd>& b) noexcept;
+  void update_primal() noexcept;
+
+  HildrethSettings settings_;
+  Eigen::LLT<Eigen::MatrixXd> cholesky_;  // H = L L^T
+  Eigen::VectorXd x0_;                    // n, -H^{-1} f
+  Eigen::MatrixXd Hinv_At_;               // n x m, H^{-1} A^T
+  Eigen::MatrixXd P_;                     // m x m, A H^{-1} A^T
+  Eigen::VectorXd d_;                     // m, b - A x0
+  Eigen::VectorXd g_;                     // m, d + P lambda = b - A x(lambda)
+  Eigen::VectorXd row_norms_;             // m, ||a_i||_2
+  Eigen::VectorXd warm_lambda_;           // m, pending warm start
+  Eigen::VectorXd Hx_;                    // n
+  bool has_warm_start_ = false;
+  bool previous_valid_ = false;
+};
+
+}  // namespace uuvmpc::qp

@@ -1,0 +1,72 @@
+#ifndef EIGEN_RUNTIME_NO_MALLOC
+#define EIGEN_RUNTIME_NO_MALLOC
+#endif
+
+#include "uuvmpc/qp/qp_solver.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace uuvmpc::qp {
+
+QpSolver::QpSolver(Eigen::Index num_variables, Eigen::Index num_constraints)
+    : n_(num_variables),
+      m_(num_constraints),
+      Hx_(Eigen::VectorXd::Zero(num_variables)),
+      residual_(Eigen::VectorXd::Zero(num_constraints)),
+      gradient_(Eigen::VectorXd::Zero(num_variables)) {
+  result_.x = Eigen::VectorXd::Zero(n_);
+  result_.lambda = Eigen::VectorXd::Zero(m_);
+}
+
+QpStatus QpSolver::reject(QpDefect defect) noexcept {
+  result_.x.setZero();
+  result_.lambda.setZero();
+  result_.status = QpStatus::kInvalid;
+  result_.defect = defect;
+  result_.iterations = 0;
+  const double nan = std::nan("");
+  result_.objective = nan;
+  result_.max_violation = nan;
+  result_.active_constraints = 0;
+  result_.kkt_residual = nan;
+  result_.complementarity = nan;
+  return QpStatus::kInvalid;
+}
+
+QpStatus QpSolver::finish(QpStatus status, int iterations,
+                          const Eigen::Ref<const Eigen::MatrixXd>& H,
+                          const Eigen::Ref<const Eigen::VectorXd>& f,
+                          const Eigen::Ref<const Eigen::MatrixXd>& A,
+                          const Eigen::Ref<const Eigen::VectorXd>& b) noexcept {
+  const Eigen::VectorXd& x = result_.x;
+  const Eigen::VectorXd& lambda = result_.lambda;
+  Hx_.noalias() = H * x;
+  result_.objective = 0.5 * x.dot(Hx_) + f.dot(x);
+
+  gradient_ = Hx_ + f;
+  gradient_.noalias() += A.transpose() * lambda;
+  result_.kkt_residual = gradient_.lpNorm<Eigen::Infinity>();
+
+  double violation = 0.0;
+  double complementarity = 0.0;
+  int active = 0;
+  if (m_ > 0) {
+    residual_.noalias() = A * x;
+    residual_ -= b;
+    for (Eigen::Index i = 0; i < m_; ++i) {
+      violation = std::max(violation, residual_(i));
+      complementarity = std::max(complementarity, lambda(i) * std::abs(residual_(i)));
+      if (lambda(i) > 0.0) ++active;
+    }
+  }
+  result_.max_violation = violation;
+  result_.complementarity = complementarity;
+  result_.active_constraints = active;
+  result_.status = status;
+  result_.defect = QpDefect::kNone;
+  result_.iterations = iterations;
+  return status;
+}
+
+}  // namespace uuvmpc::qp

@@ -1,0 +1,63 @@
+#pragma once
+// Abstract dense QP solver for a fixed problem size (see qp_types.hpp for the problem).
+//
+// A solver is built for one (n, m): the constructor allocates every workspace, and solve()
+// allocates nothing and never throws when the data have that size. Data of another size are
+// rejected with QpStatus::kInvalid / QpDefect::kSizeMismatch rather than resized, so that the
+// real-time path stays free of heap allocation by construction.
+#include "uuvmpc/qp/qp_types.hpp"
+
+namespace uuvmpc::qp {
+
+class QpSolver {
+ public:
+  virtual ~QpSolver() = default;
+
+  /// Solves min 1/2 x^T H x + f^T x s.t. A x <= b; the answer is in result().
+  virtual QpStatus solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
+                         const Eigen::Ref<const Eigen::VectorXd>& f,
+                         const Eigen::Ref<const Eigen::MatrixXd>& A,
+                         const Eigen::Ref<const Eigen::VectorXd>& b) noexcept = 0;
+
+  /// Seeds the next solve() with multipliers (size m), e.g. the previous sample's shifted
+  /// lambda: Hildreth starts its sweeps from max(lambda, 0); the active-set solver starts from
+  /// the working set {i : lambda_i > 0}. Consumed by the next solve(). Returns false (and seeds
+  /// nothing) when the size is not m or an entry is not finite.
+  virtual bool set_warm_start(const Eigen::Ref<const Eigen::VectorXd>& lambda) noexcept = 0;
+
+  /// Forgets a pending warm start (the next solve() starts cold, unless settings say otherwise).
+  virtual void clear_warm_start() noexcept = 0;
+
+  virtual const char* name() const noexcept = 0;
+
+  const QpResult& result() const noexcept { return result_; }
+  Eigen::Index num_variables() const noexcept { return n_; }
+  Eigen::Index num_constraints() const noexcept { return m_; }
+
+ protected:
+  /// Allocates the result and the workspace of finish(). Requires n >= 1, m >= 0.
+  QpSolver(Eigen::Index num_variables, Eigen::Index num_constraints);
+  QpSolver(const QpSolver&) = default;
+  QpSolver& operator=(const QpSolver&) = default;
+
+  /// Marks the result invalid (x = 0, lambda = 0) and returns kInvalid.
+  QpStatus reject(QpDefect defect) noexcept;
+
+  /// Fills the measured fields of result_ (objective, violation, residuals, active count) from
+  /// result_.x and result_.lambda, sets status and iterations, and returns the status.
+  QpStatus finish(QpStatus status, int iterations, const Eigen::Ref<const Eigen::MatrixXd>& H,
+                  const Eigen::Ref<const Eigen::VectorXd>& f,
+                  const Eigen::Ref<const Eigen::MatrixXd>& A,
+                  const Eigen::Ref<const Eigen::VectorXd>& b) noexcept;
+
+  Eigen::Index n_;
+  Eigen::Index m_;
+  QpResult result_;
+
+ private:
+  Eigen::VectorXd Hx_;        // n
+  Eigen::VectorXd residual_;  // m, A x - b
+  Eigen::VectorXd gradient_;  // n, H x + f + A^T lambda
+};
+
+}  // namespace uuvmpc::qp
