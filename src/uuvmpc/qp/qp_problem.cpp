@@ -50,7 +50,7 @@ std::vector<int> independent_rows(const Eigen::MatrixXd& A, const std::vector<in
     for (std::size_t k = 0; k < chosen.size(); ++k) rows.row(k) = A.row(chosen[k]);
     rows.row(chosen.size()) = A.row(i);
     Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(rows.transpose());
-    qr.setThreshold(1e-8);
+    qr.setThreshold(1e-3);  // keeps the active rows well conditioned, so x* is well determined
     if (qr.rank() == static_cast<Eigen::Index>(chosen.size() + 1)) chosen.push_back(i);
   }
   return chosen;
@@ -119,7 +119,7 @@ void write_qp_text(std::ostream& out, const QpProblem& problem) {
   const Eigen::Index m = problem.A.rows();
   out << "uuvmpc-qp 1\n# " << problem.name << '\n' << n << ' ' << m << '\n';
   out << std::setprecision(std::numeric_limits<double>::max_digits10);
-  const Eigen::IOFormat rows(Eigen::FullPrecision, Eigen::DontAlignCols, " ", "\n");
+  const Eigen::IOFormat rows(Eigen::StreamPrecision, Eigen::DontAlignCols, " ", "\n");
   out << problem.H.format(rows) << '\n'
       << problem.f.transpose().format(rows) << '\n';
   if (m > 0) {

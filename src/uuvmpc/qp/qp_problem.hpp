@@ -7,7 +7,8 @@
 //     b_i = a_i x*             (i in W)       b_i = a_i x* + slack_i, slack_i > 0   (i not in W)
 //     f   = -H x* - A^T lambda*
 // so (x*, lambda*) satisfies the KKT conditions with strict complementarity, and x* is the
-// unique optimum (H positive definite). The rows of W are linearly independent.
+// unique optimum (H positive definite). The rows of W are linearly independent and well
+// conditioned (column-pivoted QR of A_W^T with relative pivot threshold 1e-3).
 #include <iosfwd>
 #include <random>
 #include <string>

@@ -1,0 +1,119 @@
+// solve() must not allocate. Two guards:
+//  1. Eigen's runtime guard (EIGEN_RUNTIME_NO_MALLOC, also defined in every qp .cpp, and
+//     set_is_malloc_allowed(false) around solve()). Its check is an eigen_assert, which NDEBUG
+//     (RelWithDebInfo, Release) compiles out, so in those builds it catches nothing.
+//  2. Therefore this file also counts every malloc/calloc/realloc of the process (the
+//     executable's definitions interpose glibc's); that catches Eigen, operator new and
+//     everything else, in every build type.
+#ifndef EIGEN_RUNTIME_NO_MALLOC
+#define EIGEN_RUNTIME_NO_MALLOC
+#endif
+
+#include <cstddef>
+#include <random>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "uuvmpc/qp/active_set.hpp"
+#include "uuvmpc/qp/hildreth.hpp"
+#include "uuvmpc/qp/qp_problem.hpp"
+
+extern "C" void* __libc_malloc(std::size_t size);
+extern "C" void* __libc_calloc(std::size_t count, std::size_t size);
+extern "C" void* __libc_realloc(void* pointer, std::size_t size);
+
+namespace {
+bool g_counting = false;
+long g_allocations = 0;
+}  // namespace
+
+extern "C" void* malloc(std::size_t size) noexcept {
+  if (g_counting) ++g_allocations;
+  return __libc_malloc(size);
+}
+extern "C" void* calloc(std::size_t count, std::size_t size) noexcept {
+  if (g_counting) ++g_allocations;
+  return __libc_calloc(count, size);
+}
+extern "C" void* realloc(void* pointer, std::size_t size) noexcept {
+  if (g_counting) ++g_allocations;
+  return __libc_realloc(pointer, size);
+}
+
+namespace uuvmpc::qp {
+namespace {
+
+/// Runs `work` with both guards on and returns the number of heap allocations it made.
+template <typename Work>
+long allocations_during(Work&& work) {
+  g_allocations = 0;
+  Eigen::internal::set_is_malloc_allowed(false);
+  g_counting = true;
+  work();
+  g_counting = false;
+  Eigen::internal::set_is_malloc_allowed(true);
+  return g_allocations;
+}
+
+TEST(NoAllocation, TheCounterSeesAnAllocation) {
+  // The negative control: if this fails the other tests here prove nothing.
+  const long count = allocations_during([] {
+    Eigen::VectorXd v(1000);
+    v.setOnes();
+    volatile double sink = v.sum();
+    (void)sink;
+  });
+  EXPECT_GE(count, 1);
+}
+
+class NoAllocationOnSolve : public ::testing::TestWithParam<int> {};
+
+TEST_P(NoAllocationOnSolve, BothSolversCold) {
+  const int n = GetParam();
+  std::mt19937_64 rng(static_cast<std::uint64_t>(n));
+  std::vector<QpProblem> problems;
+  problems.push_back(make_box_pair_qp(rng, n, 4, n / 2, 1e3));
+  problems.push_back(make_random_qp(rng, n, 4 * n, n, 1e2));
+  for (const QpProblem& p : problems) {
+    SCOPED_TRACE(p.name);
+    HildrethSolver hildreth(n, p.A.rows());
+    HildrethSolver textbook(n, p.A.rows(), HildrethSettings::textbook());
+    ActiveSetSolver active_set(n, p.A.rows());
+    QpStatus hs = QpStatus::kInvalid;
+    QpStatus ts = QpStatus::kInvalid;
+    QpStatus as = QpStatus::kInvalid;
+    EXPECT_EQ(allocations_during([&] { hs = hildreth.solve(p.H, p.f, p.A, p.b); }), 0);
+    EXPECT_EQ(allocations_during([&] { ts = textbook.solve(p.H, p.f, p.A, p.b); }), 0);
+    EXPECT_EQ(allocations_during([&] { as = active_set.solve(p.H, p.f, p.A, p.b); }), 0);
+    EXPECT_NE(hs, QpStatus::kInvalid);
+    EXPECT_NE(ts, QpStatus::kInvalid);
+    EXPECT_EQ(as, QpStatus::kSolved);
+    EXPECT_GT(active_set.result().iterations, 0);  // the constrained path really ran
+
+    // Warm starts and the rejection paths do not allocate either.
+    const Eigen::VectorXd lambda = active_set.result().lambda;
+    EXPECT_EQ(allocations_during([&] {
+                hildreth.set_warm_start(lambda);
+                hildreth.solve(p.H, p.f, p.A, p.b);
+                active_set.set_warm_start(lambda);
+                active_set.solve(p.H, p.f, p.A, p.b);
+              }),
+              0);
+    Eigen::VectorXd f_nan = p.f;
+    f_nan(0) = std::nan("");
+    const Eigen::MatrixXd not_pd = -p.H;
+    EXPECT_EQ(allocations_during([&] {
+                hs = hildreth.solve(p.H, f_nan, p.A, p.b);
+                as = active_set.solve(not_pd, p.f, p.A, p.b);
+              }),
+              0);
+    EXPECT_EQ(hs, QpStatus::kInvalid);
+    EXPECT_EQ(as, QpStatus::kInvalid);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Sizes, NoAllocationOnSolve, ::testing::Values(4, 8, 16, 40));
+
+}  // namespace
+}  // namespace uuvmpc::qp
