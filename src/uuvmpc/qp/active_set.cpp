@@ -39,6 +39,7 @@ ActiveSetSolver::ActiveSetSolver(Eigen::Index num_variables, Eigen::Index num_co
       work_(Eigen::VectorXd::Zero(num_variables)),
       column_(Eigen::VectorXd::Zero(num_variables)),
       row_norms_(Eigen::VectorXd::Zero(num_constraints)),
+      Ax_(Eigen::VectorXd::Zero(num_constraints)),
       active_(Eigen::VectorXi::Zero(num_variables)),
       in_working_set_(Eigen::VectorXi::Zero(num_constraints)),
       seed_(Eigen::VectorXi::Zero(num_constraints)) {}
@@ -82,7 +83,8 @@ void ActiveSetSolver::add_constraint(Eigen::Index p, double u_p) noexcept {
     const double lower = d_(j);
     if (lower == 0.0) continue;
     const double upper = d_(j - 1);
-    const double h = std::hypot(upper, lower);
+    // sqrt rather than std::hypot (much slower); entries are far from overflow at QP scales.
+    const double h = std::sqrt(upper * upper + lower * lower);
     const double c = upper / h;
     const double s = lower / h;
     d_(j - 1) = h;
@@ -109,7 +111,8 @@ void ActiveSetSolver::drop_constraint(Eigen::Index k) noexcept {
     const double lower = R_(j + 1, j);
     if (lower == 0.0) continue;
     const double upper = R_(j, j);
-    const double h = std::hypot(upper, lower);
+    // sqrt rather than std::hypot (much slower); entries are far from overflow at QP scales.
+    const double h = std::sqrt(upper * upper + lower * lower);
     const double c = upper / h;
     const double s = lower / h;
     for (Eigen::Index col = j; col + 1 < q; ++col) {
@@ -218,9 +221,10 @@ QpStatus ActiveSetSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
     const double x_inf = x.lpNorm<Eigen::Infinity>();
     Eigen::Index p = -1;
     double worst = 0.0;
+    if (m_ > 0) Ax_.noalias() = A * x;  // one gemv instead of m strided row products
     for (Eigen::Index i = 0; i < m_; ++i) {
       if (in_working_set_(i) != 0 || row_norms_(i) == 0.0) continue;
-      const double violation = A.row(i).dot(x) - b(i);
+      const double violation = Ax_(i) - b(i);
       if (violation > feasibility_threshold(row_norms_(i), b(i), x_inf,
                                             settings_.primal_tolerance)) {
         const double score = violation / row_norms_(i);

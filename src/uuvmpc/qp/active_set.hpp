@@ -100,6 +100,7 @@ class ActiveSetSolver final : public QpSolver {
   Eigen::VectorXd work_;       // n
   Eigen::VectorXd column_;     // n, scratch of the Givens column rotations
   Eigen::VectorXd row_norms_;  // m
+  Eigen::VectorXd Ax_;         // m
   Eigen::VectorXi active_;     // n, working-set row indices
   Eigen::VectorXi in_working_set_;  // m, 1 when the row is in W
   Eigen::VectorXi seed_;       // m, pending warm-start rows
