@@ -1,0 +1,160 @@
+// Vehicle files: primed and dimensional forms agree; every kind of bad input names file and key.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <regex>
+
+#include <fmt/format.h>
+
+#include "support/test_paths.hpp"
+#include "uuvmpc/io/config_reader.hpp"
+#include "uuvmpc/io/vehicle_file.hpp"
+#include "uuvmpc/model/dynamics.hpp"
+
+namespace uuvmpc {
+namespace {
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+std::string write_temp(const std::string& name, const std::string& text) {
+  const auto dir = std::filesystem::temp_directory_path() / "uuvmpc-io-test";
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / name).string();
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string jiaolong_text() { return read_file(test::source_path("vehicles/jiaolong.toml")); }
+
+// Replaces the first line starting with `key =` by `replacement` (or deletes it if empty).
+std::string replace_line(std::string text, const std::string& key, const std::string& replacement) {
+  const std::regex re("(^|\\n)" + key + " = [^\\n]*");
+  EXPECT_TRUE(std::regex_search(text, re)) << key;
+  return std::regex_replace(text, re, "$1" + replacement, std::regex_constants::format_first_only);
+}
+
+std::string load_error(const std::string& text) {
+  const std::string path = write_temp("bad.toml", text);
+  try {
+    io::load_vehicle(path);
+  } catch (const io::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(VehicleFile, ShippedVehiclesLoad) {
+  for (const char* f : test::kVehicleFiles) {
+    const Vehicle v = io::load_vehicle(test::source_path(f));
+    EXPECT_FALSE(v.name.empty());
+    EXPECT_TRUE((v.thrusters.max.array() > 0).all());
+    EXPECT_TRUE((v.thrusters.min.array() < 0).all());
+  }
+}
+
+TEST(VehicleFile, JiaolongCarriesTheDataSheetValues) {
+  const Vehicle v = io::load_vehicle(test::source_path("vehicles/jiaolong.toml"));
+  EXPECT_EQ(v.mass, 22000.0);
+  EXPECT_EQ(v.Iz, 9.25e4);
+  EXPECT_EQ(v.hydro.Xudot, -6800.0);
+  EXPECT_EQ(v.hydro.Nrr, -1.77e5);
+  EXPECT_EQ(v.thrusters.max, Vec4(3490, 870, 1750, 2790));
+  EXPECT_EQ(v.thrusters.time_constant, 0.3);
+  EXPECT_FALSE(v.munk_moment);
+  // Every value line carries a provenance tag.
+  std::istringstream lines(jiaolong_text());
+  std::string line;
+  const std::regex value_line("^[A-Za-z_]+ = [-0-9\\[]");
+  int tagged = 0;
+  while (std::getline(lines, line)) {
+    if (std::regex_search(line, value_line) && line.rfind("min", 0) != 0) {
+      EXPECT_TRUE(std::regex_search(line, std::regex("\\[(J|D|S|D\\]\\+\\[S)\\]"))) << line;
+      ++tagged;
+    }
+  }
+  EXPECT_EQ(tagged, 19);  // body 5, added mass 4, damping 8, thrust limit, lag
+}
+
+TEST(VehicleFile, PrimedAndDimensionalFormsGiveIdenticalDynamics) {
+  const Vehicle dim = io::load_vehicle(test::source_path("vehicles/jiaolong.toml"));
+  // Write the same vehicle in primed form (value / (1/2 rho L^n)).
+  std::string text = replace_line(jiaolong_text(), "coefficients", "coefficients = \"primed\"");
+  for (const HydroCoefficientInfo& c : kHydroCoefficients) {
+    if (c.length_power == 0) continue;
+    const double value = dim.hydro.*c.member;
+    if (value == 0.0) continue;
+    text = replace_line(text, c.key, fmt::format("{} = {:.17g}", c.key, value / primed_scale(dim, c.length_power)));
+  }
+  const Vehicle primed = io::load_vehicle(write_temp("primed.toml", text));
+  const VehicleModel a(dim), b(primed);
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  for (int k = 0; k < 200; ++k) {
+    Vec8 x;
+    for (int i = 0; i < 8; ++i) x[i] = U(rng);
+    const Vec4 tau(1000 * U(rng), 500 * U(rng), 800 * U(rng), 900 * U(rng));
+    const Vec8 fa = a.derivative(x, tau), fb = b.derivative(x, tau);
+    ASSERT_LE((fa - fb).norm(), 1e-13 * fa.norm());
+  }
+}
+
+struct BadCase {
+  const char* what;
+  const char* key;              // line to replace
+  const char* replacement;      // "" deletes it
+  const char* expected;         // regex the message must match
+};
+
+class BadVehicle : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(BadVehicle, IsRefusedWithFileKeyAndAllowedRange) {
+  const BadCase& c = GetParam();
+  const std::string msg = load_error(replace_line(jiaolong_text(), c.key, c.replacement));
+  ASSERT_FALSE(msg.empty()) << c.what << " was accepted";
+  EXPECT_NE(msg.find("bad.toml"), std::string::npos) << msg;
+  EXPECT_TRUE(std::regex_search(msg, std::regex(c.expected))) << c.what << ": " << msg;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, BadVehicle,
+    ::testing::Values(
+        BadCase{"zero mass", "mass", "mass = 0.0", "key 'body.mass': must be > 0 \\(got 0\\)"},
+        BadCase{"negative mass", "mass", "mass = -5", "key 'body.mass': must be > 0"},
+        BadCase{"missing mass", "mass", "", "key 'body.mass': is required"},
+        BadCase{"string mass", "mass", "mass = \"heavy\"", "key 'body.mass': must be a number"},
+        BadCase{"nan", "Iz", "Iz = nan", "key 'body.Iz': must be finite"},
+        BadCase{"inf", "length", "length = inf", "key 'body.length': must be finite"},
+        BadCase{"positive damping", "Xuu", "Xuu = 2110.0", "key 'hydrodynamics.Xuu': must be <= 0"},
+        BadCase{"positive linear damping", "Zw", "Zw = 900.0", "key 'linear_damping.Zw': must be <= 0"},
+        BadCase{"missing added mass", "Nrdot", "", "key 'hydrodynamics.Nrdot': is required"},
+        BadCase{"unknown key", "Zww", "Zww = -9000.0\nZwww = 1.0", "unknown key 'hydrodynamics.Zwww'"},
+        BadCase{"unknown coefficient form", "coefficients", "coefficients = \"metric\"",
+                "must be one of dimensional, primed"},
+        BadCase{"zero thrust limit", "max", "max = [3490.0, 0.0, 1750.0, 2790.0]",
+                "key 'thrusters.max\\[1\\]': must be > 0"},
+        BadCase{"short limit vector", "max", "max = [3490.0, 870.0]", "key 'thrusters.max': must be an array of 4"},
+        BadCase{"positive min", "min", "min = [-1.0, 1.0, -1.0, -1.0]", "key 'thrusters.min\\[1\\]': must be < 0"},
+        BadCase{"negative time constant", "time_constant", "time_constant = -0.3",
+                "key 'thrusters.time_constant': must be in \\[0, 60\\]"},
+        BadCase{"syntax error", "Iz", "Iz = = 3", "bad.toml:[0-9]+:[0-9]+: TOML syntax error"},
+        BadCase{"asymmetric coupling", "Zwdot", "Zwdot = -34500.0\nYrdot = -10.0\nNvdot = -20.0",
+                "key 'hydrodynamics.Nvdot': must equal Yrdot"},
+        BadCase{"mass matrix not positive definite", "Zwdot", "Zwdot = -34500.0\nYrdot = -1e7",
+                "not positive definite"}));
+
+TEST(VehicleFile, MissingFileIsNamed) {
+  try {
+    io::load_vehicle("/nonexistent/vehicle.toml");
+    FAIL() << "no error";
+  } catch (const io::ConfigError& e) {
+    EXPECT_STREQ(e.what(), "/nonexistent/vehicle.toml: no such file");
+  }
+}
+
+}  // namespace
+}  // namespace uuvmpc

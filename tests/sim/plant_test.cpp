@@ -1,0 +1,171 @@
+// The plant simulator: energy, terminal speeds, thruster saturation and lag, current, noise.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "support/test_paths.hpp"
+#include "uuvmpc/io/vehicle_file.hpp"
+#include "uuvmpc/sim/plant.hpp"
+
+namespace uuvmpc {
+namespace {
+
+Vehicle load(const std::string& rel) { return io::load_vehicle(test::source_path(rel)); }
+
+class EachVehicle : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(EachVehicle, KineticEnergyNeverIncreasesWithoutThrustOrCurrent) {
+  for (bool munk : {false, true}) {
+    Vehicle v = load(GetParam());
+    v.munk_moment = munk;  // the added-mass Coriolis terms conserve energy: still no increase
+    const VehicleModel model(v);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> U(-1.0, 1.0);
+    for (int trial = 0; trial < 10; ++trial) {
+      Vec8 x0 = Vec8::Zero();
+      x0.head<4>() << U(rng), 0.5 * U(rng), 0.5 * U(rng), 0.2 * U(rng);
+      PlantSettings ps;
+      ps.thruster_lag = false;
+      Plant plant(model, ps, x0);
+      double E = model.kinetic_energy(plant.state().head<4>());
+      for (int k = 0; k < 3000; ++k) {
+        plant.step(Vec4::Zero(), ps.dt);
+        const double E_next = model.kinetic_energy(plant.state().head<4>());
+        ASSERT_LE(E_next, E * (1.0 + 1e-12)) << "step " << k;
+        E = E_next;
+      }
+      EXPECT_LT(E, model.kinetic_energy(x0.head<4>()));
+    }
+  }
+}
+
+// Speed at which linear + quadratic damping balances a thrust T > 0: a s^2 + b s = T.
+double terminal_speed(double quad, double lin, double T) {
+  const double a = -quad, b = -lin;
+  return a > 0 ? (-b + std::sqrt(b * b + 4 * a * T)) / (2 * a) : T / b;
+}
+
+TEST_P(EachVehicle, ConstantThrustInOneDofReachesTheTerminalSpeed) {
+  const Vehicle v = load(GetParam());
+  const VehicleModel model(v);
+  const HydroCoefficients& h = v.hydro;
+  const double quad[4] = {h.Xuu, h.Yvv, h.Zww, h.Nrr};
+  const double lin[4] = {h.Xu, h.Yv, h.Zw, h.Nr};
+  for (int dof = 0; dof < 4; ++dof) {
+    for (double sign : {1.0, -1.0}) {
+      Vec4 tau = Vec4::Zero();
+      tau[dof] = sign * 0.8 * v.thrusters.max[dof];
+      Plant plant(model, PlantSettings{}, Vec8::Zero());
+      plant.advance(tau, 300.0);
+      const double expected = sign * terminal_speed(quad[dof], lin[dof], 0.8 * v.thrusters.max[dof]);
+      EXPECT_NEAR(plant.state()[dof], expected, 0.005 * std::abs(expected)) << GetParam() << " dof " << dof;
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Vehicles, EachVehicle, ::testing::ValuesIn(test::kVehicleFiles));
+
+TEST(Plant, JiaolongFullThrustSpeedsMatchTheDataSheet) {
+  // Data sheet: surge 1.24 m/s, sway 0.25, heave 0.39, yaw 0.10 rad/s at full thrust from rest.
+  const Vehicle v = load("vehicles/jiaolong.toml");
+  const VehicleModel model(v);
+  const double sheet[4] = {1.24, 0.25, 0.39, 0.10};
+  for (int dof = 0; dof < 4; ++dof) {
+    Vec4 tau = Vec4::Zero();
+    tau[dof] = v.thrusters.max[dof];
+    Plant plant(model, PlantSettings{}, Vec8::Zero());
+    plant.advance(tau, 200.0);
+    EXPECT_NEAR(plant.state()[dof], sheet[dof], 0.01) << "dof " << dof;
+  }
+}
+
+TEST(Plant, ThrustIsSaturatedAndLaggedFirstOrder) {
+  const Vehicle v = load("vehicles/jiaolong.toml");
+  const VehicleModel model(v);
+  Plant plant(model, PlantSettings{}, Vec8::Zero());
+  const double tau = v.thrusters.time_constant;
+  const Vec4 huge(1e7, -1e7, 1e7, -1e7);
+  plant.advance(huge, tau);
+  const Vec4 sat(v.thrusters.max[0], v.thrusters.min[1], v.thrusters.max[2], v.thrusters.min[3]);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_NEAR(plant.delivered_thrust()[i], sat[i] * (1.0 - std::exp(-1.0)), 1e-6 * std::abs(sat[i]));
+  }
+  plant.advance(huge, 20 * tau);
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(plant.delivered_thrust()[i], sat[i], 1e-6 * std::abs(sat[i]));
+}
+
+TEST(Plant, IdealThrustersDeliverTheSaturatedCommandAtOnce) {
+  const Vehicle v = load("vehicles/jiaolong.toml");
+  const VehicleModel model(v);
+  PlantSettings ps;
+  ps.thruster_lag = false;
+  Plant plant(model, ps, Vec8::Zero());
+  plant.advance(Vec4(100, 5000, -200, 0), 0.01);
+  EXPECT_EQ(plant.delivered_thrust(), Vec4(100, v.thrusters.max[1], -200, 0));
+}
+
+TEST(Plant, ThrusterFaultScalesOneDofFromItsTime) {
+  const Vehicle v = load("vehicles/jiaolong.toml");
+  const VehicleModel model(v);
+  PlantSettings ps;
+  ps.thruster_lag = false;
+  ps.fault = {kHeave, 1.0, 0.25};
+  Plant plant(model, ps, Vec8::Zero());
+  plant.advance(Vec4(0, 0, 1000, 0), 0.5);
+  EXPECT_DOUBLE_EQ(plant.delivered_thrust()[kHeave], 1000.0);
+  plant.advance(Vec4(0, 0, 1000, 0), 1.0);
+  EXPECT_DOUBLE_EQ(plant.delivered_thrust()[kHeave], 250.0);
+}
+
+TEST(Plant, AnUnpoweredVehicleIsCarriedByTheCurrent) {
+  const VehicleModel model(load("vehicles/jiaolong.toml"));
+  PlantSettings ps;
+  ps.current.before = Current::Zero();
+  ps.current.after = Current(0.2, 0.1, 0.0);
+  ps.current.step_time = 10.0;
+  Plant plant(model, ps, Vec8::Zero());
+  plant.advance(Vec4::Zero(), 10.0);
+  EXPECT_LE(plant.state().norm(), 1e-12);
+  plant.advance(Vec4::Zero(), 2000.0);  // surge: linear damping only at low speed, slow
+  const Vec8 f = model.derivative(plant.state(), Vec4::Zero(), ps.current.after);
+  EXPECT_NEAR(f[kXi], 0.2, 2e-3);
+  EXPECT_NEAR(f[kEta], 0.1, 2e-3);
+}
+
+TEST(Plant, MeasurementNoiseIsSeededWithTheGivenSpread) {
+  const VehicleModel model(load("vehicles/jiaolong.toml"));
+  PlantSettings ps;
+  ps.noise_std = Vec4(0.1, 0.0, 0.02, 0.001);
+  ps.seed = 42;
+  Plant a(model, ps, Vec8::Zero()), b(model, ps, Vec8::Zero());
+  Vec4 sum = Vec4::Zero(), sq = Vec4::Zero();
+  const int n = 20000;
+  for (int k = 0; k < n; ++k) {
+    const Vec4 ya = a.measure().y, yb = b.measure().y;
+    ASSERT_EQ(ya, yb);  // same seed, same sequence
+    sum += ya;
+    sq += ya.cwiseProduct(ya);
+  }
+  for (int i = 0; i < 4; ++i) {
+    const double sd = std::sqrt(sq[i] / n - std::pow(sum[i] / n, 2));
+    EXPECT_NEAR(sd, ps.noise_std[i], 0.03 * ps.noise_std[i] + 1e-15);
+  }
+}
+
+TEST(Plant, InvalidSettingsAreRefused) {
+  const VehicleModel model(load("vehicles/jiaolong.toml"));
+  PlantSettings ps;
+  ps.dt = 0.0;
+  EXPECT_THROW(Plant(model, ps, Vec8::Zero()), std::invalid_argument);
+  ps = {};
+  ps.noise_std[0] = -1;
+  EXPECT_THROW(Plant(model, ps, Vec8::Zero()), std::invalid_argument);
+  ps = {};
+  Vec8 x = Vec8::Zero();
+  x[0] = std::nan("");
+  EXPECT_THROW(Plant(model, ps, x), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace uuvmpc
