@@ -261,6 +261,18 @@ TEST(Hildreth, TextbookSettingsAndSweepCap) {
   EXPECT_EQ(solver.result().iterations, 1);
 }
 
+TEST(ActiveSet, IterationCapIsReported) {
+  ActiveSetSettings settings;
+  settings.max_iterations = 1;  // the box corner below needs two additions
+  ActiveSetSolver solver(2, 4, settings);
+  const MatrixXd H = 2.0 * MatrixXd::Identity(2, 2);
+  MatrixXd A(4, 2);
+  A << 1, 0, 0, 1, -1, 0, 0, -1;
+  EXPECT_EQ(solver.solve(H, vec({-4.0, 6.0}), A, VectorXd::Ones(4)), QpStatus::kMaxIterations);
+  EXPECT_EQ(solver.result().iterations, 1);
+  EXPECT_GT(solver.result().max_violation, 0.5);  // the second bound is still violated
+}
+
 TEST(ActiveSet, WorkingSetWarmStartAndReuse) {
   ActiveSetSettings settings;
   settings.warm_start = true;  // reuse the previous working set automatically
