@@ -1,0 +1,93 @@
+#ifndef EIGEN_RUNTIME_NO_MALLOC
+#define EIGEN_RUNTIME_NO_MALLOC
+#endif
+#include "uuvmpc/control/observer.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "uuvmpc/model/kinematics.hpp"
+
+namespace uuvmpc {
+
+void ObserverSettings::validate() const {
+  for (int i = 0; i < 4; ++i) {
+    if (!std::isfinite(measurement_weight(i)) || measurement_weight(i) <= 0.0) {
+      throw std::invalid_argument("observer: measurement_weight[" + std::to_string(i) + "] (" +
+                                  kOutputNames[i] + ") must be finite and > 0");
+    }
+  }
+  for (int i = 0; i < 8; ++i) {
+    if (!std::isfinite(process_weight(i)) || process_weight(i) <= 0.0) {
+      throw std::invalid_argument("observer: process_weight[" + std::to_string(i) + "] (" +
+                                  kStateNames[i] + ") must be finite and > 0");
+    }
+  }
+  if (gain_update != GainUpdate::kRiccatiStep && gain_update != GainUpdate::kSteadyState) {
+    throw std::invalid_argument("observer: gain_update must be kRiccatiStep or kSteadyState");
+  }
+}
+
+StateObserver::StateObserver(const ObserverSettings& settings) : settings_(settings) {
+  settings_.validate();
+  W_ = settings_.process_weight.asDiagonal();
+  V_ = settings_.measurement_weight.asDiagonal();
+}
+
+Mat48 StateObserver::output_matrix() noexcept {
+  Mat48 C = Mat48::Zero();
+  C.rightCols<4>().setIdentity();
+  return C;
+}
+
+bool StateObserver::recompute_steady_state(const DiscreteModel& model) noexcept {
+  if (!model.Ad.allFinite() || !model.Bd.allFinite() || !model.dd.allFinite()) return false;
+  const Mat8 At = model.Ad.transpose();
+  const Mat84 Ct = output_matrix().transpose();
+  Mat8 P;
+  const RiccatiResult res = solve_dare<8, 4>(At, Ct, W_, V_, P, 80, 1e-13);
+  if (!res.converged || res.residual > 1e-6) return false;
+  P_ = P;
+  K_ = dare_gain<8, 4>(At, Ct, V_, P_).transpose();
+  return true;
+}
+
+void StateObserver::reset(const Vec8& x0, const DiscreteModel& model) {
+  if (!x0.allFinite()) throw std::invalid_argument("observer: reset state x0 is not finite");
+  if (!recompute_steady_state(model)) {
+    throw std::runtime_error("observer: the Riccati equation for the reset model did not converge");
+  }
+  x_hat_ = x0;
+  innovation_.setZero();
+}
+
+ObserverStatus StateObserver::update(const DiscreteModel& model, const Vec4& u, const Vec4& y) noexcept {
+  if (!u.allFinite() || !y.allFinite()) return ObserverStatus::kInvalidInput;
+  if (!model.Ad.allFinite() || !model.Bd.allFinite() || !model.dd.allFinite()) {
+    return ObserverStatus::kNumericalError;
+  }
+  Vec4 e = y - x_hat_.tail<4>();
+  e(3) = wrap_angle(e(3));
+
+  Mat84 K = K_;
+  Mat8 P_next = P_;
+  if (settings_.gain_update == GainUpdate::kRiccatiStep) {
+    // Dual Riccati step: with A = Ad^T, B = C^T the control-form step gives
+    // K_dual = (V + C P C^T)^-1 C P Ad^T = K_ob^T and the predicted covariance.
+    const Mat8 At = model.Ad.transpose();
+    const Mat84 Ct = output_matrix().transpose();
+    Mat48 K_dual;
+    riccati_step<8, 4>(At, Ct, W_, V_, P_, P_next, K_dual);
+    K = K_dual.transpose();
+  }
+  const Vec8 x_next = model.Ad * x_hat_ + model.Bd * u + model.dd + K * e;
+  if (!x_next.allFinite() || !P_next.allFinite() || !K.allFinite()) return ObserverStatus::kNumericalError;
+  x_hat_ = x_next;
+  P_ = P_next;
+  K_ = K;
+  innovation_ = e;
+  return ObserverStatus::kOk;
+}
+
+}  // namespace uuvmpc

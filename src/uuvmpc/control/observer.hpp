@@ -1,0 +1,96 @@
+#pragma once
+// Full-state observer of the paper's eq. 11 on the 8-state discrete model (predictor form):
+//
+//   x^(k+1) = Ad x^(k) + Bd u(k) + dd + K_ob (y(k) - C x^(k)),   C = [0 I]  (y = [xi eta zeta psi])
+//
+// The heading component of the innovation is wrapped to (-pi, pi], so the estimate may carry an
+// unwrapped heading while the measurement is wrapped (or the other way round).
+//
+// The gain is the Kalman one-step predictor gain (the dual of LQR, Riccati equation solved by
+// control/riccati.hpp) for  x(k+1) = Ad x + Bd u + dd + w,  y = C x + v,  with cov v = V =
+// diag(measurement_weight) (the paper's R = diag(1e-4, 1e-5, 1e-4, 1e-6)) and cov w = W =
+// diag(process_weight):
+//   K_ob = Ad P C^T (C P C^T + V)^-1,   P+ = Ad P Ad^T - K_ob C P Ad^T + W.
+// Because the control model is re-linearised every sample, two gain policies exist:
+//   kRiccatiStep  (default) one covariance step per sample with the current (Ad, Bd): a
+//                 time-varying Kalman predictor; for a fixed model it converges to the
+//                 steady-state gain.
+//   kSteadyState  the DARE is solved once (at reset, or on recompute_steady_state()) and K_ob
+//                 is kept fixed.
+// Both start from the steady-state covariance of the model given to reset().
+#include "uuvmpc/control/riccati.hpp"
+#include "uuvmpc/model/discretise.hpp"
+#include "uuvmpc/model/types.hpp"
+
+namespace uuvmpc {
+
+enum class GainUpdate {
+  kRiccatiStep,  ///< one Riccati (Kalman covariance) step per sample with the current model
+  kSteadyState,  ///< DARE solved at reset / on request, gain held
+};
+
+enum class ObserverStatus {
+  kOk,
+  kInvalidInput,    ///< non-finite u or y: estimate held (not propagated)
+  kNumericalError,  ///< non-finite model or result: estimate and covariance held
+};
+
+/// Default process-noise weight (per state, per sample): velocities get 0.5 x the measurement
+/// weight of their DOF ((m/s)^2, (rad/s)^2), positions 1e-3 x; see docs/baselines.md.
+inline Vec8 default_observer_process_weight() {
+  Vec8 w;
+  w << 5e-5, 5e-6, 5e-5, 5e-7, 1e-7, 1e-8, 1e-7, 1e-9;
+  return w;
+}
+
+struct ObserverSettings {
+  /// V = diag(.): measurement noise covariance of [xi eta zeta psi] (m^2, rad^2), all > 0.
+  Vec4 measurement_weight{1e-4, 1e-5, 1e-4, 1e-6};
+  /// W = diag(.): process noise covariance of [u v w r xi eta zeta psi] per sample, all > 0.
+  Vec8 process_weight = default_observer_process_weight();
+  GainUpdate gain_update = GainUpdate::kRiccatiStep;
+  /// Throws std::invalid_argument naming the bad field (non-finite or <= 0 weight).
+  void validate() const;
+};
+
+class StateObserver {
+ public:
+  /// Validates the settings (std::invalid_argument).
+  explicit StateObserver(const ObserverSettings& settings);
+
+  /// Sets x^ = x0 and the covariance/gain to the steady state of `model` (DARE).
+  /// Throws std::runtime_error if the DARE does not converge (not real-time).
+  void reset(const Vec8& x0, const DiscreteModel& model);
+
+  /// Re-solves the DARE for `model` and installs the steady-state covariance and gain
+  /// (allocation-free; false, and nothing changed, if the DARE fails).
+  bool recompute_steady_state(const DiscreteModel& model) noexcept;
+
+  /// One sample of eq. 11: uses y(k), u(k) applied over [k, k+1) and the model of this sample;
+  /// afterwards estimate() is x^(k+1). No allocation.
+  ObserverStatus update(const DiscreteModel& model, const Vec4& u, const Vec4& y) noexcept;
+
+  /// Overwrites the estimate (e.g. re-initialising the positions); covariance untouched.
+  void set_estimate(const Vec8& x) noexcept { x_hat_ = x; }
+
+  [[nodiscard]] const Vec8& estimate() const noexcept { return x_hat_; }
+  [[nodiscard]] const Mat84& gain() const noexcept { return K_; }
+  [[nodiscard]] const Mat8& covariance() const noexcept { return P_; }
+  [[nodiscard]] const ObserverSettings& settings() const noexcept { return settings_; }
+  /// Innovation y - C x^ (heading wrapped) of the last successful update.
+  [[nodiscard]] const Vec4& innovation() const noexcept { return innovation_; }
+
+  /// C = [0 I] as a matrix.
+  [[nodiscard]] static Mat48 output_matrix() noexcept;
+
+ private:
+  ObserverSettings settings_;
+  Mat8 W_ = Mat8::Zero();
+  Mat4 V_ = Mat4::Zero();
+  Vec8 x_hat_ = Vec8::Zero();
+  Mat8 P_ = Mat8::Zero();
+  Mat84 K_ = Mat84::Zero();
+  Vec4 innovation_ = Vec4::Zero();
+};
+
+}  // namespace uuvmpc
