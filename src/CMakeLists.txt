@@ -13,7 +13,7 @@ uuvmpc_layer(model)
 uuvmpc_layer(qp)
 uuvmpc_layer(analysis)
 uuvmpc_layer(sim DEPS uuvmpc::model)
-uuvmpc_layer(control DEPS uuvmpc::model uuvmpc::qp)
+uuvmpc_layer(control DEPS uuvmpc::model uuvmpc::qp fmt::fmt)
 uuvmpc_layer(io DEPS uuvmpc::model uuvmpc::sim uuvmpc::control uuvmpc::qp uuvmpc::analysis
                      tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt)
 

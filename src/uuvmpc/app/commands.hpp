@@ -24,5 +24,6 @@ Vec4 parse_vec4(const std::string& text, const std::string& what);
 void add_vehicle_command(CLI::App& app);
 void add_model_command(CLI::App& app);
 void add_simulate_command(CLI::App& app);
+void add_qp_command(CLI::App& app);
 
 }  // namespace uuvmpc::app

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   uuvmpc::app::add_vehicle_command(app);
   uuvmpc::app::add_model_command(app);
   uuvmpc::app::add_simulate_command(app);
+  uuvmpc::app::add_qp_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -25,7 +26,11 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    fmt::print(stderr, "uuvmpc: error: {}\n", e.what());
+    if (argc > 1 && argv[1][0] != '-' && app.get_subcommands().empty()) {
+      fmt::print(stderr, "uuvmpc: error: unknown sub-command '{}' (see uuvmpc --help)\n", argv[1]);
+    } else {
+      fmt::print(stderr, "uuvmpc: error: {}\n", e.what());
+    }
     return 2;
   } catch (const uuvmpc::io::ConfigError& e) {
     fmt::print(stderr, "uuvmpc: error: {}\n", e.what());

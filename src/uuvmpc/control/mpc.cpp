@@ -1,0 +1,252 @@
+#include "uuvmpc/control/mpc.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "uuvmpc/model/kinematics.hpp"
+
+namespace uuvmpc {
+
+namespace {
+constexpr int kNy = 4;   // outputs xi eta zeta psi
+constexpr int kNu = 4;   // inputs Tx Ty Tz Mz
+constexpr int kNa = 12;  // augmented state: 8 increments + 4 outputs
+
+void require(bool ok, const char* field, const std::string& what) {
+  if (!ok) throw std::invalid_argument(fmt::format("mpc.{}: {}", field, what));
+}
+}  // namespace
+
+void MpcSettings::validate() const {
+  require(std::isfinite(Ts) && Ts > 0.0, "Ts", "sample time must be > 0 s");
+  require(Np >= 1 && Np <= 400, "Np", "prediction horizon must be in [1, 400] samples");
+  require(Nc >= 1 && Nc <= Np, "Nc", "control horizon must be in [1, Np]");
+  require(Nc <= 50, "Nc", "control horizon must be <= 50 samples");
+  require(Q.allFinite() && (Q.array() >= 0.0).all() && Q.maxCoeff() > 0.0, "Q",
+          "output weights must be finite, >= 0, and not all zero");
+  require(R.allFinite() && (R.array() > 0.0).all(), "R", "input-increment weights must be finite and > 0");
+  require(std::isfinite(thrust_margin) && thrust_margin > 0.0 && thrust_margin <= 1.0, "thrust_margin",
+          "must be in (0, 1]");
+  require(rate_limit.allFinite() && (rate_limit.array() >= 0.0).all(), "rate_limit", "must be finite and >= 0");
+  require(std::isfinite(rate_full_range_s) && rate_full_range_s > 0.0, "rate_full_range_s", "must be > 0 s");
+  require(hildreth.max_sweeps >= 1, "hildreth.max_sweeps", "must be >= 1");
+}
+
+MpcController::MpcController(const VehicleModel& model, const MpcSettings& settings)
+    : model_(model),
+      s_((settings.validate(), settings)),
+      observer_(settings.observer),
+      hildreth_(kNu * settings.Nc, 4 * kNu * settings.Nc, settings.hildreth),
+      active_set_(kNu * settings.Nc, 4 * kNu * settings.Nc) {
+  const ThrusterLimits& lim = model_.vehicle().thrusters;
+  u_min_ = s_.thrust_margin * lim.min;
+  u_max_ = s_.thrust_margin * lim.max;
+  for (int i = 0; i < kNu; ++i) {
+    const double rate = s_.rate_limit[i] > 0.0 ? s_.rate_limit[i] : (lim.max[i] - lim.min[i]) / s_.rate_full_range_s;
+    du_max_[i] = rate * s_.Ts;
+  }
+  const int np = s_.Np, nc = s_.Nc, n = kNu * nc;
+  F_ = Eigen::MatrixXd::Zero(kNy * np, kNa);
+  Phi_ = Eigen::MatrixXd::Zero(kNy * np, n);
+  QPhi_ = Eigen::MatrixXd::Zero(kNy * np, n);
+  E_ = Eigen::MatrixXd::Zero(n, n);
+  f_ = Eigen::VectorXd::Zero(n);
+  gamma_ = Eigen::VectorXd::Zero(4 * n);
+  err_ = Eigen::VectorXd::Zero(kNy * np);
+  xa_ = Eigen::VectorXd::Zero(kNa);
+  dU_ = Eigen::VectorXd::Zero(n);
+  lambda_prev_ = Eigen::VectorXd::Zero(4 * n);
+  CA_ = Eigen::MatrixXd::Zero(kNy, kNa);
+  markov_ = Eigen::MatrixXd::Zero(kNy, kNu * np);
+  Qbar_ = s_.Q.replicate(np, 1);
+  // Eq. 15: M = [-C2; C2; -I; I], C2 block lower-triangular of identities. Constant.
+  M_ = Eigen::MatrixXd::Zero(4 * n, n);
+  for (int i = 0; i < nc; ++i) {
+    for (int j = 0; j <= i; ++j) {
+      M_.block(kNu * i, kNu * j, kNu, kNu) = -Mat4::Identity();
+      M_.block(n + kNu * i, kNu * j, kNu, kNu) = Mat4::Identity();
+    }
+  }
+  M_.block(2 * n, 0, n, n) = -Eigen::MatrixXd::Identity(n, n);
+  M_.block(3 * n, 0, n, n) = Eigen::MatrixXd::Identity(n, n);
+  reset(Vec8::Zero(), Vec4::Zero());
+}
+
+void MpcController::discretise_at(const Vec8& x, DiscreteModel& out) const noexcept {
+  LpvModel lpv;
+  model_.lpv(x, lpv);
+  discretise_zoh<8, 4>(lpv.A, lpv.B, s_.Ts, out.Ad, out.Bd);
+  // d = B g (net buoyancy through the inverse mass matrix), so its ZOH is Bd g.
+  out.dd.noalias() = out.Bd * model_.restoring_forces();
+}
+
+void MpcController::reset(const Vec8& x0, const Vec4& u0) {
+  if (!x0.allFinite() || !u0.allFinite()) throw std::invalid_argument("mpc reset: state and command must be finite");
+  discretise_at(x0, fixed_model_);
+  model_d_ = fixed_model_;
+  observer_.reset(x0, fixed_model_);
+  x_prev_ = x0;
+  u_prev_ = u0.cwiseMax(u_min_).cwiseMin(u_max_);
+  lambda_prev_.setZero();
+  dU_.setZero();
+  hildreth_.clear_warm_start();
+  active_set_.clear_warm_start();
+}
+
+void MpcController::build_prediction(const DiscreteModel& md) noexcept {
+  // Eq. 6: Aa = [Am 0; Cm Am I], Ba = [Bm; Cm Bm], with Cm = [0 I4] picking the last 4 states.
+  Mat12 Aa = Mat12::Zero();
+  Aa.topLeftCorner<8, 8>() = md.Ad;
+  Aa.bottomLeftCorner<4, 8>() = md.Ad.bottomRows<4>();
+  Aa.bottomRightCorner<4, 4>().setIdentity();
+  Mat12x4 Ba;
+  Ba.topRows<8>() = md.Bd;
+  Ba.bottomRows<4>() = md.Bd.bottomRows<4>();
+  // Eq. 10: F stacks Ca Aa^i (i = 1..Np); the Markov blocks Ca Aa^k Ba (k = 0..Np-1) fill Phi.
+  Eigen::Matrix<double, 4, 12> CA = Eigen::Matrix<double, 4, 12>::Zero();
+  CA.rightCols<4>().setIdentity();  // Ca = [0 I]
+  for (int i = 0; i < s_.Np; ++i) {
+    markov_.block<4, 4>(0, kNu * i).noalias() = CA * Ba;
+    const Eigen::Matrix<double, 4, 12> next = CA * Aa;
+    CA = next;
+    F_.block<4, 12>(kNy * i, 0) = CA;
+  }
+  for (int i = 0; i < s_.Np; ++i) {
+    for (int j = 0; j < s_.Nc && j <= i; ++j) {
+      Phi_.block<4, 4>(kNy * i, kNu * j) = markov_.block<4, 4>(0, kNu * (i - j));
+    }
+  }
+}
+
+void MpcController::build_qp(const Eigen::Ref<const Eigen::VectorXd>& xa, const Vec4& reference,
+                             const Vec4& u_prev) noexcept {
+  const int n = kNu * s_.Nc;
+  // Eqs. 12-13: err = Rs - F x_a;  E = 2 (Phi^T Qbar Phi + Rbar);  f = -2 Phi^T Qbar err.
+  err_.noalias() = -F_ * xa;
+  for (int i = 0; i < s_.Np; ++i) err_.segment<4>(kNy * i) += reference;
+  QPhi_.noalias() = Qbar_.asDiagonal() * Phi_;
+  E_.noalias() = Phi_.transpose() * QPhi_;
+  for (int j = 0; j < s_.Nc; ++j) E_.diagonal().segment<4>(kNu * j) += s_.R;
+  E_ *= 2.0;
+  f_.noalias() = QPhi_.transpose() * err_;
+  f_ *= -2.0;
+  // Eq. 15: gamma = [-Umin + C1 u(k-1); Umax - C1 u(k-1); -dUmin; dUmax], dUmin = -dUmax.
+  for (int j = 0; j < s_.Nc; ++j) {
+    gamma_.segment<4>(kNu * j) = u_prev - u_min_;
+    gamma_.segment<4>(n + kNu * j) = u_max_ - u_prev;
+    gamma_.segment<4>(2 * n + kNu * j) = du_max_;
+    gamma_.segment<4>(3 * n + kNu * j) = du_max_;
+  }
+}
+
+bool MpcController::verified_optimal(const qp::QpResult& r) const noexcept {
+  // Hildreth's x(lambda) is stationary and lambda >= 0 by construction; what remains of the KKT
+  // conditions is primal feasibility and complementarity. Tolerances: thrust in N (1e-6 of the
+  // largest bound) and cost units (1e-9 of the cost scale).
+  const double gamma_scale = std::max(1.0, gamma_.cwiseAbs().maxCoeff());
+  return r.max_violation <= 1e-6 * gamma_scale && r.complementarity <= 1e-9 * std::max(1.0, std::abs(r.objective));
+}
+
+StepStatus MpcController::solve_qp(StepInfo& info) noexcept {
+  const int n = kNu * s_.Nc;
+  // Warm start: last sample's multipliers shifted one block forward in each of the four groups.
+  for (int g = 0; g < 4; ++g) {
+    auto block = lambda_prev_.segment(g * n, n);
+    for (int j = 0; j + 1 < s_.Nc; ++j) block.segment<4>(kNu * j) = block.segment<4>(kNu * (j + 1));
+    block.tail<4>().setZero();
+  }
+  qp::QpSolver* primary = s_.solver == QpSolverChoice::kHildreth ? static_cast<qp::QpSolver*>(&hildreth_)
+                                                                  : static_cast<qp::QpSolver*>(&active_set_);
+  primary->set_warm_start(lambda_prev_);
+  qp::QpStatus st = primary->solve(E_, f_, M_, gamma_);
+  const qp::QpResult* res = &primary->result();
+  info.qp_iterations = res->iterations;
+  StepStatus status = StepStatus::kOk;
+  // Hildreth's own "solved" may only mean "the multipliers stopped moving" (the textbook rule,
+  // which is scale-dependent): accept it only if the answer is verifiably optimal.
+  if (st == qp::QpStatus::kSolved && primary == &hildreth_ && !verified_optimal(*res)) {
+    st = qp::QpStatus::kMaxIterations;
+  }
+  if (st == qp::QpStatus::kMaxIterations && primary == &hildreth_) {
+    switch (s_.on_unconverged) {
+      case UnconvergedPolicy::kFallbackExact:
+        active_set_.set_warm_start(res->lambda);
+        st = active_set_.solve(E_, f_, M_, gamma_);
+        res = &active_set_.result();
+        info.qp_iterations += res->iterations;
+        status = StepStatus::kQpFallback;
+        break;
+      case UnconvergedPolicy::kApply:
+        status = StepStatus::kQpNotConverged;
+        st = qp::QpStatus::kSolved;  // applied below after clipping
+        break;
+      case UnconvergedPolicy::kHold:
+        info.qp_max_violation = res->max_violation;
+        dU_.setZero();
+        return StepStatus::kQpNotConverged;
+    }
+  }
+  info.qp_max_violation = res->max_violation;
+  info.active_constraints = res->active_constraints;
+  switch (st) {
+    case qp::QpStatus::kSolved:
+      dU_ = res->x;
+      lambda_prev_ = res->lambda;
+      return status;
+    case qp::QpStatus::kInfeasible:
+      return StepStatus::kQpInfeasible;
+    case qp::QpStatus::kMaxIterations:
+      return StepStatus::kQpNotConverged;
+    case qp::QpStatus::kInvalid:
+      return StepStatus::kNumericalError;
+  }
+  return StepStatus::kNumericalError;
+}
+
+StepResult MpcController::step(const Measurement& m, const Vec4& reference) noexcept {
+  StepResult out;
+  out.command = u_prev_;
+  if (!m.y.allFinite() || !reference.allFinite()) {
+    out.info.status = StepStatus::kInvalidInput;
+    return out;
+  }
+  const Vec8 xhat = observer_.estimate();
+  if (s_.linearisation == Linearisation::kTimeVariant) {
+    discretise_at(xhat, model_d_);
+  } else {
+    model_d_ = fixed_model_;
+  }
+  if (!model_d_.Ad.allFinite() || !model_d_.Bd.allFinite()) {
+    out.info.status = StepStatus::kNumericalError;
+    return out;
+  }
+  build_prediction(model_d_);
+  xa_.head<8>() = xhat - x_prev_;
+  xa_.tail<4>() = m.y;
+  // Heading: aim at the reference by the short way round.
+  Vec4 r = reference;
+  r[3] = m.y[3] + wrap_angle(reference[3] - m.y[3]);
+  build_qp(xa_, r, u_prev_);
+  const auto t_qp = std::chrono::steady_clock::now();
+  StepStatus status = solve_qp(out.info);
+  out.info.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_qp).count();
+  Vec4 u = u_prev_;
+  if (usable(status)) {
+    // Clipping only removes round-off (and a kApply answer's violation): the QP respects both.
+    const Vec4 du = dU_.head<4>().cwiseMax(-du_max_).cwiseMin(du_max_);
+    u = (u_prev_ + du).cwiseMax(u_min_).cwiseMin(u_max_);
+  }
+  if (observer_.update(model_d_, u, m.y) != ObserverStatus::kOk && status == StepStatus::kOk) {
+    status = StepStatus::kNumericalError;  // the command stands; the estimate was held
+  }
+  x_prev_ = xhat;
+  u_prev_ = u;
+  out.command = u;
+  out.info.status = status;
+  return out;
+}
+
+}  // namespace uuvmpc

@@ -1,0 +1,137 @@
+#pragma once
+// Constrained discrete-time MPC of the paper (eqs. 6-15, Liuping Wang's formulation), on the
+// time-variant model of eq. 5.
+//
+// Each sample k, with measurement y(k) = [xi eta zeta psi] and reference r:
+//  1. Re-linearise: the quasi-LPV A(x^), B at the observer's estimate x^(k) (eq. 5; or once, at
+//     reset, with Linearisation::kFixed) and discretise by exact ZOH over Ts -> Am, Bm.
+//  2. Augmented incremental model (eqs. 6-7), x_a(k) = [x^(k) - x^(k-1); y(k)]:
+//        Aa = [Am 0; Cm Am I],  Ba = [Bm; Cm Bm],  Ca = [0 I],  Cm = [0 I4] (positions, heading).
+//     The integrator on y gives offset-free tracking of constant references; constant terms of the
+//     model (net buoyancy) and constant disturbances (current) cancel in the increments.
+//  3. Prediction (eqs. 8-10): Y = F x_a + Phi dU over Np samples, dU over Nc samples:
+//        F = [Ca Aa; Ca Aa^2; ...; Ca Aa^Np],  Phi(i, j) = Ca Aa^(i-j) Ba  (i >= j, block lower-triangular).
+//  4. Cost (eq. 13, with a diagonal output weight Q, identity in the paper):
+//        J = (Rs - Y)^T Qbar (Rs - Y) + dU^T Rbar dU,  Rs = [1 ... 1]^T (x) r   (eq. 12)
+//     i.e. the QP  min 1/2 dU^T E dU + dU^T f,  E = 2 (Phi^T Qbar Phi + Rbar), f = -2 Phi^T Qbar (Rs - F x_a).
+//     Unconstrained optimum (eq. 14): dU = (Phi^T Qbar Phi + Rbar)^-1 Phi^T Qbar (Rs - F x_a).
+//  5. Constraints (eq. 15) over the control horizon, M dU <= gamma:
+//        M = [-C2; C2; -I; I],  gamma = [-Umin + C1 u(k-1); Umax - C1 u(k-1); -dUmin; dUmax]
+//     (C1 stacks identities, C2 is block lower-triangular of identities).
+//  6. Receding horizon: u(k) = u(k-1) + dU[0:4]; then the observer (eq. 11) predicts x^(k+1).
+//
+// The QP goes to Hildreth's procedure (the paper's) or the exact dual active-set solver. Hildreth
+// stops at a sweep cap; the default never applies an unconverged answer silently: it falls back to
+// the exact solver and says so in the step status (kQpFallback).
+#include <memory>
+#include <string>
+
+#include "uuvmpc/control/controller.hpp"
+#include "uuvmpc/control/observer.hpp"
+#include "uuvmpc/model/discretise.hpp"
+#include "uuvmpc/model/dynamics.hpp"
+#include "uuvmpc/qp/active_set.hpp"
+#include "uuvmpc/qp/hildreth.hpp"
+
+namespace uuvmpc {
+
+enum class QpSolverChoice { kHildreth, kActiveSet };
+enum class Linearisation { kTimeVariant, kFixed };
+/// What to do when Hildreth stops at its sweep cap.
+enum class UnconvergedPolicy {
+  kFallbackExact,  ///< re-solve with the active-set solver (status kQpFallback)
+  kApply,          ///< apply Hildreth's answer, clipped to the constraints (status kQpNotConverged)
+  kHold,           ///< hold the last command (status kQpNotConverged)
+};
+
+struct MpcSettings {
+  double Ts = 0.5;        ///< sample time, s
+  int Np = 40;            ///< prediction horizon, samples (>= 1)
+  int Nc = 4;             ///< control horizon, samples (1 <= Nc <= Np)
+  Vec4 Q = Vec4::Ones();  ///< output weights on [xi eta zeta psi] (paper: identity)
+  Vec4 R = Vec4(3e-5, 1e-5, 5e-6, 3e-5);  ///< Rbar per input [Tx Ty Tz Mz] (paper)
+  /// Thrust limits as fractions of the vehicle's [min, max] (1 = the full range).
+  double thrust_margin = 1.0;
+  /// Thrust-rate limit per DOF, N/s (N*m/s): dU limits are rate * Ts. <= 0 means: the vehicle's
+  /// range max - min covered in `rate_full_range_s`.
+  Vec4 rate_limit = Vec4::Zero();
+  double rate_full_range_s = 4.0;
+  QpSolverChoice solver = QpSolverChoice::kHildreth;
+  qp::HildrethSettings hildreth = {};
+  UnconvergedPolicy on_unconverged = UnconvergedPolicy::kFallbackExact;
+  Linearisation linearisation = Linearisation::kTimeVariant;
+  ObserverSettings observer = {};
+  /// Throws std::invalid_argument naming the field.
+  void validate() const;
+};
+
+class MpcController final : public Controller {
+ public:
+  /// Allocates every buffer for the horizons; throws std::invalid_argument on bad settings.
+  MpcController(const VehicleModel& model, const MpcSettings& settings);
+
+  [[nodiscard]] double sample_time() const noexcept override { return s_.Ts; }
+  [[nodiscard]] std::string_view name() const noexcept override { return "mpc"; }
+  void reset(const Vec8& x0, const Vec4& u0) override;
+  [[nodiscard]] StepResult step(const Measurement& m, const Vec4& reference) noexcept override;
+
+  // Inspection (tests, benchmarks, QP recording).
+  [[nodiscard]] const MpcSettings& settings() const noexcept { return s_; }
+  [[nodiscard]] const Vec8& estimate() const noexcept { return observer_.estimate(); }
+  [[nodiscard]] const Eigen::MatrixXd& F() const noexcept { return F_; }
+  [[nodiscard]] const Eigen::MatrixXd& Phi() const noexcept { return Phi_; }
+  [[nodiscard]] const Eigen::MatrixXd& qp_hessian() const noexcept { return E_; }
+  [[nodiscard]] const Eigen::VectorXd& qp_linear() const noexcept { return f_; }
+  [[nodiscard]] const Eigen::MatrixXd& qp_constraints() const noexcept { return M_; }
+  [[nodiscard]] const Eigen::VectorXd& qp_bounds() const noexcept { return gamma_; }
+  [[nodiscard]] const Eigen::VectorXd& augmented_state() const noexcept { return xa_; }
+  [[nodiscard]] const Eigen::VectorXd& last_move_sequence() const noexcept { return dU_; }
+  [[nodiscard]] Vec4 du_max() const noexcept { return du_max_; }
+  [[nodiscard]] Vec4 u_min() const noexcept { return u_min_; }
+  [[nodiscard]] Vec4 u_max() const noexcept { return u_max_; }
+
+  /// Steps 1-5 for a given model, augmented state and reference (public so that tests can check
+  /// the prediction and eq. 14 directly). No allocation.
+  void build_prediction(const DiscreteModel& model) noexcept;
+  void build_qp(const Eigen::Ref<const Eigen::VectorXd>& xa, const Vec4& reference, const Vec4& u_prev) noexcept;
+
+ private:
+  using Mat12 = Eigen::Matrix<double, 12, 12>;
+  using Mat12x4 = Eigen::Matrix<double, 12, 4>;
+  void discretise_at(const Vec8& x, DiscreteModel& out) const noexcept;
+  /// Solves the current QP with the configured policy; returns the status and sets dU_.
+  StepStatus solve_qp(StepInfo& info) noexcept;
+  /// Primal feasibility and complementarity of a Hildreth answer, to tolerances of this QP's scale.
+  [[nodiscard]] bool verified_optimal(const qp::QpResult& r) const noexcept;
+
+  const VehicleModel& model_;
+  MpcSettings s_;
+  StateObserver observer_;
+  qp::HildrethSolver hildreth_;
+  qp::ActiveSetSolver active_set_;
+
+  Vec4 u_min_, u_max_, du_max_;
+  Vec4 u_prev_ = Vec4::Zero();
+  Vec8 x_prev_ = Vec8::Zero();
+  DiscreteModel model_d_;  ///< discrete model used for this sample's prediction
+  DiscreteModel fixed_model_;
+  bool have_prev_ = false;
+
+  // Prediction and QP buffers, sized once.
+  Eigen::MatrixXd F_;      ///< 4Np x 12
+  Eigen::MatrixXd Phi_;    ///< 4Np x 4Nc
+  Eigen::MatrixXd QPhi_;   ///< Qbar Phi
+  Eigen::MatrixXd E_;      ///< 4Nc x 4Nc
+  Eigen::VectorXd f_;      ///< 4Nc
+  Eigen::MatrixXd M_;      ///< 16Nc x 4Nc (constant)
+  Eigen::VectorXd gamma_;  ///< 16Nc
+  Eigen::VectorXd Qbar_;   ///< 4Np
+  Eigen::VectorXd err_;    ///< Rs - F x_a, 4Np
+  Eigen::VectorXd xa_;     ///< 12
+  Eigen::VectorXd dU_;     ///< 4Nc
+  Eigen::VectorXd lambda_prev_;  ///< 16Nc, for the warm start
+  Eigen::MatrixXd CA_;     ///< 4 x 12 work
+  Eigen::MatrixXd markov_; ///< 4 x 4Np: Ca Aa^k Ba, k = 0..Np-1
+};
+
+}  // namespace uuvmpc

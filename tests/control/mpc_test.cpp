@@ -1,0 +1,224 @@
+// The MPC of the paper (control/mpc.hpp): prediction, eq. 14, constraints, closed loop, real time.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+
+#include "support/test_paths.hpp"
+#include "uuvmpc/control/mpc.hpp"
+#include "uuvmpc/io/vehicle_file.hpp"
+#include "uuvmpc/model/kinematics.hpp"
+#include "uuvmpc/sim/closed_loop.hpp"
+
+namespace uuvmpc {
+namespace {
+
+Vehicle jiaolong() { return io::load_vehicle(test::source_path("vehicles/jiaolong.toml")); }
+
+TEST(Mpc, PredictionMatchesTheAugmentedModelRolledForward) {
+  const VehicleModel model(jiaolong());
+  MpcSettings s;
+  s.Np = 12;
+  s.Nc = 3;
+  MpcController mpc(model, s);
+  Vec8 x;
+  x << 0.4, 0.1, -0.05, 0.02, 3, -2, 5, 0.6;
+  DiscreteModel md;
+  LpvModel lpv;
+  model.lpv(x, lpv);
+  discretise_zoh<8, 4>(lpv.A, lpv.B, s.Ts, md.Ad, md.Bd);
+  mpc.build_prediction(md);
+  Eigen::VectorXd xa(12);
+  xa << 0.01, -0.02, 0.005, 0.001, 0.2, 0.1, -0.03, 0.004, 3, -2, 5, 0.6;
+  Eigen::VectorXd dU = Eigen::VectorXd::LinSpaced(12, -50, 80);
+  const Eigen::VectorXd Y = mpc.F() * xa + mpc.Phi() * dU;
+  // Roll eqs. 6-7 forward by hand.
+  Vec8 dx = xa.head<8>();
+  Vec4 y = xa.tail<4>();
+  for (int i = 0; i < s.Np; ++i) {
+    const Vec4 du = i < s.Nc ? Vec4(dU.segment<4>(4 * i)) : Vec4::Zero();
+    dx = md.Ad * dx + md.Bd * du;
+    y += dx.tail<4>();
+    ASSERT_LE((Y.segment<4>(4 * i) - y).norm(), 1e-12 * (1 + y.norm())) << "sample " << i;
+  }
+}
+
+TEST(Mpc, UnconstrainedMoveEqualsEquation14) {
+  Vehicle v = jiaolong();
+  v.thrusters.max *= 1e4;  // limits far away: the QP's optimum is the unconstrained one
+  v.thrusters.min *= 1e4;
+  const VehicleModel model(v);
+  for (QpSolverChoice solver : {QpSolverChoice::kHildreth, QpSolverChoice::kActiveSet}) {
+    MpcSettings s;
+    s.solver = solver;
+    s.rate_limit = Vec4::Constant(1e9);
+    s.Q = Vec4(1.0, 2.0, 0.5, 3.0);
+    MpcController mpc(model, s);
+    Vec8 x0 = Vec8::Zero();
+    x0.tail<4>() << 1.0, -0.5, 2.0, 0.1;
+    const Vec4 u0(100, -20, 50, 10);
+    mpc.reset(x0, u0);
+    const Vec4 r(1.5, -0.2, 2.5, 0.3);
+    const StepResult res = mpc.step({0.0, x0.tail<4>()}, r);
+    ASSERT_EQ(res.info.status, StepStatus::kOk);
+    // Eq. 14 with the output weight: dU = (Phi' Qbar Phi + Rbar)^-1 Phi' Qbar (Rs - F x_a).
+    const Eigen::MatrixXd& Phi = mpc.Phi();
+    const Eigen::VectorXd Qbar = s.Q.replicate(s.Np, 1);
+    const Eigen::VectorXd Rbar = s.R.replicate(s.Nc, 1);
+    const Eigen::VectorXd Rs = r.replicate(s.Np, 1);
+    const Eigen::MatrixXd lhs = Phi.transpose() * Qbar.asDiagonal() * Phi + Eigen::MatrixXd(Rbar.asDiagonal());
+    const Eigen::VectorXd dU = lhs.ldlt().solve(Phi.transpose() * Qbar.asDiagonal() * (Rs - mpc.F() * mpc.augmented_state()));
+    EXPECT_LE((mpc.last_move_sequence() - dU).norm(), 1e-8 * dU.norm());
+    EXPECT_LE((res.command - (u0 + dU.head<4>())).norm(), 1e-8 * dU.head<4>().norm());
+    EXPECT_EQ(res.info.qp_iterations, 0);  // the unconstrained optimum is feasible: no sweep
+  }
+}
+
+TEST(Mpc, ConstraintRowsAreEquation15) {
+  const VehicleModel model(jiaolong());
+  MpcSettings s;
+  s.Nc = 3;
+  MpcController mpc(model, s);
+  const Eigen::MatrixXd& M = mpc.qp_constraints();
+  ASSERT_EQ(M.rows(), 48);
+  ASSERT_EQ(M.cols(), 12);
+  // C1 u(k-1) + C2 dU is the predicted input sequence: row block i of C2 sums dU blocks 0..i.
+  Eigen::VectorXd dU = Eigen::VectorXd::LinSpaced(12, 1, 12);
+  const Eigen::VectorXd Md = M * dU;
+  for (int i = 0; i < 3; ++i) {
+    Vec4 cumulative = Vec4::Zero();
+    for (int j = 0; j <= i; ++j) cumulative += dU.segment<4>(4 * j);
+    EXPECT_EQ(Vec4(Md.segment<4>(12 + 4 * i)), cumulative);
+    EXPECT_EQ(Vec4(Md.segment<4>(4 * i)), -cumulative);
+    EXPECT_EQ(Vec4(Md.segment<4>(36 + 4 * i)), Vec4(dU.segment<4>(4 * i)));
+  }
+}
+
+struct LoopCheck {
+  ClosedLoopResult result;
+  Vec4 du_max, u_min, u_max;
+};
+
+LoopCheck hover_run(const MpcSettings& s, const Current& current, double duration, const Vec4& target) {
+  static const VehicleModel model(jiaolong());
+  MpcController mpc(model, s);
+  mpc.reset(Vec8::Zero(), Vec4::Zero());
+  PlantSettings ps;
+  ps.current.before = current;
+  ps.current.after = current;
+  Plant plant(model, ps, Vec8::Zero());
+  ReferenceSchedule ref;
+  ref.initial = target;
+  LoopCheck out{run_closed_loop(plant, mpc, ref, duration), mpc.du_max(), mpc.u_min(), mpc.u_max()};
+  return out;
+}
+
+void expect_limits_respected(const LoopCheck& c) {
+  Vec4 prev = Vec4::Zero();
+  for (const LoggedSample& s : c.result.samples) {
+    for (int i = 0; i < 4; ++i) {
+      ASSERT_LE(s.command[i], c.u_max[i] * (1 + 1e-12)) << "t " << s.t;
+      ASSERT_GE(s.command[i], c.u_min[i] * (1 + 1e-12)) << "t " << s.t;
+      ASSERT_LE(std::abs(s.command[i] - prev[i]), c.du_max[i] * (1 + 1e-9)) << "rate, t " << s.t << " dof " << i;
+      ASSERT_LE(s.thrust[i], c.u_max[i] * (1 + 1e-12));
+      ASSERT_GE(s.thrust[i], c.u_min[i] * (1 + 1e-12));
+    }
+    prev = s.command;
+  }
+}
+
+TEST(Mpc, HoverTargetIsReachedWithinLimitsAndWithoutSteadyStateError) {
+  const Vec4 target(2.0, 1.0, 1.0, 10.0 * M_PI / 180.0);
+  const LoopCheck c = hover_run(MpcSettings{}, Current::Zero(), 150.0, target);
+  expect_limits_respected(c);
+  const LoggedSample& last = c.result.samples.back();
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(last.x[4 + i], target[i], 1e-3 * std::abs(target[i])) << "output " << i;
+  EXPECT_EQ(c.result.count(StepStatus::kQpInfeasible) + c.result.count(StepStatus::kNumericalError) +
+                c.result.count(StepStatus::kQpNotConverged),
+            0);
+}
+
+TEST(Mpc, TracksWithoutOffsetUnderAConstantCurrent) {
+  const Vec4 target(2.0, 1.0, 1.0, 0.2);
+  const LoopCheck c = hover_run(MpcSettings{}, Current(0.15, -0.1, 0.03), 300.0, target);
+  expect_limits_respected(c);
+  const LoggedSample& last = c.result.samples.back();
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(last.x[4 + i], target[i], 2e-3) << "output " << i;
+  // The current is held against by thrust, not by luck.
+  EXPECT_GT(std::abs(last.thrust[0]), 10.0);
+}
+
+TEST(Mpc, TextbookHildrethFallsBackToTheExactSolverAndSaysSo) {
+  MpcSettings s;
+  s.hildreth = qp::HildrethSettings::textbook();
+  const LoopCheck c = hover_run(s, Current::Zero(), 60.0, Vec4(2.0, 1.0, 1.0, 0.17));
+  expect_limits_respected(c);
+  EXPECT_GT(c.result.count(StepStatus::kQpFallback), 0);
+  EXPECT_EQ(c.result.count(StepStatus::kQpNotConverged), 0);
+}
+
+TEST(Mpc, HildrethAndActiveSetGiveTheSameClosedLoop) {
+  MpcSettings a, b;
+  a.solver = QpSolverChoice::kHildreth;
+  b.solver = QpSolverChoice::kActiveSet;
+  const Vec4 target(2.0, 1.0, 1.0, 0.17);
+  const LoopCheck ca = hover_run(a, Current::Zero(), 60.0, target), cb = hover_run(b, Current::Zero(), 60.0, target);
+  ASSERT_EQ(ca.result.samples.size(), cb.result.samples.size());
+  double worst = 0.0;
+  for (std::size_t k = 0; k < ca.result.samples.size(); ++k) {
+    worst = std::max(worst, (ca.result.samples[k].x - cb.result.samples[k].x).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LE(worst, 1e-5);
+}
+
+TEST(Mpc, StepAllocatesNothing) {
+  const VehicleModel model(jiaolong());
+  for (QpSolverChoice solver : {QpSolverChoice::kHildreth, QpSolverChoice::kActiveSet}) {
+    MpcSettings s;
+    s.solver = solver;
+    MpcController mpc(model, s);
+    mpc.reset(Vec8::Zero(), Vec4::Zero());
+    Measurement m;
+    const Vec4 r(2.0, 1.0, 1.0, 0.2);
+    Eigen::internal::set_is_malloc_allowed(false);
+    StepStatus worst = StepStatus::kOk;
+    for (int k = 0; k < 20; ++k) {  // constraints become active within these samples
+      m.t = 0.5 * k;
+      const StepResult res = mpc.step(m, r);
+      if (res.info.status != StepStatus::kOk) worst = res.info.status;
+    }
+    Eigen::internal::set_is_malloc_allowed(true);
+    EXPECT_EQ(worst, StepStatus::kOk);
+  }
+}
+
+TEST(Mpc, InvalidMeasurementHoldsTheLastCommand) {
+  const VehicleModel model(jiaolong());
+  MpcController mpc(model, MpcSettings{});
+  mpc.reset(Vec8::Zero(), Vec4(10, 0, 0, 0));
+  Measurement m;
+  m.y[2] = std::nan("");
+  const StepResult res = mpc.step(m, Vec4::Zero());
+  EXPECT_EQ(res.info.status, StepStatus::kInvalidInput);
+  EXPECT_EQ(res.command, Vec4(10, 0, 0, 0));
+  const StepResult res2 = mpc.step(Measurement{}, Vec4(0, 0, std::numeric_limits<double>::infinity(), 0));
+  EXPECT_EQ(res2.info.status, StepStatus::kInvalidInput);
+}
+
+TEST(Mpc, BadSettingsAreRefusedByName) {
+  const VehicleModel model(jiaolong());
+  MpcSettings s;
+  s.Nc = 50;
+  s.Np = 10;
+  try {
+    MpcController mpc(model, s);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("mpc.Nc"), std::string::npos);
+  }
+  s = {};
+  s.R[2] = 0.0;
+  EXPECT_THROW(MpcController(model, s), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace uuvmpc

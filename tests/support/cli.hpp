@@ -1,0 +1,26 @@
+#pragma once
+// Runs the uuvmpc command line (path from UUVMPC_CLI_PATH) and captures status and output.
+#include <array>
+#include <cstdio>
+#include <string>
+#include <sys/wait.h>
+
+namespace uuvmpc::test {
+
+struct CliRun {
+  int status = -1;
+  std::string out;  // stdout and stderr
+};
+
+inline CliRun run(const std::string& args) {
+  const std::string cmd = std::string(UUVMPC_CLI_PATH) + " " + args + " 2>&1";
+  CliRun r;
+  FILE* p = popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf{};
+  while (fgets(buf.data(), buf.size(), p)) r.out += buf.data();
+  const int raw = pclose(p);
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return r;
+}
+
+}  // namespace uuvmpc::test
