@@ -25,5 +25,6 @@ void add_vehicle_command(CLI::App& app);
 void add_model_command(CLI::App& app);
 void add_simulate_command(CLI::App& app);
 void add_qp_command(CLI::App& app);
+void add_qp_study_command(CLI::App& app);
 
 }  // namespace uuvmpc::app

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   uuvmpc::app::add_model_command(app);
   uuvmpc::app::add_simulate_command(app);
   uuvmpc::app::add_qp_command(app);
+  uuvmpc::app::add_qp_study_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
