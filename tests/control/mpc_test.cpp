@@ -179,15 +179,18 @@ TEST(Mpc, StepAllocatesNothing) {
     mpc.reset(Vec8::Zero(), Vec4::Zero());
     Measurement m;
     const Vec4 r(2.0, 1.0, 1.0, 0.2);
+    // Any allocation inside step() trips Eigen's assertion and aborts the test program.
     Eigen::internal::set_is_malloc_allowed(false);
-    StepStatus worst = StepStatus::kOk;
+    int unusable = 0, constrained = 0;
     for (int k = 0; k < 20; ++k) {  // constraints become active within these samples
       m.t = 0.5 * k;
       const StepResult res = mpc.step(m, r);
-      if (res.info.status != StepStatus::kOk) worst = res.info.status;
+      unusable += usable(res.info.status) ? 0 : 1;
+      constrained += res.info.active_constraints > 0 ? 1 : 0;
     }
     Eigen::internal::set_is_malloc_allowed(true);
-    EXPECT_EQ(worst, StepStatus::kOk);
+    EXPECT_EQ(unusable, 0);
+    EXPECT_GT(constrained, 0);  // the constrained (and fallback) paths were exercised too
   }
 }
 

@@ -47,8 +47,11 @@ enum class UnconvergedPolicy {
 struct MpcSettings {
   double Ts = 0.5;        ///< sample time, s
   int Np = 40;            ///< prediction horizon, samples (>= 1)
-  int Nc = 4;             ///< control horizon, samples (1 <= Nc <= Np)
-  Vec4 Q = Vec4::Ones();  ///< output weights on [xi eta zeta psi] (paper: identity)
+  int Nc = 5;             ///< control horizon, samples (1 <= Nc <= Np)
+  /// Output weights on [xi eta zeta psi] (m^-2, rad^-2). The paper prints Q = I; with its Rbar in
+  /// SI units (N) that gives a slow response with 6 % overshoot on this vehicle, so the default
+  /// is tuned (docs/mpc.md): heavier on heave/surge, heading weighted for its radian scale.
+  Vec4 Q = Vec4(200.0, 100.0, 200.0, 2000.0);
   Vec4 R = Vec4(3e-5, 1e-5, 5e-6, 3e-5);  ///< Rbar per input [Tx Ty Tz Mz] (paper)
   /// Thrust limits as fractions of the vehicle's [min, max] (1 = the full range).
   double thrust_margin = 1.0;
