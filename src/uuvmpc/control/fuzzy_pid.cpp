@@ -1,0 +1,156 @@
+#ifndef EIGEN_RUNTIME_NO_MALLOC
+#define EIGEN_RUNTIME_NO_MALLOC
+#endif
+#include "uuvmpc/control/fuzzy_pid.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "uuvmpc/model/kinematics.hpp"
+
+namespace uuvmpc {
+namespace {
+constexpr int NB = 0, NM = 1, NS = 2, ZO = 3, PS = 4, PM = 5, PB = 6;
+}  // namespace
+
+// Rows: e = NB .. PB; columns: de = NB .. PB.
+const FuzzyTable kFuzzyRulesKp{{
+    {PB, PB, PM, PM, PS, ZO, ZO},
+    {PB, PB, PM, PS, PS, ZO, NS},
+    {PM, PM, PM, PS, ZO, NS, NS},
+    {PM, PM, PS, ZO, NS, NM, NM},
+    {PS, PS, ZO, NS, NS, NM, NM},
+    {PS, ZO, NS, NM, NM, NM, NB},
+    {ZO, ZO, NM, NM, NM, NB, NB},
+}};
+const FuzzyTable kFuzzyRulesKi{{
+    {NB, NB, NM, NM, NS, ZO, ZO},
+    {NB, NB, NM, NS, NS, ZO, ZO},
+    {NB, NM, NS, NS, ZO, PS, PS},
+    {NM, NM, NS, ZO, PS, PM, PM},
+    {NM, NS, ZO, PS, PS, PM, PB},
+    {ZO, ZO, PS, PS, PM, PB, PB},
+    {ZO, ZO, PS, PM, PM, PB, PB},
+}};
+const FuzzyTable kFuzzyRulesKd{{
+    {PS, NS, NB, NB, NB, NM, PS},
+    {PS, NS, NB, NM, NM, NS, ZO},
+    {ZO, NS, NM, NM, NS, NS, ZO},
+    {ZO, NS, NS, NS, NS, NS, ZO},
+    {ZO, ZO, ZO, ZO, ZO, ZO, ZO},
+    {PB, NS, PS, PS, PS, PS, PB},
+    {PB, PM, PM, PM, PS, PS, PB},
+}};
+
+std::array<double, 7> fuzzy_memberships(double x) noexcept {
+  std::array<double, 7> mu{};
+  if (!std::isfinite(x)) x = 0.0;
+  x = std::clamp(x, -1.0, 1.0);
+  for (int i = 0; i < 7; ++i) {
+    const double c = (i - 3) / 3.0;
+    mu[i] = std::max(0.0, 1.0 - std::abs(x - c) * 3.0);
+  }
+  return mu;  // x clamped: NB = 1 for x <= -1, PB = 1 for x >= 1 (shoulders)
+}
+
+double fuzzy_infer(const FuzzyTable& table, double e_n, double de_n, FuzzyAnd conj) noexcept {
+  const auto me = fuzzy_memberships(e_n);
+  const auto md = fuzzy_memberships(de_n);
+  double num = 0.0, den = 0.0;
+  for (int i = 0; i < 7; ++i) {
+    if (me[i] <= 0.0) continue;
+    for (int j = 0; j < 7; ++j) {
+      if (md[j] <= 0.0) continue;
+      const double w = conj == FuzzyAnd::kMin ? std::min(me[i], md[j]) : me[i] * md[j];
+      num += w * (table[i][j] - 3) / 3.0;
+      den += w;
+    }
+  }
+  return den > 0.0 ? num / den : 0.0;
+}
+
+void FuzzyPidSettings::validate() const {
+  pid.validate();
+  for (int i = 0; i < 4; ++i) {
+    if (!std::isfinite(error_scale(i)) || error_scale(i) <= 0.0) {
+      throw std::invalid_argument("fuzzy-pid: error_scale[" + std::to_string(i) + "] must be finite and > 0");
+    }
+    if (!std::isfinite(error_rate_scale(i)) || error_rate_scale(i) <= 0.0) {
+      throw std::invalid_argument("fuzzy-pid: error_rate_scale[" + std::to_string(i) + "] must be finite and > 0");
+    }
+  }
+  const auto frac = [](double f, const char* name) {
+    if (!std::isfinite(f) || f < 0.0 || f > 1.0) {
+      throw std::invalid_argument(std::string("fuzzy-pid: ") + name + " must be in [0, 1]");
+    }
+  };
+  frac(kp_scale_fraction, "kp_scale_fraction");
+  frac(ki_scale_fraction, "ki_scale_fraction");
+  frac(kd_scale_fraction, "kd_scale_fraction");
+  if (conjunction != FuzzyAnd::kMin && conjunction != FuzzyAnd::kProduct) {
+    throw std::invalid_argument("fuzzy-pid: conjunction must be kMin or kProduct");
+  }
+}
+
+FuzzyPidController::FuzzyPidController(const Vehicle& vehicle, double Ts, const FuzzyPidSettings& settings)
+    : Ts_(Ts), settings_(settings), core_(vehicle.thrusters, Ts, settings.pid), gains_(settings.pid.gains) {
+  if (!std::isfinite(Ts) || Ts <= 0.0) throw std::invalid_argument("fuzzy-pid: sample time Ts must be > 0");
+  settings_.validate();
+}
+
+PidGains FuzzyPidController::gain_lower_bound() const noexcept {
+  const PidGains& g = settings_.pid.gains;
+  PidGains lo;
+  lo.kp = (g.kp * (1.0 - settings_.kp_scale_fraction)).cwiseMax(0.0);
+  lo.ki = (g.ki * (1.0 - settings_.ki_scale_fraction)).cwiseMax(0.0);
+  lo.kd = (g.kd * (1.0 - settings_.kd_scale_fraction)).cwiseMax(0.0);
+  return lo;
+}
+
+PidGains FuzzyPidController::gain_upper_bound() const noexcept {
+  const PidGains& g = settings_.pid.gains;
+  PidGains hi;
+  hi.kp = g.kp * (1.0 + settings_.kp_scale_fraction);
+  hi.ki = g.ki * (1.0 + settings_.ki_scale_fraction);
+  hi.kd = g.kd * (1.0 + settings_.kd_scale_fraction);
+  return hi;
+}
+
+void FuzzyPidController::reset(const Vec8& x0, const Vec4& u0) {
+  core_.reset(x0, u0);
+  last_ = core_.saturate(u0);
+  gains_ = settings_.pid.gains;
+  r_f_prev_ = core_.filtered_reference();
+}
+
+StepResult FuzzyPidController::step(const Measurement& m, const Vec4& reference) noexcept {
+  StepResult out;
+  if (!m.y.allFinite() || !reference.allFinite()) {
+    out.command = last_;
+    out.info.status = StepStatus::kInvalidInput;
+    return out;
+  }
+  core_.measure(m.y);
+  const Vec4 r_f = core_.filter_reference(reference);
+  Vec4 dr = r_f - r_f_prev_;
+  dr(3) = wrap_angle(dr(3));
+  r_f_prev_ = r_f;
+  const Vec4 e = PidCore::error(r_f, m.y);
+  const Vec4 de = dr / Ts_ - core_.rate();
+  const PidGains& g0 = settings_.pid.gains;
+  for (int i = 0; i < 4; ++i) {
+    const double en = std::clamp(e(i) / settings_.error_scale(i), -1.0, 1.0);
+    const double den = std::clamp(de(i) / settings_.error_rate_scale(i), -1.0, 1.0);
+    const FuzzyAnd c = settings_.conjunction;
+    gains_.kp(i) = std::max(0.0, g0.kp(i) * (1.0 + settings_.kp_scale_fraction * fuzzy_infer(kFuzzyRulesKp, en, den, c)));
+    gains_.ki(i) = std::max(0.0, g0.ki(i) * (1.0 + settings_.ki_scale_fraction * fuzzy_infer(kFuzzyRulesKi, en, den, c)));
+    gains_.kd(i) = std::max(0.0, g0.kd(i) * (1.0 + settings_.kd_scale_fraction * fuzzy_infer(kFuzzyRulesKd, en, den, c)));
+  }
+  out.command = core_.command(m.y, r_f, gains_);
+  last_ = out.command;
+  return out;
+}
+
+}  // namespace uuvmpc

@@ -1,0 +1,131 @@
+#ifndef EIGEN_RUNTIME_NO_MALLOC
+#define EIGEN_RUNTIME_NO_MALLOC
+#endif
+#include "uuvmpc/control/lqr.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "uuvmpc/control/riccati.hpp"
+#include "uuvmpc/model/kinematics.hpp"
+
+namespace uuvmpc {
+
+DiscreteModel discretise_vehicle(const VehicleModel& model, const Vec8& x, double Ts) noexcept {
+  LpvModel lpv;
+  model.lpv(x, lpv);
+  Eigen::Matrix<double, 8, 5> B5;
+  B5.leftCols<4>() = lpv.B;
+  B5.col(4) = lpv.d;
+  Eigen::Matrix<double, 8, 5> Bd5;
+  DiscreteModel dm;
+  discretise_zoh<8, 5>(lpv.A, B5, Ts, dm.Ad, Bd5);
+  dm.Bd = Bd5.leftCols<4>();
+  dm.dd = Bd5.col(4);
+  return dm;
+}
+
+void LqrSettings::validate() const {
+  for (int i = 0; i < 8; ++i) {
+    if (!std::isfinite(state_weight(i)) || state_weight(i) < 0.0) {
+      throw std::invalid_argument("lqr: state_weight[" + std::to_string(i) + "] (" + kStateNames[i] +
+                                  ") must be finite and >= 0");
+    }
+  }
+  for (int i = 0; i < 4; ++i) {
+    if (!std::isfinite(integral_weight(i)) || integral_weight(i) <= 0.0) {
+      throw std::invalid_argument("lqr: integral_weight[" + std::to_string(i) + "] (" + kOutputNames[i] +
+                                  ") must be finite and > 0");
+    }
+    if (!std::isfinite(input_weight(i)) || input_weight(i) <= 0.0) {
+      throw std::invalid_argument("lqr: input_weight[" + std::to_string(i) + "] (" + kThrustNames[i] +
+                                  ") must be finite and > 0");
+    }
+  }
+  for (int i = 0; i < 4; ++i) {
+    if (!std::isfinite(reference_filter_time(i)) || reference_filter_time(i) < 0.0) {
+      throw std::invalid_argument("lqr: reference_filter_time[" + std::to_string(i) + "] must be finite and >= 0");
+    }
+  }
+  if (riccati_max_iterations <= 0) throw std::invalid_argument("lqr: riccati_max_iterations must be > 0");
+  if (!(riccati_tolerance > 0.0 && riccati_tolerance <= 1e-3)) {
+    throw std::invalid_argument("lqr: riccati_tolerance must be in (0, 1e-3]");
+  }
+  observer.validate();
+}
+
+LqrController::LqrController(const VehicleModel& model, double Ts, const LqrSettings& settings)
+    : model_(model), Ts_(Ts), settings_(settings), observer_(settings.observer) {
+  if (!std::isfinite(Ts) || Ts <= 0.0) throw std::invalid_argument("lqr: sample time Ts must be > 0");
+  settings_.validate();
+  Q_.diagonal().head<8>() = settings_.state_weight;
+  Q_.diagonal().tail<4>() = settings_.integral_weight;
+  R_ = settings_.input_weight.asDiagonal();
+}
+
+void LqrController::reset(const Vec8& x0, const Vec4& u0) {
+  observer_.reset(x0, discretise_vehicle(model_, x0, Ts_));
+  const ThrusterLimits& lim = model_.vehicle().thrusters;
+  last_ = u0.cwiseMax(lim.min).cwiseMin(lim.max);
+  q_.setZero();
+  K_.setZero();
+  r_f_ = x0.tail<4>();
+}
+
+StepResult LqrController::step(const Measurement& m, const Vec4& reference) noexcept {
+  StepResult out;
+  out.command = last_;
+  if (!m.y.allFinite() || !reference.allFinite()) {
+    out.info.status = StepStatus::kInvalidInput;
+    return out;
+  }
+  Vec4 dr = reference - r_f_;
+  dr(3) = wrap_angle(dr(3));
+  for (int i = 0; i < 4; ++i) r_f_(i) += Ts_ / (settings_.reference_filter_time(i) + Ts_) * dr(i);
+  const Vec8& xh = observer_.estimate();
+  const DiscreteModel dm = discretise_vehicle(model_, xh, Ts_);
+
+  using Mat12 = Eigen::Matrix<double, 12, 12>;
+  using Mat124 = Eigen::Matrix<double, 12, 4>;
+  Mat12 A = Mat12::Identity();
+  A.topLeftCorner<8, 8>() = dm.Ad;
+  A.block<4, 4>(8, 4) = Mat4::Identity() * Ts_;
+  Mat124 B = Mat124::Zero();
+  B.topRows<8>() = dm.Bd;
+
+  riccati_ = solve_dare<12, 4>(A, B, Q_, R_, P_, settings_.riccati_max_iterations, settings_.riccati_tolerance);
+  if (!riccati_.converged || !(riccati_.residual < 1e-6)) {
+    out.info.status = StepStatus::kNumericalError;
+    (void)observer_.update(dm, last_, m.y);  // keep estimating with the held command
+    return out;
+  }
+  K_ = dare_gain<12, 4>(A, B, R_, P_);
+
+  Eigen::Matrix<double, 12, 1> z;
+  z.head<4>() = xh.head<4>();
+  z.segment<4>(4) = xh.tail<4>() - r_f_;
+  z(7) = wrap_angle(z(7));
+  z.tail<4>() = q_;
+  const Vec4 u = -K_ * z;
+  const ThrusterLimits& lim = model_.vehicle().thrusters;
+  const Vec4 u_sat = u.cwiseMax(lim.min).cwiseMin(lim.max);
+  if (!u_sat.allFinite()) {
+    out.info.status = StepStatus::kNumericalError;
+    (void)observer_.update(dm, last_, m.y);
+    return out;
+  }
+  const bool saturated = (u_sat - u).cwiseAbs().maxCoeff() > 0.0;
+  if (!saturated) {
+    Vec4 e = m.y - r_f_;
+    e(3) = wrap_angle(e(3));
+    q_ += Ts_ * e;
+  }
+  const ObserverStatus os = observer_.update(dm, u_sat, m.y);
+  out.command = u_sat;
+  last_ = u_sat;
+  out.info.status = os == ObserverStatus::kOk ? StepStatus::kOk : StepStatus::kNumericalError;
+  return out;
+}
+
+}  // namespace uuvmpc

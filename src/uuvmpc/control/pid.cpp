@@ -1,0 +1,153 @@
+#ifndef EIGEN_RUNTIME_NO_MALLOC
+#define EIGEN_RUNTIME_NO_MALLOC
+#endif
+#include "uuvmpc/control/pid.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "uuvmpc/model/kinematics.hpp"
+
+namespace uuvmpc {
+namespace {
+
+void check_vec(const Vec4& v, const char* field, double lo, bool lo_open, double hi = INFINITY) {
+  for (int i = 0; i < 4; ++i) {
+    const double x = v(i);
+    const bool ok = std::isfinite(x) && (lo_open ? x > lo : x >= lo) && x <= hi;
+    if (!ok) {
+      throw std::invalid_argument(std::string("pid: ") + field + "[" + std::to_string(i) + "] (" +
+                                  kOutputNames[i] + ") = " + std::to_string(x) + " must be finite and " +
+                                  (lo_open ? "> " : ">= ") + std::to_string(lo) +
+                                  (std::isfinite(hi) ? " and <= " + std::to_string(hi) : std::string()));
+    }
+  }
+}
+
+}  // namespace
+
+PidGains pid_pole_placement(const VehicleModel& model, const Vec4& omega) {
+  const Vehicle& v = model.vehicle();
+  const Mat4& M = model.mass_matrix();
+  const Vec4 d(-v.hydro.Xu, -v.hydro.Yv, -v.hydro.Zw, -v.hydro.Nr);
+  PidGains g;
+  for (int i = 0; i < 4; ++i) {
+    const double m = M(i, i), w = omega(i);
+    g.kp(i) = 3.0 * m * w * w;
+    g.ki(i) = m * w * w * w;
+    g.kd(i) = std::max(0.0, 3.0 * m * w - d(i));
+  }
+  return g;
+}
+
+PidGains default_pid_gains() {
+  // pid_pole_placement(jiaolong.toml, omega = [0.2 0.2 0.25 0.25] rad/s); docs/baselines.md.
+  PidGains g;
+  g.kp << 3456.0, 6780.0, 10593.75, 29718.75;
+  g.ki << 230.4, 452.0, 882.8125, 2476.5625;
+  g.kd << 17069.0, 32870.0, 41475.0, 110025.0;
+  return g;
+}
+
+void PidSettings::validate() const {
+  check_vec(gains.kp, "gains.kp", 0.0, false);
+  check_vec(gains.ki, "gains.ki", 0.0, false);
+  check_vec(gains.kd, "gains.kd", 0.0, false);
+  check_vec(derivative_filter_time, "derivative_filter_time", 0.0, false);
+  check_vec(reference_filter_time, "reference_filter_time", 0.0, false);
+  check_vec(tracking_time, "tracking_time", 0.0, true);
+}
+
+PidCore::PidCore(const ThrusterLimits& limits, double Ts, const PidSettings& settings)
+    : limits_(limits), Ts_(Ts), Tf_(settings.derivative_filter_time), Tr_(settings.reference_filter_time),
+      Tt_(settings.tracking_time) {}
+
+void PidCore::reset(const Vec8& x0, const Vec4& u0) noexcept {
+  y_prev_ = x0.tail<4>();
+  have_prev_ = true;
+  r_f_ = x0.tail<4>();
+  have_ref_ = true;
+  const Mat4 R1 = rotation_4dof(x0(kPsi));
+  rate_ = R1 * x0.head<4>();
+  integral_ = R1 * saturate(u0);  // bumpless: the integral carries the last command
+}
+
+Vec4 PidCore::saturate(const Vec4& tau) const noexcept {
+  return tau.cwiseMax(limits_.min).cwiseMin(limits_.max);
+}
+
+void PidCore::measure(const Vec4& y) noexcept {
+  if (!have_prev_) {
+    y_prev_ = y;
+    have_prev_ = true;
+  }
+  Vec4 dy = y - y_prev_;
+  dy(3) = wrap_angle(dy(3));
+  for (int i = 0; i < 4; ++i) {
+    const double a = Tf_(i) / (Tf_(i) + Ts_);
+    rate_(i) = a * rate_(i) + (1.0 - a) * dy(i) / Ts_;
+  }
+  y_prev_ = y;
+}
+
+Vec4 PidCore::error(const Vec4& reference, const Vec4& y) noexcept {
+  Vec4 e = reference - y;
+  e(3) = wrap_angle(e(3));
+  return e;
+}
+
+const Vec4& PidCore::filter_reference(const Vec4& reference) noexcept {
+  if (!have_ref_) {
+    r_f_ = reference;
+    have_ref_ = true;
+    return r_f_;
+  }
+  Vec4 dr = reference - r_f_;
+  dr(3) = wrap_angle(dr(3));
+  for (int i = 0; i < 4; ++i) {
+    const double a = Ts_ / (Tr_(i) + Ts_);
+    r_f_(i) += a * dr(i);
+  }
+  return r_f_;
+}
+
+Vec4 PidCore::command(const Vec4& y, const Vec4& r_f, const PidGains& g) noexcept {
+  const Vec4 e = error(r_f, y);
+  const Vec4 F = g.kp.cwiseProduct(e) + integral_ - g.kd.cwiseProduct(rate_);
+  const Mat4 R1 = rotation_4dof(y(3));
+  const Vec4 tau = saturate(R1.transpose() * F);
+  const Vec4 F_sat = R1 * tau;
+  for (int i = 0; i < 4; ++i) {
+    integral_(i) += Ts_ * (g.ki(i) * e(i) + (F_sat(i) - F(i)) / Tt_(i));
+  }
+  return tau;
+}
+
+PidController::PidController(const Vehicle& vehicle, double Ts, const PidSettings& settings)
+    : Ts_(Ts), settings_(settings), core_(vehicle.thrusters, Ts, settings) {
+  if (!std::isfinite(Ts) || Ts <= 0.0) throw std::invalid_argument("pid: sample time Ts must be > 0");
+  settings_.validate();
+}
+
+void PidController::reset(const Vec8& x0, const Vec4& u0) {
+  core_.reset(x0, u0);
+  last_ = core_.saturate(u0);
+}
+
+StepResult PidController::step(const Measurement& m, const Vec4& reference) noexcept {
+  StepResult out;
+  if (!m.y.allFinite() || !reference.allFinite()) {
+    out.command = last_;
+    out.info.status = StepStatus::kInvalidInput;
+    return out;
+  }
+  core_.measure(m.y);
+  const Vec4& r_f = core_.filter_reference(reference);
+  out.command = core_.command(m.y, r_f, settings_.gains);
+  last_ = out.command;
+  return out;
+}
+
+}  // namespace uuvmpc

@@ -1,0 +1,97 @@
+#pragma once
+// PID baseline (docs/baselines.md): one PID per output DOF [xi eta zeta psi] on the measured
+// position/heading, heading error wrapped to (-pi, pi].
+//
+//   e      = r - y                                   (e_psi wrapped)
+//   r_f    = first-order filter of r (time constant Tr, heading filtered on the wrapped increment)
+//   e      = r_f - y        (the controller acts on the filtered reference)
+//   P      = Kp e
+//   D      = -Kd y'_f,      y'_f = first-order filtered difference quotient of y (time constant Tf)
+//   I     += Ts (Ki e + (F_sat - F) / Tt)             (back-calculation anti-windup, tracking time Tt)
+//   F      = P + I + D       (earth-frame demand: X, Y forces, Z force, N moment)
+//   tau    = R1(psi)^T F     (eq. 3: earth-frame horizontal force into the body frame)
+//   tau_sat = clamp(tau, thrust limits),  F_sat = R1(psi) tau_sat
+// The reference prefilter 1/(Tr s + 1) with Tr = Ti = Kp/Ki cancels the set-point zero of the PI
+// part exactly (it is then the I-PD / set-point-weight-0 form); Tr = 0 is the textbook PID.
+#include <string_view>
+
+#include "uuvmpc/control/controller.hpp"
+#include "uuvmpc/model/dynamics.hpp"
+#include "uuvmpc/model/vehicle.hpp"
+
+namespace uuvmpc {
+
+/// Gains per DOF [xi eta zeta psi] (N/m, N/(m s), N s/m; N m/rad, ...).
+struct PidGains {
+  Vec4 kp = Vec4::Zero();
+  Vec4 ki = Vec4::Zero();
+  Vec4 kd = Vec4::Zero();
+};
+
+/// Pole placement on the 1-DOF linearised mass-damper  m_eff s^2 + d s  (m_eff with added mass,
+/// d the linear damping): closed loop (derivative on measurement) m s^3 + (d + Kd) s^2 + Kp s + Ki
+/// placed at a triple pole -omega: Kp = 3 m w^2, Ki = m w^3, Kd = max(0, 3 m w - d).
+PidGains pid_pole_placement(const VehicleModel& model, const Vec4& omega);
+
+/// Defaults tuned for vehicles/jiaolong.toml (pole placement, omega below, checked in simulation).
+PidGains default_pid_gains();
+
+struct PidSettings {
+  PidGains gains = default_pid_gains();
+  Vec4 derivative_filter_time{1.0, 1.0, 1.0, 1.0};  ///< Tf, s (>= 0; 0 = raw difference)
+  Vec4 reference_filter_time{15.0, 15.0, 12.0, 12.0}; ///< Tr, s (>= 0; 0 = off); = Kp/Ki
+  Vec4 tracking_time{5.0, 5.0, 5.0, 5.0};           ///< Tt of the back-calculation, s (> 0)
+  /// Throws std::invalid_argument naming the bad field.
+  void validate() const;
+};
+
+/// The PID law shared by PidController and FuzzyPidController (gains given per step).
+class PidCore {
+ public:
+  PidCore(const ThrusterLimits& limits, double Ts, const PidSettings& settings);
+  void reset(const Vec8& x0, const Vec4& u0) noexcept;
+  /// Updates the filtered measurement derivative (earth frame); call once per sample first.
+  void measure(const Vec4& y) noexcept;
+  /// Filtered dy/dt, earth frame [xi' eta' zeta' psi'].
+  [[nodiscard]] const Vec4& rate() const noexcept { return rate_; }
+  /// e = r - y with the heading wrapped.
+  [[nodiscard]] static Vec4 error(const Vec4& reference, const Vec4& y) noexcept;
+  /// Advances the reference prefilter by one sample and returns r_f.
+  const Vec4& filter_reference(const Vec4& reference) noexcept;
+  [[nodiscard]] const Vec4& filtered_reference() const noexcept { return r_f_; }
+  /// The law above with the given gains and the filtered reference r_f (from filter_reference);
+  /// returns the saturated body-frame command and updates the integral.
+  [[nodiscard]] Vec4 command(const Vec4& y, const Vec4& r_f, const PidGains& gains) noexcept;
+  [[nodiscard]] const Vec4& integral() const noexcept { return integral_; }
+  [[nodiscard]] Vec4 saturate(const Vec4& tau) const noexcept;
+
+ private:
+  ThrusterLimits limits_;
+  double Ts_;
+  Vec4 Tf_, Tr_, Tt_;
+  Vec4 r_f_ = Vec4::Zero();
+  bool have_ref_ = false;
+  Vec4 y_prev_ = Vec4::Zero();
+  Vec4 rate_ = Vec4::Zero();
+  Vec4 integral_ = Vec4::Zero();
+  bool have_prev_ = false;
+};
+
+class PidController final : public Controller {
+ public:
+  /// Throws std::invalid_argument for Ts <= 0 or bad settings.
+  PidController(const Vehicle& vehicle, double Ts, const PidSettings& settings = {});
+  [[nodiscard]] double sample_time() const noexcept override { return Ts_; }
+  [[nodiscard]] std::string_view name() const noexcept override { return "pid"; }
+  void reset(const Vec8& x0, const Vec4& u0) override;
+  [[nodiscard]] StepResult step(const Measurement& m, const Vec4& reference) noexcept override;
+  [[nodiscard]] const PidSettings& settings() const noexcept { return settings_; }
+
+ private:
+  double Ts_;
+  PidSettings settings_;
+  PidCore core_;
+  Vec4 last_ = Vec4::Zero();
+};
+
+}  // namespace uuvmpc

@@ -1,0 +1,222 @@
+#ifndef EIGEN_RUNTIME_NO_MALLOC
+#define EIGEN_RUNTIME_NO_MALLOC
+#endif
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "uuvmpc/analysis/step_metrics.hpp"
+#include "uuvmpc/control/fuzzy_pid.hpp"
+#include "uuvmpc/control/lqr.hpp"
+#include "uuvmpc/control/pid.hpp"
+#include "uuvmpc/io/vehicle_file.hpp"
+#include "uuvmpc/sim/closed_loop.hpp"
+
+namespace uuvmpc {
+namespace {
+
+const VehicleModel& jiaolong() {
+  static const VehicleModel model(io::load_vehicle(std::string(UUVMPC_SOURCE_DIR) + "/vehicles/jiaolong.toml"));
+  return model;
+}
+
+constexpr double kTs = 0.2;
+
+std::unique_ptr<Controller> make(const std::string& kind) {
+  if (kind == "pid") return std::make_unique<PidController>(jiaolong().vehicle(), kTs);
+  if (kind == "fuzzy-pid") return std::make_unique<FuzzyPidController>(jiaolong().vehicle(), kTs);
+  return std::make_unique<LqrController>(jiaolong(), kTs);
+}
+
+struct RunLog {
+  ClosedLoopResult result;
+  bool within_limits = true;
+};
+
+RunLog run(Controller& c, const Vec4& target, double duration, const Vec4& noise = Vec4::Zero()) {
+  PlantSettings ps;
+  ps.noise_std = noise;
+  Plant plant(jiaolong(), ps, Vec8::Zero());
+  c.reset(Vec8::Zero(), Vec4::Zero());
+  ReferenceSchedule ref;
+  ref.steps.push_back({0.0, target});
+  RunLog r{run_closed_loop(plant, c, ref, duration), true};
+  const ThrusterLimits& lim = jiaolong().vehicle().thrusters;
+  for (const LoggedSample& s : r.result.samples) {
+    for (int i = 0; i < 4; ++i) {
+      if (s.command(i) > lim.max(i) || s.command(i) < lim.min(i)) r.within_limits = false;
+    }
+  }
+  return r;
+}
+
+StepMetrics metrics(const RunLog& r, int out, double target) {
+  std::vector<double> t, y;
+  for (const LoggedSample& s : r.result.samples) {
+    t.push_back(s.t);
+    y.push_back(s.x(4 + out));
+  }
+  StepMetricsSettings ms;
+  ms.final_window_s = 20.0;
+  return compute_step_metrics(t, y, 0.0, 0.0, target, ms);
+}
+
+class Baseline : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(Baseline, NameMatches) { EXPECT_EQ(make(GetParam())->name(), GetParam()); }
+
+TEST_P(Baseline, DepthStep) {
+  auto c = make(GetParam());
+  Vec4 target = Vec4::Zero();
+  target(2) = 1.0;
+  const RunLog r = run(*c, target, 120.0);
+  EXPECT_TRUE(r.within_limits);
+  EXPECT_EQ(r.result.count(StepStatus::kOk), static_cast<int>(r.result.samples.size()) - 1);
+  const StepMetrics m = metrics(r, 2, 1.0);
+  EXPECT_LT(m.steady_state_error_pct, 1.0);
+  ASSERT_TRUE(m.settling_time_s.has_value());
+  if (GetParam() != "lqr") {
+    EXPECT_LT(m.overshoot_pct, 5.0);
+    EXPECT_LT(*m.settling_time_s, 60.0);
+  }
+}
+
+TEST_P(Baseline, HeadingStep) {
+  auto c = make(GetParam());
+  Vec4 target = Vec4::Zero();
+  target(3) = 20.0 * M_PI / 180.0;
+  const RunLog r = run(*c, target, 120.0);
+  EXPECT_TRUE(r.within_limits);
+  const StepMetrics m = metrics(r, 3, target(3));
+  EXPECT_LT(m.steady_state_error_pct, 1.0);
+  ASSERT_TRUE(m.settling_time_s.has_value());
+  EXPECT_LT(m.overshoot_pct, 5.0);
+  EXPECT_LT(*m.settling_time_s, 60.0);
+}
+
+TEST_P(Baseline, NoisyDepthStepStaysWithinLimits) {
+  auto c = make(GetParam());
+  Vec4 target = Vec4::Zero();
+  target(2) = 1.0;
+  const RunLog r = run(*c, target, 120.0, Vec4(0.01, 0.003, 0.01, 0.001));
+  EXPECT_TRUE(r.within_limits);
+  EXPECT_LT(metrics(r, 2, 1.0).steady_state_error_pct, 1.0);
+}
+
+TEST_P(Baseline, NanMeasurementHoldsLastCommand) {
+  auto c = make(GetParam());
+  c->reset(Vec8::Zero(), Vec4::Zero());
+  Measurement m;
+  Vec4 ref(0.0, 0.0, 1.0, 0.2);
+  StepResult last;
+  for (int k = 0; k < 5; ++k) {
+    m.t = k * kTs;
+    last = c->step(m, ref);
+  }
+  ASSERT_EQ(last.info.status, StepStatus::kOk);
+  m.y(2) = std::nan("");
+  const StepResult bad = c->step(m, ref);
+  EXPECT_EQ(bad.info.status, StepStatus::kInvalidInput);
+  EXPECT_EQ(bad.command, last.command);
+  m.y(2) = 0.0;
+  ref(0) = INFINITY;
+  const StepResult bad2 = c->step(m, ref);
+  EXPECT_EQ(bad2.info.status, StepStatus::kInvalidInput);
+  EXPECT_EQ(bad2.command, last.command);
+}
+
+TEST_P(Baseline, StepDoesNotAllocate) {
+  auto c = make(GetParam());
+  c->reset(Vec8::Zero(), Vec4::Zero());
+  Measurement m;
+  m.y << 0.1, -0.1, 0.2, 0.05;
+  const Vec4 ref(1.0, 1.0, 1.0, 0.3);
+  StepResult r1, r2;
+  Eigen::internal::set_is_malloc_allowed(false);
+  r1 = c->step(m, ref);
+  r2 = c->step(m, ref);
+  Eigen::internal::set_is_malloc_allowed(true);
+  EXPECT_EQ(r1.info.status, StepStatus::kOk);
+  EXPECT_EQ(r2.info.status, StepStatus::kOk);
+}
+
+INSTANTIATE_TEST_SUITE_P(All, Baseline, ::testing::Values("pid", "fuzzy-pid", "lqr"));
+
+TEST(Lqr, ReachesHoverOffset) {
+  LqrController c(jiaolong(), kTs);
+  const Vec4 target(2.0, 1.0, 1.0, 20.0 * M_PI / 180.0);
+  const RunLog r = run(c, target, 150.0);
+  EXPECT_TRUE(r.within_limits);
+  for (int i = 0; i < 4; ++i) {
+    const StepMetrics m = metrics(r, i, target(i));
+    EXPECT_LT(m.steady_state_error_pct, 1.0) << kOutputNames[i];
+    EXPECT_LT(m.overshoot_pct, 15.0) << kOutputNames[i];
+  }
+  EXPECT_TRUE(c.last_riccati().converged);
+}
+
+TEST(FuzzyPid, GainsStayWithinDocumentedBounds) {
+  FuzzyPidController c(jiaolong().vehicle(), kTs);
+  const PidGains lo = c.gain_lower_bound(), hi = c.gain_upper_bound();
+  PlantSettings ps;
+  ps.noise_std << 0.01, 0.003, 0.01, 0.001;
+  Plant plant(jiaolong(), ps, Vec8::Zero());
+  c.reset(Vec8::Zero(), Vec4::Zero());
+  const Vec4 ref(1.0, -1.0, 1.0, 0.35);
+  bool varied = false;
+  for (int k = 0; k < 400; ++k) {
+    const StepResult s = c.step(plant.measure(), ref);
+    ASSERT_EQ(s.info.status, StepStatus::kOk);
+    const PidGains& g = c.current_gains();
+    for (int i = 0; i < 4; ++i) {
+      EXPECT_GE(g.kp(i), lo.kp(i) - 1e-9);
+      EXPECT_LE(g.kp(i), hi.kp(i) + 1e-9);
+      EXPECT_GE(g.ki(i), lo.ki(i) - 1e-9);
+      EXPECT_LE(g.ki(i), hi.ki(i) + 1e-9);
+      EXPECT_GE(g.kd(i), lo.kd(i) - 1e-9);
+      EXPECT_LE(g.kd(i), hi.kd(i) + 1e-9);
+    }
+    if ((g.kp - c.settings().pid.gains.kp).norm() > 1.0) varied = true;
+    plant.advance(s.command, kTs);
+  }
+  EXPECT_TRUE(varied);
+}
+
+TEST(FuzzyPid, InferenceAtCornersAndCentre) {
+  EXPECT_NEAR(fuzzy_infer(kFuzzyRulesKp, 0.0, 0.0, FuzzyAnd::kMin), 0.0, 1e-12);   // ZO/ZO -> ZO
+  EXPECT_NEAR(fuzzy_infer(kFuzzyRulesKp, -5.0, -5.0, FuzzyAnd::kMin), 1.0, 1e-12); // NB/NB -> PB
+  EXPECT_NEAR(fuzzy_infer(kFuzzyRulesKi, -1.0, -1.0, FuzzyAnd::kProduct), -1.0, 1e-12);
+  const auto mu = fuzzy_memberships(0.5);
+  double sum = 0.0;
+  for (double v : mu) sum += v;
+  EXPECT_NEAR(sum, 1.0, 1e-12);
+}
+
+TEST(Baselines, SettingsValidationNamesField) {
+  PidSettings p;
+  p.gains.kd(2) = -1.0;
+  try {
+    PidController c(jiaolong().vehicle(), kTs, p);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("gains.kd[2]"), std::string::npos) << e.what();
+  }
+  LqrSettings l;
+  l.input_weight(1) = 0.0;
+  try {
+    LqrController c(jiaolong(), kTs, l);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("input_weight[1]"), std::string::npos) << e.what();
+  }
+  FuzzyPidSettings f;
+  f.kp_scale_fraction = 2.0;
+  EXPECT_THROW(FuzzyPidController(jiaolong().vehicle(), kTs, f), std::invalid_argument);
+  EXPECT_THROW(PidController(jiaolong().vehicle(), 0.0), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace uuvmpc
