@@ -20,3 +20,5 @@ uuvmpc_layer(io DEPS uuvmpc::model uuvmpc::sim uuvmpc::control uuvmpc::qp uuvmpc
 file(GLOB app_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/uuvmpc/app/*.cpp)
 add_executable(uuvmpc ${app_sources})
 target_link_libraries(uuvmpc PRIVATE uuvmpc::io CLI11::CLI11 uuvmpc_warnings)
+# Where `uuvmpc paper` finds scenarios/ by default (the source tree; --scenarios overrides).
+target_compile_definitions(uuvmpc PRIVATE UUVMPC_DATA_DIR="${PROJECT_SOURCE_DIR}")

@@ -26,5 +26,7 @@ void add_model_command(CLI::App& app);
 void add_simulate_command(CLI::App& app);
 void add_qp_command(CLI::App& app);
 void add_qp_study_command(CLI::App& app);
+void add_run_command(CLI::App& app);
+void add_paper_command(CLI::App& app);
 
 }  // namespace uuvmpc::app

@@ -1,6 +1,7 @@
 #include "uuvmpc/io/config_reader.hpp"
 
 #include <cmath>
+#include <algorithm>
 #include <filesystem>
 
 #include <fmt/format.h>
@@ -130,6 +131,20 @@ std::vector<double> TableReader::numbers(std::string_view key, Range range, std:
   out.reserve(arr->size());
   for (std::size_t i = 0; i < arr->size(); ++i) {
     out.push_back(to_number((*arr)[i], fmt::format("{}[{}]", key, i), range));
+  }
+  return out;
+}
+
+std::vector<std::string> TableReader::strings(std::string_view key, const std::vector<std::string>& allowed) {
+  const toml::node* n = get(key);
+  const toml::array* arr = n ? n->as_array() : nullptr;
+  const std::string what = fmt::format("must be a non-empty array of strings among {}", fmt::join(allowed, ", "));
+  if (!arr || arr->empty()) fail(key, what);
+  std::vector<std::string> out;
+  for (const auto& item : *arr) {
+    const auto s = item.value_exact<std::string>();
+    if (!s || std::find(allowed.begin(), allowed.end(), *s) == allowed.end()) fail(key, what);
+    out.push_back(*s);
   }
   return out;
 }

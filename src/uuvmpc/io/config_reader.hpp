@@ -65,6 +65,8 @@ class TableReader {
   [[nodiscard]] Vec4 vec4_or(std::string_view key, const Vec4& fallback, Range range);
   /// An array of numbers of any length (at least min_size), each in range.
   [[nodiscard]] std::vector<double> numbers(std::string_view key, Range range, std::size_t min_size = 1);
+  /// A non-empty array of strings, each one of `allowed`.
+  [[nodiscard]] std::vector<std::string> strings(std::string_view key, const std::vector<std::string>& allowed);
   /// A sub-table; required or optional.
   [[nodiscard]] TableReader table(std::string_view key);
   [[nodiscard]] std::optional<TableReader> table_if(std::string_view key);

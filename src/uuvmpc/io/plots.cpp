@@ -1,0 +1,85 @@
+#include "uuvmpc/io/plots.hpp"
+
+#include <cstdlib>
+#include <filesystem>
+
+#include <fmt/format.h>
+
+#include "uuvmpc/io/output_files.hpp"
+
+namespace uuvmpc::io {
+namespace {
+
+// Columns of trajectory.csv (1-based for gnuplot): t=1, xi..psi = 6..9, Tx..Mz = 10..13, ref_* = 14..17.
+constexpr int kOutputColumn = 6, kThrustColumn = 10, kReferenceColumn = 14;
+constexpr const char* kOutputLabels[4] = {"xi (m)", "eta (m)", "zeta, depth (m)", "psi (deg)"};
+constexpr const char* kThrustLabels[4] = {"Tx (N)", "Ty (N)", "Tz (N)", "Mz (N m)"};
+
+std::string quoted(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("''") : std::string(1, c);
+  return q + "'";
+}
+
+std::string column(int col, int output) {
+  return output == 3 ? fmt::format("(${}*180/pi)", col) : fmt::format("{}", col);
+}
+
+bool run_gnuplot(const std::string& png, const std::string& script) {
+  const std::string path = png + ".gp";
+  write_text_file(path, script);
+  const int rc = std::system(fmt::format("gnuplot {} >/dev/null 2>&1", quoted(path)).c_str());
+  std::error_code ec;
+  std::filesystem::remove(path, ec);
+  return rc == 0 && std::filesystem::exists(png);
+}
+
+std::string header(const std::string& png, int panels, const std::string& title) {
+  return fmt::format(
+      "set terminal pngcairo size 1000,{} font ',10'\nset output {}\nset datafile separator ','\n"
+      "set key top right\nset grid\nset multiplot layout {},1 title {}\n",
+      260 * panels + 60, quoted(png), panels, quoted(title));
+}
+
+}  // namespace
+
+bool gnuplot_available() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
+
+bool plot_outputs(const std::string& png, const std::string& title, const std::vector<Curve>& curves,
+                  const std::vector<int>& outputs) {
+  std::string s = header(png, static_cast<int>(outputs.size()), title);
+  for (std::size_t p = 0; p < outputs.size(); ++p) {
+    const int o = outputs[p];
+    s += fmt::format("set ylabel {}\n", quoted(kOutputLabels[o]));
+    s += p + 1 == outputs.size() ? "set xlabel 'time (s)'\n" : "unset xlabel\n";
+    s += "plot ";
+    for (std::size_t c = 0; c < curves.size(); ++c) {
+      s += fmt::format("{} every ::1 using 1:{} with lines lw 2 title {}, ", quoted(curves[c].csv),
+                       column(kOutputColumn + o, o), quoted(curves[c].label));
+    }
+    s += fmt::format("{} every ::1 using 1:{} with lines dt 2 lc rgb 'black' title 'reference'\n",
+                     quoted(curves.front().csv), column(kReferenceColumn + o, o));
+  }
+  s += "unset multiplot\n";
+  return run_gnuplot(png, s);
+}
+
+bool plot_thrusts(const std::string& png, const std::string& title, const std::vector<Curve>& curves,
+                  const ThrusterLimits& limits) {
+  std::string s = header(png, 4, title);
+  for (int i = 0; i < 4; ++i) {
+    s += fmt::format("set ylabel {}\n", quoted(kThrustLabels[i]));
+    s += i == 3 ? "set xlabel 'time (s)'\n" : "unset xlabel\n";
+    s += fmt::format("set yrange [{}:{}]\nplot ", 1.15 * limits.min[i], 1.15 * limits.max[i]);
+    for (const Curve& c : curves) {
+      s += fmt::format("{} every ::1 using 1:{} with lines lw 2 title {}, ", quoted(c.csv), kThrustColumn + i,
+                       quoted(c.label));
+    }
+    s += fmt::format("{:g} with lines dt 3 lc rgb 'red' title 'limits', {:g} with lines dt 3 lc rgb 'red' notitle\n",
+                     limits.max[i], limits.min[i]);
+  }
+  s += "unset multiplot\n";
+  return run_gnuplot(png, s);
+}
+
+}  // namespace uuvmpc::io

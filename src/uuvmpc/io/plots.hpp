@@ -1,0 +1,28 @@
+#pragma once
+// Figures (PNG) drawn by gnuplot from the trajectory CSV files. gnuplot is optional at run time:
+// without it the figures are skipped with a note, never a failure.
+#include <string>
+#include <vector>
+
+#include "uuvmpc/model/vehicle.hpp"
+
+namespace uuvmpc::io {
+
+/// True if a `gnuplot` executable is on the PATH.
+bool gnuplot_available();
+
+struct Curve {
+  std::string label;
+  std::string csv;  ///< trajectory.csv with reference columns
+};
+
+/// Outputs against references (one panel per output in `outputs`, indices into xi eta zeta psi)
+/// for one or more runs; psi in degrees. Returns false if gnuplot failed.
+bool plot_outputs(const std::string& png, const std::string& title, const std::vector<Curve>& curves,
+                  const std::vector<int>& outputs);
+
+/// Delivered thrusts against the vehicle's limits, one panel per DOF.
+bool plot_thrusts(const std::string& png, const std::string& title, const std::vector<Curve>& curves,
+                  const ThrusterLimits& limits);
+
+}  // namespace uuvmpc::io
