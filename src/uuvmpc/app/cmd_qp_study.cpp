@@ -153,10 +153,15 @@ std::vector<RecordedQp> record(const VehicleModel& model, const MpcSettings& set
   return qps;
 }
 
-Stats evaluate(const Configuration& c, const std::vector<RecordedQp>& qps, const Vec4& du_max, int nc) {
+/// Statistics over all QPs, and over those with an active constraint at the exact optimum.
+struct Evaluation {
+  Stats all, active;
+};
+
+Evaluation evaluate(const Configuration& c, const std::vector<RecordedQp>& qps, const Vec4& du_max, int nc) {
   using Clock = std::chrono::steady_clock;
-  Stats st;
-  if (qps.empty()) return st;
+  Evaluation ev;
+  if (qps.empty()) return ev;
   const Eigen::Index n = qps.front().H.rows(), m = qps.front().A.rows();
   std::unique_ptr<qp::QpSolver> solver;
   if (c.solver == "hildreth") {
@@ -173,33 +178,38 @@ Stats evaluate(const Configuration& c, const std::vector<RecordedQp>& qps, const
     if (c.warm && have_previous) solver->set_warm_start(shifted(previous_lambda, nc));
     const auto t0 = Clock::now();
     const qp::QpStatus status = solver->solve(q.H, q.f, q.A, q.b);
-    st.time_sum_s += std::chrono::duration<double>(Clock::now() - t0).count();
+    const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     const qp::QpResult& r = solver->result();
-    ++st.qps;
-    if (status == qp::QpStatus::kInvalid || status == qp::QpStatus::kInfeasible) {
-      ++st.infeasible_or_invalid;
-      have_previous = false;
-      continue;
-    }
-    previous_lambda = r.lambda;
-    have_previous = true;
-    if (r.active_constraints > 0) ++st.with_active;
-    if (status == qp::QpStatus::kMaxIterations) ++st.cap_hit;
-    const double e_all = scaled_error(r.x, q.x_exact, du_max, n);
-    const double e_first = scaled_error(r.x, q.x_exact, du_max, 4);
-    if (status == qp::QpStatus::kSolved) {
-      ++st.solved;
-      if (e_all > kOptimalTolerance) ++st.solved_not_optimal;
-    }
-    if (e_first > kVisibleError) ++st.visible;
-    st.first_move_error.push_back(e_first);
-    st.move_error.push_back(e_all);
-    st.iterations.push_back(r.iterations);
-    st.max_violation = std::max(st.max_violation, r.max_violation);
-    st.objective_excess_max =
-        std::max(st.objective_excess_max, (r.objective - q.objective_exact) / std::max(1.0, std::abs(q.objective_exact)));
+    const bool usable_answer = status != qp::QpStatus::kInvalid && status != qp::QpStatus::kInfeasible;
+    const double e_all = usable_answer ? scaled_error(r.x, q.x_exact, du_max, n) : 0.0;
+    const double e_first = usable_answer ? scaled_error(r.x, q.x_exact, du_max, 4) : 0.0;
+    auto add = [&](Stats& st) {
+      ++st.qps;
+      st.time_sum_s += seconds;
+      if (!usable_answer) {
+        ++st.infeasible_or_invalid;
+        return;
+      }
+      if (r.active_constraints > 0) ++st.with_active;
+      if (status == qp::QpStatus::kMaxIterations) ++st.cap_hit;
+      if (status == qp::QpStatus::kSolved) {
+        ++st.solved;
+        if (e_all > kOptimalTolerance) ++st.solved_not_optimal;
+      }
+      if (e_first > kVisibleError) ++st.visible;
+      st.first_move_error.push_back(e_first);
+      st.move_error.push_back(e_all);
+      st.iterations.push_back(r.iterations);
+      st.max_violation = std::max(st.max_violation, r.max_violation);
+      st.objective_excess_max = std::max(st.objective_excess_max, (r.objective - q.objective_exact) /
+                                                                      std::max(1.0, std::abs(q.objective_exact)));
+    };
+    add(ev.all);
+    if (q.active_exact > 0) add(ev.active);
+    have_previous = usable_answer;
+    if (usable_answer) previous_lambda = r.lambda;
   }
-  return st;
+  return ev;
 }
 
 nlohmann::json stats_json(const Configuration& c, const Stats& s) {
@@ -258,6 +268,21 @@ std::vector<Configuration> configurations() {
   return out;
 }
 
+void print_table(const nlohmann::json& results) {
+  fmt::print("{:<24} {:>5} {:>6} {:>7} {:>7} {:>11} {:>10} {:>10} {:>5} {:>9} {:>8} {:>8} {:>8}\n", "configuration",
+             "QPs", "active", "cap hit", "solved", "solved!=opt", "1st max", "1st med", ">1%", "max viol", "iter med",
+             "iter max", "mean us");
+  for (const auto& r : results) {
+    fmt::print("{:<24} {:>5} {:>6} {:>7} {:>7} {:>11} {:>10.2e} {:>10.2e} {:>5} {:>9.2e} {:>8} {:>8} {:>8.1f}\n",
+               r["name"].get<std::string>(), r["qps"].get<int>(), r["with_active_constraints"].get<int>(),
+               r["cap_hit"].get<int>(), r["solved"].get<int>(), r["solved_not_optimal"].get<int>(),
+               r["first_move_error_max"].get<double>(), r["first_move_error_median"].get<double>(),
+               r["first_move_error_over_1pct"].get<int>(), r["max_violation"].get<double>(),
+               r["iterations_median"].get<double>(), r["iterations_max"].get<int>(),
+               r["solve_time_mean_us"].get<double>());
+  }
+}
+
 }  // namespace
 
 void add_qp_study_command(CLI::App& app) {
@@ -314,12 +339,13 @@ void add_qp_study_command(CLI::App& app) {
       }
     }
 
-    const std::vector<Configuration> configs = configurations();
-    nlohmann::json results = nlohmann::json::array();
-    std::vector<Stats> stats;
-    for (const Configuration& c : configs) {
-      stats.push_back(evaluate(c, qps, du_max, settings.Nc));
-      results.push_back(stats_json(c, stats.back()));
+    nlohmann::json results = nlohmann::json::array(), results_active = nlohmann::json::array();
+    for (const Configuration& c : configurations()) {
+      const Evaluation ev = evaluate(c, qps, du_max, settings.Nc);
+      nlohmann::json r = stats_json(c, ev.all);
+      results_active.push_back(stats_json(c, ev.active));
+      r["on_qps_with_active_constraints"] = results_active.back();
+      results.push_back(std::move(r));
     }
 
     const Eigen::Index n = qps.front().H.rows(), m = qps.front().A.rows();
@@ -360,18 +386,9 @@ void add_qp_study_command(CLI::App& app) {
                "{:.1f}\nerrors: |x - x*| / dU limit of the DOF (first move = dU[0:4]); solved!=opt: 'solved' but some "
                "entry off by > {:g}\n\n",
                qps.size(), with_active_exact, du_max[0], du_max[1], du_max[2], du_max[3], kOptimalTolerance);
-    fmt::print("{:<24} {:>5} {:>6} {:>7} {:>7} {:>10} {:>11} {:>11} {:>6} {:>10} {:>8} {:>8} {:>9}\n", "configuration",
-               "QPs", "active", "cap hit", "solved", "solved!=opt", "1st max", "1st median", ">1%", "max viol",
-               "iter med", "iter max", "mean us");
-    for (const auto& r : results) {
-      fmt::print("{:<24} {:>5} {:>6} {:>7} {:>7} {:>10} {:>11.3e} {:>11.3e} {:>6} {:>10.3e} {:>8} {:>8} {:>9.1f}\n",
-                 r["name"].get<std::string>(), r["qps"].get<int>(), r["with_active_constraints"].get<int>(),
-                 r["cap_hit"].get<int>(), r["solved"].get<int>(), r["solved_not_optimal"].get<int>(),
-                 r["first_move_error_max"].get<double>(), r["first_move_error_median"].get<double>(),
-                 r["first_move_error_over_1pct"].get<int>(), r["max_violation"].get<double>(),
-                 r["iterations_median"].get<double>(), r["iterations_max"].get<int>(),
-                 r["solve_time_mean_us"].get<double>());
-    }
+    print_table(results);
+    fmt::print("\nthe {} QPs with an active constraint at the exact optimum only:\n", with_active_exact);
+    print_table(results_active);
     fmt::print("\nreference (active set, cold): {} not solved, max violation {:.2e}, stationarity {:.2e}, "
                "complementarity {:.2e} (relative); loop's applied dU vs reference: {:.2e}\n",
                ref_not_solved, ref_violation, ref_stationarity, ref_complementarity, applied_error);
