@@ -171,7 +171,8 @@ void add_paper_command(CLI::App& app) {
       }
     }
     fmt::print("{}", tables);
-    const StepMetricsSettings defs_settings;
+    StepMetricsSettings defs_settings;  // the scenarios share their metric settings
+    defs_settings.final_window_s = scenarios[0].final_window_s;
     std::string defs;
     for (const std::string& d : step_metric_definitions(defs_settings)) defs += "- " + d + "\n";
     fmt::print("Definitions:\n{}", defs);

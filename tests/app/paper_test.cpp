@@ -1,0 +1,59 @@
+// `uuvmpc run` and `uuvmpc paper` end to end, and the README's results table is what
+// `uuvmpc paper` prints today.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "support/cli.hpp"
+#include "support/test_paths.hpp"
+
+namespace {
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+TEST(PaperCommand, ReadmeResultsTableIsWhatPaperPrintsToday) {
+  const auto dir = std::filesystem::temp_directory_path() / "uuvmpc-paper-test";
+  std::filesystem::remove_all(dir);
+  const auto r = uuvmpc::test::run("paper --no-plots --out " + dir.string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  const std::string tables = slurp(dir / "tables.md");
+  ASSERT_FALSE(tables.empty());
+  EXPECT_NE(r.out.find(tables), std::string::npos);  // printed as written
+  EXPECT_TRUE(std::filesystem::exists(dir / "report.md"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "hover" / "lqr" / "trajectory.csv"));
+  const std::string readme = slurp(uuvmpc::test::source_path("README.md"));
+  EXPECT_NE(readme.find(tables), std::string::npos)
+      << "README.md's results table differs from `uuvmpc paper`; paste build's tables.md into README.md";
+}
+
+TEST(RunCommand, WritesTrajectoryWithReferencesAndMetrics) {
+  const auto dir = std::filesystem::temp_directory_path() / "uuvmpc-run-test";
+  std::filesystem::remove_all(dir);
+  const auto r = uuvmpc::test::run("run " + uuvmpc::test::source_path("scenarios/depth.toml") +
+                                   " --controller pid --no-plots --out " + dir.string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("depth with pid"), std::string::npos) << r.out;
+  std::ifstream csv(dir / "trajectory.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header, "t,u,v,w,r,xi,eta,zeta,psi,Tx,Ty,Tz,Mz,ref_xi,ref_eta,ref_zeta,ref_psi");
+  const auto j = nlohmann::json::parse(slurp(dir / "metrics.json"));
+  EXPECT_EQ(j["controller"], "pid");
+  EXPECT_EQ(j["outputs"][0]["output"], "zeta");
+  EXPECT_LT(j["outputs"][0]["steady_state_error_pct"].get<double>(), 1.0);
+  EXPECT_EQ(j["thrust"]["Tz"]["limit_violations"], 0);
+}
+
+TEST(RunCommand, BadScenarioExitsWith2) {
+  const auto r = uuvmpc::test::run("run /nonexistent/scenario.toml");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("/nonexistent/scenario.toml: no such file"), std::string::npos) << r.out;
+}
+
+}  // namespace

@@ -1,0 +1,142 @@
+// The paper's experiments: every scenario with every controller respects every limit and tracks;
+// the default MPC meets the paper's published figures; bad scenario files are refused by key.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include "support/test_paths.hpp"
+#include "uuvmpc/io/config_reader.hpp"
+#include "uuvmpc/io/experiment.hpp"
+
+namespace uuvmpc {
+namespace {
+
+struct Case {
+  const char* scenario;
+  const char* controller;
+};
+
+class EveryScenarioAndController : public ::testing::TestWithParam<Case> {};
+
+TEST_P(EveryScenarioAndController, RespectsEveryLimitAndTracksWithoutOffset) {
+  const io::Scenario sc = io::load_scenario(test::source_path(std::string("scenarios/") + GetParam().scenario + ".toml"));
+  const io::ExperimentResult r = io::run_experiment(sc, GetParam().controller);
+  EXPECT_EQ(r.total_violations(), 0u);
+  ASSERT_FALSE(r.outputs.empty());
+  for (const io::OutputMetrics& o : r.outputs) {
+    EXPECT_LT(o.m.steady_state_error_pct, 1.0) << kOutputNames[o.output];
+    EXPECT_TRUE(o.m.settling_time_s.has_value()) << kOutputNames[o.output];
+  }
+  for (int k = 0; k < 6; ++k) {
+    const auto s = static_cast<StepStatus>(k);
+    if (!usable(s)) {
+      EXPECT_EQ(r.loop.count(s), 0) << to_string(s);
+    }
+  }
+  const ThrusterLimits& lim = sc.vehicle.thrusters;
+  for (const LoggedSample& s : r.loop.samples) {
+    ASSERT_TRUE(((s.thrust - lim.max).array() <= 1e-9 * lim.max.array()).all()) << s.t;
+    ASSERT_TRUE(((s.thrust - lim.min).array() >= 1e-9 * lim.min.array()).all()) << s.t;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Paper, EveryScenarioAndController,
+                         ::testing::Values(Case{"depth", "mpc"}, Case{"depth", "pid"}, Case{"depth", "fuzzy-pid"},
+                                           Case{"depth", "lqr"}, Case{"heading", "mpc"}, Case{"heading", "pid"},
+                                           Case{"heading", "fuzzy-pid"}, Case{"heading", "lqr"}, Case{"hover", "mpc"},
+                                           Case{"hover", "pid"}, Case{"hover", "fuzzy-pid"}, Case{"hover", "lqr"}));
+
+io::ExperimentResult mpc_run(const char* name) {
+  return io::run_experiment(io::load_scenario(test::source_path(std::string("scenarios/") + name + ".toml")), "mpc");
+}
+
+TEST(PaperFigures, DefaultMpcMeetsTable1Depth) {
+  const io::ExperimentResult r = mpc_run("depth");
+  ASSERT_EQ(r.outputs.size(), 1u);
+  const StepMetrics& m = r.outputs[0].m;
+  EXPECT_LE(m.overshoot_pct, 3.2);
+  EXPECT_LE(*m.rise_time_s, 11.0);
+  EXPECT_LE(*m.settling_time_s, 22.0);
+  EXPECT_LE(m.steady_state_error_pct, 0.01);  // "0" in the paper
+}
+
+TEST(PaperFigures, DefaultMpcMeetsTable2Heading) {
+  const io::ExperimentResult r = mpc_run("heading");
+  const StepMetrics& m = r.outputs.at(0).m;
+  EXPECT_LE(m.overshoot_pct, 2.8);
+  EXPECT_LE(*m.rise_time_s, 39.0);
+  EXPECT_LE(*m.settling_time_s, 60.0);
+  EXPECT_LE(m.steady_state_error_pct, 0.7);
+}
+
+TEST(PaperFigures, DefaultMpcHoversWithAtMostOnePercentOvershootOnEveryAxis) {
+  const io::ExperimentResult r = mpc_run("hover");
+  ASSERT_EQ(r.outputs.size(), 4u);
+  for (const io::OutputMetrics& o : r.outputs) {
+    EXPECT_LE(o.m.overshoot_pct, 1.0) << kOutputNames[o.output];
+    EXPECT_LE(o.m.steady_state_error_pct, 0.01) << kOutputNames[o.output];
+  }
+}
+
+TEST(Scenario, CurrentNoiseAndFaultAreRead) {
+  const std::string path = (std::filesystem::temp_directory_path() / "uuvmpc-scenario-full.toml").string();
+  std::ofstream(path) << "name = \"x\"\nvehicle = \"" << test::source_path("vehicles/jiaolong.toml") << "\"\n"
+                      << "duration = 30.0\nsample_time = 0.5\n[reference]\n[[reference.step]]\ntime = 1.0\n"
+                      << "value = [1.0, 0.0, 0.0, 90.0]\n[disturbance]\ncurrent = [0.1, 0.0, 0.0]\n"
+                      << "current_after = [0.2, 0.1, 0.0]\ncurrent_step_time = 10.0\nnoise_std = [0.01, 0.01, 0.01, 0.5]\n"
+                      << "seed = 7\n[disturbance.fault]\ndof = \"yaw\"\ntime = 5.0\nefficiency = 0.5\n";
+  const io::Scenario sc = io::load_scenario(path);
+  EXPECT_NEAR(sc.reference.steps.at(0).value[3], M_PI / 2, 1e-15);  // degrees in the file
+  EXPECT_NEAR(sc.plant.noise_std[3], 0.5 * M_PI / 180, 1e-15);
+  EXPECT_EQ(sc.plant.current.at(11.0), Current(0.2, 0.1, 0.0));
+  EXPECT_EQ(sc.plant.fault.dof, 3);
+  EXPECT_EQ(sc.evaluated_outputs, (std::vector<int>{0, 3}));  // the outputs whose reference steps
+}
+
+struct BadScenario {
+  const char* from;
+  const char* to;
+  const char* expected;
+};
+
+class BadScenarioFile : public ::testing::TestWithParam<BadScenario> {};
+
+TEST_P(BadScenarioFile, IsRefusedNamingFileAndKey) {
+  std::ifstream in(test::source_path("scenarios/depth.toml"));
+  std::string text{std::istreambuf_iterator<char>(in), {}};
+  text = std::regex_replace(text, std::regex("\nvehicle = \"\\.\\./"), "\nvehicle = \"" + test::source_path("") + "/");
+  const std::string from = GetParam().from;
+  const auto pos = text.find(from);
+  ASSERT_NE(pos, std::string::npos) << from;
+  text.replace(pos, from.size(), GetParam().to);
+  const std::string path = (std::filesystem::temp_directory_path() / "uuvmpc-bad-scenario.toml").string();
+  std::ofstream(path) << text;
+  try {
+    (void)io::load_scenario(path);
+    FAIL() << "accepted";
+  } catch (const io::ConfigError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("uuvmpc-bad-scenario.toml"), std::string::npos) << msg;
+    EXPECT_NE(msg.find(GetParam().expected), std::string::npos) << msg;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, BadScenarioFile,
+    ::testing::Values(BadScenario{"duration = 120.0", "duration = -1.0", "key 'duration': must be in (0, 1e+06]"},
+                      BadScenario{"duration = 120.0", "", "key 'duration': is required"},
+                      BadScenario{"sample_time = 0.5", "sample_time = 0.0", "key 'sample_time': must be in (0, 60]"},
+                      BadScenario{"controller = \"mpc\"", "controller = \"pd\"", "key 'controller': must be one of mpc"},
+                      BadScenario{"final_window = 20.0", "final_window = 20.0\nwindow = 3", "unknown key 'metrics.window'"},
+                      BadScenario{"outputs = [\"zeta\"]", "outputs = [\"depth\"]", "key 'metrics.outputs'"},
+                      BadScenario{"time = 0.0", "time = nan", "key 'reference.step[0].time': must be finite"},
+                      BadScenario{"value = [0.0, 0.0, 1.0, 0.0]", "value = [0.0, 1.0]",
+                                  "key 'reference.step[0].value': must be an array of 4"},
+                      BadScenario{"[metrics]", "[mpc]\nNc = 50\nNp = 10\n[metrics]", "key 'mpc.Nc': must be <= Np"},
+                      BadScenario{"[metrics]", "[pid]\nkp = [1.0, -1.0, 1.0, 1.0]\n[metrics]", "key 'pid.kp[1]': must be >= 0"},
+                      BadScenario{"vehicle = \"", "vehicle = \"/nonexistent/", "key 'vehicle': /nonexistent/"}));
+
+}  // namespace
+}  // namespace uuvmpc
