@@ -1,0 +1,214 @@
+// The MPC's real-time path and its parts, on HOV Jiao-long with the default MpcSettings.
+//
+//  - BM_MpcStep/<solver>/<phase>: one whole MpcController::step() (re-linearise at the estimate,
+//    ZOH-discretise, build F and Phi, build E, f, gamma, solve the QP, update the observer).
+//    The measurements are those of an exact-MPC hover manoeuvre (target xi = 2 m, eta = 1 m,
+//    zeta = 1 m, psi = 10 deg from rest at the origin), recorded once; the controller steps
+//    through a window of it, so each iteration is a real sample of the manoeuvre.
+//      phase "transient": samples 0-31 (0-16 s), where the thrust and rate limits are active;
+//      phase "settled":   samples 120-151 (60-76 s), unconstrained QPs near the target;
+//      phase "whole":     all 180 samples (90 s), the manoeuvre as a whole.
+//    At the end of the window the controller is restored (timer paused) to its state at the
+//    window's start. solver "hildreth" = the default settings (Hildreth, KKT rule, 500 sweeps,
+//    exact fallback when unconverged); "active_set" = the exact dual active-set solver.
+//    Counters: active = fraction of steps with an active constraint, fallback = fraction of
+//    steps that fell back to the exact solver, qp_iter = mean QP iterations, qp_us = mean time
+//    of the QP solve inside step() (the step's own clock), step_median_us / step_max_us = median
+//    and largest wall time of single steps (timed one by one around step()).
+//  - BM_BuildPrediction: build_prediction (Aa, Ba, F, Phi) alone.
+//  - BM_BuildQp: build_qp (E, f, gamma) alone.
+//  - BM_Discretise: ZOH of the 8-state model (matrix exponential of the 12 x 12 augmented
+//    matrix) alone; BM_LinearisePlusDiscretise adds the quasi-LPV A(x), B at the estimate.
+#include <algorithm>
+#include <chrono>
+#include <memory>
+#include <numbers>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "uuvmpc/control/mpc.hpp"
+#include "uuvmpc/io/vehicle_file.hpp"
+#include "uuvmpc/model/discretise.hpp"
+#include "uuvmpc/sim/plant.hpp"
+
+namespace {
+
+using namespace uuvmpc;
+
+const VehicleModel& jiaolong() {
+  static const VehicleModel model(io::load_vehicle(std::string(UUVMPC_SOURCE_DIR) + "/vehicles/jiaolong.toml"));
+  return model;
+}
+
+Vec4 hover_reference() { return Vec4(2.0, 1.0, 1.0, 10.0 * std::numbers::pi / 180.0); }
+
+/// Measurements of the exact-MPC hover manoeuvre, 90 s, one per sample; and the plant state at
+/// each sample (for the linearisation points of the build benchmarks).
+struct HoverRun {
+  std::vector<Measurement> measurements;
+  std::vector<Vec8> states;
+};
+
+const HoverRun& hover_run() {
+  static const HoverRun run = [] {
+    HoverRun r;
+    MpcSettings s;
+    s.solver = QpSolverChoice::kActiveSet;
+    MpcController mpc(jiaolong(), s);
+    Plant plant(jiaolong(), PlantSettings{}, Vec8::Zero());
+    const auto samples = static_cast<int>(90.0 / s.Ts);
+    Vec4 command = Vec4::Zero();
+    for (int k = 0; k < samples; ++k) {
+      const Measurement m = plant.measure();
+      r.measurements.push_back(m);
+      r.states.push_back(plant.state());
+      const StepResult res = mpc.step(m, hover_reference());
+      if (usable(res.info.status)) command = res.command;
+      plant.advance(command, s.Ts);
+    }
+    return r;
+  }();
+  return run;
+}
+
+MpcSettings settings_for(int solver) {
+  MpcSettings s;  // defaults: Hildreth with the KKT rule and exact fallback
+  if (solver == 1) s.solver = QpSolverChoice::kActiveSet;
+  return s;
+}
+
+void BM_MpcStep(benchmark::State& state) {
+  const int solver = static_cast<int>(state.range(0));
+  const int phase = static_cast<int>(state.range(1));  // 0 transient, 1 settled, 2 whole manoeuvre
+  const HoverRun& run = hover_run();
+  const std::size_t first = phase == 1 ? 120 : 0, window = phase == 2 ? run.measurements.size() : 32;
+  if (run.measurements.size() < first + window) {
+    state.SkipWithError("hover run too short");
+    return;
+  }
+  // Step a controller up to the window's start, and keep that state to come back to.
+  MpcController start(jiaolong(), settings_for(solver));
+  for (std::size_t k = 0; k < first; ++k) benchmark::DoNotOptimize(start.step(run.measurements[k], hover_reference()));
+  std::optional<MpcController> mpc(start);
+  const Vec4 reference = hover_reference();
+  std::size_t k = 0;
+  long steps = 0, active = 0, fallback = 0, iterations = 0, not_ok = 0;
+  double qp_seconds = 0.0;
+  std::vector<double> step_seconds;  // each step by its own clock, for the median
+  step_seconds.reserve(static_cast<std::size_t>(state.max_iterations));
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const StepResult res = mpc->step(run.measurements[first + k], reference);
+    step_seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    benchmark::DoNotOptimize(res.command.data());
+    ++steps;
+    active += res.info.active_constraints > 0 ? 1 : 0;
+    fallback += res.info.status == StepStatus::kQpFallback ? 1 : 0;
+    not_ok += usable(res.info.status) ? 0 : 1;
+    iterations += res.info.qp_iterations;
+    qp_seconds += res.info.solve_time_s;
+    if (++k == window) {
+      state.PauseTiming();
+      mpc.emplace(start);
+      k = 0;
+      state.ResumeTiming();
+    }
+  }
+  const auto per_step = [steps](double v) { return benchmark::Counter(v / static_cast<double>(steps)); };
+  state.counters["active"] = per_step(static_cast<double>(active));
+  state.counters["fallback"] = per_step(static_cast<double>(fallback));
+  state.counters["not_usable"] = per_step(static_cast<double>(not_ok));
+  state.counters["qp_iter"] = per_step(static_cast<double>(iterations));
+  state.counters["qp_us"] = per_step(1e6 * qp_seconds);
+  if (!step_seconds.empty()) {
+    auto mid = step_seconds.begin() + static_cast<std::ptrdiff_t>(step_seconds.size() / 2);
+    std::nth_element(step_seconds.begin(), mid, step_seconds.end());
+    state.counters["step_median_us"] = 1e6 * *mid;
+    state.counters["step_max_us"] = 1e6 * *std::max_element(step_seconds.begin(), step_seconds.end());
+  }
+  const char* phases[] = {"/transient", "/settled", "/whole"};
+  state.SetLabel(std::string(solver == 1 ? "active_set" : "hildreth") + phases[phase]);
+}
+BENCHMARK(BM_MpcStep)
+    ->ArgNames({"solver", "phase"})
+    ->ArgsProduct({{0, 1}, {0, 1, 2}})
+    ->Unit(benchmark::kMicrosecond);
+
+/// The discrete model at the plant state of an early hover sample (moving, turning).
+DiscreteModel hover_discrete_model(double Ts) {
+  const Vec8& x = hover_run().states[10];
+  LpvModel lpv;
+  jiaolong().lpv(x, lpv);
+  DiscreteModel d;
+  discretise_zoh<8, 4>(lpv.A, lpv.B, Ts, d.Ad, d.Bd);
+  return d;
+}
+
+void BM_BuildPrediction(benchmark::State& state) {
+  const MpcSettings s;
+  MpcController mpc(jiaolong(), s);
+  const DiscreteModel d = hover_discrete_model(s.Ts);
+  for (auto _ : state) {
+    mpc.build_prediction(d);
+    benchmark::DoNotOptimize(mpc.Phi().data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["Np"] = s.Np;
+  state.counters["Nc"] = s.Nc;
+}
+BENCHMARK(BM_BuildPrediction)->Unit(benchmark::kMicrosecond);
+
+void BM_BuildQp(benchmark::State& state) {
+  const MpcSettings s;
+  MpcController mpc(jiaolong(), s);
+  mpc.build_prediction(hover_discrete_model(s.Ts));
+  Eigen::VectorXd xa = Eigen::VectorXd::Zero(12);
+  xa.head<8>() = hover_run().states[11] - hover_run().states[10];
+  xa.tail<4>() = hover_run().measurements[11].y;
+  const Vec4 u_prev(500.0, 200.0, 400.0, 300.0);
+  for (auto _ : state) {
+    mpc.build_qp(xa, hover_reference(), u_prev);
+    benchmark::DoNotOptimize(mpc.qp_hessian().data());
+    benchmark::DoNotOptimize(mpc.qp_linear().data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["n"] = static_cast<double>(mpc.qp_hessian().rows());
+  state.counters["m"] = static_cast<double>(mpc.qp_constraints().rows());
+}
+BENCHMARK(BM_BuildQp)->Unit(benchmark::kMicrosecond);
+
+void BM_Discretise(benchmark::State& state) {
+  const MpcSettings s;
+  LpvModel lpv;
+  jiaolong().lpv(hover_run().states[10], lpv);
+  Mat8 Ad;
+  Mat84 Bd;
+  for (auto _ : state) {
+    discretise_zoh<8, 4>(lpv.A, lpv.B, s.Ts, Ad, Bd);
+    benchmark::DoNotOptimize(Ad.data());
+    benchmark::DoNotOptimize(Bd.data());
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_Discretise)->Unit(benchmark::kMicrosecond);
+
+void BM_LinearisePlusDiscretise(benchmark::State& state) {
+  const MpcSettings s;
+  const Vec8 x = hover_run().states[10];
+  LpvModel lpv;
+  Mat8 Ad;
+  Mat84 Bd;
+  for (auto _ : state) {
+    jiaolong().lpv(x, lpv);
+    discretise_zoh<8, 4>(lpv.A, lpv.B, s.Ts, Ad, Bd);
+    benchmark::DoNotOptimize(Ad.data());
+    benchmark::DoNotOptimize(Bd.data());
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_LinearisePlusDiscretise)->Unit(benchmark::kMicrosecond);
+
+}  // namespace

@@ -1,0 +1,123 @@
+// `uuvmpc qp FILE.json`: answers of both solvers on a QP with a known solution, the infeasibility
+// verdict of the active-set solver, and exit status 2 with one line naming the file for bad files.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "support/cli.hpp"
+
+namespace {
+
+using uuvmpc::test::CliRun;
+using uuvmpc::test::run;
+
+std::filesystem::path scratch() {
+  // One directory per process: ctest runs these tests in parallel processes.
+  const auto d = std::filesystem::temp_directory_path() / ("uuvmpc-qp-cli-test-" + std::to_string(getpid()));
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+std::string write_file(const std::string& name, const std::string& text) {
+  const auto path = scratch() / name;
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+// min 1/2 (x1^2 + x2^2) - x1 - x2  s.t.  x1 + x2 <= 1,  -x1 <= 0:
+// the unconstrained minimum (1, 1) is cut off; x* = (0.5, 0.5), lambda* = (0.5, 0), J* = -0.75.
+const char* const kKnownQp = R"({"H": [[1, 0], [0, 1]], "f": [-1, -1], "A": [[1, 1], [-1, 0]], "b": [1, 0]})";
+
+class KnownSolution : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(KnownSolution, BothSolversFindIt) {
+  const std::string file = write_file("known.json", kKnownQp);
+  const CliRun r = run(std::string("qp ") + file + " --solver " + GetParam());
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["status"], "solved");
+  ASSERT_EQ(j["x"].size(), 2u);
+  EXPECT_NEAR(j["x"][0].get<double>(), 0.5, 1e-9);
+  EXPECT_NEAR(j["x"][1].get<double>(), 0.5, 1e-9);
+  EXPECT_NEAR(j["objective"].get<double>(), -0.75, 1e-9);
+  ASSERT_EQ(j["lambda"].size(), 2u);
+  EXPECT_NEAR(j["lambda"][0].get<double>(), 0.5, 1e-8);
+  EXPECT_NEAR(j["lambda"][1].get<double>(), 0.0, 1e-12);
+  EXPECT_EQ(j["active_constraints"], 1);
+  EXPECT_LE(j["max_violation"].get<double>(), 1e-9);
+}
+
+INSTANTIATE_TEST_SUITE_P(Solvers, KnownSolution, ::testing::Values("hildreth", "active-set"));
+
+TEST(QpCli, UnconstrainedProblemNeedsNoAandB) {
+  const std::string file = write_file("free.json", R"({"H": [[2, 0], [0, 4]], "f": [-2, 4]})");
+  const CliRun r = run("qp " + file);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["status"], "solved");
+  EXPECT_NEAR(j["x"][0].get<double>(), 1.0, 1e-12);
+  EXPECT_NEAR(j["x"][1].get<double>(), -1.0, 1e-12);
+  EXPECT_NEAR(j["objective"].get<double>(), -3.0, 1e-12);
+}
+
+TEST(QpCli, ContradictoryConstraints) {
+  // x1 <= -1 and x1 >= 1.
+  const std::string file =
+      write_file("contradictory.json", R"({"H": [[1, 0], [0, 1]], "f": [0, 0], "A": [[1, 0], [-1, 0]], "b": [-1, -1]})");
+  const CliRun exact = run("qp " + file + " --solver active-set");
+  ASSERT_EQ(exact.status, 0) << exact.out;
+  EXPECT_EQ(nlohmann::json::parse(exact.out)["status"], "infeasible");
+  // Hildreth cannot prove infeasibility, but must not claim a solution either.
+  const CliRun hildreth = run("qp " + file + " --solver hildreth");
+  ASSERT_EQ(hildreth.status, 0) << hildreth.out;
+  const auto j = nlohmann::json::parse(hildreth.out);
+  EXPECT_EQ(j["status"], "max_iterations");
+  EXPECT_GT(j["max_violation"].get<double>(), 0.0);
+}
+
+struct BadFile {
+  const char* name;
+  const char* text;      // nullptr: the file does not exist
+  const char* expected;  // substring of the message
+};
+
+class BadQpFile : public ::testing::TestWithParam<BadFile> {};
+
+TEST_P(BadQpFile, ExitsWithStatus2AndOneLineNamingTheFile) {
+  const BadFile& c = GetParam();
+  std::string file;
+  if (c.text == nullptr) {
+    file = (scratch() / c.name).string();
+    std::filesystem::remove(file);
+  } else {
+    file = write_file(c.name, c.text);
+  }
+  const CliRun r = run("qp " + file);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+  EXPECT_NE(r.out.find(file), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(c.expected), std::string::npos) << r.out;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, BadQpFile,
+    ::testing::Values(BadFile{"missing.json", nullptr, "no such file"},
+                      BadFile{"syntax.json", R"({"H": [[1]], "f": [0],)", "JSON syntax error"},
+                      BadFile{"no_f.json", R"({"H": [[1]]})", "key 'f' is required"},
+                      BadFile{"ragged.json", R"({"H": [[1, 0], [0]], "f": [0, 0]})", "key 'H': row 1"},
+                      BadFile{"a_b.json", R"({"H": [[1]], "f": [0], "A": [[1], [2]], "b": [1]})",
+                              "has 2 rows but 'b' has 1"},
+                      BadFile{"not_pd.json", R"({"H": [[1, 0], [0, -1]], "f": [0, 0]})", "not_positive_definite"},
+                      BadFile{"unknown.json", R"({"H": [[1]], "f": [0], "c": 1})", "unknown key 'c'"}),
+    [](const ::testing::TestParamInfo<BadFile>& p) {
+      std::string s = p.param.name;
+      return s.substr(0, s.find('.'));
+    });
+
+}  // namespace
