@@ -150,6 +150,16 @@ TEST(QpStudy, RecordedQpsReplay) {
     }
     EXPECT_EQ(count, per_run) << name;
   }
+  std::ifstream in(s.dir / "active.qp");
+  ASSERT_TRUE(in);
+  uuvmpc::qp::QpProblem p;
+  int count = 0;
+  while (uuvmpc::qp::read_qp_text(in, p)) {
+    ++count;
+    ASSERT_EQ(exact.solve(p.H, p.f, p.A, p.b), uuvmpc::qp::QpStatus::kSolved);
+    EXPECT_GT(exact.result().active_constraints, 0) << "active.qp #" << count;
+  }
+  EXPECT_EQ(count, s.j["qps_with_active_constraints"].get<int>());
 }
 
 TEST(QpStudy, BadOptions) {

@@ -298,7 +298,8 @@ void add_qp_study_command(CLI::App& app) {
   cmd->add_option("--duration", o->duration, "simulated time of each manoeuvre, s")->capture_default_str();
   cmd->add_option("--out", o->out, "output directory (gets qp-study.json)");
   cmd->add_flag("--qp-files", o->qp_files,
-                "also write the recorded QPs, one <manoeuvre>.qp file each (replay: UUVMPC_QP_BENCH_DIR=DIR qp_bench)");
+                "also write the recorded QPs: <manoeuvre>.qp (every sample) and active.qp (those with an active constraint); "
+                "replay: UUVMPC_QP_BENCH_DIR=DIR qp_bench");
   cmd->callback([o] {
     if (!std::isfinite(o->duration) || o->duration <= 0.0) throw UsageError("--duration: must be > 0 s");
     if (o->duration > 3600.0) throw UsageError("--duration: must be <= 3600 s");
@@ -397,23 +398,30 @@ void add_qp_study_command(CLI::App& app) {
       io::ensure_directory(o->out);
       const std::filesystem::path dir(o->out);
       if (o->qp_files) {
-        for (std::size_t k = 0; k < manoeuvres.size(); ++k) {
+        // One file per manoeuvre (every sample, in order), and active.qp: only the QPs with an
+        // active constraint at the optimum, from all manoeuvres (the ones where solvers differ).
+        auto write_qps = [&](const std::string& file, auto&& keep) {
           std::ostringstream text;
           for (const RecordedQp& q : qps) {
-            if (q.manoeuvre != static_cast<int>(k)) continue;
+            if (!keep(q)) continue;
             qp::QpProblem p;
-            p.name = fmt::format("{} sample {} t = {:.2f} s (active at optimum: {})", manoeuvres[k].name, q.sample,
-                                 q.t, q.active_exact);
+            p.name = fmt::format("{} sample {} t = {:.2f} s (active at optimum: {})",
+                                 manoeuvres[static_cast<std::size_t>(q.manoeuvre)].name, q.sample, q.t,
+                                 q.active_exact);
             p.H = q.H;
             p.f = q.f;
             p.A = q.A;
             p.b = q.b;
             qp::write_qp_text(text, p);
           }
-          const std::string path = (dir / (manoeuvres[k].name + ".qp")).string();
+          const std::string path = (dir / file).string();
           io::write_text_file(path, text.str());
           fmt::print("wrote {}\n", path);
+        };
+        for (std::size_t k = 0; k < manoeuvres.size(); ++k) {
+          write_qps(manoeuvres[k].name + ".qp", [k](const RecordedQp& q) { return q.manoeuvre == static_cast<int>(k); });
         }
+        if (with_active_exact > 0) write_qps("active.qp", [](const RecordedQp& q) { return q.active_exact > 0; });
       }
       const std::string path = (dir / "qp-study.json").string();
       io::write_json_file(path, j);
