@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdio>
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sys/wait.h>
@@ -20,8 +21,12 @@ using uuvmpc::test::run;
 
 std::string jiaolong() { return uuvmpc::test::source_path("vehicles/jiaolong.toml"); }
 
+// One folder per test: ctest runs the tests as parallel processes.
 std::filesystem::path fresh_dir(const std::string& name) {
-  const auto d = std::filesystem::temp_directory_path() / "uuvmpc-cli-test" / name;
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string id = std::string(info->test_suite_name()) + "." + info->name();
+  std::replace(id.begin(), id.end(), '/', '_');
+  const auto d = std::filesystem::temp_directory_path() / "uuvmpc-cli-test" / id / name;
   std::filesystem::remove_all(d);
   return d;
 }

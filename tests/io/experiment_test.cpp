@@ -2,6 +2,7 @@
 // the default MPC meets the paper's published figures; bad scenario files are refused by key.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -111,7 +112,12 @@ TEST_P(BadScenarioFile, IsRefusedNamingFileAndKey) {
   const auto pos = text.find(from);
   ASSERT_NE(pos, std::string::npos) << from;
   text.replace(pos, from.size(), GetParam().to);
-  const std::string path = (std::filesystem::temp_directory_path() / "uuvmpc-bad-scenario.toml").string();
+  // One file per case: ctest runs the tests as parallel processes.
+  std::string id = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  std::replace(id.begin(), id.end(), '/', '_');
+  const auto dir = std::filesystem::temp_directory_path() / ("uuvmpc-bad-scenario-" + id);
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "uuvmpc-bad-scenario.toml").string();
   std::ofstream(path) << text;
   try {
     (void)io::load_scenario(path);

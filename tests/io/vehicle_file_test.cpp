@@ -1,6 +1,7 @@
 // Vehicle files: primed and dimensional forms agree; every kind of bad input names file and key.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -21,8 +22,12 @@ std::string read_file(const std::string& path) {
   return {std::istreambuf_iterator<char>(in), {}};
 }
 
+// One folder per test: ctest runs the tests as parallel processes.
 std::string write_temp(const std::string& name, const std::string& text) {
-  const auto dir = std::filesystem::temp_directory_path() / "uuvmpc-io-test";
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string id = std::string(info->test_suite_name()) + "." + info->name();
+  std::replace(id.begin(), id.end(), '/', '_');
+  const auto dir = std::filesystem::temp_directory_path() / "uuvmpc-io-test" / id;
   std::filesystem::create_directories(dir);
   const std::string path = (dir / name).string();
   std::ofstream(path) << text;

@@ -46,9 +46,11 @@ namespace {
 
 /// Runs `work` with both guards on and returns the number of heap allocations it made.
 template <typename Work>
-long allocations_during(Work&& work) {
+long allocations_during(Work&& work, bool eigen_guard = true) {
   g_allocations = 0;
-  Eigen::internal::set_is_malloc_allowed(false);
+  // With assertions on (the project's presets) Eigen's guard aborts on the first allocation;
+  // the malloc counter below also catches allocations that do not go through Eigen.
+  Eigen::internal::set_is_malloc_allowed(!eigen_guard);
   g_counting = true;
   work();
   g_counting = false;
@@ -63,7 +65,7 @@ TEST(NoAllocation, TheCounterSeesAnAllocation) {
     v.setOnes();
     volatile double sink = v.sum();
     (void)sink;
-  });
+  }, /*eigen_guard=*/false);
   EXPECT_GE(count, 1);
 }
 
