@@ -36,9 +36,7 @@ struct RunLog {
   bool within_limits = true;
 };
 
-RunLog run(Controller& c, const Vec4& target, double duration, const Vec4& noise = Vec4::Zero()) {
-  PlantSettings ps;
-  ps.noise_std = noise;
+RunLog run(Controller& c, const Vec4& target, double duration, const PlantSettings& ps) {
   Plant plant(jiaolong(), ps, Vec8::Zero());
   c.reset(Vec8::Zero(), Vec4::Zero());
   ReferenceSchedule ref;
@@ -51,6 +49,12 @@ RunLog run(Controller& c, const Vec4& target, double duration, const Vec4& noise
     }
   }
   return r;
+}
+
+RunLog run(Controller& c, const Vec4& target, double duration, const Vec4& noise = Vec4::Zero()) {
+  PlantSettings ps;
+  ps.noise_std = noise;
+  return run(c, target, duration, ps);
 }
 
 StepMetrics metrics(const RunLog& r, int out, double target) {
@@ -78,10 +82,8 @@ TEST_P(Baseline, DepthStep) {
   const StepMetrics m = metrics(r, 2, 1.0);
   EXPECT_LT(m.steady_state_error_pct, 1.0);
   ASSERT_TRUE(m.settling_time_s.has_value());
-  if (GetParam() != "lqr") {
-    EXPECT_LT(m.overshoot_pct, 5.0);
-    EXPECT_LT(*m.settling_time_s, 60.0);
-  }
+  EXPECT_LT(m.overshoot_pct, 5.0);
+  EXPECT_LT(*m.settling_time_s, GetParam() == "lqr" ? 40.0 : 60.0);
 }
 
 TEST_P(Baseline, HeadingStep) {
@@ -94,7 +96,7 @@ TEST_P(Baseline, HeadingStep) {
   EXPECT_LT(m.steady_state_error_pct, 1.0);
   ASSERT_TRUE(m.settling_time_s.has_value());
   EXPECT_LT(m.overshoot_pct, 5.0);
-  EXPECT_LT(*m.settling_time_s, 60.0);
+  EXPECT_LT(*m.settling_time_s, GetParam() == "lqr" ? 40.0 : 60.0);
 }
 
 TEST_P(Baseline, NoisyDepthStepStaysWithinLimits) {
@@ -145,17 +147,82 @@ TEST_P(Baseline, StepDoesNotAllocate) {
 
 INSTANTIATE_TEST_SUITE_P(All, Baseline, ::testing::Values("pid", "fuzzy-pid", "lqr"));
 
-TEST(Lqr, ReachesHoverOffset) {
-  LqrController c(jiaolong(), kTs);
-  const Vec4 target(2.0, 1.0, 1.0, 20.0 * M_PI / 180.0);
+// The LQR's targets (docs/baselines.md): <= 5 % overshoot and <= 40 s settling on every axis,
+// zero steady-state error, no limit violation, at Ts = 0.2 s and at the scenarios' 0.5 s.
+void expect_lqr_hover(double Ts, const Vec4& target) {
+  LqrController c(jiaolong(), Ts);
   const RunLog r = run(c, target, 150.0);
   EXPECT_TRUE(r.within_limits);
+  EXPECT_EQ(r.result.count(StepStatus::kOk), static_cast<int>(r.result.samples.size()) - 1);
   for (int i = 0; i < 4; ++i) {
     const StepMetrics m = metrics(r, i, target(i));
-    EXPECT_LT(m.steady_state_error_pct, 1.0) << kOutputNames[i];
-    EXPECT_LT(m.overshoot_pct, 15.0) << kOutputNames[i];
+    EXPECT_LT(m.steady_state_error_pct, 0.1) << kOutputNames[i];
+    EXPECT_LE(m.overshoot_pct, 5.0) << kOutputNames[i];
+    ASSERT_TRUE(m.settling_time_s.has_value()) << kOutputNames[i];
+    EXPECT_LE(*m.settling_time_s, 40.0) << kOutputNames[i];
   }
   EXPECT_TRUE(c.last_riccati().converged);
+}
+
+TEST(Lqr, ReachesHoverOffset) { expect_lqr_hover(kTs, Vec4(2.0, 1.0, 1.0, 20.0 * M_PI / 180.0)); }
+
+TEST(Lqr, ReachesHoverOffsetAtHalfSecondSample) {
+  expect_lqr_hover(0.5, Vec4(2.0, 1.0, 1.0, 10.0 * M_PI / 180.0));  // scenarios/hover.toml
+}
+
+TEST(Lqr, DepthAndHeadingAtHalfSecondSample) {  // scenarios/depth.toml, heading.toml
+  for (int out : {2, 3}) {
+    LqrController c(jiaolong(), 0.5);
+    Vec4 target = Vec4::Zero();
+    target(out) = out == 2 ? 1.0 : 20.0 * M_PI / 180.0;
+    const RunLog r = run(c, target, 120.0);
+    EXPECT_TRUE(r.within_limits);
+    const StepMetrics m = metrics(r, out, target(out));
+    EXPECT_LT(m.steady_state_error_pct, 0.1) << kOutputNames[out];
+    EXPECT_LE(m.overshoot_pct, 5.0) << kOutputNames[out];
+    ASSERT_TRUE(m.settling_time_s.has_value()) << kOutputNames[out];
+    EXPECT_LE(*m.settling_time_s, 40.0) << kOutputNames[out];
+  }
+}
+
+TEST(Lqr, DefaultIntegralWeightIsBrysonOnTheIntegratedError) {
+  const LqrSettings s;
+  const Vec4 w = s.state_weight.tail<4>() / (LqrSettings::kIntegralTime * LqrSettings::kIntegralTime);
+  EXPECT_EQ(s.integral_weight, w);
+  EXPECT_NEAR(s.integral_weight(0), 0.02, 1e-15);
+  EXPECT_NEAR(s.integral_weight(3), 0.2, 1e-15);
+}
+
+// 2-DOF structure: the plant follows the reference model, so the integral (of y - C x_m) stays
+// near zero on a nominal step and only takes up what the model does not explain (a current).
+TEST(Lqr, IntegralActsOnlyOnTheResidual) {
+  const Vec4 target(2.0, 1.0, 1.0, 20.0 * M_PI / 180.0);
+  LqrController nominal(jiaolong(), kTs);
+  Plant plant(jiaolong(), PlantSettings{}, Vec8::Zero());
+  nominal.reset(Vec8::Zero(), Vec4::Zero());
+  Vec4 q_max = Vec4::Zero();
+  for (int k = 0; k < 750; ++k) {  // 150 s
+    const StepResult s = nominal.step(plant.measure(), target);
+    ASSERT_EQ(s.info.status, StepStatus::kOk);
+    q_max = q_max.cwiseMax(nominal.integral().cwiseAbs());
+    plant.advance(s.command, kTs);
+  }
+  // Measured ~0.02-0.06 s x step; the one-DOF law integrated the whole lag behind r_f instead and
+  // paid it back as overshoot.
+  for (int i = 0; i < 4; ++i) EXPECT_LT(q_max(i), 0.1 * std::abs(target(i))) << kOutputNames[i];  // s x step
+  const Vec8& xm = nominal.reference_state();
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(xm(4 + i), target(i), 1e-3 * std::abs(target(i))) << kOutputNames[i];
+
+  LqrController drifting(jiaolong(), kTs);
+  PlantSettings current;
+  current.current.before = Current(0.05, -0.05, 0.02);
+  current.current.after = current.current.before;
+  const RunLog r1 = run(drifting, target, 150.0, current);
+  EXPECT_TRUE(r1.within_limits);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_LT(metrics(r1, i, target(i)).steady_state_error_pct, 0.5) << kOutputNames[i];
+  }
+  EXPECT_GT(drifting.integral().head<3>().cwiseAbs().maxCoeff(), 1.0);  // the current is held off by q
 }
 
 TEST(FuzzyPid, GainsStayWithinDocumentedBounds) {

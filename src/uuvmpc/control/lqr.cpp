@@ -62,6 +62,7 @@ LqrController::LqrController(const VehicleModel& model, double Ts, const LqrSett
   Q_.diagonal().head<8>() = settings_.state_weight;
   Q_.diagonal().tail<4>() = settings_.integral_weight;
   R_ = settings_.input_weight.asDiagonal();
+  u_eq_ = -model_.restoring_forces();  // Bd u_eq + dd = 0 exactly (both are ZOH of M^-1 [.])
 }
 
 void LqrController::reset(const Vec8& x0, const Vec4& u0) {
@@ -71,6 +72,7 @@ void LqrController::reset(const Vec8& x0, const Vec4& u0) {
   q_.setZero();
   K_.setZero();
   r_f_ = x0.tail<4>();
+  xm_ = x0;
 }
 
 StepResult LqrController::step(const Measurement& m, const Vec4& reference) noexcept {
@@ -102,25 +104,31 @@ StepResult LqrController::step(const Measurement& m, const Vec4& reference) noex
   }
   K_ = dare_gain<12, 4>(A, B, R_, P_);
 
+  // 2-DOF law (lqr.hpp, docs/baselines.md). Reference model: the nominal closed loop of this
+  // sample's model under the state part of K, driven by r_f; its command is the feedforward.
+  const ThrusterLimits& lim = model_.vehicle().thrusters;
+  Vec8 em = xm_;
+  em.tail<4>() -= r_f_;
+  em(7) = wrap_angle(em(7));
+  const Vec4 u_m = (u_eq_ - K_.leftCols<8>() * em).cwiseMax(lim.min).cwiseMin(lim.max);
   Eigen::Matrix<double, 12, 1> z;
-  z.head<4>() = xh.head<4>();
-  z.segment<4>(4) = xh.tail<4>() - r_f_;
+  z.head<8>() = xh - xm_;
   z(7) = wrap_angle(z(7));
   z.tail<4>() = q_;
-  const Vec4 u = -K_ * z;
-  const ThrusterLimits& lim = model_.vehicle().thrusters;
+  const Vec4 u = u_m - K_ * z;
   const Vec4 u_sat = u.cwiseMax(lim.min).cwiseMin(lim.max);
-  if (!u_sat.allFinite()) {
+  if (!u.allFinite() || !u_sat.allFinite()) {
     out.info.status = StepStatus::kNumericalError;
     (void)observer_.update(dm, last_, m.y);
     return out;
   }
   const bool saturated = (u_sat - u).cwiseAbs().maxCoeff() > 0.0;
   if (!saturated) {
-    Vec4 e = m.y - r_f_;
+    Vec4 e = m.y - xm_.tail<4>();  // the residual: plant output minus reference-model output
     e(3) = wrap_angle(e(3));
     q_ += Ts_ * e;
   }
+  xm_ = dm.Ad * xm_ + dm.Bd * u_m + dm.dd;  // x_m(k+1): reachable, the command was saturated
   const ObserverStatus os = observer_.update(dm, u_sat, m.y);
   out.command = u_sat;
   last_ = u_sat;

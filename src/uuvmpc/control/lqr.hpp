@@ -1,13 +1,22 @@
 #pragma once
-// Adaptive LQR baseline (docs/baselines.md). Every sample:
+// Adaptive LQR baseline (docs/baselines.md), a 2-DOF servo. Every sample k:
 //   1. model at the estimate: VehicleModel::lpv(x^) (eq. 5), ZOH with sample time Ts -> Ad, Bd, dd
-//   2. augment with the integral of the output error q(k+1) = q(k) + Ts (y(k) - r):
+//   2. augment with the integral of the output residual q(k+1) = q(k) + Ts (y(k) - C x_m(k)):
 //        A12 = [Ad 0; Ts C I],  B12 = [Bd; 0]          (12 states, C = [0 I])
-//   3. DARE (control/riccati.hpp) with Q = diag(state_weight, integral_weight), R = diag(input_weight)
-//   4. u = sat(-K [x^ - x_ref; q]),  x_ref = [0 0 0 0 r_f],  heading error wrapped, r_f the
-//      reference after a first-order prefilter (reference_filter_time)
-//   5. anti-windup: conditional integration, q is frozen in a sample where any DOF saturates
-//   6. the StateObserver (eq. 11) is updated with (model, u, y) for the next sample.
+//   3. DARE (control/riccati.hpp) with Q = diag(state_weight, integral_weight), R = diag(input_weight),
+//      K = [Kx Kq]
+//   4. reference model (feedforward): r_f = r through a first-order prefilter
+//      (reference_filter_time); the nominal closed loop of this sample's model without integral,
+//        u_m = sat(u_eq - Kx (x_m - [0 0 0 0 r_f])),   x_m(k+1) = Ad x_m + Bd u_m + dd,
+//      u_eq = -g (cancels the net buoyancy: Bd u_eq + dd = 0). x_m is a reachable state
+//      trajectory (positions and the matching velocities) with its input u_m.
+//   5. feedback on the deviation from it:  u = sat(u_m - Kx (x^ - x_m) - Kq q), heading wrapped.
+//      Integral action thus acts only on the residual y - C x_m (model error, thruster lag,
+//      currents), not on the tracking lag of a reference step: that lag is what made the one-DOF
+//      law u = -K [x^ - x_ref; q] overshoot (the error integral must return to its steady value,
+//      so a lagging rise is paid back by an overshoot of the same area).
+//   6. anti-windup: conditional integration, q is frozen in a sample where any DOF saturates
+//   7. the StateObserver (eq. 11) is updated with (model, u, y) for the next sample.
 #include <string_view>
 
 #include "uuvmpc/control/controller.hpp"
@@ -23,14 +32,16 @@ DiscreteModel discretise_vehicle(const VehicleModel& model, const Vec8& x, doubl
 struct LqrSettings {
   /// Q on x - x_ref, [u v w r xi eta zeta psi] (>= 0); defaults in docs/baselines.md.
   Vec8 state_weight = default_state_weight();
-  /// Q on the integral of the output error [xi eta zeta psi] (> 0).
-  Vec4 integral_weight{0.02, 0.02, 0.02, 0.5};
+  /// Q on the integral of the output residual [xi eta zeta psi] (> 0). Default: Bryson's rule
+  /// on the integrated error with time scale kIntegralTime, bryson_integral_weight().
+  Vec4 integral_weight = bryson_integral_weight(default_state_weight(), kIntegralTime);
   /// R on [Tx Ty Tz Mz] (> 0): Bryson 1 / u_max^2 by default for vehicles/jiaolong.toml.
   Vec4 input_weight{1.0 / (3490.0 * 3490.0), 1.0 / (870.0 * 870.0), 1.0 / (1750.0 * 1750.0),
                     1.0 / (2790.0 * 2790.0)};
-  /// First-order prefilter of the reference [xi eta zeta psi], time constant s (>= 0, 0 = off):
-  /// a step is followed without saturating, so the integrators do not wind up (overshoot).
-  Vec4 reference_filter_time{10.0, 10.0, 10.0, 10.0};
+  /// First-order prefilter of the reference [xi eta zeta psi] that drives the reference model,
+  /// time constant s (>= 0, 0 = off): sets the speed of the response and keeps the feedforward
+  /// of the hover steps below ~80 % of the thrust limits (headroom for the feedback).
+  Vec4 reference_filter_time{5.0, 5.0, 5.0, 5.0};
   ObserverSettings observer;
   int riccati_max_iterations = 80;   ///< > 0
   double riccati_tolerance = 1e-12;  ///< relative change of P, in (0, 1e-3]
@@ -40,6 +51,13 @@ struct LqrSettings {
     Vec8 w;
     w << 10.0, 10.0, 10.0, 100.0, 0.5, 0.5, 0.5, 5.0;
     return w;
+  }
+  /// Time scale T_i (s) of the integral weight's Bryson rule.
+  static constexpr double kIntegralTime = 5.0;
+  /// Bryson's rule on the integrated error: a position error e_max = 1/sqrt(w_pos) held for T_i
+  /// integrates to q_max = e_max T_i, so w_q = 1/q_max^2 = w_pos / T_i^2 per DOF (T_i > 0).
+  static Vec4 bryson_integral_weight(const Vec8& state_weight, double integral_time) {
+    return state_weight.tail<4>() / (integral_time * integral_time);
   }
 };
 
@@ -56,6 +74,10 @@ class LqrController final : public Controller {
   [[nodiscard]] const StateObserver& observer() const noexcept { return observer_; }
   [[nodiscard]] const Eigen::Matrix<double, 4, 12>& gain() const noexcept { return K_; }
   [[nodiscard]] const Vec4& integral() const noexcept { return q_; }
+  /// State x_m of the reference model (the trajectory the plant is made to follow).
+  [[nodiscard]] const Vec8& reference_state() const noexcept { return xm_; }
+  /// The filtered reference r_f that drives the reference model.
+  [[nodiscard]] const Vec4& filtered_reference() const noexcept { return r_f_; }
   [[nodiscard]] const RiccatiResult& last_riccati() const noexcept { return riccati_; }
   [[nodiscard]] const LqrSettings& settings() const noexcept { return settings_; }
 
@@ -72,6 +94,8 @@ class LqrController final : public Controller {
   Vec4 q_ = Vec4::Zero();
   Vec4 r_f_ = Vec4::Zero();
   Vec4 last_ = Vec4::Zero();
+  Vec8 xm_ = Vec8::Zero();    ///< reference-model state x_m
+  Vec4 u_eq_ = Vec4::Zero();  ///< -g: the command holding the model still
 };
 
 }  // namespace uuvmpc
