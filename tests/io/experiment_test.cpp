@@ -49,6 +49,28 @@ INSTANTIATE_TEST_SUITE_P(Paper, EveryScenarioAndController,
                                            Case{"heading", "fuzzy-pid"}, Case{"heading", "lqr"}, Case{"hover", "mpc"},
                                            Case{"hover", "pid"}, Case{"hover", "fuzzy-pid"}, Case{"hover", "lqr"}));
 
+// The scenarios beyond the paper (current and noise, a thruster fault, another vehicle): every
+// controller keeps within the limits and ends at the target.
+class ExtraScenario : public ::testing::TestWithParam<Case> {};
+
+TEST_P(ExtraScenario, StaysWithinLimitsAndEndsAtTheTarget) {
+  const io::Scenario sc = io::load_scenario(test::source_path(std::string("scenarios/") + GetParam().scenario + ".toml"));
+  const io::ExperimentResult r = io::run_experiment(sc, GetParam().controller);
+  EXPECT_EQ(r.total_violations(), 0u);
+  for (const io::OutputMetrics& o : r.outputs) {
+    EXPECT_LT(o.m.steady_state_error_pct, 2.0) << kOutputNames[o.output];
+  }
+  EXPECT_EQ(r.loop.count(StepStatus::kNumericalError) + r.loop.count(StepStatus::kQpInfeasible) +
+                r.loop.count(StepStatus::kInvalidInput),
+            0);
+}
+
+INSTANTIATE_TEST_SUITE_P(BeyondThePaper, ExtraScenario,
+                         ::testing::Values(Case{"hover-current", "mpc"}, Case{"hover-current", "lqr"},
+                                           Case{"hover-current", "pid"}, Case{"depth-fault", "mpc"},
+                                           Case{"depth-fault", "pid"}, Case{"depth-fault", "fuzzy-pid"},
+                                           Case{"depth-fault", "lqr"}, Case{"bluerov2-hover", "mpc"}));
+
 io::ExperimentResult mpc_run(const char* name) {
   return io::run_experiment(io::load_scenario(test::source_path(std::string("scenarios/") + name + ".toml")), "mpc");
 }

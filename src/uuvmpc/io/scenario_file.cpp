@@ -44,9 +44,11 @@ void read_mpc(TableReader& t, MpcSettings& s) {
   s.linearisation = lin == "fixed" ? Linearisation::kFixed : Linearisation::kTimeVariant;
   if (auto ob = t.table_if("observer")) {
     s.observer.measurement_weight = ob->vec4_or("measurement_weight", s.observer.measurement_weight, Range::positive());
-    const auto w = ob->numbers("process_weight", Range::positive(), 8);
-    if (w.size() != 8) ob->fail("process_weight", "must be an array of 8 numbers > 0");
-    s.observer.process_weight = Eigen::Map<const Vec8>(w.data());
+    if (ob->has("process_weight")) {
+      const auto w = ob->numbers("process_weight", Range::positive(), 8);
+      if (w.size() != 8) ob->fail("process_weight", "must be an array of 8 numbers > 0");
+      s.observer.process_weight = Eigen::Map<const Vec8>(w.data());
+    }
     const std::string g = ob->choice_or("gain_update", "riccati-step", {"riccati-step", "steady-state"});
     s.observer.gain_update = g == "steady-state" ? GainUpdate::kSteadyState : GainUpdate::kRiccatiStep;
     ob->finish();
