@@ -98,13 +98,15 @@ struct LoopCheck {
   Vec4 du_max, u_min, u_max;
 };
 
-LoopCheck hover_run(const MpcSettings& s, const Current& current, double duration, const Vec4& target) {
+LoopCheck hover_run(const MpcSettings& s, const Current& current, double duration, const Vec4& target,
+                    const Vec4& noise_std = Vec4::Zero()) {
   static const VehicleModel model(jiaolong());
   MpcController mpc(model, s);
   mpc.reset(Vec8::Zero(), Vec4::Zero());
   PlantSettings ps;
   ps.current.before = current;
   ps.current.after = current;
+  ps.noise_std = noise_std;
   Plant plant(model, ps, Vec8::Zero());
   ReferenceSchedule ref;
   ref.initial = target;
@@ -145,6 +147,31 @@ TEST(Mpc, TracksWithoutOffsetUnderAConstantCurrent) {
   for (int i = 0; i < 4; ++i) EXPECT_NEAR(last.x[4 + i], target[i], 2e-3) << "output " << i;
   // The current is held against by thrust, not by luck.
   EXPECT_GT(std::abs(last.thrust[0]), 10.0);
+}
+
+// Sum over samples of |command change| / limit: how much the thrusters are worked.
+double thrust_variation(const LoopCheck& c) {
+  double tv = 0.0;
+  for (std::size_t k = 1; k < c.result.samples.size(); ++k) {
+    tv += (c.result.samples[k].command - c.result.samples[k - 1].command).cwiseQuotient(c.u_max).cwiseAbs().sum();
+  }
+  return tv;
+}
+
+TEST(Mpc, UnderNoiseASmallerObserverProcessWeightCalmsTheThrusters) {
+  // Measured: with 1 cm / 0.1 deg noise the default observer passes the noise into the velocity
+  // increments; 1/100 of the process weight cuts the thrust activity by more than half.
+  MpcSettings nominal, calm;
+  calm.observer.process_weight *= 0.01;
+  const Vec4 target(2.0, 1.0, 1.0, 0.17), noise(0.01, 0.01, 0.01, 0.1 * M_PI / 180.0);
+  const LoopCheck a = hover_run(nominal, Current::Zero(), 120.0, target, noise);
+  const LoopCheck b = hover_run(calm, Current::Zero(), 120.0, target, noise);
+  expect_limits_respected(a);
+  expect_limits_respected(b);
+  EXPECT_LT(thrust_variation(b), 0.5 * thrust_variation(a));
+  for (int i = 0; i < 4; ++i) {  // and it still ends near the target (noise-driven wander only)
+    EXPECT_NEAR(b.result.samples.back().x[4 + i], target[i], 0.05 * std::abs(target[i])) << i;
+  }
 }
 
 TEST(Mpc, TextbookHildrethFallsBackToTheExactSolverAndSaysSo) {

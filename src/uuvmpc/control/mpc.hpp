@@ -118,7 +118,6 @@ class MpcController final : public Controller {
   Vec8 x_prev_ = Vec8::Zero();
   DiscreteModel model_d_;  ///< discrete model used for this sample's prediction
   DiscreteModel fixed_model_;
-  bool have_prev_ = false;
 
   // Prediction and QP buffers, sized once.
   Eigen::MatrixXd F_;      ///< 4Np x 12
