@@ -17,6 +17,9 @@ uuvmpc_layer(control DEPS uuvmpc::model uuvmpc::qp fmt::fmt)
 uuvmpc_layer(io DEPS uuvmpc::model uuvmpc::sim uuvmpc::control uuvmpc::qp uuvmpc::analysis
                      tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt)
 
+# The configuration and output layer includes toml++, nlohmann-json and fmt in every file.
+target_precompile_headers(uuvmpc_io PRIVATE <toml++/toml.h> <nlohmann/json.hpp> <fmt/format.h> <Eigen/Dense>)
+
 file(GLOB app_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/uuvmpc/app/*.cpp)
 add_executable(uuvmpc ${app_sources})
 target_link_libraries(uuvmpc PRIVATE uuvmpc::io CLI11::CLI11 uuvmpc_warnings)
