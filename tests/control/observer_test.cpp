@@ -23,20 +23,6 @@ const VehicleModel& jiaolong() {
   return model;
 }
 
-DiscreteModel discrete_at(const VehicleModel& vm, const Vec8& x, double Ts) {
-  LpvModel lpv;
-  vm.lpv(x, lpv);
-  Eigen::Matrix<double, 8, 5> B5;
-  B5.leftCols<4>() = lpv.B;
-  B5.col(4) = lpv.d;
-  Eigen::Matrix<double, 8, 5> Bd5;
-  DiscreteModel dm;
-  discretise_zoh<8, 5>(lpv.A, B5, Ts, dm.Ad, Bd5);
-  dm.Bd = Bd5.leftCols<4>();
-  dm.dd = Bd5.col(4);
-  return dm;
-}
-
 Vec8 true_initial_state() {
   Vec8 x;
   x << 0.3, -0.1, 0.2, 0.02, 1.0, -0.5, 2.0, 0.3;
@@ -48,7 +34,7 @@ class ObserverLinear : public ::testing::TestWithParam<GainUpdate> {};
 TEST_P(ObserverLinear, ConvergesFromWrongInitialEstimate) {
   const double Ts = 0.2;
   const VehicleModel& vm = jiaolong();
-  const DiscreteModel dm = discrete_at(vm, Vec8::Zero(), Ts);
+  const DiscreteModel dm = discretise_vehicle(vm, Vec8::Zero(), Ts);
   ObserverSettings s;
   s.gain_update = GetParam();
   StateObserver obs(s);
@@ -75,7 +61,7 @@ INSTANTIATE_TEST_SUITE_P(Policies, ObserverLinear,
 
 TEST(Observer, SteadyStateGainStabilisesErrorDynamics) {
   for (const double Ts : {0.1, 0.2, 0.5}) {
-    const DiscreteModel dm = discrete_at(jiaolong(), Vec8::Zero(), Ts);
+    const DiscreteModel dm = discretise_vehicle(jiaolong(), Vec8::Zero(), Ts);
     StateObserver obs(ObserverSettings{});
     obs.reset(Vec8::Zero(), dm);
     const Mat8 Acl = dm.Ad - obs.gain() * StateObserver::output_matrix();
@@ -88,12 +74,12 @@ TEST(Observer, SteadyStateGainStabilisesErrorDynamics) {
 
 TEST(Observer, RiccatiStepConvergesToSteadyStateGain) {
   const double Ts = 0.2;
-  const DiscreteModel dm = discrete_at(jiaolong(), Vec8::Zero(), Ts);
+  const DiscreteModel dm = discretise_vehicle(jiaolong(), Vec8::Zero(), Ts);
   ObserverSettings s;
   StateObserver ss(s);
   ss.reset(Vec8::Zero(), dm);
   StateObserver tv(s);
-  tv.reset(Vec8::Zero(), discrete_at(jiaolong(), true_initial_state(), Ts));  // other model
+  tv.reset(Vec8::Zero(), discretise_vehicle(jiaolong(), true_initial_state(), Ts));  // other model
   for (int k = 0; k < 2000; ++k) {
     ASSERT_EQ(tv.update(dm, Vec4::Zero(), Vec4::Zero()), ObserverStatus::kOk);
   }
@@ -114,7 +100,7 @@ TEST_P(ObserverPlant, ConvergesOnNonlinearPlantOpenLoop) {
   StateObserver obs(s);
   Vec8 xh0 = Vec8::Zero();
   xh0.tail<4>() = x0.tail<4>();  // positions from the first measurement, velocities unknown
-  obs.reset(xh0, discrete_at(vm, xh0, Ts));
+  obs.reset(xh0, discretise_vehicle(vm, xh0, Ts));
   const Vec4 e0 = (x0 - xh0).head<4>().cwiseAbs();
   Vec4 max_late_err = Vec4::Zero();
   const int n = 100;
@@ -123,7 +109,7 @@ TEST_P(ObserverPlant, ConvergesOnNonlinearPlantOpenLoop) {
     Vec4 u;
     u << 1500.0 * std::sin(0.05 * t), 300.0, -600.0 * std::cos(0.03 * t), 800.0 * std::sin(0.04 * t);
     const Measurement m = plant.measure();
-    const DiscreteModel dm = discrete_at(vm, obs.estimate(), Ts);
+    const DiscreteModel dm = discretise_vehicle(vm, obs.estimate(), Ts);
     ASSERT_EQ(obs.update(dm, u, m.y), ObserverStatus::kOk);
     plant.advance(u, Ts);
     if (k >= 60) {  // after 12 s
@@ -150,12 +136,12 @@ TEST(Observer, NoisyPlantWithThrusterLagStaysClose) {
   const Vec8 x0 = true_initial_state();
   Plant plant(vm, ps, x0);
   StateObserver obs(ObserverSettings{});
-  obs.reset(Vec8::Zero(), discrete_at(vm, Vec8::Zero(), Ts));
+  obs.reset(Vec8::Zero(), discretise_vehicle(vm, Vec8::Zero(), Ts));
   Vec4 max_late_err = Vec4::Zero();
   for (int k = 0; k < 300; ++k) {
     Vec4 u;
     u << 1000.0, 0.0, 500.0, std::sin(0.05 * k * Ts) * 500.0;
-    const DiscreteModel dm = discrete_at(vm, obs.estimate(), Ts);
+    const DiscreteModel dm = discretise_vehicle(vm, obs.estimate(), Ts);
     ASSERT_EQ(obs.update(dm, u, plant.measure().y), ObserverStatus::kOk);
     plant.advance(u, Ts);
     if (k >= 100) max_late_err = max_late_err.cwiseMax((plant.state() - obs.estimate()).head<4>().cwiseAbs());
@@ -169,7 +155,7 @@ TEST(Observer, NoisyPlantWithThrusterLagStaysClose) {
 
 TEST(Observer, HeadingInnovationIsWrapped) {
   const double Ts = 0.2;
-  const DiscreteModel dm = discrete_at(jiaolong(), Vec8::Zero(), Ts);
+  const DiscreteModel dm = discretise_vehicle(jiaolong(), Vec8::Zero(), Ts);
   StateObserver obs(ObserverSettings{});
   Vec8 xh = Vec8::Zero();
   xh(kPsi) = M_PI - 0.05;
@@ -182,7 +168,7 @@ TEST(Observer, HeadingInnovationIsWrapped) {
 }
 
 TEST(Observer, InvalidInputHoldsEstimate) {
-  const DiscreteModel dm = discrete_at(jiaolong(), Vec8::Zero(), 0.2);
+  const DiscreteModel dm = discretise_vehicle(jiaolong(), Vec8::Zero(), 0.2);
   StateObserver obs(ObserverSettings{});
   obs.reset(true_initial_state(), dm);
   Vec4 y = Vec4::Zero();
@@ -215,7 +201,7 @@ TEST(Observer, SettingsValidationNamesField) {
 }
 
 TEST(Observer, UpdateDoesNotAllocate) {
-  const DiscreteModel dm = discrete_at(jiaolong(), Vec8::Zero(), 0.2);
+  const DiscreteModel dm = discretise_vehicle(jiaolong(), Vec8::Zero(), 0.2);
   for (const GainUpdate g : {GainUpdate::kRiccatiStep, GainUpdate::kSteadyState}) {
     ObserverSettings s;
     s.gain_update = g;

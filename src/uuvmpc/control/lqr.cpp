@@ -12,20 +12,6 @@
 
 namespace uuvmpc {
 
-DiscreteModel discretise_vehicle(const VehicleModel& model, const Vec8& x, double Ts) noexcept {
-  LpvModel lpv;
-  model.lpv(x, lpv);
-  Eigen::Matrix<double, 8, 5> B5;
-  B5.leftCols<4>() = lpv.B;
-  B5.col(4) = lpv.d;
-  Eigen::Matrix<double, 8, 5> Bd5;
-  DiscreteModel dm;
-  discretise_zoh<8, 5>(lpv.A, B5, Ts, dm.Ad, Bd5);
-  dm.Bd = Bd5.leftCols<4>();
-  dm.dd = Bd5.col(4);
-  return dm;
-}
-
 void LqrSettings::validate() const {
   for (int i = 0; i < 8; ++i) {
     if (!std::isfinite(state_weight(i)) || state_weight(i) < 0.0) {

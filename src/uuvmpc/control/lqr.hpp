@@ -26,9 +26,6 @@
 
 namespace uuvmpc {
 
-/// Eq. 5 at x, ZOH-discretised with sample time Ts (dd from the affine term). No allocation.
-DiscreteModel discretise_vehicle(const VehicleModel& model, const Vec8& x, double Ts) noexcept;
-
 struct LqrSettings {
   /// Q on x - x_ref, [u v w r xi eta zeta psi] (>= 0); defaults in docs/baselines.md.
   Vec8 state_weight = default_state_weight();

@@ -75,17 +75,9 @@ MpcController::MpcController(const VehicleModel& model, const MpcSettings& setti
   reset(Vec8::Zero(), Vec4::Zero());
 }
 
-void MpcController::discretise_at(const Vec8& x, DiscreteModel& out) const noexcept {
-  LpvModel lpv;
-  model_.lpv(x, lpv);
-  discretise_zoh<8, 4>(lpv.A, lpv.B, s_.Ts, out.Ad, out.Bd);
-  // d = B g (net buoyancy through the inverse mass matrix), so its ZOH is Bd g.
-  out.dd.noalias() = out.Bd * model_.restoring_forces();
-}
-
 void MpcController::reset(const Vec8& x0, const Vec4& u0) {
   if (!x0.allFinite() || !u0.allFinite()) throw std::invalid_argument("mpc reset: state and command must be finite");
-  discretise_at(x0, fixed_model_);
+  fixed_model_ = discretise_vehicle(model_, x0, s_.Ts);
   model_d_ = fixed_model_;
   observer_.reset(x0, fixed_model_);
   x_prev_ = x0;
@@ -215,7 +207,7 @@ StepResult MpcController::step(const Measurement& m, const Vec4& reference) noex
   }
   const Vec8 xhat = observer_.estimate();
   if (s_.linearisation == Linearisation::kTimeVariant) {
-    discretise_at(xhat, model_d_);
+    model_d_ = discretise_vehicle(model_, xhat, s_.Ts);
   } else {
     model_d_ = fixed_model_;
   }

@@ -101,7 +101,6 @@ class MpcController final : public Controller {
  private:
   using Mat12 = Eigen::Matrix<double, 12, 12>;
   using Mat12x4 = Eigen::Matrix<double, 12, 4>;
-  void discretise_at(const Vec8& x, DiscreteModel& out) const noexcept;
   /// Solves the current QP with the configured policy; returns the status and sets dU_.
   StepStatus solve_qp(StepInfo& info) noexcept;
   /// Primal feasibility and complementarity of a Hildreth answer, to tolerances of this QP's scale.

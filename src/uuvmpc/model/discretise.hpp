@@ -5,6 +5,7 @@
 // augmented matrix, so it allocates nothing.
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include "uuvmpc/model/dynamics.hpp"
 #include "uuvmpc/model/types.hpp"
 
 namespace uuvmpc {
@@ -27,5 +28,17 @@ struct DiscreteModel {
   Mat84 Bd = Mat84::Zero();
   Vec8 dd = Vec8::Zero();  ///< the affine term (net buoyancy) held over the sample
 };
+
+/// The vehicle's quasi-LPV model (eq. 5) at state x, discretised exactly over Ts. The affine term
+/// d = B g (net buoyancy through the inverse mass matrix) is constant, so its ZOH is Bd g.
+/// No allocation; the model every controller predicts with.
+inline DiscreteModel discretise_vehicle(const VehicleModel& model, const Vec8& x, double Ts) noexcept {
+  LpvModel lpv;
+  model.lpv(x, lpv);
+  DiscreteModel out;
+  discretise_zoh<8, 4>(lpv.A, lpv.B, Ts, out.Ad, out.Bd);
+  out.dd.noalias() = out.Bd * model.restoring_forces();
+  return out;
+}
 
 }  // namespace uuvmpc
