@@ -57,3 +57,40 @@ TEST(RunCommand, BadScenarioExitsWith2) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(RunCommand, DrawsFiguresWithGnuplotAndSkipsThemWithANoteWithout) {
+  const auto dir = std::filesystem::temp_directory_path() / "uuvmpc-run-figures-test";
+  std::filesystem::remove_all(dir);
+  const std::string args = "run " + uuvmpc::test::source_path("scenarios/heading.toml") + " --out ";
+  // bootstrap.sh installs gnuplot, so the figures are drawn.
+  const auto with = uuvmpc::test::run(args + (dir / "with").string());
+  ASSERT_EQ(with.status, 0) << with.out;
+  EXPECT_GT(std::filesystem::file_size(dir / "with" / "outputs.png"), 1000u);
+  EXPECT_GT(std::filesystem::file_size(dir / "with" / "thrust.png"), 1000u);
+  // Without gnuplot on the PATH: same data, a note, and success.
+  const std::string cmd = std::string("PATH=/nonexistent ") + UUVMPC_CLI_PATH + " " + args + (dir / "without").string();
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (fgets(buf.data(), buf.size(), p)) out += buf.data();
+  const int raw = pclose(p);
+  ASSERT_TRUE(WIFEXITED(raw));
+  EXPECT_EQ(WEXITSTATUS(raw), 0) << out;
+  EXPECT_NE(out.find("figures: skipped, gnuplot is not installed"), std::string::npos) << out;
+  EXPECT_TRUE(std::filesystem::exists(dir / "without" / "trajectory.csv"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "without" / "outputs.png"));
+}
+
+TEST(MainCommand, PaperScriptRunsTheBinaryTheBuildMakes) {
+  // scripts/paper.sh is the README's main command; it must name the CLI the build produces.
+  std::ifstream in(uuvmpc::test::source_path("scripts/paper.sh"));
+  const std::string script{std::istreambuf_iterator<char>(in), {}};
+  const std::string cli = UUVMPC_CLI_PATH;
+  if (cli.find("build/default/") == std::string::npos) GTEST_SKIP() << "not the default preset's build";
+  const std::string relative = cli.substr(cli.find("build/default/"));
+  EXPECT_NE(script.find(relative + " paper"), std::string::npos) << relative;
+}
+
+}  // namespace
