@@ -15,7 +15,7 @@
 //               [disturbance.fault] dof = "surge"|"sway"|"heave"|"yaw", time = s, efficiency = 0..1
 //   [metrics]   outputs = ["zeta", ...] (default: the outputs whose reference steps),
 //               final_window = s (steady-state error window, default 10 % of the run)
-//   [mpc], [mpc.observer], [pid], [fuzzy_pid], [lqr]: controller settings (docs/scenarios.md)
+//   [mpc], [mpc.observer], [pid], [fuzzy_pid], [lqr]: controller settings (README, "Scenario file")
 // Angles are in degrees in the file (a person reads them) and radians inside.
 #include <memory>
 #include <optional>
