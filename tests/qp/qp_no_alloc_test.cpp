@@ -19,14 +19,22 @@
 #include "uuvmpc/qp/hildreth.hpp"
 #include "uuvmpc/qp/qp_problem.hpp"
 
-extern "C" void* __libc_malloc(std::size_t size);
-extern "C" void* __libc_calloc(std::size_t count, std::size_t size);
-extern "C" void* __libc_realloc(void* pointer, std::size_t size);
+// AddressSanitizer owns malloc itself: under it only Eigen's guard (1.) is active.
+#if defined(__SANITIZE_ADDRESS__)
+#define UUVMPC_COUNT_MALLOC 0
+#else
+#define UUVMPC_COUNT_MALLOC 1
+#endif
 
 namespace {
 bool g_counting = false;
 long g_allocations = 0;
 }  // namespace
+
+#if UUVMPC_COUNT_MALLOC
+extern "C" void* __libc_malloc(std::size_t size);
+extern "C" void* __libc_calloc(std::size_t count, std::size_t size);
+extern "C" void* __libc_realloc(void* pointer, std::size_t size);
 
 extern "C" void* malloc(std::size_t size) noexcept {
   if (g_counting) ++g_allocations;
@@ -40,6 +48,7 @@ extern "C" void* realloc(void* pointer, std::size_t size) noexcept {
   if (g_counting) ++g_allocations;
   return __libc_realloc(pointer, size);
 }
+#endif
 
 namespace uuvmpc::qp {
 namespace {
@@ -60,6 +69,7 @@ long allocations_during(Work&& work, bool eigen_guard = true) {
 
 TEST(NoAllocation, TheCounterSeesAnAllocation) {
   // The negative control: if this fails the other tests here prove nothing.
+  if (!UUVMPC_COUNT_MALLOC) GTEST_SKIP() << "AddressSanitizer build: the malloc counter is off";
   const long count = allocations_during([] {
     Eigen::VectorXd v(1000);
     v.setOnes();
