@@ -70,15 +70,9 @@ TEST(RunCommand, DrawsFiguresWithGnuplotAndSkipsThemWithANoteWithout) {
   EXPECT_GT(std::filesystem::file_size(dir / "with" / "outputs.png"), 1000u);
   EXPECT_GT(std::filesystem::file_size(dir / "with" / "thrust.png"), 1000u);
   // Without gnuplot on the PATH: same data, a note, and success.
-  const std::string cmd = std::string("PATH=/nonexistent ") + UUVMPC_CLI_PATH + " " + args + (dir / "without").string();
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int raw = pclose(p);
-  ASSERT_TRUE(WIFEXITED(raw));
-  EXPECT_EQ(WEXITSTATUS(raw), 0) << out;
-  EXPECT_NE(out.find("figures: skipped, gnuplot is not installed"), std::string::npos) << out;
+  const auto without = uuvmpc::test::run(args + (dir / "without").string(), "PATH=/nonexistent");
+  EXPECT_EQ(without.status, 0) << without.out;
+  EXPECT_NE(without.out.find("figures: skipped, gnuplot is not installed"), std::string::npos) << without.out;
   EXPECT_TRUE(std::filesystem::exists(dir / "without" / "trajectory.csv"));
   EXPECT_FALSE(std::filesystem::exists(dir / "without" / "outputs.png"));
 }
