@@ -8,16 +8,6 @@
 #include "uuvmpc/model/dynamics.hpp"
 
 namespace uuvmpc::io {
-namespace {
-
-bool required_coefficient(std::string_view key) {
-  for (const char* k : {"Xudot", "Yvdot", "Zwdot", "Nrdot", "Xuu", "Yvv", "Zww", "Nrr"}) {
-    if (key == k) return true;
-  }
-  return false;
-}
-
-}  // namespace
 
 Vehicle load_vehicle(const std::string& path) {
   const toml::table root_table = parse_toml_file(path);
@@ -43,7 +33,7 @@ Vehicle load_vehicle(const std::string& path) {
     if (c.length_power == 0) {  // linear damping: its own table, dimensional only
       if (linear) value = linear->number_or(c.key, 0.0, range);
     } else {
-      value = required_coefficient(c.key) ? hydro.number(c.key, range) : hydro.number_or(c.key, 0.0, range);
+      value = c.required ? hydro.number(c.key, range) : hydro.number_or(c.key, 0.0, range);
       if (primed) value *= primed_scale(v, c.length_power);
     }
     v.hydro.*c.member = value;

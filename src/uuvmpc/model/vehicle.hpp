@@ -35,23 +35,24 @@ struct HydroCoefficientInfo {
   int length_power;         ///< n in  dimensional = primed * 1/2 rho L^n ; 0 = no primed form
   const char* term;         ///< the term it multiplies, for documentation
   bool dissipative;         ///< must be <= 0 (damping, added mass)
+  bool required = false;    ///< a vehicle file must give it (diagonal added mass, quadratic damping)
 };
 
 inline constexpr std::array<HydroCoefficientInfo, 31> kHydroCoefficients{{
-    {"Xudot", &HydroCoefficients::Xudot, 3, "du/dt", true},
-    {"Yvdot", &HydroCoefficients::Yvdot, 3, "dv/dt", true},
-    {"Zwdot", &HydroCoefficients::Zwdot, 3, "dw/dt", true},
-    {"Nrdot", &HydroCoefficients::Nrdot, 5, "dr/dt", true},
+    {"Xudot", &HydroCoefficients::Xudot, 3, "du/dt", true, true},
+    {"Yvdot", &HydroCoefficients::Yvdot, 3, "dv/dt", true, true},
+    {"Zwdot", &HydroCoefficients::Zwdot, 3, "dw/dt", true, true},
+    {"Nrdot", &HydroCoefficients::Nrdot, 5, "dr/dt", true, true},
     {"Yrdot", &HydroCoefficients::Yrdot, 4, "dr/dt (in Y)", false},
     {"Nvdot", &HydroCoefficients::Nvdot, 4, "dv/dt (in N)", false},
     {"Xu", &HydroCoefficients::Xu, 0, "u", true},
     {"Yv", &HydroCoefficients::Yv, 0, "v", true},
     {"Zw", &HydroCoefficients::Zw, 0, "w", true},
     {"Nr", &HydroCoefficients::Nr, 0, "r", true},
-    {"Xuu", &HydroCoefficients::Xuu, 2, "u|u|", true},
-    {"Yvv", &HydroCoefficients::Yvv, 2, "v sqrt(v^2+w^2)", true},
-    {"Zww", &HydroCoefficients::Zww, 2, "w sqrt(v^2+w^2)", true},
-    {"Nrr", &HydroCoefficients::Nrr, 5, "r|r|", true},
+    {"Xuu", &HydroCoefficients::Xuu, 2, "u|u|", true, true},
+    {"Yvv", &HydroCoefficients::Yvv, 2, "v sqrt(v^2+w^2)", true, true},
+    {"Zww", &HydroCoefficients::Zww, 2, "w sqrt(v^2+w^2)", true, true},
+    {"Nrr", &HydroCoefficients::Nrr, 5, "r|r|", true, true},
     {"Xrr", &HydroCoefficients::Xrr, 4, "r^2", false},
     {"Xvr", &HydroCoefficients::Xvr, 3, "v r", false},
     {"Xvv", &HydroCoefficients::Xvv, 2, "v^2", false},
