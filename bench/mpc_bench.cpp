@@ -8,8 +8,8 @@
 //      phase "transient": samples 0-31 (0-16 s), where the thrust and rate limits are active;
 //      phase "settled":   samples 120-151 (60-76 s), unconstrained QPs near the target;
 //      phase "whole":     all 180 samples (90 s), the manoeuvre as a whole.
-//    At the end of the window the controller is restored (timer paused) to its state at the
-//    window's start. solver "hildreth" = the default settings (Hildreth, KKT rule, 500 sweeps,
+//    At the end of the window the controller's run state is restored (timer paused) to what it
+//    was at the window's start (MpcController::state() / restore(), no copy of the controller). solver "hildreth" = the default settings (Hildreth, KKT rule, 500 sweeps,
 //    exact fallback when unconverged); "active_set" = the exact dual active-set solver.
 //    Counters: active = fraction of steps with an active constraint, fallback = fraction of
 //    steps that fell back to the exact solver, qp_iter = mean QP iterations, qp_us = mean time
@@ -23,7 +23,6 @@
 #include <chrono>
 #include <memory>
 #include <numbers>
-#include <optional>
 #include <string>
 #include <vector>
 
@@ -32,16 +31,20 @@
 #include "uuvmpc/control/mpc.hpp"
 #include "uuvmpc/io/vehicle_file.hpp"
 #include "uuvmpc/model/discretise.hpp"
-#include "uuvmpc/sim/plant.hpp"
+#include "uuvmpc/study/closed_loop.hpp"
 
 namespace {
 
 using namespace uuvmpc;
 
-const VehicleModel& jiaolong() {
-  static const VehicleModel model(io::load_vehicle(std::string(UUVMPC_SOURCE_DIR) + "/vehicles/jiaolong.toml"));
+constexpr double kTs = 0.5;  // s, the paper scenarios' sample time
+
+const std::shared_ptr<const VehicleModel>& jiaolong_model() {
+  static const auto model = std::make_shared<const VehicleModel>(
+      io::load_vehicle(std::string(UUVMPC_SOURCE_DIR) + "/vehicles/jiaolong.toml"));
   return model;
 }
+const VehicleModel& jiaolong() { return *jiaolong_model(); }
 
 Vec4 hover_reference() { return Vec4(2.0, 1.0, 1.0, 10.0 * std::numbers::pi / 180.0); }
 
@@ -57,18 +60,16 @@ const HoverRun& hover_run() {
     HoverRun r;
     MpcSettings s;
     s.solver = QpSolverChoice::kActiveSet;
-    MpcController mpc(jiaolong(), s);
-    Plant plant(jiaolong(), PlantSettings{}, Vec8::Zero());
-    const auto samples = static_cast<int>(90.0 / s.Ts);
-    Vec4 command = Vec4::Zero();
-    for (int k = 0; k < samples; ++k) {
-      const Measurement m = plant.measure();
+    MpcController mpc(jiaolong_model(), kTs, s);
+    Plant plant(jiaolong_model(), PlantSettings{}, Vec8::Zero());
+    ReferenceSchedule reference;
+    reference.initial = hover_reference();
+    ClosedLoopOptions options;
+    options.on_sample = [&](const Measurement& m, const StepResult&, const Controller&) {
       r.measurements.push_back(m);
       r.states.push_back(plant.state());
-      const StepResult res = mpc.step(m, hover_reference());
-      if (usable(res.info.status)) command = res.command;
-      plant.advance(command, s.Ts);
-    }
+    };
+    (void)run_closed_loop(plant, mpc, reference, 90.0, options);
     return r;
   }();
   return run;
@@ -90,9 +91,9 @@ void BM_MpcStep(benchmark::State& state) {
     return;
   }
   // Step a controller up to the window's start, and keep that state to come back to.
-  MpcController start(jiaolong(), settings_for(solver));
-  for (std::size_t k = 0; k < first; ++k) benchmark::DoNotOptimize(start.step(run.measurements[k], hover_reference()));
-  std::optional<MpcController> mpc(start);
+  MpcController mpc(jiaolong_model(), kTs, settings_for(solver));
+  for (std::size_t k = 0; k < first; ++k) benchmark::DoNotOptimize(mpc.step(run.measurements[k], hover_reference()));
+  const MpcController::State start = mpc.state();
   const Vec4 reference = hover_reference();
   std::size_t k = 0;
   long steps = 0, active = 0, fallback = 0, iterations = 0, not_ok = 0;
@@ -101,7 +102,7 @@ void BM_MpcStep(benchmark::State& state) {
   step_seconds.reserve(static_cast<std::size_t>(state.max_iterations));
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
-    const StepResult res = mpc->step(run.measurements[first + k], reference);
+    const StepResult res = mpc.step(run.measurements[first + k], reference);
     step_seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     benchmark::DoNotOptimize(res.command.data());
     ++steps;
@@ -112,7 +113,7 @@ void BM_MpcStep(benchmark::State& state) {
     qp_seconds += res.info.solve_time_s;
     if (++k == window) {
       state.PauseTiming();
-      mpc.emplace(start);
+      if (!mpc.restore(start)) state.SkipWithError("restore failed");
       k = 0;
       state.ResumeTiming();
     }
@@ -149,8 +150,8 @@ DiscreteModel hover_discrete_model(double Ts) {
 
 void BM_BuildPrediction(benchmark::State& state) {
   const MpcSettings s;
-  MpcController mpc(jiaolong(), s);
-  const DiscreteModel d = hover_discrete_model(s.Ts);
+  MpcController mpc(jiaolong_model(), kTs, s);
+  const DiscreteModel d = hover_discrete_model(kTs);
   for (auto _ : state) {
     mpc.build_prediction(d);
     benchmark::DoNotOptimize(mpc.Phi().data());
@@ -162,9 +163,8 @@ void BM_BuildPrediction(benchmark::State& state) {
 BENCHMARK(BM_BuildPrediction)->Unit(benchmark::kMicrosecond);
 
 void BM_BuildQp(benchmark::State& state) {
-  const MpcSettings s;
-  MpcController mpc(jiaolong(), s);
-  mpc.build_prediction(hover_discrete_model(s.Ts));
+  MpcController mpc(jiaolong_model(), kTs);
+  mpc.build_prediction(hover_discrete_model(kTs));
   Eigen::VectorXd xa = Eigen::VectorXd::Zero(12);
   xa.head<8>() = hover_run().states[11] - hover_run().states[10];
   xa.tail<4>() = hover_run().measurements[11].y;
@@ -181,13 +181,12 @@ void BM_BuildQp(benchmark::State& state) {
 BENCHMARK(BM_BuildQp)->Unit(benchmark::kMicrosecond);
 
 void BM_Discretise(benchmark::State& state) {
-  const MpcSettings s;
   LpvModel lpv;
   jiaolong().lpv(hover_run().states[10], lpv);
   Mat8 Ad;
   Mat84 Bd;
   for (auto _ : state) {
-    discretise_zoh<8, 4>(lpv.A, lpv.B, s.Ts, Ad, Bd);
+    discretise_zoh<8, 4>(lpv.A, lpv.B, kTs, Ad, Bd);
     benchmark::DoNotOptimize(Ad.data());
     benchmark::DoNotOptimize(Bd.data());
     benchmark::ClobberMemory();
@@ -196,14 +195,13 @@ void BM_Discretise(benchmark::State& state) {
 BENCHMARK(BM_Discretise)->Unit(benchmark::kMicrosecond);
 
 void BM_LinearisePlusDiscretise(benchmark::State& state) {
-  const MpcSettings s;
   const Vec8 x = hover_run().states[10];
   LpvModel lpv;
   Mat8 Ad;
   Mat84 Bd;
   for (auto _ : state) {
     jiaolong().lpv(x, lpv);
-    discretise_zoh<8, 4>(lpv.A, lpv.B, s.Ts, Ad, Bd);
+    discretise_zoh<8, 4>(lpv.A, lpv.B, kTs, Ad, Bd);
     benchmark::DoNotOptimize(Ad.data());
     benchmark::DoNotOptimize(Bd.data());
     benchmark::ClobberMemory();

@@ -1,5 +1,6 @@
 # One static library per layer; a layer links only the layers below it:
-#   model, qp, analysis  <-  sim (model), control (model, qp)  <-  io  <-  app
+#   core  <-  model, qp, analysis  <-  sim (model), control (model, qp)  <-  study  <-  io  <-  app
+# (tests/layering_test.cpp checks the includes against this order).
 function(uuvmpc_layer name)
   cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/uuvmpc/${name}/*.cpp)
@@ -9,13 +10,14 @@ function(uuvmpc_layer name)
   target_link_libraries(uuvmpc_${name} PUBLIC Eigen3::Eigen ${ARG_DEPS} PRIVATE uuvmpc_warnings)
 endfunction()
 
-uuvmpc_layer(model)
-uuvmpc_layer(qp)
-uuvmpc_layer(analysis)
+uuvmpc_layer(core DEPS fmt::fmt)
+uuvmpc_layer(model DEPS uuvmpc::core)
+uuvmpc_layer(qp DEPS uuvmpc::core)
+uuvmpc_layer(analysis DEPS uuvmpc::core)
 uuvmpc_layer(sim DEPS uuvmpc::model)
 uuvmpc_layer(control DEPS uuvmpc::model uuvmpc::qp fmt::fmt)
-uuvmpc_layer(io DEPS uuvmpc::model uuvmpc::sim uuvmpc::control uuvmpc::qp uuvmpc::analysis
-                     tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt)
+uuvmpc_layer(study DEPS uuvmpc::sim uuvmpc::control uuvmpc::analysis fmt::fmt)
+uuvmpc_layer(io DEPS uuvmpc::study tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt)
 
 # The configuration and output layer includes toml++, nlohmann-json and fmt in every file.
 target_precompile_headers(uuvmpc_io PRIVATE <toml++/toml.h> <nlohmann/json.hpp> <fmt/format.h> <Eigen/Dense>)

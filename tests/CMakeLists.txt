@@ -21,6 +21,7 @@ function(uuvmpc_tests layer)
   gtest_discover_tests(uuvmpc_${layer}_tests DISCOVERY_TIMEOUT 60)
 endfunction()
 
+uuvmpc_tests(architecture)
 uuvmpc_tests(model DEPS uuvmpc::io)
 uuvmpc_tests(qp DEPS uuvmpc::qp)
 uuvmpc_tests(analysis DEPS uuvmpc::analysis)

@@ -13,7 +13,7 @@
 #include "uuvmpc/control/lqr.hpp"
 #include "uuvmpc/control/pid.hpp"
 #include "uuvmpc/io/vehicle_file.hpp"
-#include "uuvmpc/sim/closed_loop.hpp"
+#include "uuvmpc/study/closed_loop.hpp"
 
 namespace uuvmpc {
 namespace {
@@ -26,8 +26,8 @@ const VehicleModel& jiaolong() {
 constexpr double kTs = 0.2;
 
 std::unique_ptr<Controller> make(const std::string& kind) {
-  if (kind == "pid") return std::make_unique<PidController>(jiaolong().vehicle(), kTs);
-  if (kind == "fuzzy-pid") return std::make_unique<FuzzyPidController>(jiaolong().vehicle(), kTs);
+  if (kind == "pid") return std::make_unique<PidController>(jiaolong(), kTs);
+  if (kind == "fuzzy-pid") return std::make_unique<FuzzyPidController>(jiaolong(), kTs);
   return std::make_unique<LqrController>(jiaolong(), kTs);
 }
 
@@ -53,7 +53,7 @@ RunLog run(Controller& c, const Vec4& target, double duration, const PlantSettin
 
 RunLog run(Controller& c, const Vec4& target, double duration, const Vec4& noise = Vec4::Zero()) {
   PlantSettings ps;
-  ps.noise_std = noise;
+  ps.disturbance.noise_std = noise;
   return run(c, target, duration, ps);
 }
 
@@ -215,8 +215,8 @@ TEST(Lqr, IntegralActsOnlyOnTheResidual) {
 
   LqrController drifting(jiaolong(), kTs);
   PlantSettings current;
-  current.current.before = Current(0.05, -0.05, 0.02);
-  current.current.after = current.current.before;
+  current.disturbance.current.before = Current(0.05, -0.05, 0.02);
+  current.disturbance.current.after = current.disturbance.current.before;
   const RunLog r1 = run(drifting, target, 150.0, current);
   EXPECT_TRUE(r1.within_limits);
   for (int i = 0; i < 4; ++i) {
@@ -226,10 +226,10 @@ TEST(Lqr, IntegralActsOnlyOnTheResidual) {
 }
 
 TEST(FuzzyPid, GainsStayWithinDocumentedBounds) {
-  FuzzyPidController c(jiaolong().vehicle(), kTs);
+  FuzzyPidController c(jiaolong(), kTs);
   const PidGains lo = c.gain_lower_bound(), hi = c.gain_upper_bound();
   PlantSettings ps;
-  ps.noise_std << 0.01, 0.003, 0.01, 0.001;
+  ps.disturbance.noise_std << 0.01, 0.003, 0.01, 0.001;
   Plant plant(jiaolong(), ps, Vec8::Zero());
   c.reset(Vec8::Zero(), Vec4::Zero());
   const Vec4 ref(1.0, -1.0, 1.0, 0.35);
@@ -246,7 +246,7 @@ TEST(FuzzyPid, GainsStayWithinDocumentedBounds) {
       EXPECT_GE(g.kd(i), lo.kd(i) - 1e-9);
       EXPECT_LE(g.kd(i), hi.kd(i) + 1e-9);
     }
-    if ((g.kp - c.settings().pid.gains.kp).norm() > 1.0) varied = true;
+    if ((g.kp - c.base_gains().kp).norm() > 1.0) varied = true;
     plant.advance(s.command, kTs);
   }
   EXPECT_TRUE(varied);
@@ -264,25 +264,33 @@ TEST(FuzzyPid, InferenceAtCornersAndCentre) {
 
 TEST(Baselines, SettingsValidationNamesField) {
   PidSettings p;
-  p.gains.kd(2) = -1.0;
+  p.kd = Vec4(1.0, 1.0, -1.0, 1.0);
   try {
-    PidController c(jiaolong().vehicle(), kTs, p);
+    PidController c(jiaolong(), kTs, p);
     FAIL();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("gains.kd[2]"), std::string::npos) << e.what();
+  } catch (const SettingError& e) {
+    EXPECT_EQ(e.key(), "kd[2]") << e.what();
   }
   LqrSettings l;
-  l.input_weight(1) = 0.0;
+  l.input_weight = Vec4(1.0, 0.0, 1.0, 1.0);
   try {
     LqrController c(jiaolong(), kTs, l);
     FAIL();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("input_weight[1]"), std::string::npos) << e.what();
+  } catch (const SettingError& e) {
+    EXPECT_EQ(e.key(), "input_weight[1]") << e.what();
+  }
+  l = LqrSettings{};
+  l.observer.process_weight[5] = -1.0;
+  try {
+    LqrController c(jiaolong(), kTs, l);
+    FAIL();
+  } catch (const SettingError& e) {
+    EXPECT_EQ(e.key(), "observer.process_weight[5]") << e.what();
   }
   FuzzyPidSettings f;
   f.kp_scale_fraction = 2.0;
-  EXPECT_THROW(FuzzyPidController(jiaolong().vehicle(), kTs, f), std::invalid_argument);
-  EXPECT_THROW(PidController(jiaolong().vehicle(), 0.0), std::invalid_argument);
+  EXPECT_THROW(FuzzyPidController(jiaolong(), kTs, f), std::invalid_argument);
+  EXPECT_THROW(PidController(jiaolong(), 0.0), std::invalid_argument);
 }
 
 }  // namespace

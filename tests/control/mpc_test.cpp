@@ -7,25 +7,27 @@
 #include "uuvmpc/control/mpc.hpp"
 #include "uuvmpc/io/vehicle_file.hpp"
 #include "uuvmpc/model/kinematics.hpp"
-#include "uuvmpc/sim/closed_loop.hpp"
+#include "uuvmpc/study/closed_loop.hpp"
 
 namespace uuvmpc {
 namespace {
 
 Vehicle jiaolong() { return io::load_vehicle(test::source_path("vehicles/jiaolong.toml")); }
 
+constexpr double kTs = 0.5;  // s, the paper scenarios' sample time
+
 TEST(Mpc, PredictionMatchesTheAugmentedModelRolledForward) {
   const VehicleModel model(jiaolong());
   MpcSettings s;
   s.Np = 12;
   s.Nc = 3;
-  MpcController mpc(model, s);
+  MpcController mpc(model, kTs, s);
   Vec8 x;
   x << 0.4, 0.1, -0.05, 0.02, 3, -2, 5, 0.6;
   DiscreteModel md;
   LpvModel lpv;
   model.lpv(x, lpv);
-  discretise_zoh<8, 4>(lpv.A, lpv.B, s.Ts, md.Ad, md.Bd);
+  discretise_zoh<8, 4>(lpv.A, lpv.B, kTs, md.Ad, md.Bd);
   mpc.build_prediction(md);
   Eigen::VectorXd xa(12);
   xa << 0.01, -0.02, 0.005, 0.001, 0.2, 0.1, -0.03, 0.004, 3, -2, 5, 0.6;
@@ -52,7 +54,7 @@ TEST(Mpc, UnconstrainedMoveEqualsEquation14) {
     s.solver = solver;
     s.rate_limit = Vec4::Constant(1e9);
     s.Q = Vec4(1.0, 2.0, 0.5, 3.0);
-    MpcController mpc(model, s);
+    MpcController mpc(model, kTs, s);
     Vec8 x0 = Vec8::Zero();
     x0.tail<4>() << 1.0, -0.5, 2.0, 0.1;
     const Vec4 u0(100, -20, 50, 10);
@@ -77,7 +79,7 @@ TEST(Mpc, ConstraintRowsAreEquation15) {
   const VehicleModel model(jiaolong());
   MpcSettings s;
   s.Nc = 3;
-  MpcController mpc(model, s);
+  MpcController mpc(model, kTs, s);
   const Eigen::MatrixXd& M = mpc.qp_constraints();
   ASSERT_EQ(M.rows(), 48);
   ASSERT_EQ(M.cols(), 12);
@@ -101,12 +103,12 @@ struct LoopCheck {
 LoopCheck hover_run(const MpcSettings& s, const Current& current, double duration, const Vec4& target,
                     const Vec4& noise_std = Vec4::Zero()) {
   static const VehicleModel model(jiaolong());
-  MpcController mpc(model, s);
+  MpcController mpc(model, kTs, s);
   mpc.reset(Vec8::Zero(), Vec4::Zero());
   PlantSettings ps;
-  ps.current.before = current;
-  ps.current.after = current;
-  ps.noise_std = noise_std;
+  ps.disturbance.current.before = current;
+  ps.disturbance.current.after = current;
+  ps.disturbance.noise_std = noise_std;
   Plant plant(model, ps, Vec8::Zero());
   ReferenceSchedule ref;
   ref.initial = target;
@@ -202,7 +204,7 @@ TEST(Mpc, StepAllocatesNothing) {
   for (QpSolverChoice solver : {QpSolverChoice::kHildreth, QpSolverChoice::kActiveSet}) {
     MpcSettings s;
     s.solver = solver;
-    MpcController mpc(model, s);
+    MpcController mpc(model, kTs, s);
     mpc.reset(Vec8::Zero(), Vec4::Zero());
     Measurement m;
     const Vec4 r(2.0, 1.0, 1.0, 0.2);
@@ -223,7 +225,7 @@ TEST(Mpc, StepAllocatesNothing) {
 
 TEST(Mpc, InvalidMeasurementHoldsTheLastCommand) {
   const VehicleModel model(jiaolong());
-  MpcController mpc(model, MpcSettings{});
+  MpcController mpc(model, kTs);
   mpc.reset(Vec8::Zero(), Vec4(10, 0, 0, 0));
   Measurement m;
   m.y[2] = std::nan("");
@@ -240,14 +242,24 @@ TEST(Mpc, BadSettingsAreRefusedByName) {
   s.Nc = 50;
   s.Np = 10;
   try {
-    MpcController mpc(model, s);
+    MpcController mpc(model, kTs, s);
     FAIL();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("mpc.Nc"), std::string::npos);
+  } catch (const SettingError& e) {
+    EXPECT_EQ(e.key(), "Nc") << e.what();
+    EXPECT_NE(std::string(e.what()).find("Np = 10"), std::string::npos) << e.what();
   }
   s = {};
   s.R[2] = 0.0;
-  EXPECT_THROW(MpcController(model, s), std::invalid_argument);
+  EXPECT_THROW(MpcController(model, kTs, s), std::invalid_argument);
+  s = {};
+  s.hildreth.max_sweeps = 0;
+  try {
+    MpcController mpc(model, kTs, s);
+    FAIL();
+  } catch (const SettingError& e) {
+    EXPECT_EQ(e.key(), "hildreth.max_sweeps") << e.what();
+  }
+  EXPECT_THROW(MpcController(model, 0.0), SettingError);
 }
 
 }  // namespace

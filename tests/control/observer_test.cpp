@@ -132,7 +132,7 @@ TEST(Observer, NoisyPlantWithThrusterLagStaysClose) {
   const double Ts = 0.2;
   const VehicleModel& vm = jiaolong();
   PlantSettings ps;
-  ps.noise_std << 0.01, 0.003, 0.01, 0.001;  // the paper's R as variances
+  ps.disturbance.noise_std << 0.01, 0.003, 0.01, 0.001;  // the paper's R as variances
   const Vec8 x0 = true_initial_state();
   Plant plant(vm, ps, x0);
   StateObserver obs(ObserverSettings{});

@@ -9,7 +9,8 @@
 
 #include "support/test_paths.hpp"
 #include "uuvmpc/io/config_reader.hpp"
-#include "uuvmpc/io/experiment.hpp"
+#include "uuvmpc/io/scenario_file.hpp"
+#include "uuvmpc/study/experiment.hpp"
 
 namespace uuvmpc {
 namespace {
@@ -22,11 +23,11 @@ struct Case {
 class EveryScenarioAndController : public ::testing::TestWithParam<Case> {};
 
 TEST_P(EveryScenarioAndController, RespectsEveryLimitAndTracksWithoutOffset) {
-  const io::Scenario sc = io::load_scenario(test::source_path(std::string("scenarios/") + GetParam().scenario + ".toml"));
-  const io::ExperimentResult r = io::run_experiment(sc, GetParam().controller);
+  const Scenario sc = io::load_scenario(test::source_path(std::string("scenarios/") + GetParam().scenario + ".toml"));
+  const ExperimentResult r = run_experiment(sc, GetParam().controller);
   EXPECT_EQ(r.total_violations(), 0u);
   ASSERT_FALSE(r.outputs.empty());
-  for (const io::OutputMetrics& o : r.outputs) {
+  for (const OutputMetrics& o : r.outputs) {
     EXPECT_LT(o.m.steady_state_error_pct, 1.0) << kOutputNames[o.output];
     EXPECT_TRUE(o.m.settling_time_s.has_value()) << kOutputNames[o.output];
   }
@@ -54,10 +55,10 @@ INSTANTIATE_TEST_SUITE_P(Paper, EveryScenarioAndController,
 class ExtraScenario : public ::testing::TestWithParam<Case> {};
 
 TEST_P(ExtraScenario, StaysWithinLimitsAndEndsAtTheTarget) {
-  const io::Scenario sc = io::load_scenario(test::source_path(std::string("scenarios/") + GetParam().scenario + ".toml"));
-  const io::ExperimentResult r = io::run_experiment(sc, GetParam().controller);
+  const Scenario sc = io::load_scenario(test::source_path(std::string("scenarios/") + GetParam().scenario + ".toml"));
+  const ExperimentResult r = run_experiment(sc, GetParam().controller);
   EXPECT_EQ(r.total_violations(), 0u);
-  for (const io::OutputMetrics& o : r.outputs) {
+  for (const OutputMetrics& o : r.outputs) {
     EXPECT_LT(o.m.steady_state_error_pct, 2.0) << kOutputNames[o.output];
   }
   EXPECT_EQ(r.loop.count(StepStatus::kNumericalError) + r.loop.count(StepStatus::kQpInfeasible) +
@@ -71,12 +72,12 @@ INSTANTIATE_TEST_SUITE_P(BeyondThePaper, ExtraScenario,
                                            Case{"depth-fault", "pid"}, Case{"depth-fault", "fuzzy-pid"},
                                            Case{"depth-fault", "lqr"}, Case{"bluerov2-hover", "mpc"}));
 
-io::ExperimentResult mpc_run(const char* name) {
-  return io::run_experiment(io::load_scenario(test::source_path(std::string("scenarios/") + name + ".toml")), "mpc");
+ExperimentResult mpc_run(const char* name) {
+  return run_experiment(io::load_scenario(test::source_path(std::string("scenarios/") + name + ".toml")), "mpc");
 }
 
 TEST(PaperFigures, DefaultMpcMeetsTable1Depth) {
-  const io::ExperimentResult r = mpc_run("depth");
+  const ExperimentResult r = mpc_run("depth");
   ASSERT_EQ(r.outputs.size(), 1u);
   const StepMetrics& m = r.outputs[0].m;
   EXPECT_LE(m.overshoot_pct, 3.2);
@@ -86,7 +87,7 @@ TEST(PaperFigures, DefaultMpcMeetsTable1Depth) {
 }
 
 TEST(PaperFigures, DefaultMpcMeetsTable2Heading) {
-  const io::ExperimentResult r = mpc_run("heading");
+  const ExperimentResult r = mpc_run("heading");
   const StepMetrics& m = r.outputs.at(0).m;
   EXPECT_LE(m.overshoot_pct, 2.8);
   EXPECT_LE(*m.rise_time_s, 39.0);
@@ -95,9 +96,9 @@ TEST(PaperFigures, DefaultMpcMeetsTable2Heading) {
 }
 
 TEST(PaperFigures, DefaultMpcHoversWithAtMostOnePercentOvershootOnEveryAxis) {
-  const io::ExperimentResult r = mpc_run("hover");
+  const ExperimentResult r = mpc_run("hover");
   ASSERT_EQ(r.outputs.size(), 4u);
-  for (const io::OutputMetrics& o : r.outputs) {
+  for (const OutputMetrics& o : r.outputs) {
     EXPECT_LE(o.m.overshoot_pct, 1.0) << kOutputNames[o.output];
     EXPECT_LE(o.m.steady_state_error_pct, 0.01) << kOutputNames[o.output];
   }
@@ -110,11 +111,11 @@ TEST(Scenario, CurrentNoiseAndFaultAreRead) {
                       << "value = [1.0, 0.0, 0.0, 90.0]\n[disturbance]\ncurrent = [0.1, 0.0, 0.0]\n"
                       << "current_after = [0.2, 0.1, 0.0]\ncurrent_step_time = 10.0\nnoise_std = [0.01, 0.01, 0.01, 0.5]\n"
                       << "seed = 7\n[disturbance.fault]\ndof = \"yaw\"\ntime = 5.0\nefficiency = 0.5\n";
-  const io::Scenario sc = io::load_scenario(path);
+  const Scenario sc = io::load_scenario(path);
   EXPECT_NEAR(sc.reference.steps.at(0).value[3], M_PI / 2, 1e-15);  // degrees in the file
-  EXPECT_NEAR(sc.plant.noise_std[3], 0.5 * M_PI / 180, 1e-15);
-  EXPECT_EQ(sc.plant.current.at(11.0), Current(0.2, 0.1, 0.0));
-  EXPECT_EQ(sc.plant.fault.dof, 3);
+  EXPECT_NEAR(sc.plant.disturbance.noise_std[3], 0.5 * M_PI / 180, 1e-15);
+  EXPECT_EQ(sc.plant.disturbance.current.at(11.0), Current(0.2, 0.1, 0.0));
+  EXPECT_EQ(sc.plant.disturbance.fault.dof, 3);
   EXPECT_EQ(sc.evaluated_outputs, (std::vector<int>{0, 3}));  // the outputs whose reference steps
 }
 

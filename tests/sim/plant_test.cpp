@@ -110,7 +110,7 @@ TEST(Plant, ThrusterFaultScalesOneDofFromItsTime) {
   const VehicleModel model(v);
   PlantSettings ps;
   ps.thruster_lag = false;
-  ps.fault = {kHeave, 1.0, 0.25};
+  ps.disturbance.fault = {kHeave, 1.0, 0.25};
   Plant plant(model, ps, Vec8::Zero());
   plant.advance(Vec4(0, 0, 1000, 0), 0.5);
   EXPECT_DOUBLE_EQ(plant.delivered_thrust()[kHeave], 1000.0);
@@ -121,14 +121,14 @@ TEST(Plant, ThrusterFaultScalesOneDofFromItsTime) {
 TEST(Plant, AnUnpoweredVehicleIsCarriedByTheCurrent) {
   const VehicleModel model(load("vehicles/jiaolong.toml"));
   PlantSettings ps;
-  ps.current.before = Current::Zero();
-  ps.current.after = Current(0.2, 0.1, 0.0);
-  ps.current.step_time = 10.0;
+  ps.disturbance.current.before = Current::Zero();
+  ps.disturbance.current.after = Current(0.2, 0.1, 0.0);
+  ps.disturbance.current.step_time = 10.0;
   Plant plant(model, ps, Vec8::Zero());
   plant.advance(Vec4::Zero(), 10.0);
   EXPECT_LE(plant.state().norm(), 1e-12);
   plant.advance(Vec4::Zero(), 2000.0);  // surge: linear damping only at low speed, slow
-  const Vec8 f = model.derivative(plant.state(), Vec4::Zero(), ps.current.after);
+  const Vec8 f = model.derivative(plant.state(), Vec4::Zero(), ps.disturbance.current.after);
   EXPECT_NEAR(f[kXi], 0.2, 2e-3);
   EXPECT_NEAR(f[kEta], 0.1, 2e-3);
 }
@@ -136,8 +136,8 @@ TEST(Plant, AnUnpoweredVehicleIsCarriedByTheCurrent) {
 TEST(Plant, MeasurementNoiseIsSeededWithTheGivenSpread) {
   const VehicleModel model(load("vehicles/jiaolong.toml"));
   PlantSettings ps;
-  ps.noise_std = Vec4(0.1, 0.0, 0.02, 0.001);
-  ps.seed = 42;
+  ps.disturbance.noise_std = Vec4(0.1, 0.0, 0.02, 0.001);
+  ps.disturbance.seed = 42;
   Plant a(model, ps, Vec8::Zero()), b(model, ps, Vec8::Zero());
   Vec4 sum = Vec4::Zero(), sq = Vec4::Zero();
   const int n = 20000;
@@ -149,7 +149,7 @@ TEST(Plant, MeasurementNoiseIsSeededWithTheGivenSpread) {
   }
   for (int i = 0; i < 4; ++i) {
     const double sd = std::sqrt(sq[i] / n - std::pow(sum[i] / n, 2));
-    EXPECT_NEAR(sd, ps.noise_std[i], 0.03 * ps.noise_std[i] + 1e-15);
+    EXPECT_NEAR(sd, ps.disturbance.noise_std[i], 0.03 * ps.disturbance.noise_std[i] + 1e-15);
   }
 }
 
@@ -159,7 +159,7 @@ TEST(Plant, InvalidSettingsAreRefused) {
   ps.dt = 0.0;
   EXPECT_THROW(Plant(model, ps, Vec8::Zero()), std::invalid_argument);
   ps = {};
-  ps.noise_std[0] = -1;
+  ps.disturbance.noise_std[0] = -1;
   EXPECT_THROW(Plant(model, ps, Vec8::Zero()), std::invalid_argument);
   ps = {};
   Vec8 x = Vec8::Zero();

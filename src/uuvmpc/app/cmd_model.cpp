@@ -2,6 +2,7 @@
 #include <charconv>
 #include <cmath>
 #include <filesystem>
+#include <memory>
 
 #include <fmt/core.h>
 
@@ -128,7 +129,7 @@ void add_simulate_command(CLI::App& app) {
     const double sample = o->sample > 0.0 ? std::max(o->sample, o->dt) : o->dt;
     const Vec4 tau = parse_vec4(o->thrust, "--thrust");
     const auto xs = parse_numbers(o->state, 8, "--state");
-    const VehicleModel model(io::load_vehicle(o->vehicle));
+    const auto model = std::make_shared<const VehicleModel>(io::load_vehicle(o->vehicle));
     PlantSettings ps;
     ps.dt = o->dt;
     ps.thruster_lag = !o->no_lag;
@@ -147,7 +148,7 @@ void add_simulate_command(CLI::App& app) {
     const Vec8& x = plant.state();
     fmt::print("simulated {:.2f} s of {} at dt = {} s: final u,v,w,r = {:.4f}, {:.4f}, {:.4f}, {:.4f}; "
                "xi,eta,zeta,psi = {:.3f}, {:.3f}, {:.3f}, {:.4f}\nwrote {}\n",
-               plant.time(), model.vehicle().name, o->dt, x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], path);
+               plant.time(), model->vehicle().name, o->dt, x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], path);
   });
 }
 

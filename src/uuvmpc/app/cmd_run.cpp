@@ -11,8 +11,12 @@
 #include <nlohmann/json.hpp>
 
 #include "uuvmpc/app/commands.hpp"
-#include "uuvmpc/io/experiment.hpp"
+#include "uuvmpc/io/config_reader.hpp"
 #include "uuvmpc/io/plots.hpp"
+#include "uuvmpc/io/report.hpp"
+#include "uuvmpc/io/scenario_file.hpp"
+#include "uuvmpc/study/experiment.hpp"
+#include "uuvmpc/study/paper.hpp"
 
 namespace uuvmpc::app {
 namespace fs = std::filesystem;
@@ -31,17 +35,28 @@ ProgressCallback terminal_progress(const std::string& label) {
   };
 }
 
+/// Runs one experiment; settings a controller rejects are reported against the scenario file.
+ExperimentResult run_scenario(const Scenario& sc, const std::string& controller) {
+  ClosedLoopOptions options;
+  options.progress = terminal_progress(sc.name + " / " + controller);
+  try {
+    return run_experiment(sc, controller, options);
+  } catch (const SettingError& e) {
+    throw io::ConfigError(fmt::format("{}: {}", sc.file, e.what()));
+  }
+}
+
 struct Written {
   std::string csv;
   bool figures = false;
 };
 
 /// Writes trajectory.csv, metrics.json and (if gnuplot is there) the two figures of one run.
-Written write_run(const io::Scenario& sc, const io::ExperimentResult& r, const std::string& dir, bool plots) {
+Written write_run(const Scenario& sc, const ExperimentResult& r, const std::string& dir, bool plots) {
   io::ensure_directory(dir);
   Written w;
   w.csv = (fs::path(dir) / "trajectory.csv").string();
-  io::write_trajectory_csv(w.csv, r.trajectory(), true);
+  io::write_trajectory_csv(w.csv, io::trajectory_samples(r.loop), true);
   io::write_json_file((fs::path(dir) / "metrics.json").string(), io::experiment_to_json(r));
   if (plots) {
     std::vector<int> outs = sc.evaluated_outputs.empty() ? std::vector<int>{0, 1, 2, 3} : sc.evaluated_outputs;
@@ -71,14 +86,14 @@ void add_run_command(CLI::App& app) {
   auto o = std::make_shared<Options>();
   cmd->add_option("SCENARIO", o->scenario, "scenario file (TOML), e.g. scenarios/depth.toml")->required();
   cmd->add_option("--controller", o->controller, "mpc | pid | fuzzy-pid | lqr (default: the scenario's)")
-      ->check(CLI::IsMember(io::kControllerNames));
+      ->check(CLI::IsMember(kControllerNames));
   cmd->add_option("--out", o->out, "output directory (default results/<scenario>-<controller>)");
   cmd->add_flag("--no-plots", o->no_plots, "do not draw figures");
   cmd->callback([o] {
-    const io::Scenario sc = io::load_scenario(o->scenario);
+    const Scenario sc = io::load_scenario(o->scenario);
     const std::string controller = o->controller.empty() ? sc.controller : o->controller;
     const std::string dir = o->out.empty() ? fmt::format("results/{}-{}", sc.name, controller) : o->out;
-    const io::ExperimentResult r = io::run_experiment(sc, controller, terminal_progress(sc.name + " / " + controller));
+    const ExperimentResult r = run_scenario(sc, controller);
     const std::string note = plots_note(!o->no_plots);
     const Written w = write_run(sc, r, dir, note.empty());
     fmt::print("{}", io::format_metrics_table(r));
@@ -91,28 +106,13 @@ void add_run_command(CLI::App& app) {
   });
 }
 
-namespace {
-
-struct Published {
-  double overshoot, rise, settling, sse;
-};
-
-// The paper's Tables 1-3 (MPC only; it publishes no numbers for the baselines).
-const std::map<std::string, std::map<int, Published>> kPublished = {
-    {"depth", {{2, {3.2, 11, 22, 0}}}},
-    {"heading", {{3, {2.8, 39, 60, 0.7}}}},
-    {"hover", {{0, {0, 9, 15, 0}}, {1, {0, 11, 14, 0}}, {2, {0.31, 13, 13, 0}}, {3, {0.89, 18, 18, 0}}}},
-};
-
-std::string cell(const std::optional<double>& v) { return v ? fmt::format("{:.1f} s", *v) : std::string("never"); }
-
-}  // namespace
+std::filesystem::path scenario_dir() { return std::filesystem::path(UUVMPC_DATA_DIR) / "scenarios"; }
 
 void add_paper_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "paper", "Reproduce the paper: depth, heading and hover with every controller, Tables 1-3 and a report");
   struct Options {
-    std::string out = "results/paper", scenarios = std::string(UUVMPC_DATA_DIR) + "/scenarios";
+    std::string out = "results/paper", scenarios = scenario_dir().string();
     bool no_plots = false;
   };
   auto o = std::make_shared<Options>();
@@ -120,53 +120,35 @@ void add_paper_command(CLI::App& app) {
   cmd->add_option("--scenarios", o->scenarios, "folder with depth.toml, heading.toml, hover.toml")->capture_default_str();
   cmd->add_flag("--no-plots", o->no_plots, "do not draw figures");
   cmd->callback([o] {
-    const char* names[3] = {"depth", "heading", "hover"};
-    const char* titles[3] = {"Table 1. Depth control (0 -> 1 m)", "Table 2. Heading control (0 -> 20 deg)",
-                             "Table 3. Hovering control"};
-    const char* figs[3] = {"fig3-depth", "fig4-heading", "fig5-hover"};
-    std::vector<io::Scenario> scenarios;
-    for (const char* n : names) scenarios.push_back(io::load_scenario((fs::path(o->scenarios) / (std::string(n) + ".toml")).string()));
+    std::vector<Scenario> scenarios;
+    for (const PaperExperiment& e : paper_experiments()) {
+      scenarios.push_back(io::load_scenario((fs::path(o->scenarios) / (e.scenario + ".toml")).string()));
+    }
     io::ensure_directory(o->out);
     const std::string note = plots_note(!o->no_plots);
     std::string tables, report;
     nlohmann::json summary = nlohmann::json::object();
     std::vector<std::string> figures;
     std::size_t violations = 0;
-    for (int e = 0; e < 3; ++e) {
-      const io::Scenario& sc = scenarios[static_cast<std::size_t>(e)];
+    for (std::size_t e = 0; e < scenarios.size(); ++e) {
+      const PaperExperiment& experiment = paper_experiments()[e];
+      const Scenario& sc = scenarios[e];
       std::vector<io::Curve> curves;
-      std::vector<io::ExperimentResult> results;
-      for (const std::string& c : io::kControllerNames) {
-        results.push_back(io::run_experiment(sc, c, terminal_progress(sc.name + " / " + c)));
+      std::vector<ExperimentResult> results;
+      for (const std::string& c : kControllerNames) {
+        results.push_back(run_scenario(sc, c));
         const Written w = write_run(sc, results.back(), (fs::path(o->out) / sc.name / c).string(), note.empty());
         curves.push_back({c, w.csv});
         summary[sc.name][c] = io::experiment_to_json(results.back());
         violations += results.back().total_violations();
       }
-      std::string t = fmt::format("{}\n\n| controller | output | overshoot | rise | settling | steady-state error | "
-                                  "peak thrust (Tx, Ty, Tz, Mz) | violations |\n|---|---|---|---|---|---|---|---|\n",
-                                  titles[e]);
-      for (const auto& [out, p] : kPublished.at(names[e])) {
-        for (const io::ExperimentResult& r : results) {
-          for (const io::OutputMetrics& om : r.outputs) {
-            if (om.output != out) continue;
-            t += fmt::format("| {} | {} | {:.2f} % | {} | {} | {:.2f} % | {:.0f}, {:.0f}, {:.0f}, {:.0f} | {} |\n",
-                             r.controller, kOutputNames[out], om.m.overshoot_pct, cell(om.m.rise_time_s),
-                             cell(om.m.settling_time_s), om.m.steady_state_error_pct, r.dof[0].peak_thrust,
-                             r.dof[1].peak_thrust, r.dof[2].peak_thrust, r.dof[3].peak_thrust, r.total_violations());
-          }
-        }
-        t += fmt::format("| MPC (paper) | {} | {:g} % | {:g} s | {:g} s | {:g} % | | |\n", kOutputNames[out], p.overshoot,
-                         p.rise, p.settling, p.sse);
-      }
-      tables += t + "\n";
+      tables += paper_table_markdown(experiment, results) + "\n";
       if (note.empty()) {
-        std::vector<int> outs = sc.evaluated_outputs;
-        const std::string png = (fs::path(o->out) / (std::string(figs[e]) + ".png")).string();
-        const std::string tpng = (fs::path(o->out) / (std::string(figs[e]) + "-thrust.png")).string();
-        if (io::plot_outputs(png, fmt::format("{}: every controller", sc.name), curves, outs) &&
+        const std::string png = (fs::path(o->out) / (experiment.figure + ".png")).string();
+        const std::string tpng = (fs::path(o->out) / (experiment.figure + "-thrust.png")).string();
+        if (io::plot_outputs(png, fmt::format("{}: every controller", sc.name), curves, sc.evaluated_outputs) &&
             io::plot_thrusts(tpng, fmt::format("{}: thrust", sc.name), curves, sc.vehicle.thrusters)) {
-          figures.push_back(figs[e]);
+          figures.push_back(experiment.figure);
         }
       }
     }

@@ -2,6 +2,7 @@
 // Sub-commands of the uuvmpc command line. Each add_* registers its sub-command and options;
 // the callbacks throw UsageError or io::ConfigError for bad input, which main() reports as one
 // line on stderr with exit status 2.
+#include <filesystem>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -20,6 +21,9 @@ class UsageError : public std::runtime_error {
 /// Parses "a,b,c,..." into exactly n finite numbers; `what` names the option in errors.
 std::vector<double> parse_numbers(const std::string& text, std::size_t n, const std::string& what);
 Vec4 parse_vec4(const std::string& text, const std::string& what);
+
+/// The folder of the shipped scenario files.
+std::filesystem::path scenario_dir();
 
 void add_vehicle_command(CLI::App& app);
 void add_model_command(CLI::App& app);

@@ -6,6 +6,7 @@
 #include <fmt/core.h>
 
 #include "uuvmpc/app/commands.hpp"
+#include "uuvmpc/core/settings.hpp"
 #include "uuvmpc/io/config_reader.hpp"
 
 int main(int argc, char** argv) {
@@ -36,6 +37,9 @@ int main(int argc, char** argv) {
     }
     return 2;
   } catch (const uuvmpc::io::ConfigError& e) {
+    fmt::print(stderr, "uuvmpc: error: {}\n", e.what());
+    return 2;
+  } catch (const uuvmpc::SettingError& e) {
     fmt::print(stderr, "uuvmpc: error: {}\n", e.what());
     return 2;
   } catch (const uuvmpc::app::UsageError& e) {

@@ -1,5 +1,10 @@
 #include "uuvmpc/control/controller.hpp"
 
+#include <cmath>
+#include <stdexcept>
+
+#include "uuvmpc/core/settings.hpp"
+
 namespace uuvmpc {
 
 const char* to_string(StepStatus s) noexcept {
@@ -12,6 +17,30 @@ const char* to_string(StepStatus s) noexcept {
     case StepStatus::kInvalidInput: return "invalid_input";
   }
   return "unknown";
+}
+
+Controller::Controller(std::shared_ptr<const VehicleModel> model, double Ts) : model_(std::move(model)), Ts_(Ts) {
+  if (!model_) throw std::invalid_argument("controller: no vehicle model");
+  SettingsValidator().number("sample_time", Ts, Range::positive(), "s");
+}
+
+void Controller::reset(const Vec8& x0, const Vec4& u0) {
+  if (!x0.allFinite() || !u0.allFinite()) throw std::invalid_argument("reset: state and command must be finite");
+  last_ = on_reset(x0, u0);
+}
+
+StepResult Controller::step(const Measurement& m, const Vec4& reference) noexcept {
+  if (!std::isfinite(m.t) || !m.y.allFinite() || !reference.allFinite()) {
+    StepResult held;
+    held.command = last_;
+    held.info.status = StepStatus::kInvalidInput;
+    return held;
+  }
+  StepResult r = compute(m, reference);
+  if (usable(r.info.status) && !r.command.allFinite()) r.info.status = StepStatus::kNumericalError;
+  if (!usable(r.info.status)) r.command = last_;
+  last_ = r.command;
+  return r;
 }
 
 }  // namespace uuvmpc

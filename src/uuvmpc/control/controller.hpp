@@ -1,16 +1,23 @@
 #pragma once
-// The interface every controller implements (MPC, PID, fuzzy PID, adaptive LQR).
+// The interface every controller implements (MPC, PID, fuzzy PID, adaptive LQR, and a user's own).
 //
-// A controller is built once from validated settings (the constructor may allocate and throw
-// std::invalid_argument with a message naming the bad setting). After that, step() is the
-// real-time path: it allocates nothing, never throws, and returns a StepResult whose status
-// the caller must look at ([[nodiscard]]).
+// One shape for all of them: a controller is built from the vehicle model (shared, so it can
+// never dangle), the sample time Ts (its only home) and its settings struct; the constructor
+// validates (std::invalid_argument / SettingError naming the setting) and may allocate. After
+// that, step() is the real-time path: it allocates nothing, never throws, and returns a
+// StepResult whose status the caller must look at ([[nodiscard]]).
+//
+// The bookkeeping common to every controller is done here, once: a non-finite measurement or
+// reference is refused (kInvalidInput), a step whose status is not usable() or whose command is
+// not finite holds the last command, and the last command is remembered for the next step.
+#include <memory>
 #include <string_view>
 
+#include "uuvmpc/model/dynamics.hpp"
+#include "uuvmpc/model/measurement.hpp"
 #include "uuvmpc/model/types.hpp"
 
 namespace uuvmpc {
-
 /// Outcome of one controller step.
 enum class StepStatus {
   kOk,                 ///< command computed as designed
@@ -27,12 +34,6 @@ const char* to_string(StepStatus s) noexcept;
 constexpr bool usable(StepStatus s) noexcept {
   return s == StepStatus::kOk || s == StepStatus::kQpFallback || s == StepStatus::kQpNotConverged;
 }
-
-/// What a controller measures each sample: earth-frame position and heading (paper eq. 11's y).
-struct Measurement {
-  double t = 0.0;  ///< time of the sample, s
-  Vec4 y = Vec4::Zero();  ///< [xi eta zeta psi], m and rad
-};
 
 /// Diagnostics of one step.
 struct StepInfo {
@@ -51,15 +52,44 @@ struct [[nodiscard]] StepResult {
 class Controller {
  public:
   virtual ~Controller() = default;
+  Controller(const Controller&) = default;
+  Controller& operator=(const Controller&) = default;
+
   /// Sample time the controller was designed for, s.
-  [[nodiscard]] virtual double sample_time() const noexcept = 0;
+  [[nodiscard]] double sample_time() const noexcept { return Ts_; }
+  [[nodiscard]] const VehicleModel& model() const noexcept { return *model_; }
+  [[nodiscard]] const std::shared_ptr<const VehicleModel>& shared_model() const noexcept { return model_; }
   /// Short name for tables ("mpc", "pid", ...).
   [[nodiscard]] virtual std::string_view name() const noexcept = 0;
-  /// Start from a known state estimate and last applied command (not real-time).
-  virtual void reset(const Vec8& x0, const Vec4& u0) = 0;
-  /// One sample: measurement and reference [xi eta zeta psi] in, command out. No allocation,
-  /// no exceptions.
-  [[nodiscard]] virtual StepResult step(const Measurement& m, const Vec4& reference) noexcept = 0;
+
+  /// Start from a known state (estimate) and last applied command (not real-time). Throws
+  /// std::invalid_argument if either is not finite.
+  void reset(const Vec8& x0, const Vec4& u0);
+
+  /// One sample: measurement and reference [xi eta zeta psi] in, command [Tx Ty Tz Mz] out.
+  /// No allocation, no exceptions.
+  [[nodiscard]] StepResult step(const Measurement& m, const Vec4& reference) noexcept;
+
+  /// The command of the last step (or of reset()).
+  [[nodiscard]] const Vec4& last_command() const noexcept { return last_; }
+
+ protected:
+  /// Throws SettingError for a null model or Ts not > 0 (key "sample_time").
+  Controller(std::shared_ptr<const VehicleModel> model, double Ts);
+
+  /// The controller's own reset; returns the command it considers applied (u0, clipped to
+  /// its limits).
+  virtual Vec4 on_reset(const Vec8& x0, const Vec4& u0) = 0;
+  /// The controller's own step, called with finite inputs only. A status that is not usable()
+  /// makes step() hold the last command whatever `command` says.
+  [[nodiscard]] virtual StepResult compute(const Measurement& m, const Vec4& reference) noexcept = 0;
+  /// For restoring a saved run state.
+  void set_last_command(const Vec4& u) noexcept { last_ = u; }
+
+ private:
+  std::shared_ptr<const VehicleModel> model_;
+  double Ts_;
+  Vec4 last_ = Vec4::Zero();
 };
 
 }  // namespace uuvmpc

@@ -71,37 +71,16 @@ double fuzzy_infer(const FuzzyTable& table, double e_n, double de_n, FuzzyAnd co
   return den > 0.0 ? num / den : 0.0;
 }
 
-void FuzzyPidSettings::validate() const {
-  pid.validate();
-  for (int i = 0; i < 4; ++i) {
-    if (!std::isfinite(error_scale(i)) || error_scale(i) <= 0.0) {
-      throw std::invalid_argument("fuzzy-pid: error_scale[" + std::to_string(i) + "] must be finite and > 0");
-    }
-    if (!std::isfinite(error_rate_scale(i)) || error_rate_scale(i) <= 0.0) {
-      throw std::invalid_argument("fuzzy-pid: error_rate_scale[" + std::to_string(i) + "] must be finite and > 0");
-    }
-  }
-  const auto frac = [](double f, const char* name) {
-    if (!std::isfinite(f) || f < 0.0 || f > 1.0) {
-      throw std::invalid_argument(std::string("fuzzy-pid: ") + name + " must be in [0, 1]");
-    }
-  };
-  frac(kp_scale_fraction, "kp_scale_fraction");
-  frac(ki_scale_fraction, "ki_scale_fraction");
-  frac(kd_scale_fraction, "kd_scale_fraction");
-  if (conjunction != FuzzyAnd::kMin && conjunction != FuzzyAnd::kProduct) {
-    throw std::invalid_argument("fuzzy-pid: conjunction must be kMin or kProduct");
-  }
-}
-
-FuzzyPidController::FuzzyPidController(const Vehicle& vehicle, double Ts, const FuzzyPidSettings& settings)
-    : Ts_(Ts), settings_(settings), core_(vehicle.thrusters, Ts, settings.pid), gains_(settings.pid.gains) {
-  if (!std::isfinite(Ts) || Ts <= 0.0) throw std::invalid_argument("fuzzy-pid: sample time Ts must be > 0");
-  settings_.validate();
-}
+FuzzyPidController::FuzzyPidController(std::shared_ptr<const VehicleModel> model, double Ts,
+                                       const FuzzyPidSettings& settings)
+    : Controller(std::move(model), Ts),
+      settings_((settings.validate(), settings)),
+      base_(settings.pid.gains(this->model(), Ts)),
+      core_(this->model().vehicle().thrusters, Ts, settings.pid),
+      gains_(base_) {}
 
 PidGains FuzzyPidController::gain_lower_bound() const noexcept {
-  const PidGains& g = settings_.pid.gains;
+  const PidGains& g = base_;
   PidGains lo;
   lo.kp = (g.kp * (1.0 - settings_.kp_scale_fraction)).cwiseMax(0.0);
   lo.ki = (g.ki * (1.0 - settings_.ki_scale_fraction)).cwiseMax(0.0);
@@ -110,7 +89,7 @@ PidGains FuzzyPidController::gain_lower_bound() const noexcept {
 }
 
 PidGains FuzzyPidController::gain_upper_bound() const noexcept {
-  const PidGains& g = settings_.pid.gains;
+  const PidGains& g = base_;
   PidGains hi;
   hi.kp = g.kp * (1.0 + settings_.kp_scale_fraction);
   hi.ki = g.ki * (1.0 + settings_.ki_scale_fraction);
@@ -118,28 +97,23 @@ PidGains FuzzyPidController::gain_upper_bound() const noexcept {
   return hi;
 }
 
-void FuzzyPidController::reset(const Vec8& x0, const Vec4& u0) {
+Vec4 FuzzyPidController::on_reset(const Vec8& x0, const Vec4& u0) {
   core_.reset(x0, u0);
-  last_ = core_.saturate(u0);
-  gains_ = settings_.pid.gains;
+  gains_ = base_;
   r_f_prev_ = core_.filtered_reference();
+  return core_.saturate(u0);
 }
 
-StepResult FuzzyPidController::step(const Measurement& m, const Vec4& reference) noexcept {
+StepResult FuzzyPidController::compute(const Measurement& m, const Vec4& reference) noexcept {
   StepResult out;
-  if (!m.y.allFinite() || !reference.allFinite()) {
-    out.command = last_;
-    out.info.status = StepStatus::kInvalidInput;
-    return out;
-  }
   core_.measure(m.y);
   const Vec4 r_f = core_.filter_reference(reference);
   Vec4 dr = r_f - r_f_prev_;
   dr(3) = wrap_angle(dr(3));
   r_f_prev_ = r_f;
   const Vec4 e = PidCore::error(r_f, m.y);
-  const Vec4 de = dr / Ts_ - core_.rate();
-  const PidGains& g0 = settings_.pid.gains;
+  const Vec4 de = dr / sample_time() - core_.rate();
+  const PidGains& g0 = base_;
   for (int i = 0; i < 4; ++i) {
     const double en = std::clamp(e(i) / settings_.error_scale(i), -1.0, 1.0);
     const double den = std::clamp(de(i) / settings_.error_rate_scale(i), -1.0, 1.0);
@@ -149,7 +123,6 @@ StepResult FuzzyPidController::step(const Measurement& m, const Vec4& reference)
     gains_.kd(i) = std::max(0.0, g0.kd(i) * (1.0 + settings_.kd_scale_fraction * fuzzy_infer(kFuzzyRulesKd, en, den, c)));
   }
   out.command = core_.command(m.y, r_f, gains_);
-  last_ = out.command;
   return out;
 }
 

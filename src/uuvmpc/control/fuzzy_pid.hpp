@@ -32,7 +32,21 @@ struct FuzzyPidSettings {
   double ki_scale_fraction = 0.3;                  ///< scale of dKi = this x Ki0, in [0, 1]
   double kd_scale_fraction = 0.3;                  ///< scale of dKd = this x Kd0, in [0, 1]
   FuzzyAnd conjunction = FuzzyAnd::kMin;
-  void validate() const;
+
+  static constexpr std::array<ChoiceName<FuzzyAnd>, 2> kConjunctionNames{
+      {{"min", FuzzyAnd::kMin}, {"product", FuzzyAnd::kProduct}}};
+  template <class Self, class V>
+  static void fields(Self& s, V& v) {
+    v.table("pid", s.pid);
+    v.vector("error_scale", s.error_scale, Range::positive(), "m, rad");
+    v.vector("error_rate_scale", s.error_rate_scale, Range::positive(), "m/s, rad/s");
+    v.number("kp_scale_fraction", s.kp_scale_fraction, Range::closed(0.0, 1.0));
+    v.number("ki_scale_fraction", s.ki_scale_fraction, Range::closed(0.0, 1.0));
+    v.number("kd_scale_fraction", s.kd_scale_fraction, Range::closed(0.0, 1.0));
+    v.choice("conjunction", s.conjunction, kConjunctionNames);
+  }
+  /// Throws SettingError naming the bad field.
+  void validate() const { validate_fields(*this); }
 };
 
 /// Membership degrees of x in the 7 sets (x clamped to [-1, 1]).
@@ -42,11 +56,14 @@ double fuzzy_infer(const FuzzyTable& table, double e_n, double de_n, FuzzyAnd co
 
 class FuzzyPidController final : public Controller {
  public:
-  FuzzyPidController(const Vehicle& vehicle, double Ts, const FuzzyPidSettings& settings = {});
-  [[nodiscard]] double sample_time() const noexcept override { return Ts_; }
+  /// Throws SettingError for Ts <= 0 or bad settings.
+  FuzzyPidController(std::shared_ptr<const VehicleModel> model, double Ts, const FuzzyPidSettings& settings = {});
+  /// Owns a copy of the model.
+  FuzzyPidController(VehicleModel model, double Ts, const FuzzyPidSettings& settings = {})
+      : FuzzyPidController(std::make_shared<const VehicleModel>(std::move(model)), Ts, settings) {}
   [[nodiscard]] std::string_view name() const noexcept override { return "fuzzy-pid"; }
-  void reset(const Vec8& x0, const Vec4& u0) override;
-  [[nodiscard]] StepResult step(const Measurement& m, const Vec4& reference) noexcept override;
+  /// The base gains K0 (settings completed by the vehicle's defaults).
+  [[nodiscard]] const PidGains& base_gains() const noexcept { return base_; }
   /// Gains used in the last step.
   [[nodiscard]] const PidGains& current_gains() const noexcept { return gains_; }
   /// Documented bounds of the gains: [lower, upper] per DOF.
@@ -55,11 +72,13 @@ class FuzzyPidController final : public Controller {
   [[nodiscard]] const FuzzyPidSettings& settings() const noexcept { return settings_; }
 
  private:
-  double Ts_;
+  Vec4 on_reset(const Vec8& x0, const Vec4& u0) override;
+  [[nodiscard]] StepResult compute(const Measurement& m, const Vec4& reference) noexcept override;
+
   FuzzyPidSettings settings_;
+  PidGains base_;
   PidCore core_;
   PidGains gains_;
-  Vec4 last_ = Vec4::Zero();
   Vec4 r_f_prev_ = Vec4::Zero();
 };
 

@@ -12,87 +12,61 @@
 
 namespace uuvmpc {
 
-void LqrSettings::validate() const {
-  for (int i = 0; i < 8; ++i) {
-    if (!std::isfinite(state_weight(i)) || state_weight(i) < 0.0) {
-      throw std::invalid_argument("lqr: state_weight[" + std::to_string(i) + "] (" + kStateNames[i] +
-                                  ") must be finite and >= 0");
-    }
-  }
-  for (int i = 0; i < 4; ++i) {
-    if (!std::isfinite(integral_weight(i)) || integral_weight(i) <= 0.0) {
-      throw std::invalid_argument("lqr: integral_weight[" + std::to_string(i) + "] (" + kOutputNames[i] +
-                                  ") must be finite and > 0");
-    }
-    if (!std::isfinite(input_weight(i)) || input_weight(i) <= 0.0) {
-      throw std::invalid_argument("lqr: input_weight[" + std::to_string(i) + "] (" + kThrustNames[i] +
-                                  ") must be finite and > 0");
-    }
-  }
-  for (int i = 0; i < 4; ++i) {
-    if (!std::isfinite(reference_filter_time(i)) || reference_filter_time(i) < 0.0) {
-      throw std::invalid_argument("lqr: reference_filter_time[" + std::to_string(i) + "] must be finite and >= 0");
-    }
-  }
-  if (riccati_max_iterations <= 0) throw std::invalid_argument("lqr: riccati_max_iterations must be > 0");
-  if (!(riccati_tolerance > 0.0 && riccati_tolerance <= 1e-3)) {
-    throw std::invalid_argument("lqr: riccati_tolerance must be in (0, 1e-3]");
-  }
-  observer.validate();
+Vec4 lqr_bryson_input_weight(const Vehicle& vehicle) {
+  const Vec4 u_max = vehicle.thrusters.max.cwiseMin(-vehicle.thrusters.min);
+  return u_max.cwiseProduct(u_max).cwiseInverse();
 }
 
-LqrController::LqrController(const VehicleModel& model, double Ts, const LqrSettings& settings)
-    : model_(model), Ts_(Ts), settings_(settings), observer_(settings.observer) {
-  if (!std::isfinite(Ts) || Ts <= 0.0) throw std::invalid_argument("lqr: sample time Ts must be > 0");
-  settings_.validate();
+LqrController::LqrController(std::shared_ptr<const VehicleModel> model, double Ts, const LqrSettings& settings)
+    : Controller(std::move(model), Ts), settings_((settings.validate(), settings)), observer_(settings.observer) {
   Q_.diagonal().head<8>() = settings_.state_weight;
   Q_.diagonal().tail<4>() = settings_.integral_weight;
-  R_ = settings_.input_weight.asDiagonal();
-  u_eq_ = -model_.restoring_forces();  // Bd u_eq + dd = 0 exactly (both are ZOH of M^-1 [.])
+  settings_.input_weight = settings.input_weight.value_or(lqr_bryson_input_weight(this->model().vehicle()));
+  R_ = settings_.input_weight->asDiagonal();
+  u_eq_ = -this->model().restoring_forces();  // Bd u_eq + dd = 0 exactly (both are ZOH of M^-1 [.])
+  reset(Vec8::Zero(), Vec4::Zero());
 }
 
-void LqrController::reset(const Vec8& x0, const Vec4& u0) {
-  observer_.reset(x0, discretise_vehicle(model_, x0, Ts_));
-  const ThrusterLimits& lim = model_.vehicle().thrusters;
-  last_ = u0.cwiseMax(lim.min).cwiseMin(lim.max);
+Vec4 LqrController::on_reset(const Vec8& x0, const Vec4& u0) {
+  observer_.reset(x0, discretise_vehicle(model(), x0, sample_time()));
+  const ThrusterLimits& lim = model().vehicle().thrusters;
   q_.setZero();
   K_.setZero();
   r_f_ = x0.tail<4>();
   xm_ = x0;
+  return u0.cwiseMax(lim.min).cwiseMin(lim.max);
 }
 
-StepResult LqrController::step(const Measurement& m, const Vec4& reference) noexcept {
+StepResult LqrController::compute(const Measurement& m, const Vec4& reference) noexcept {
+  const double Ts = sample_time();
+  const Vec4 held = last_command();  // the command held when this step fails
   StepResult out;
-  out.command = last_;
-  if (!m.y.allFinite() || !reference.allFinite()) {
-    out.info.status = StepStatus::kInvalidInput;
-    return out;
-  }
+  out.command = held;
   Vec4 dr = reference - r_f_;
   dr(3) = wrap_angle(dr(3));
-  for (int i = 0; i < 4; ++i) r_f_(i) += Ts_ / (settings_.reference_filter_time(i) + Ts_) * dr(i);
+  for (int i = 0; i < 4; ++i) r_f_(i) += Ts / (settings_.reference_filter_time(i) + Ts) * dr(i);
   const Vec8& xh = observer_.estimate();
-  const DiscreteModel dm = discretise_vehicle(model_, xh, Ts_);
+  const DiscreteModel dm = discretise_vehicle(model(), xh, Ts);
 
   using Mat12 = Eigen::Matrix<double, 12, 12>;
   using Mat124 = Eigen::Matrix<double, 12, 4>;
   Mat12 A = Mat12::Identity();
   A.topLeftCorner<8, 8>() = dm.Ad;
-  A.block<4, 4>(8, 4) = Mat4::Identity() * Ts_;
+  A.block<4, 4>(8, 4) = Mat4::Identity() * Ts;
   Mat124 B = Mat124::Zero();
   B.topRows<8>() = dm.Bd;
 
   riccati_ = solve_dare<12, 4>(A, B, Q_, R_, P_, settings_.riccati_max_iterations, settings_.riccati_tolerance);
   if (!riccati_.converged || !(riccati_.residual < 1e-6)) {
     out.info.status = StepStatus::kNumericalError;
-    (void)observer_.update(dm, last_, m.y);  // keep estimating with the held command
+    (void)observer_.update(dm, held, m.y);  // keep estimating with the held command
     return out;
   }
   K_ = dare_gain<12, 4>(A, B, R_, P_);
 
   // 2-DOF law (lqr.hpp, docs/baselines.md). Reference model: the nominal closed loop of this
   // sample's model under the state part of K, driven by r_f; its command is the feedforward.
-  const ThrusterLimits& lim = model_.vehicle().thrusters;
+  const ThrusterLimits& lim = model().vehicle().thrusters;
   Vec8 em = xm_;
   em.tail<4>() -= r_f_;
   em(7) = wrap_angle(em(7));
@@ -105,19 +79,18 @@ StepResult LqrController::step(const Measurement& m, const Vec4& reference) noex
   const Vec4 u_sat = u.cwiseMax(lim.min).cwiseMin(lim.max);
   if (!u.allFinite() || !u_sat.allFinite()) {
     out.info.status = StepStatus::kNumericalError;
-    (void)observer_.update(dm, last_, m.y);
+    (void)observer_.update(dm, held, m.y);
     return out;
   }
   const bool saturated = (u_sat - u).cwiseAbs().maxCoeff() > 0.0;
   if (!saturated) {
     Vec4 e = m.y - xm_.tail<4>();  // the residual: plant output minus reference-model output
     e(3) = wrap_angle(e(3));
-    q_ += Ts_ * e;
+    q_ += Ts * e;
   }
   xm_ = dm.Ad * xm_ + dm.Bd * u_m + dm.dd;  // x_m(k+1): reachable, the command was saturated
   const ObserverStatus os = observer_.update(dm, u_sat, m.y);
   out.command = u_sat;
-  last_ = u_sat;
   out.info.status = os == ObserverStatus::kOk ? StepStatus::kOk : StepStatus::kNumericalError;
   return out;
 }

@@ -17,10 +17,13 @@
 //      so a lagging rise is paid back by an overshoot of the same area).
 //   6. anti-windup: conditional integration, q is frozen in a sample where any DOF saturates
 //   7. the StateObserver (eq. 11) is updated with (model, u, y) for the next sample.
+#include <memory>
+#include <optional>
 #include <string_view>
 
 #include "uuvmpc/control/controller.hpp"
 #include "uuvmpc/control/observer.hpp"
+#include "uuvmpc/core/settings.hpp"
 #include "uuvmpc/model/discretise.hpp"
 #include "uuvmpc/model/dynamics.hpp"
 
@@ -32,9 +35,9 @@ struct LqrSettings {
   /// Q on the integral of the output residual [xi eta zeta psi] (> 0). Default: Bryson's rule
   /// on the integrated error with time scale kIntegralTime, bryson_integral_weight().
   Vec4 integral_weight = bryson_integral_weight(default_state_weight(), kIntegralTime);
-  /// R on [Tx Ty Tz Mz] (> 0): Bryson 1 / u_max^2 by default for vehicles/jiaolong.toml.
-  Vec4 input_weight{1.0 / (3490.0 * 3490.0), 1.0 / (870.0 * 870.0), 1.0 / (1750.0 * 1750.0),
-                    1.0 / (2790.0 * 2790.0)};
+  /// R on [Tx Ty Tz Mz] (> 0). Absent: Bryson's rule 1 / u_max^2 with the vehicle's thrust
+  /// limits, lqr_bryson_input_weight().
+  std::optional<Vec4> input_weight;
   /// First-order prefilter of the reference [xi eta zeta psi] that drives the reference model,
   /// time constant s (>= 0, 0 = off): sets the speed of the response and keeps the feedforward
   /// of the hover steps below ~80 % of the thrust limits (headroom for the feedback).
@@ -42,7 +45,19 @@ struct LqrSettings {
   ObserverSettings observer;
   int riccati_max_iterations = 80;   ///< > 0
   double riccati_tolerance = 1e-12;  ///< relative change of P, in (0, 1e-3]
-  void validate() const;
+
+  template <class Self, class V>
+  static void fields(Self& s, V& v) {
+    v.vector("state_weight", s.state_weight, Range::non_negative(), "per state unit^-2");
+    v.vector("integral_weight", s.integral_weight, Range::positive(), "(m*s)^-2, (rad*s)^-2");
+    v.optional_vector("input_weight", s.input_weight, Range::positive(), "N^-2, (N*m)^-2");
+    v.vector("reference_filter_time", s.reference_filter_time, Range::non_negative(), "s");
+    v.table("observer", s.observer);
+    v.integer("riccati_max_iterations", s.riccati_max_iterations, 1, 100000);
+    v.number("riccati_tolerance", s.riccati_tolerance, Range::left_open(0.0, 1e-3));
+  }
+  /// Throws SettingError naming the bad field.
+  void validate() const { validate_fields(*this); }
 
   static Vec8 default_state_weight() {
     Vec8 w;
@@ -58,15 +73,19 @@ struct LqrSettings {
   }
 };
 
+/// Bryson's rule for the input weight: 1 / u_max^2 per DOF, u_max the smaller of the vehicle's
+/// two thrust limits of that DOF.
+Vec4 lqr_bryson_input_weight(const Vehicle& vehicle);
+
 class LqrController final : public Controller {
  public:
-  /// Copies the model. Throws std::invalid_argument for Ts <= 0 or bad settings.
-  LqrController(const VehicleModel& model, double Ts, const LqrSettings& settings = {});
-  [[nodiscard]] double sample_time() const noexcept override { return Ts_; }
+  /// Throws SettingError for Ts <= 0 or bad settings. reset() (also done here at rest) resets
+  /// the observer at x0 (steady-state gain of the model at x0) and the integrals to 0.
+  LqrController(std::shared_ptr<const VehicleModel> model, double Ts, const LqrSettings& settings = {});
+  /// Owns a copy of the model.
+  LqrController(VehicleModel model, double Ts, const LqrSettings& settings = {})
+      : LqrController(std::make_shared<const VehicleModel>(std::move(model)), Ts, settings) {}
   [[nodiscard]] std::string_view name() const noexcept override { return "lqr"; }
-  /// Resets the observer at x0 (steady-state gain of the model at x0), the integrals to 0.
-  void reset(const Vec8& x0, const Vec4& u0) override;
-  [[nodiscard]] StepResult step(const Measurement& m, const Vec4& reference) noexcept override;
 
   [[nodiscard]] const StateObserver& observer() const noexcept { return observer_; }
   [[nodiscard]] const Eigen::Matrix<double, 4, 12>& gain() const noexcept { return K_; }
@@ -79,8 +98,9 @@ class LqrController final : public Controller {
   [[nodiscard]] const LqrSettings& settings() const noexcept { return settings_; }
 
  private:
-  VehicleModel model_;
-  double Ts_;
+  Vec4 on_reset(const Vec8& x0, const Vec4& u0) override;
+  [[nodiscard]] StepResult compute(const Measurement& m, const Vec4& reference) noexcept override;
+
   LqrSettings settings_;
   StateObserver observer_;
   Eigen::Matrix<double, 12, 12> Q_ = Eigen::Matrix<double, 12, 12>::Zero();
@@ -90,7 +110,6 @@ class LqrController final : public Controller {
   RiccatiResult riccati_;
   Vec4 q_ = Vec4::Zero();
   Vec4 r_f_ = Vec4::Zero();
-  Vec4 last_ = Vec4::Zero();
   Vec8 xm_ = Vec8::Zero();    ///< reference-model state x_m
   Vec4 u_eq_ = Vec4::Zero();  ///< -g: the command holding the model still
 };

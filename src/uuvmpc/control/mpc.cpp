@@ -15,38 +15,27 @@ constexpr int kNy = 4;   // outputs xi eta zeta psi
 constexpr int kNu = 4;   // inputs Tx Ty Tz Mz
 constexpr int kNa = 12;  // augmented state: 8 increments + 4 outputs
 
-void require(bool ok, const char* field, const std::string& what) {
-  if (!ok) throw std::invalid_argument(fmt::format("mpc.{}: {}", field, what));
-}
 }  // namespace
 
 void MpcSettings::validate() const {
-  require(std::isfinite(Ts) && Ts > 0.0, "Ts", "sample time must be > 0 s");
-  require(Np >= 1 && Np <= 400, "Np", "prediction horizon must be in [1, 400] samples");
-  require(Nc >= 1 && Nc <= Np, "Nc", "control horizon must be in [1, Np]");
-  require(Nc <= 50, "Nc", "control horizon must be <= 50 samples");
-  require(Q.allFinite() && (Q.array() >= 0.0).all() && Q.maxCoeff() > 0.0, "Q",
-          "output weights must be finite, >= 0, and not all zero");
-  require(R.allFinite() && (R.array() > 0.0).all(), "R", "input-increment weights must be finite and > 0");
-  require(std::isfinite(thrust_margin) && thrust_margin > 0.0 && thrust_margin <= 1.0, "thrust_margin",
-          "must be in (0, 1]");
-  require(rate_limit.allFinite() && (rate_limit.array() >= 0.0).all(), "rate_limit", "must be finite and >= 0");
-  require(std::isfinite(rate_full_range_s) && rate_full_range_s > 0.0, "rate_full_range_s", "must be > 0 s");
-  require(hildreth.max_sweeps >= 1, "hildreth.max_sweeps", "must be >= 1");
+  validate_fields(*this);
+  const SettingsValidator v;
+  if (Nc > Np) v.fail("Nc", fmt::format("must be <= Np = {} (got {})", Np, Nc));
+  if (!(Q.maxCoeff() > 0.0)) v.fail("Q", "at least one output weight must be > 0");
 }
 
-MpcController::MpcController(const VehicleModel& model, const MpcSettings& settings)
-    : model_(model),
+MpcController::MpcController(std::shared_ptr<const VehicleModel> model, double Ts, const MpcSettings& settings)
+    : Controller(std::move(model), Ts),
       s_((settings.validate(), settings)),
       observer_(settings.observer),
       hildreth_(kNu * settings.Nc, 4 * kNu * settings.Nc, settings.hildreth),
-      active_set_(kNu * settings.Nc, 4 * kNu * settings.Nc) {
-  const ThrusterLimits& lim = model_.vehicle().thrusters;
+      active_set_(kNu * settings.Nc, 4 * kNu * settings.Nc, settings.active_set) {
+  const ThrusterLimits& lim = this->model().vehicle().thrusters;
   u_min_ = s_.thrust_margin * lim.min;
   u_max_ = s_.thrust_margin * lim.max;
   for (int i = 0; i < kNu; ++i) {
     const double rate = s_.rate_limit[i] > 0.0 ? s_.rate_limit[i] : (lim.max[i] - lim.min[i]) / s_.rate_full_range_s;
-    du_max_[i] = rate * s_.Ts;
+    du_max_[i] = rate * sample_time();
   }
   const int np = s_.Np, nc = s_.Nc, n = kNu * nc;
   F_ = Eigen::MatrixXd::Zero(kNy * np, kNa);
@@ -75,9 +64,8 @@ MpcController::MpcController(const VehicleModel& model, const MpcSettings& setti
   reset(Vec8::Zero(), Vec4::Zero());
 }
 
-void MpcController::reset(const Vec8& x0, const Vec4& u0) {
-  if (!x0.allFinite() || !u0.allFinite()) throw std::invalid_argument("mpc reset: state and command must be finite");
-  fixed_model_ = discretise_vehicle(model_, x0, s_.Ts);
+Vec4 MpcController::on_reset(const Vec8& x0, const Vec4& u0) {
+  fixed_model_ = discretise_vehicle(model(), x0, sample_time());
   model_d_ = fixed_model_;
   observer_.reset(x0, fixed_model_);
   x_prev_ = x0;
@@ -86,6 +74,23 @@ void MpcController::reset(const Vec8& x0, const Vec4& u0) {
   dU_.setZero();
   hildreth_.clear_warm_start();
   active_set_.clear_warm_start();
+  return u_prev_;
+}
+
+MpcController::State MpcController::state() const {
+  return {observer_.state(), u_prev_, x_prev_, fixed_model_, lambda_prev_, dU_};
+}
+
+bool MpcController::restore(const State& s) noexcept {
+  if (s.lambda_prev.size() != lambda_prev_.size() || s.dU.size() != dU_.size()) return false;
+  observer_.restore(s.observer);
+  u_prev_ = s.u_prev;
+  x_prev_ = s.x_prev;
+  fixed_model_ = s.fixed_model;
+  lambda_prev_ = s.lambda_prev;
+  dU_ = s.dU;
+  set_last_command(u_prev_);
+  return true;
 }
 
 void MpcController::build_prediction(const DiscreteModel& md) noexcept {
@@ -198,16 +203,12 @@ StepStatus MpcController::solve_qp(StepInfo& info) noexcept {
   return StepStatus::kNumericalError;
 }
 
-StepResult MpcController::step(const Measurement& m, const Vec4& reference) noexcept {
+StepResult MpcController::compute(const Measurement& m, const Vec4& reference) noexcept {
   StepResult out;
   out.command = u_prev_;
-  if (!m.y.allFinite() || !reference.allFinite()) {
-    out.info.status = StepStatus::kInvalidInput;
-    return out;
-  }
   const Vec8 xhat = observer_.estimate();
   if (s_.linearisation == Linearisation::kTimeVariant) {
-    model_d_ = discretise_vehicle(model_, xhat, s_.Ts);
+    model_d_ = discretise_vehicle(model(), xhat, sample_time());
   } else {
     model_d_ = fixed_model_;
   }
@@ -230,6 +231,10 @@ StepResult MpcController::step(const Measurement& m, const Vec4& reference) noex
     // Clipping only removes round-off (and a kApply answer's violation): the QP respects both.
     const Vec4 du = dU_.head<4>().cwiseMax(-du_max_).cwiseMin(du_max_);
     u = (u_prev_ + du).cwiseMax(u_min_).cwiseMin(u_max_);
+    if (!u.allFinite()) {
+      u = u_prev_;
+      status = StepStatus::kNumericalError;
+    }
   }
   if (observer_.update(model_d_, u, m.y) != ObserverStatus::kOk && status == StepStatus::kOk) {
     status = StepStatus::kNumericalError;  // the command stands; the estimate was held

@@ -23,11 +23,13 @@
 // The QP goes to Hildreth's procedure (the paper's) or the exact dual active-set solver. Hildreth
 // stops at a sweep cap; the default never applies an unconverged answer silently: it falls back to
 // the exact solver and says so in the step status (kQpFallback).
+#include <array>
 #include <memory>
 #include <string>
 
 #include "uuvmpc/control/controller.hpp"
 #include "uuvmpc/control/observer.hpp"
+#include "uuvmpc/core/settings.hpp"
 #include "uuvmpc/model/discretise.hpp"
 #include "uuvmpc/model/dynamics.hpp"
 #include "uuvmpc/qp/active_set.hpp"
@@ -45,7 +47,6 @@ enum class UnconvergedPolicy {
 };
 
 struct MpcSettings {
-  double Ts = 0.5;        ///< sample time, s
   int Np = 40;            ///< prediction horizon, samples (>= 1)
   int Nc = 5;             ///< control horizon, samples (1 <= Nc <= Np)
   /// Output weights on [xi eta zeta psi] (m^-2, rad^-2). The paper prints Q = I; with its Rbar in
@@ -61,22 +62,62 @@ struct MpcSettings {
   double rate_full_range_s = 4.0;
   QpSolverChoice solver = QpSolverChoice::kHildreth;
   qp::HildrethSettings hildreth = {};
+  qp::ActiveSetSettings active_set = {};
   UnconvergedPolicy on_unconverged = UnconvergedPolicy::kFallbackExact;
   Linearisation linearisation = Linearisation::kTimeVariant;
   ObserverSettings observer = {};
-  /// Throws std::invalid_argument naming the field.
+
+  static constexpr std::array<ChoiceName<QpSolverChoice>, 2> kSolverNames{
+      {{"hildreth", QpSolverChoice::kHildreth}, {"active-set", QpSolverChoice::kActiveSet}}};
+  static constexpr std::array<ChoiceName<UnconvergedPolicy>, 3> kUnconvergedNames{
+      {{"fallback", UnconvergedPolicy::kFallbackExact},
+       {"apply", UnconvergedPolicy::kApply},
+       {"hold", UnconvergedPolicy::kHold}}};
+  static constexpr std::array<ChoiceName<Linearisation>, 2> kLinearisationNames{
+      {{"time-variant", Linearisation::kTimeVariant}, {"fixed", Linearisation::kFixed}}};
+  template <class Self, class V>
+  static void fields(Self& s, V& v) {
+    v.integer("Np", s.Np, 1, 400, "samples");
+    v.integer("Nc", s.Nc, 1, 50, "samples");
+    v.vector("Q", s.Q, Range::non_negative(), "m^-2, rad^-2");
+    v.vector("R", s.R, Range::positive(), "N^-2, (N*m)^-2");
+    v.number("thrust_margin", s.thrust_margin, Range::left_open(0.0, 1.0));
+    v.vector("rate_limit", s.rate_limit, Range::non_negative(), "N/s, N*m/s");
+    v.number("rate_full_range_s", s.rate_full_range_s, Range::positive(), "s");
+    v.choice("solver", s.solver, kSolverNames);
+    v.table("hildreth", s.hildreth);
+    v.table("active_set", s.active_set);
+    v.choice("on_unconverged", s.on_unconverged, kUnconvergedNames);
+    v.choice("linearisation", s.linearisation, kLinearisationNames);
+    v.table("observer", s.observer);
+  }
+  /// Throws SettingError naming the field (e.g. "Nc", "observer.process_weight[2]").
   void validate() const;
 };
 
 class MpcController final : public Controller {
  public:
-  /// Allocates every buffer for the horizons; throws std::invalid_argument on bad settings.
-  MpcController(const VehicleModel& model, const MpcSettings& settings);
+  /// Allocates every buffer for the horizons; throws SettingError on bad settings.
+  MpcController(std::shared_ptr<const VehicleModel> model, double Ts, const MpcSettings& settings = {});
+  /// Owns a copy of the model.
+  MpcController(VehicleModel model, double Ts, const MpcSettings& settings = {})
+      : MpcController(std::make_shared<const VehicleModel>(std::move(model)), Ts, settings) {}
 
-  [[nodiscard]] double sample_time() const noexcept override { return s_.Ts; }
   [[nodiscard]] std::string_view name() const noexcept override { return "mpc"; }
-  void reset(const Vec8& x0, const Vec4& u0) override;
-  [[nodiscard]] StepResult step(const Measurement& m, const Vec4& reference) noexcept override;
+
+  /// What changes from sample to sample: save with state(), go back with restore() (e.g. to
+  /// replay a window of samples in a benchmark). restore() allocates nothing for a state of
+  /// this controller's sizes and returns false (changing nothing) for one of other sizes.
+  struct State {
+    StateObserver::State observer;
+    Vec4 u_prev = Vec4::Zero();
+    Vec8 x_prev = Vec8::Zero();
+    DiscreteModel fixed_model;
+    Eigen::VectorXd lambda_prev;
+    Eigen::VectorXd dU;
+  };
+  [[nodiscard]] State state() const;
+  bool restore(const State& s) noexcept;
 
   // Inspection (tests, benchmarks, QP recording).
   [[nodiscard]] const MpcSettings& settings() const noexcept { return s_; }
@@ -101,12 +142,13 @@ class MpcController final : public Controller {
  private:
   using Mat12 = Eigen::Matrix<double, 12, 12>;
   using Mat12x4 = Eigen::Matrix<double, 12, 4>;
+  Vec4 on_reset(const Vec8& x0, const Vec4& u0) override;
+  [[nodiscard]] StepResult compute(const Measurement& m, const Vec4& reference) noexcept override;
   /// Solves the current QP with the configured policy; returns the status and sets dU_.
   StepStatus solve_qp(StepInfo& info) noexcept;
   /// Primal feasibility and complementarity of a Hildreth answer, to tolerances of this QP's scale.
   [[nodiscard]] bool verified_optimal(const qp::QpResult& r) const noexcept;
 
-  const VehicleModel& model_;
   MpcSettings s_;
   StateObserver observer_;
   qp::HildrethSolver hildreth_;

@@ -11,24 +11,6 @@
 
 namespace uuvmpc {
 
-void ObserverSettings::validate() const {
-  for (int i = 0; i < 4; ++i) {
-    if (!std::isfinite(measurement_weight(i)) || measurement_weight(i) <= 0.0) {
-      throw std::invalid_argument("observer: measurement_weight[" + std::to_string(i) + "] (" +
-                                  kOutputNames[i] + ") must be finite and > 0");
-    }
-  }
-  for (int i = 0; i < 8; ++i) {
-    if (!std::isfinite(process_weight(i)) || process_weight(i) <= 0.0) {
-      throw std::invalid_argument("observer: process_weight[" + std::to_string(i) + "] (" +
-                                  kStateNames[i] + ") must be finite and > 0");
-    }
-  }
-  if (gain_update != GainUpdate::kRiccatiStep && gain_update != GainUpdate::kSteadyState) {
-    throw std::invalid_argument("observer: gain_update must be kRiccatiStep or kSteadyState");
-  }
-}
-
 StateObserver::StateObserver(const ObserverSettings& settings) : settings_(settings) {
   settings_.validate();
   W_ = settings_.process_weight.asDiagonal();

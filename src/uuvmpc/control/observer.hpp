@@ -18,7 +18,10 @@
 //   kSteadyState  the DARE is solved once (at reset, or on recompute_steady_state()) and K_ob
 //                 is kept fixed.
 // Both start from the steady-state covariance of the model given to reset().
+#include <array>
+
 #include "uuvmpc/control/riccati.hpp"
+#include "uuvmpc/core/settings.hpp"
 #include "uuvmpc/model/discretise.hpp"
 #include "uuvmpc/model/types.hpp"
 
@@ -49,12 +52,30 @@ struct ObserverSettings {
   /// W = diag(.): process noise covariance of [u v w r xi eta zeta psi] per sample, all > 0.
   Vec8 process_weight = default_observer_process_weight();
   GainUpdate gain_update = GainUpdate::kRiccatiStep;
-  /// Throws std::invalid_argument naming the bad field (non-finite or <= 0 weight).
-  void validate() const;
+
+  static constexpr std::array<ChoiceName<GainUpdate>, 2> kGainUpdateNames{
+      {{"riccati-step", GainUpdate::kRiccatiStep}, {"steady-state", GainUpdate::kSteadyState}}};
+  template <class Self, class V>
+  static void fields(Self& s, V& v) {
+    v.vector("measurement_weight", s.measurement_weight, Range::positive(), "m^2, rad^2");
+    v.vector("process_weight", s.process_weight, Range::positive(), "(m/s)^2, (rad/s)^2, m^2, rad^2");
+    v.choice("gain_update", s.gain_update, kGainUpdateNames);
+  }
+  /// Throws SettingError naming the bad field (non-finite or <= 0 weight).
+  void validate() const { validate_fields(*this); }
 };
 
 class StateObserver {
  public:
+  /// The observer's run state: what changes from sample to sample (copy to save, restore()
+  /// to go back; no allocation).
+  struct State {
+    Vec8 x_hat = Vec8::Zero();
+    Mat8 P = Mat8::Zero();
+    Mat84 K = Mat84::Zero();
+    Vec4 innovation = Vec4::Zero();
+  };
+
   /// Validates the settings (std::invalid_argument).
   explicit StateObserver(const ObserverSettings& settings);
 
@@ -77,6 +98,13 @@ class StateObserver {
   [[nodiscard]] const Mat84& gain() const noexcept { return K_; }
   [[nodiscard]] const Mat8& covariance() const noexcept { return P_; }
   [[nodiscard]] const ObserverSettings& settings() const noexcept { return settings_; }
+  [[nodiscard]] State state() const noexcept { return {x_hat_, P_, K_, innovation_}; }
+  void restore(const State& s) noexcept {
+    x_hat_ = s.x_hat;
+    P_ = s.P;
+    K_ = s.K;
+    innovation_ = s.innovation;
+  }
   /// Innovation y - C x^ (heading wrapped) of the last successful update.
   [[nodiscard]] const Vec4& innovation() const noexcept { return innovation_; }
 

@@ -5,26 +5,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
-#include <string>
 
 #include "uuvmpc/model/kinematics.hpp"
 
 namespace uuvmpc {
 namespace {
-
-void check_vec(const Vec4& v, const char* field, double lo, bool lo_open, double hi = INFINITY) {
-  for (int i = 0; i < 4; ++i) {
-    const double x = v(i);
-    const bool ok = std::isfinite(x) && (lo_open ? x > lo : x >= lo) && x <= hi;
-    if (!ok) {
-      throw std::invalid_argument(std::string("pid: ") + field + "[" + std::to_string(i) + "] (" +
-                                  kOutputNames[i] + ") = " + std::to_string(x) + " must be finite and " +
-                                  (lo_open ? "> " : ">= ") + std::to_string(lo) +
-                                  (std::isfinite(hi) ? " and <= " + std::to_string(hi) : std::string()));
-    }
-  }
-}
 
 }  // namespace
 
@@ -42,22 +27,16 @@ PidGains pid_pole_placement(const VehicleModel& model, const Vec4& omega) {
   return g;
 }
 
-PidGains default_pid_gains() {
-  // pid_pole_placement(jiaolong.toml, omega = [0.2 0.2 0.25 0.25] rad/s); docs/baselines.md.
-  PidGains g;
-  g.kp << 3456.0, 6780.0, 10593.75, 29718.75;
-  g.ki << 230.4, 452.0, 882.8125, 2476.5625;
-  g.kd << 17069.0, 32870.0, 41475.0, 110025.0;
-  return g;
+PidGains pid_default_gains(const VehicleModel& model, double /*Ts*/) {
+  return pid_pole_placement(model, Vec4(0.2, 0.2, 0.25, 0.25));
 }
 
-void PidSettings::validate() const {
-  check_vec(gains.kp, "gains.kp", 0.0, false);
-  check_vec(gains.ki, "gains.ki", 0.0, false);
-  check_vec(gains.kd, "gains.kd", 0.0, false);
-  check_vec(derivative_filter_time, "derivative_filter_time", 0.0, false);
-  check_vec(reference_filter_time, "reference_filter_time", 0.0, false);
-  check_vec(tracking_time, "tracking_time", 0.0, true);
+PidGains PidSettings::gains(const VehicleModel& model, double Ts) const {
+  PidGains g = (kp && ki && kd) ? PidGains{} : pid_default_gains(model, Ts);
+  if (kp) g.kp = *kp;
+  if (ki) g.ki = *ki;
+  if (kd) g.kd = *kd;
+  return g;
 }
 
 PidCore::PidCore(const ThrusterLimits& limits, double Ts, const PidSettings& settings)
@@ -125,28 +104,22 @@ Vec4 PidCore::command(const Vec4& y, const Vec4& r_f, const PidGains& g) noexcep
   return tau;
 }
 
-PidController::PidController(const Vehicle& vehicle, double Ts, const PidSettings& settings)
-    : Ts_(Ts), settings_(settings), core_(vehicle.thrusters, Ts, settings) {
-  if (!std::isfinite(Ts) || Ts <= 0.0) throw std::invalid_argument("pid: sample time Ts must be > 0");
-  settings_.validate();
-}
+PidController::PidController(std::shared_ptr<const VehicleModel> model, double Ts, const PidSettings& settings)
+    : Controller(std::move(model), Ts),
+      settings_((settings.validate(), settings)),
+      gains_(settings.gains(this->model(), Ts)),
+      core_(this->model().vehicle().thrusters, Ts, settings) {}
 
-void PidController::reset(const Vec8& x0, const Vec4& u0) {
+Vec4 PidController::on_reset(const Vec8& x0, const Vec4& u0) {
   core_.reset(x0, u0);
-  last_ = core_.saturate(u0);
+  return core_.saturate(u0);
 }
 
-StepResult PidController::step(const Measurement& m, const Vec4& reference) noexcept {
+StepResult PidController::compute(const Measurement& m, const Vec4& reference) noexcept {
   StepResult out;
-  if (!m.y.allFinite() || !reference.allFinite()) {
-    out.command = last_;
-    out.info.status = StepStatus::kInvalidInput;
-    return out;
-  }
   core_.measure(m.y);
   const Vec4& r_f = core_.filter_reference(reference);
-  out.command = core_.command(m.y, r_f, settings_.gains);
-  last_ = out.command;
+  out.command = core_.command(m.y, r_f, gains_);
   return out;
 }
 

@@ -13,9 +13,12 @@
 //   tau_sat = clamp(tau, thrust limits),  F_sat = R1(psi) tau_sat
 // The reference prefilter 1/(Tr s + 1) with Tr = Ti = Kp/Ki cancels the set-point zero of the PI
 // part exactly (it is then the I-PD / set-point-weight-0 form); Tr = 0 is the textbook PID.
+#include <memory>
+#include <optional>
 #include <string_view>
 
 #include "uuvmpc/control/controller.hpp"
+#include "uuvmpc/core/settings.hpp"
 #include "uuvmpc/model/dynamics.hpp"
 #include "uuvmpc/model/vehicle.hpp"
 
@@ -33,16 +36,30 @@ struct PidGains {
 /// placed at a triple pole -omega: Kp = 3 m w^2, Ki = m w^3, Kd = max(0, 3 m w - d).
 PidGains pid_pole_placement(const VehicleModel& model, const Vec4& omega);
 
-/// Defaults tuned for vehicles/jiaolong.toml (pole placement, omega below, checked in simulation).
-PidGains default_pid_gains();
+/// The default gains for a vehicle and sample time: pole placement at a bandwidth derived from
+/// the vehicle (docs/baselines.md).
+PidGains pid_default_gains(const VehicleModel& model, double Ts);
 
 struct PidSettings {
-  PidGains gains = default_pid_gains();
+  /// Gains per DOF; a gain not given is the vehicle's default, pid_default_gains(model, Ts).
+  std::optional<Vec4> kp, ki, kd;
   Vec4 derivative_filter_time{1.0, 1.0, 1.0, 1.0};  ///< Tf, s (>= 0; 0 = raw difference)
   Vec4 reference_filter_time{15.0, 15.0, 12.0, 12.0}; ///< Tr, s (>= 0; 0 = off); = Kp/Ki
   Vec4 tracking_time{5.0, 5.0, 5.0, 5.0};           ///< Tt of the back-calculation, s (> 0)
-  /// Throws std::invalid_argument naming the bad field.
-  void validate() const;
+
+  template <class Self, class V>
+  static void fields(Self& s, V& v) {
+    v.optional_vector("kp", s.kp, Range::non_negative(), "N/m, N*m/rad");
+    v.optional_vector("ki", s.ki, Range::non_negative(), "N/(m*s), N*m/(rad*s)");
+    v.optional_vector("kd", s.kd, Range::non_negative(), "N*s/m, N*m*s/rad");
+    v.vector("derivative_filter_time", s.derivative_filter_time, Range::non_negative(), "s");
+    v.vector("reference_filter_time", s.reference_filter_time, Range::non_negative(), "s");
+    v.vector("tracking_time", s.tracking_time, Range::positive(), "s");
+  }
+  /// Throws SettingError naming the bad field.
+  void validate() const { validate_fields(*this); }
+  /// The gains given, completed by the vehicle's defaults.
+  [[nodiscard]] PidGains gains(const VehicleModel& model, double Ts) const;
 };
 
 /// The PID law shared by PidController and FuzzyPidController (gains given per step).
@@ -79,19 +96,23 @@ class PidCore {
 
 class PidController final : public Controller {
  public:
-  /// Throws std::invalid_argument for Ts <= 0 or bad settings.
-  PidController(const Vehicle& vehicle, double Ts, const PidSettings& settings = {});
-  [[nodiscard]] double sample_time() const noexcept override { return Ts_; }
+  /// Throws SettingError for Ts <= 0 or bad settings.
+  PidController(std::shared_ptr<const VehicleModel> model, double Ts, const PidSettings& settings = {});
+  /// Owns a copy of the model.
+  PidController(VehicleModel model, double Ts, const PidSettings& settings = {})
+      : PidController(std::make_shared<const VehicleModel>(std::move(model)), Ts, settings) {}
   [[nodiscard]] std::string_view name() const noexcept override { return "pid"; }
-  void reset(const Vec8& x0, const Vec4& u0) override;
-  [[nodiscard]] StepResult step(const Measurement& m, const Vec4& reference) noexcept override;
   [[nodiscard]] const PidSettings& settings() const noexcept { return settings_; }
+  /// The gains in use (settings completed by the vehicle's defaults).
+  [[nodiscard]] const PidGains& gains() const noexcept { return gains_; }
 
  private:
-  double Ts_;
+  Vec4 on_reset(const Vec8& x0, const Vec4& u0) override;
+  [[nodiscard]] StepResult compute(const Measurement& m, const Vec4& reference) noexcept override;
+
   PidSettings settings_;
+  PidGains gains_;
   PidCore core_;
-  Vec4 last_ = Vec4::Zero();
 };
 
 }  // namespace uuvmpc

@@ -8,20 +8,6 @@
 
 namespace uuvmpc::io {
 
-bool Range::contains(double x) const {
-  if (lo_open ? !(x > lo) : !(x >= lo)) return false;
-  if (hi_open ? !(x < hi) : !(x <= hi)) return false;
-  return true;
-}
-
-std::string Range::describe() const {
-  const bool has_lo = std::isfinite(lo), has_hi = std::isfinite(hi);
-  if (has_lo && has_hi) return fmt::format("in {}{:g}, {:g}{}", lo_open ? "(" : "[", lo, hi, hi_open ? ")" : "]");
-  if (has_lo) return fmt::format("{} {:g}", lo_open ? ">" : ">=", lo);
-  if (has_hi) return fmt::format("{} {:g}", hi_open ? "<" : "<=", hi);
-  return "a finite number";
-}
-
 toml::table parse_toml_file(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) {
@@ -49,10 +35,31 @@ void TableReader::fail(std::string_view key, std::string_view what) const {
 
 bool TableReader::has(std::string_view key) const { return table_->contains(key); }
 
+bool TableReader::has_declared(std::string_view key) {
+  known_.emplace(key);
+  return has(key);
+}
+
+void TableReader::throw_setting_error(const SettingError& e) const {
+  throw ConfigError(fmt::format("{}: key '{}': {}", file_, path(e.key()), e.problem()));
+}
+
 const toml::node* TableReader::get(std::string_view key) {
+  known_.emplace(key);
   const toml::node* n = table_->get(key);
   if (n) read_.emplace(key);
   return n;
+}
+
+void TableReader::missing(std::string_view key, std::string_view what) const {
+  // A misspelt key leaves the right one missing: name the typo, not only the missing key.
+  for (const auto& [k, v] : *table_) {
+    if (read_.contains(k.str()) || known_.contains(k.str())) continue;
+    if (nearest_name(k.str(), {std::string(key)})) {
+      throw ConfigError(fmt::format("{}: unknown key '{}' (did you mean '{}'?)", file_, path(k.str()), key));
+    }
+  }
+  fail(key, what);
 }
 
 double TableReader::to_number(const toml::node& n, std::string_view key, Range range) const {
@@ -64,14 +71,13 @@ double TableReader::to_number(const toml::node& n, std::string_view key, Range r
   } else {
     fail(key, fmt::format("must be a number {}", range.describe()));
   }
-  if (!std::isfinite(x)) fail(key, fmt::format("must be finite (got {}), {}", x, range.describe()));
-  if (!range.contains(x)) fail(key, fmt::format("must be {} (got {:g})", range.describe(), x));
+  if (const std::string p = range_problem(range, x); !p.empty()) fail(key, p);
   return x;
 }
 
 double TableReader::number(std::string_view key, Range range) {
   const toml::node* n = get(key);
-  if (!n) fail(key, fmt::format("is required (a number {})", range.describe()));
+  if (!n) missing(key, fmt::format("is required (a number {})", range.describe()));
   return to_number(*n, key, range);
 }
 
@@ -80,15 +86,17 @@ double TableReader::number_or(std::string_view key, double fallback, Range range
   return n ? to_number(*n, key, range) : fallback;
 }
 
-int TableReader::integer(std::string_view key, int lo, int hi) {
+long long TableReader::integer(std::string_view key, long long lo, long long hi) {
   const toml::node* n = get(key);
-  if (!n) fail(key, fmt::format("is required (an integer in [{}, {}])", lo, hi));
+  if (!n) missing(key, fmt::format("is required (an integer in [{}, {}])", lo, hi));
   auto i = n->value_exact<int64_t>();
-  if (!i || *i < lo || *i > hi) fail(key, fmt::format("must be an integer in [{}, {}]", lo, hi));
-  return static_cast<int>(*i);
+  if (!i) fail(key, fmt::format("must be an integer in [{}, {}]", lo, hi));
+  if (const std::string p = integer_problem(lo, hi, *i); !p.empty()) fail(key, p);
+  return *i;
 }
 
-int TableReader::integer_or(std::string_view key, int fallback, int lo, int hi) {
+long long TableReader::integer_or(std::string_view key, long long fallback, long long lo, long long hi) {
+  known_.emplace(key);
   return has(key) ? integer(key, lo, hi) : fallback;
 }
 
@@ -102,13 +110,14 @@ bool TableReader::boolean_or(std::string_view key, bool fallback) {
 
 std::string TableReader::string(std::string_view key) {
   const toml::node* n = get(key);
-  if (!n) fail(key, "is required (a string)");
+  if (!n) missing(key, "is required (a string)");
   auto s = n->value_exact<std::string>();
   if (!s) fail(key, "must be a string");
   return *s;
 }
 
 std::string TableReader::string_or(std::string_view key, std::string fallback) {
+  known_.emplace(key);
   return has(key) ? string(key) : fallback;
 }
 
@@ -121,11 +130,15 @@ std::string TableReader::choice_or(std::string_view key, std::string fallback,
   fail(key, fmt::format("must be one of {} (got \"{}\")", fmt::join(allowed, ", "), s));
 }
 
-std::vector<double> TableReader::numbers(std::string_view key, Range range, std::size_t min_size) {
+std::vector<double> TableReader::numbers(std::string_view key, Range range, std::size_t min_size,
+                                         std::size_t exact) {
   const toml::node* n = get(key);
-  if (!n) fail(key, "is required (an array of numbers)");
+  const std::string what = exact > 0 ? fmt::format("an array of {} numbers, each {}", exact, range.describe())
+                                     : fmt::format("an array of numbers, each {}", range.describe());
+  if (!n) missing(key, "is required (" + what + ")");
   const toml::array* arr = n->as_array();
-  if (!arr) fail(key, "must be an array of numbers");
+  if (!arr) fail(key, "must be " + what);
+  if (exact > 0 && arr->size() != exact) fail(key, fmt::format("must be {} (got {} elements)", what, arr->size()));
   if (arr->size() < min_size) fail(key, fmt::format("must have at least {} elements", min_size));
   std::vector<double> out;
   out.reserve(arr->size());
@@ -149,23 +162,16 @@ std::vector<std::string> TableReader::strings(std::string_view key, const std::v
   return out;
 }
 
-Vec4 TableReader::vec4(std::string_view key, Range range) {
-  const toml::node* n = get(key);
-  if (!n) fail(key, "is required (an array of 4 numbers)");
-  const toml::array* arr = n->as_array();
-  if (!arr || arr->size() != 4) fail(key, fmt::format("must be an array of 4 numbers, each {}", range.describe()));
-  Vec4 v;
-  for (int i = 0; i < 4; ++i) v[i] = to_number((*arr)[static_cast<std::size_t>(i)], fmt::format("{}[{}]", key, i), range);
-  return v;
-}
+Vec4 TableReader::vec4(std::string_view key, Range range) { return vector<4>(key, range); }
 
 Vec4 TableReader::vec4_or(std::string_view key, const Vec4& fallback, Range range) {
+  known_.emplace(key);
   return has(key) ? vec4(key, range) : fallback;
 }
 
 TableReader TableReader::table(std::string_view key) {
   auto t = table_if(key);
-  if (!t) fail(key, "is required (a table)");
+  if (!t) missing(key, "is required (a table)");
   return std::move(*t);
 }
 
@@ -192,10 +198,14 @@ std::vector<TableReader> TableReader::tables(std::string_view key) {
 }
 
 void TableReader::finish() const {
+  const std::vector<std::string> allowed(known_.begin(), known_.end());
   for (const auto& [k, v] : *table_) {
-    if (!read_.contains(k.str())) {
-      throw ConfigError(fmt::format("{}: unknown key '{}'", file_, path(k.str())));
+    if (read_.contains(k.str())) continue;
+    if (const auto near = nearest_name(k.str(), allowed)) {
+      throw ConfigError(fmt::format("{}: unknown key '{}' (did you mean '{}'?)", file_, path(k.str()), *near));
     }
+    throw ConfigError(fmt::format("{}: unknown key '{}' (allowed here: {})", file_, path(k.str()),
+                                  allowed.empty() ? std::string("none") : fmt::format("{}", fmt::join(allowed, ", "))));
   }
 }
 

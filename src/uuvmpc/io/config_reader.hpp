@@ -2,9 +2,13 @@
 // Strict reading of TOML configuration files (vehicles, scenarios).
 //
 // Every value is checked where it is read: type, finiteness and allowed range. Unknown keys are
-// refused (a typo must not silently fall back to a default). Errors are ConfigError exceptions
-// whose message names the file, the key and what is allowed; the command line prints it as one
-// line and exits with status 2.
+// refused (a typo must not silently fall back to a default), with the nearest allowed key as a
+// suggestion. Errors are ConfigError exceptions whose message names the file, the dotted key and
+// what is allowed ("f.toml: key 'mpc.Np': must be an integer in [1, 400] (got 0)"); the command
+// line prints it as one line and exits with status 2.
+//
+// Settings structs that describe their fields (core/settings.hpp) are read by read_settings():
+// the keys, ranges and units come from that one description.
 #include <optional>
 #include <set>
 #include <stdexcept>
@@ -14,6 +18,7 @@
 
 #include <toml++/toml.h>
 
+#include "uuvmpc/core/settings.hpp"
 #include "uuvmpc/model/types.hpp"
 
 namespace uuvmpc::io {
@@ -21,23 +26,6 @@ namespace uuvmpc::io {
 class ConfigError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
-};
-
-/// An allowed interval for a number, with its human-readable description.
-struct Range {
-  double lo = -std::numeric_limits<double>::infinity();
-  double hi = std::numeric_limits<double>::infinity();
-  bool lo_open = false;
-  bool hi_open = false;
-
-  static Range any() { return {}; }
-  static Range positive() { return {0.0, std::numeric_limits<double>::infinity(), true, false}; }
-  static Range non_negative() { return {0.0, std::numeric_limits<double>::infinity(), false, false}; }
-  static Range negative() { return {-std::numeric_limits<double>::infinity(), 0.0, false, true}; }
-  static Range non_positive() { return {-std::numeric_limits<double>::infinity(), 0.0, false, false}; }
-  static Range closed(double a, double b) { return {a, b, false, false}; }
-  [[nodiscard]] bool contains(double x) const;
-  [[nodiscard]] std::string describe() const;
 };
 
 /// Parses a TOML file; syntax errors become ConfigError with line and column.
@@ -50,10 +38,22 @@ class TableReader {
   TableReader(const toml::table& table, std::string file, std::string where);
 
   [[nodiscard]] bool has(std::string_view key) const;
+  /// has(), and remembers `key` as an allowed key of this table (for "did you mean").
+  [[nodiscard]] bool has_declared(std::string_view key);
+  /// Runs s.validate(); a SettingError becomes a ConfigError naming the file and this table.
+  template <class S>
+  void validate(const S& s) const {
+    try {
+      s.validate();
+    } catch (const SettingError& e) {
+      throw_setting_error(e);
+    }
+  }
+  [[noreturn]] void throw_setting_error(const SettingError& e) const;
   [[nodiscard]] double number(std::string_view key, Range range);
   [[nodiscard]] double number_or(std::string_view key, double fallback, Range range);
-  [[nodiscard]] int integer(std::string_view key, int lo, int hi);
-  [[nodiscard]] int integer_or(std::string_view key, int fallback, int lo, int hi);
+  [[nodiscard]] long long integer(std::string_view key, long long lo, long long hi);
+  [[nodiscard]] long long integer_or(std::string_view key, long long fallback, long long lo, long long hi);
   [[nodiscard]] bool boolean_or(std::string_view key, bool fallback);
   [[nodiscard]] std::string string(std::string_view key);
   [[nodiscard]] std::string string_or(std::string_view key, std::string fallback);
@@ -63,8 +63,15 @@ class TableReader {
   /// An array of exactly 4 numbers, each in `range`.
   [[nodiscard]] Vec4 vec4(std::string_view key, Range range);
   [[nodiscard]] Vec4 vec4_or(std::string_view key, const Vec4& fallback, Range range);
-  /// An array of numbers of any length (at least min_size), each in range.
-  [[nodiscard]] std::vector<double> numbers(std::string_view key, Range range, std::size_t min_size = 1);
+  /// An array of exactly N numbers, each in `range`.
+  template <int N>
+  [[nodiscard]] Eigen::Matrix<double, N, 1> vector(std::string_view key, Range range) {
+    const std::vector<double> v = numbers(key, range, 0, N);
+    return Eigen::Map<const Eigen::Matrix<double, N, 1>>(v.data());
+  }
+  /// An array of numbers of at least min_size elements (exactly `exact` when it is > 0), each in range.
+  [[nodiscard]] std::vector<double> numbers(std::string_view key, Range range, std::size_t min_size = 1,
+                                            std::size_t exact = 0);
   /// A non-empty array of strings, each one of `allowed`.
   [[nodiscard]] std::vector<std::string> strings(std::string_view key, const std::vector<std::string>& allowed);
   /// A sub-table; required or optional.
@@ -73,7 +80,7 @@ class TableReader {
   /// An array of tables (e.g. [[references]]); empty if absent.
   [[nodiscard]] std::vector<TableReader> tables(std::string_view key);
 
-  /// Throws if a key was present but never read.
+  /// Throws if a key was present but never read (naming the nearest allowed key).
   void finish() const;
 
   [[nodiscard]] const std::string& file() const noexcept { return file_; }
@@ -84,11 +91,94 @@ class TableReader {
  private:
   const toml::node* get(std::string_view key);
   [[nodiscard]] double to_number(const toml::node& n, std::string_view key, Range range) const;
+  /// A required key is missing: if an unknown key of the table looks like a typo of it, say so.
+  [[noreturn]] void missing(std::string_view key, std::string_view what) const;
 
   const toml::table* table_;
   std::string file_;
   std::string where_;
-  std::set<std::string, std::less<>> read_;
+  std::set<std::string, std::less<>> read_;   ///< keys present and read
+  std::set<std::string, std::less<>> known_;  ///< every key asked for (present or not)
 };
+
+/// Reads the fields of a settings struct (S::fields, core/settings.hpp) from a table: each key
+/// present is read with its type and range; absent keys keep their value.
+class SettingsReader {
+ public:
+  explicit SettingsReader(TableReader& table) : t_(table) {}
+
+  void number(const char* key, double& x, Range range, const char* /*unit*/ = "") {
+    x = t_.number_or(key, x, range);
+  }
+  void required_number(const char* key, double& x, Range range, const char* /*unit*/ = "") {
+    x = t_.number(key, range);
+  }
+  template <int N>
+  void required_vector(const char* key, Eigen::Matrix<double, N, 1>& x, Range range, const char* /*unit*/ = "") {
+    x = t_.vector<N>(key, range);
+  }
+  template <class T>
+  void integer(const char* key, T& x, long long lo, long long hi, const char* /*unit*/ = "") {
+    x = static_cast<T>(t_.integer_or(key, static_cast<long long>(x), lo, hi));
+  }
+  void boolean(const char* key, bool& x) { x = t_.boolean_or(key, x); }
+  template <int N>
+  void vector(const char* key, Eigen::Matrix<double, N, 1>& x, Range range, const char* /*unit*/ = "") {
+    if (t_.has(key)) x = t_.vector<N>(key, range);
+    else (void)t_.has_declared(key);
+  }
+  template <int N>
+  void optional_vector(const char* key, std::optional<Eigen::Matrix<double, N, 1>>& x, Range range,
+                       const char* unit = "") {
+    if (t_.has(key)) {
+      Eigen::Matrix<double, N, 1> v;
+      vector(key, v, range, unit);
+      x = v;
+    } else {
+      (void)t_.has_declared(key);
+    }
+  }
+  /// [xi eta zeta psi] with psi in degrees in the file.
+  void pose(const char* key, Vec4& x, Range range, const char* unit = "") {
+    if (!t_.has(key)) {
+      (void)t_.has_declared(key);
+      return;
+    }
+    vector(key, x, range, unit);
+    x[3] *= 3.14159265358979323846 / 180.0;
+  }
+  template <class E, std::size_t K>
+  void choice(const char* key, E& x, const std::array<ChoiceName<E>, K>& names) {
+    std::vector<std::string> allowed;
+    for (const auto& n : names) allowed.emplace_back(n.name);
+    const std::string s = t_.choice_or(key, choice_name(names, x), allowed);
+    for (const auto& n : names) {
+      if (s == n.name) x = n.value;
+    }
+  }
+  template <class S>
+  void table(const char* key, S& s) {
+    if (auto sub = t_.table_if(key)) {
+      SettingsReader r(*sub);
+      S::fields(s, r);
+      sub->finish();
+    } else {
+      (void)t_.has_declared(key);
+    }
+  }
+
+ private:
+  TableReader& t_;
+};
+
+/// Reads `s` from table `t` (S::fields), refuses unknown keys, then checks the whole struct
+/// (S::validate: ranges and relations between fields); errors name the file and dotted key.
+template <class S>
+void read_settings(TableReader& t, S& s) {
+  SettingsReader r(t);
+  S::fields(s, r);
+  t.finish();
+  t.validate(s);
+}
 
 }  // namespace uuvmpc::io

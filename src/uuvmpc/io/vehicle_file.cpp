@@ -16,11 +16,10 @@ Vehicle load_vehicle(const std::string& path) {
   v.name = root.string("name");
 
   TableReader body = root.table("body");
-  v.rho = body.number("rho", Range::positive());
-  v.length = body.number("length", Range::positive());
-  v.mass = body.number("mass", Range::positive());
-  v.Iz = body.number("Iz", Range::positive());
-  v.net_buoyancy = body.number_or("net_buoyancy", 0.0, Range::any());
+  {
+    SettingsReader r(body);
+    Vehicle::body_fields(v, r);
+  }
   body.finish();
 
   TableReader hydro = root.table("hydrodynamics");
@@ -28,7 +27,7 @@ Vehicle load_vehicle(const std::string& path) {
   v.munk_moment = hydro.boolean_or("munk_moment", false);
   std::optional<TableReader> linear = root.table_if("linear_damping");
   for (const HydroCoefficientInfo& c : kHydroCoefficients) {
-    const Range range = c.dissipative ? Range::non_positive() : Range::any();
+    const Range range = coefficient_range(c);
     double value = 0.0;
     if (c.length_power == 0) {  // linear damping: its own table, dimensional only
       if (linear) value = linear->number_or(c.key, 0.0, range);
@@ -49,14 +48,18 @@ Vehicle load_vehicle(const std::string& path) {
   if (linear) linear->finish();
 
   TableReader thr = root.table("thrusters");
-  v.thrusters.max = thr.vec4("max", Range::positive());
-  v.thrusters.min = thr.vec4_or("min", -v.thrusters.max, Range::negative());
-  v.thrusters.time_constant = thr.number_or("time_constant", 0.0, Range::closed(0.0, 60.0));
+  {
+    SettingsReader r(thr);
+    ThrusterLimits::fields(v.thrusters, r);
+  }
+  if (!thr.has("min")) v.thrusters.min = -v.thrusters.max;
   thr.finish();
   root.finish();
 
   try {
-    VehicleModel check(v);  // mass matrix symmetric positive definite
+    VehicleModel check(v);  // every range (Vehicle::validate) and the mass matrix
+  } catch (const SettingError& e) {
+    root.throw_setting_error(e);
   } catch (const std::invalid_argument& e) {
     throw ConfigError(fmt::format("{}: [hydrodynamics] added mass: {}", path, e.what()));
   }

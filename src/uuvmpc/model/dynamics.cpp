@@ -12,7 +12,26 @@ double primed_scale(const Vehicle& v, int length_power) {
   return 0.5 * v.rho * std::pow(v.length, length_power);
 }
 
+void Vehicle::validate() const {
+  auto in = [](const char* table, auto&& check) {
+    try {
+      check();
+    } catch (const SettingError& e) {
+      throw e.prefixed(table);
+    }
+  };
+  in("body", [&] {
+    SettingsValidator v;
+    body_fields(*this, v);
+  });
+  for (const HydroCoefficientInfo& c : kHydroCoefficients) {
+    in(coefficient_table(c), [&] { SettingsValidator().number(c.key, hydro.*c.member, coefficient_range(c)); });
+  }
+  in("thrusters", [&] { thrusters.validate(); });
+}
+
 VehicleModel::VehicleModel(Vehicle vehicle) : vehicle_(std::move(vehicle)) {
+  vehicle_.validate();
   const HydroCoefficients& h = vehicle_.hydro;
   M_A_ << -h.Xudot, 0, 0, 0,
           0, -h.Yvdot, 0, -h.Yrdot,

@@ -41,7 +41,8 @@ struct LpvModel {
 
 class VehicleModel {
  public:
-  /// Throws std::invalid_argument if the mass matrix is not symmetric positive definite.
+  /// Throws SettingError (a std::invalid_argument) for a field out of its range (Vehicle::validate)
+  /// and std::invalid_argument if the mass matrix is not symmetric positive definite.
   explicit VehicleModel(Vehicle vehicle);
 
   [[nodiscard]] const Vehicle& vehicle() const noexcept { return vehicle_; }

@@ -8,6 +8,7 @@
 #include <array>
 #include <string>
 
+#include "uuvmpc/core/settings.hpp"
 #include "uuvmpc/model/types.hpp"
 
 namespace uuvmpc {
@@ -77,7 +78,25 @@ struct ThrusterLimits {
   Vec4 max = Vec4::Constant(1.0);   ///< largest positive thrust per DOF (N, N*m), > 0
   Vec4 min = Vec4::Constant(-1.0);  ///< most negative thrust per DOF, < 0
   double time_constant = 0.0;       ///< first-order lag, s (0 = ideal thrusters)
+
+  template <class Self, class V>
+  static void fields(Self& s, V& v) {
+    v.required_vector("max", s.max, Range::positive(), "N, N*m");
+    v.vector("min", s.min, Range::negative(), "N, N*m");
+    v.number("time_constant", s.time_constant, Range::closed(0.0, 60.0), "s");
+  }
+  void validate() const { validate_fields(*this); }
 };
+
+/// Range of a hydrodynamic coefficient: dissipative ones (damping, diagonal added mass) <= 0.
+constexpr Range coefficient_range(const HydroCoefficientInfo& c) {
+  return c.dissipative ? Range::non_positive() : Range::any();
+}
+/// The vehicle-file table a coefficient is given in: "hydrodynamics", or "linear_damping" for the
+/// linear terms (always dimensional).
+constexpr const char* coefficient_table(const HydroCoefficientInfo& c) {
+  return c.length_power == 0 ? "linear_damping" : "hydrodynamics";
+}
 
 /// Everything the plant and the control model need to know about a vehicle (SI).
 struct Vehicle {
@@ -90,6 +109,19 @@ struct Vehicle {
   bool munk_moment = false;///< include added-mass Coriolis C_A(nu) nu (Munk moment in yaw)
   HydroCoefficients hydro;
   ThrusterLimits thrusters;
+
+  /// The [body] part of a vehicle (file table "body").
+  template <class Self, class V>
+  static void body_fields(Self& s, V& v) {
+    v.required_number("rho", s.rho, Range::positive(), "kg/m^3");
+    v.required_number("length", s.length, Range::positive(), "m");
+    v.required_number("mass", s.mass, Range::positive(), "kg");
+    v.required_number("Iz", s.Iz, Range::positive(), "kg*m^2");
+    v.number("net_buoyancy", s.net_buoyancy, Range::any(), "N");
+  }
+  /// Every field in its range (keys as in a vehicle file: "body.mass", "hydrodynamics.Xuu",
+  /// "thrusters.max[2]"); throws SettingError. The mass matrix is checked by VehicleModel.
+  void validate() const;
 };
 
 /// 1/2 rho L^n, the scale of a primed coefficient with length power n.

@@ -28,7 +28,7 @@ void rotate_columns(Eigen::MatrixXd& M, Eigen::Index i, Eigen::Index j, double c
 ActiveSetSolver::ActiveSetSolver(Eigen::Index num_variables, Eigen::Index num_constraints,
                                  const ActiveSetSettings& settings)
     : QpSolver(num_variables, num_constraints),
-      settings_(settings),
+      settings_((settings.validate(), settings)),
       cholesky_(num_variables),
       J_(Eigen::MatrixXd::Zero(num_variables, num_variables)),
       R_(Eigen::MatrixXd::Zero(num_variables, num_variables)),

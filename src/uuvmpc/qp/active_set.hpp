@@ -37,6 +37,7 @@
 // while some u_j < 0 the most negative is dropped (each drop counts as an iteration). The
 // result is a valid S-pair, so the iteration above proceeds unchanged and the answer is the
 // same as from a cold start.
+#include "uuvmpc/core/settings.hpp"
 #include "uuvmpc/qp/qp_solver.hpp"
 
 namespace uuvmpc::qp {
@@ -48,6 +49,16 @@ struct ActiveSetSettings {
   /// Start every solve from the previous solve's working set (when no explicit
   /// set_warm_start() is pending and the previous solve was not invalid).
   bool warm_start = false;
+
+  template <class Self, class V>
+  static void fields(Self& s, V& v) {
+    v.integer("max_iterations", s.max_iterations, 0, 100000000);
+    v.number("primal_tolerance", s.primal_tolerance, Range::left_open(0.0, 1e-2));
+    v.number("dependency_tolerance", s.dependency_tolerance, Range::left_open(0.0, 1e-2));
+    v.boolean("warm_start", s.warm_start);
+  }
+  /// Throws SettingError naming the field.
+  void validate() const { validate_fields(*this); }
 };
 
 class ActiveSetSolver final : public QpSolver {
@@ -75,7 +86,11 @@ class ActiveSetSolver final : public QpSolver {
   }
 
   const ActiveSetSettings& settings() const noexcept { return settings_; }
-  void set_settings(const ActiveSetSettings& settings) noexcept { settings_ = settings; }
+  /// Throws SettingError (and changes nothing) for invalid settings.
+  void set_settings(const ActiveSetSettings& settings) {
+    settings.validate();
+    settings_ = settings;
+  }
 
  private:
   /// d = J^T n_p with n_p = -a_p^T.

@@ -12,7 +12,7 @@ namespace uuvmpc::qp {
 HildrethSolver::HildrethSolver(Eigen::Index num_variables, Eigen::Index num_constraints,
                                const HildrethSettings& settings)
     : QpSolver(num_variables, num_constraints),
-      settings_(settings),
+      settings_((settings.validate(), settings)),
       cholesky_(num_variables),
       x0_(Eigen::VectorXd::Zero(num_variables)),
       Hinv_At_(Eigen::MatrixXd::Zero(num_variables, num_constraints)),

@@ -32,6 +32,9 @@
 // lambda_i = 0 (the textbook code would divide by P_ii = 0). Convergence is linear and slows
 // down when H is ill-conditioned or rows are nearly dependent; use ActiveSetSolver for an
 // exact answer.
+#include <array>
+
+#include "uuvmpc/core/settings.hpp"
 #include "uuvmpc/qp/qp_solver.hpp"
 
 namespace uuvmpc::qp {
@@ -50,6 +53,20 @@ struct HildrethSettings {
   /// Start every solve from the previous solve's multipliers (when no explicit
   /// set_warm_start() is pending and the previous solve was not invalid).
   bool warm_start = false;
+
+  static constexpr std::array<ChoiceName<HildrethStopRule>, 2> kStopRuleNames{
+      {{"kkt", HildrethStopRule::kKkt}, {"multiplier_change", HildrethStopRule::kMultiplierChange}}};
+  template <class Self, class V>
+  static void fields(Self& s, V& v) {
+    v.integer("max_sweeps", s.max_sweeps, 1, 1000000);
+    v.choice("stop_rule", s.stop_rule, kStopRuleNames);
+    v.number("primal_tolerance", s.primal_tolerance, Range::left_open(0.0, 1e-2));
+    v.number("gap_tolerance", s.gap_tolerance, Range::left_open(0.0, 1e-2));
+    v.number("multiplier_tolerance", s.multiplier_tolerance, Range::positive());
+    v.boolean("warm_start", s.warm_start);
+  }
+  /// Throws SettingError naming the field.
+  void validate() const { validate_fields(*this); }
 
   /// Wang's textbook procedure: 38 sweeps, stop when ||delta lambda||^2 < 1e-7.
   static HildrethSettings textbook() noexcept {
@@ -77,7 +94,11 @@ class HildrethSolver final : public QpSolver {
   const char* name() const noexcept override { return "hildreth"; }
 
   const HildrethSettings& settings() const noexcept { return settings_; }
-  void set_settings(const HildrethSettings& settings) noexcept { settings_ = settings; }
+  /// Throws SettingError (and changes nothing) for invalid settings.
+  void set_settings(const HildrethSettings& settings) {
+    settings.validate();
+    settings_ = settings;
+  }
 
  private:
   /// Fresh g = d + P lambda (drops the round-off the incremental updates accumulate).

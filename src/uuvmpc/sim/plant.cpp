@@ -6,36 +6,46 @@
 
 namespace uuvmpc {
 
-Plant::Plant(const VehicleModel& model, const PlantSettings& settings, const Vec8& x0, const Vec4& thrust0)
-    : model_(model), settings_(settings), x_(x0), thrust_(thrust0), rng_(settings.seed) {
-  if (!(settings.dt > 0.0) || !std::isfinite(settings.dt)) throw std::invalid_argument("plant dt must be > 0");
-  if (!(settings.noise_std.array() >= 0.0).all() || !settings.noise_std.allFinite()) {
-    throw std::invalid_argument("measurement noise standard deviations must be finite and >= 0");
+void Disturbances::validate() const {
+  validate_fields(*this);
+  const SettingsValidator v;
+  for (int i = 0; i < 3; ++i) {
+    if (!std::isfinite(current.before[i])) v.fail("current", "must be finite (earth-frame m/s)");
+    if (!std::isfinite(current.after[i])) v.fail("current_after", "must be finite (earth-frame m/s)");
   }
-  if (settings.fault.dof < -1 || settings.fault.dof > 3 || !(settings.fault.efficiency >= 0.0) ||
-      settings.fault.efficiency > 1.0) {
-    throw std::invalid_argument("thruster fault: dof must be -1..3 and efficiency in [0, 1]");
-  }
-  if (!x0.allFinite() || !thrust0.allFinite()) throw std::invalid_argument("initial state must be finite");
+  if (std::isnan(current.step_time) || current.step_time < 0.0) v.fail("current_step_time", "must be >= 0 s");
+}
+
+void PlantSettings::validate() const {
+  validate_fields(*this);
+  SettingsValidator().table("disturbance", disturbance);
+}
+
+Plant::Plant(std::shared_ptr<const VehicleModel> model, const PlantSettings& settings, const Vec8& x0,
+             const Vec4& thrust0)
+    : model_(std::move(model)), settings_(settings), x_(x0), thrust_(thrust0), rng_(settings.disturbance.seed) {
+  if (!model_) throw std::invalid_argument("plant: no vehicle model");
+  settings_.validate();
+  if (!x0.allFinite() || !thrust0.allFinite()) throw std::invalid_argument("plant: initial state must be finite");
 }
 
 Vec4 Plant::saturate(const Vec4& command) const noexcept {
   if (!settings_.saturate) return command;
-  const ThrusterLimits& lim = model_.vehicle().thrusters;
+  const ThrusterLimits& lim = model_->vehicle().thrusters;
   return command.cwiseMax(lim.min).cwiseMin(lim.max);
 }
 
 Vec4 Plant::fault_scale(double t) const noexcept {
   Vec4 k = Vec4::Ones();
-  if (settings_.fault.dof >= 0 && t >= settings_.fault.time) k[settings_.fault.dof] = settings_.fault.efficiency;
+  if (settings_.disturbance.fault.dof >= 0 && t >= settings_.disturbance.fault.time) k[settings_.disturbance.fault.dof] = settings_.disturbance.fault.efficiency;
   return k;
 }
 
 Plant::Vec12 Plant::rhs(double t, const Vec12& s, const Vec4& target) const noexcept {
   const Vec4 thrust = s.tail<4>();
   Vec12 ds;
-  ds.head<8>() = model_.derivative(s.head<8>(), fault_scale(t).cwiseProduct(thrust), settings_.current.at(t));
-  const double tau = model_.vehicle().thrusters.time_constant;
+  ds.head<8>() = model_->derivative(s.head<8>(), fault_scale(t).cwiseProduct(thrust), settings_.disturbance.current.at(t));
+  const double tau = model_->vehicle().thrusters.time_constant;
   if (settings_.thruster_lag && tau > 0.0) {
     ds.tail<4>() = (target - thrust) / tau;
   } else {
@@ -46,7 +56,7 @@ Plant::Vec12 Plant::rhs(double t, const Vec12& s, const Vec4& target) const noex
 
 void Plant::step(const Vec4& command, double h) noexcept {
   const Vec4 target = saturate(command);
-  const double tau = model_.vehicle().thrusters.time_constant;
+  const double tau = model_->vehicle().thrusters.time_constant;
   if (!settings_.thruster_lag || tau <= 0.0) thrust_ = target;
   Vec12 s;
   s << x_, thrust_;
@@ -76,7 +86,7 @@ Measurement Plant::measure() noexcept {
   m.t = t_;
   m.y = x_.tail<4>();
   for (int i = 0; i < 4; ++i) {
-    if (settings_.noise_std[i] > 0.0) m.y[i] += settings_.noise_std[i] * normal_(rng_);
+    if (settings_.disturbance.noise_std[i] > 0.0) m.y[i] += settings_.disturbance.noise_std[i] * normal_(rng_);
   }
   return m;
 }

@@ -10,12 +10,15 @@
 // - An earth-frame ocean current (constant, or stepping at a given time) enters through the
 //   relative velocity.
 // - Measurements of [xi eta zeta psi] carry seeded Gaussian noise.
+#include <array>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <random>
 
-#include "uuvmpc/control/controller.hpp"
+#include "uuvmpc/core/settings.hpp"
 #include "uuvmpc/model/dynamics.hpp"
+#include "uuvmpc/model/measurement.hpp"
 
 namespace uuvmpc {
 
@@ -32,23 +35,60 @@ struct ThrusterFault {
   int dof = -1;             ///< 0..3, or -1 for none
   double time = 0.0;        ///< s
   double efficiency = 1.0;  ///< in [0, 1]
+
+  static constexpr std::array<ChoiceName<int>, 5> kDofNames{
+      {{"none", -1}, {"surge", 0}, {"sway", 1}, {"heave", 2}, {"yaw", 3}}};
+  template <class Self, class V>
+  static void fields(Self& s, V& v) {
+    v.choice("dof", s.dof, kDofNames);
+    v.required_number("time", s.time, Range::non_negative(), "s");
+    v.required_number("efficiency", s.efficiency, Range::closed(0.0, 1.0));
+  }
+  void validate() const { validate_fields(*this); }
+};
+
+/// What the world does to the vehicle and its sensors (a scenario's [disturbance] table).
+struct Disturbances {
+  CurrentProfile current;
+  ThrusterFault fault;
+  Vec4 noise_std = Vec4::Zero();    ///< measurement noise on [xi eta zeta psi], m and rad
+  std::uint64_t seed = 1;           ///< noise seed (runs are reproducible)
+
+  /// The current is read by the scenario reader (its step time may be "never" = infinity).
+  template <class Self, class V>
+  static void fields(Self& s, V& v) {
+    v.pose("noise_std", s.noise_std, Range::non_negative(), "m, m, m, rad (deg in files)");
+    v.integer("seed", s.seed, 0, 2147483647);
+    v.table("fault", s.fault);
+  }
+  void validate() const;
 };
 
 struct PlantSettings {
   double dt = 0.01;                 ///< RK4 step, s (> 0)
   bool saturate = true;             ///< apply the vehicle's per-DOF thrust limits
   bool thruster_lag = true;         ///< apply the first-order thruster lag
-  CurrentProfile current;
-  ThrusterFault fault;
-  Vec4 noise_std = Vec4::Zero();    ///< measurement noise on [xi eta zeta psi], m and rad
-  std::uint64_t seed = 1;           ///< noise seed (runs are reproducible)
+  Disturbances disturbance;         ///< current, fault, sensor noise (checked by validate() too)
+
+  template <class Self, class V>
+  static void fields(Self& s, V& v) {
+    v.number("dt", s.dt, Range::left_open(0.0, 1.0), "s");
+    v.boolean("saturate", s.saturate);
+    v.boolean("thruster_lag", s.thruster_lag);
+  }
+  /// Throws SettingError ("dt", "disturbance.noise_std[1]", ...).
+  void validate() const;
 };
 
 class Plant {
  public:
-  /// Throws std::invalid_argument on invalid settings (dt <= 0, negative noise, bad fault).
-  Plant(const VehicleModel& model, const PlantSettings& settings, const Vec8& x0,
+  /// Shares the model (the plant keeps it alive). Throws SettingError / std::invalid_argument on
+  /// invalid settings or a non-finite initial state.
+  Plant(std::shared_ptr<const VehicleModel> model, const PlantSettings& settings, const Vec8& x0,
         const Vec4& thrust0 = Vec4::Zero());
+  /// Owns a copy of the model.
+  Plant(VehicleModel model, const PlantSettings& settings, const Vec8& x0, const Vec4& thrust0 = Vec4::Zero())
+      : Plant(std::make_shared<const VehicleModel>(std::move(model)), settings, x0, thrust0) {}
 
   /// Advances by `duration` (a whole number of steps dt, the last one shortened if needed)
   /// holding `command`. No allocation.
@@ -65,14 +105,15 @@ class Plant {
   /// Noisy measurement of [xi eta zeta psi] at the current time.
   [[nodiscard]] Measurement measure() noexcept;
   [[nodiscard]] const PlantSettings& settings() const noexcept { return settings_; }
-  [[nodiscard]] const VehicleModel& model() const noexcept { return model_; }
+  [[nodiscard]] const VehicleModel& model() const noexcept { return *model_; }
+  [[nodiscard]] const std::shared_ptr<const VehicleModel>& shared_model() const noexcept { return model_; }
 
  private:
   using Vec12 = Eigen::Matrix<double, 12, 1>;
   [[nodiscard]] Vec12 rhs(double t, const Vec12& s, const Vec4& target) const noexcept;
   [[nodiscard]] Vec4 fault_scale(double t) const noexcept;
 
-  const VehicleModel& model_;
+  std::shared_ptr<const VehicleModel> model_;
   PlantSettings settings_;
   double t_ = 0.0;
   Vec8 x_;

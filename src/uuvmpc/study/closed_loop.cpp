@@ -1,20 +1,12 @@
-#include "uuvmpc/sim/closed_loop.hpp"
+#include "uuvmpc/study/closed_loop.hpp"
 
 #include <chrono>
 #include <cmath>
 
 namespace uuvmpc {
 
-Vec4 ReferenceSchedule::at(double t) const noexcept {
-  Vec4 r = initial;
-  for (const Step& s : steps) {
-    if (t + 1e-9 >= s.time) r = s.value;
-  }
-  return r;
-}
-
 ClosedLoopResult run_closed_loop(Plant& plant, Controller& controller, const ReferenceSchedule& reference,
-                                 double duration, const ProgressCallback& progress) {
+                                 double duration, const ClosedLoopOptions& options) {
   using Clock = std::chrono::steady_clock;
   ClosedLoopResult out;
   const double Ts = controller.sample_time();
@@ -29,6 +21,7 @@ ClosedLoopResult run_closed_loop(Plant& plant, Controller& controller, const Ref
     const auto t0 = Clock::now();
     const StepResult res = controller.step(m, r);
     const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+    if (options.on_sample) options.on_sample(m, res, controller);
     if (usable(res.info.status) && res.command.allFinite()) command = res.command;
     out.status_counts[static_cast<int>(res.info.status)]++;
     solve_sum += res.info.solve_time_s;
@@ -37,7 +30,7 @@ ClosedLoopResult run_closed_loop(Plant& plant, Controller& controller, const Ref
     out.step_time_max_s = std::max(out.step_time_max_s, wall);
     out.samples.push_back({t, plant.state(), plant.delivered_thrust(), command, r, res.info});
     plant.advance(command, Ts);
-    if (progress) progress(plant.time(), duration);
+    if (options.progress) options.progress(plant.time(), duration);
   }
   LoggedSample last{plant.time(), plant.state(), plant.delivered_thrust(), command, reference.at(plant.time()), {}};
   out.samples.push_back(last);

@@ -1,5 +1,6 @@
 #pragma once
-// Closed-loop simulation: a controller sampling a plant every Ts with a zero-order hold in between.
+// The closed loop, the one every experiment runs (run, paper, qp-study, the benchmarks, and a
+// user's own controller): a controller sampling a plant every Ts with a zero-order hold between.
 //
 //   every Ts:  y = plant.measure();  (command, info) = controller.step(y, r(t));  plant.advance(command, Ts)
 //
@@ -11,19 +12,9 @@
 
 #include "uuvmpc/control/controller.hpp"
 #include "uuvmpc/sim/plant.hpp"
+#include "uuvmpc/study/reference.hpp"
 
 namespace uuvmpc {
-
-/// Piecewise-constant reference: `initial` until the first step, then each step's value from its time.
-struct ReferenceSchedule {
-  struct Step {
-    double time = 0.0;
-    Vec4 value = Vec4::Zero();
-  };
-  Vec4 initial = Vec4::Zero();
-  std::vector<Step> steps;  ///< sorted by time
-  [[nodiscard]] Vec4 at(double t) const noexcept;
-};
 
 struct LoggedSample {
   double t = 0.0;
@@ -34,9 +25,11 @@ struct LoggedSample {
   StepInfo info;
 };
 
+inline constexpr int kStepStatusCount = 6;
+
 struct ClosedLoopResult {
   std::vector<LoggedSample> samples;   ///< one per controller sample, plus the final state
-  int status_counts[6] = {0, 0, 0, 0, 0, 0};  ///< indexed by StepStatus
+  int status_counts[kStepStatusCount] = {0, 0, 0, 0, 0, 0};  ///< indexed by StepStatus
   double solve_time_mean_s = 0.0;
   double solve_time_max_s = 0.0;
   double step_time_mean_s = 0.0;   ///< wall time of whole controller steps
@@ -46,8 +39,17 @@ struct ClosedLoopResult {
 
 /// Called after each sample with (t, duration) so long runs can show progress.
 using ProgressCallback = std::function<void(double, double)>;
+/// Called after each controller step with the measurement it saw and its result, before the
+/// plant moves on (e.g. to record the MPC's QP of that sample).
+using SampleCallback = std::function<void(const Measurement&, const StepResult&, const Controller&)>;
 
+struct ClosedLoopOptions {
+  ProgressCallback progress;
+  SampleCallback on_sample;
+};
+
+/// Runs floor(duration / Ts) samples from the plant's present state and time.
 ClosedLoopResult run_closed_loop(Plant& plant, Controller& controller, const ReferenceSchedule& reference,
-                                 double duration, const ProgressCallback& progress = {});
+                                 double duration, const ClosedLoopOptions& options = {});
 
 }  // namespace uuvmpc

@@ -1,0 +1,211 @@
+#include "uuvmpc/io/report.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include <fmt/format.h>
+
+#include <nlohmann/json.hpp>
+
+namespace uuvmpc::io {
+
+double display_value(int output, double value) { return output == 3 ? value * 180.0 / std::numbers::pi : value; }
+const char* display_unit(int output) { return output == 3 ? "deg" : "m"; }
+
+std::vector<TrajectorySample> trajectory_samples(const ClosedLoopResult& loop) {
+  std::vector<TrajectorySample> out;
+  out.reserve(loop.samples.size());
+  for (const LoggedSample& s : loop.samples) out.push_back({s.t, s.x, s.thrust, s.reference});
+  return out;
+}
+
+namespace {
+nlohmann::json opt(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
+}  // namespace
+
+nlohmann::json experiment_to_json(const ExperimentResult& r) {
+  using nlohmann::json;
+  json j;
+  j["scenario"] = r.scenario;
+  j["controller"] = r.controller;
+  j["definitions"] = step_metric_definitions(r.metric_settings);
+  json outs = json::array();
+  for (const OutputMetrics& o : r.outputs) {
+    outs.push_back({{"output", kOutputNames[o.output]},
+                    {"unit", o.output == 3 ? "rad" : "m"},
+                    {"step_time_s", o.step_time},
+                    {"from", o.y0},
+                    {"to", o.y_ref},
+                    {"overshoot_pct", o.m.overshoot_pct},
+                    {"rise_time_s", opt(o.m.rise_time_s)},
+                    {"settling_time_s", opt(o.m.settling_time_s)},
+                    {"steady_state_error_pct", o.m.steady_state_error_pct},
+                    {"final_max_error_pct", o.m.final_max_error_pct},
+                    {"iae", o.m.iae}});
+  }
+  j["outputs"] = outs;
+  json dofs = json::object();
+  for (int i = 0; i < 4; ++i) {
+    dofs[kThrustNames[i]] = {{"peak", r.dof[i].peak_thrust},
+                             {"effort", r.dof[i].effort},
+                             {"max_command_rate", r.dof[i].max_command_rate},
+                             {"limit_violations", r.dof[i].limit_violations}};
+  }
+  j["thrust"] = dofs;
+  json statuses = json::object();
+  for (int s = 0; s < kStepStatusCount; ++s) statuses[to_string(static_cast<StepStatus>(s))] = r.loop.status_counts[s];
+  j["step_status"] = statuses;
+  j["solver_time_s"] = {{"mean", r.loop.solve_time_mean_s}, {"max", r.loop.solve_time_max_s}};
+  j["step_time_s"] = {{"mean", r.loop.step_time_mean_s}, {"max", r.loop.step_time_max_s}};
+  return j;
+}
+
+std::string format_metrics_table(const ExperimentResult& r) {
+  auto time = [](const std::optional<double>& v) { return v ? fmt::format("{:.1f} s", *v) : std::string("never"); };
+  std::string s = fmt::format("{} with {}\n", r.scenario, r.controller);
+  s += fmt::format("  {:<6} {:>14} {:>10} {:>9} {:>10} {:>12} {:>10}\n", "output", "step", "overshoot", "rise",
+                   "settling", "ss error", "IAE");
+  for (const OutputMetrics& o : r.outputs) {
+    s += fmt::format("  {:<6} {:>14} {:>9.2f}% {:>9} {:>10} {:>11.3f}% {:>10.3f}\n", kOutputNames[o.output],
+                     fmt::format("{:g}->{:g} {}", display_value(o.output, o.y0), display_value(o.output, o.y_ref),
+                                 display_unit(o.output)),
+                     o.m.overshoot_pct, time(o.m.rise_time_s), time(o.m.settling_time_s), o.m.steady_state_error_pct,
+                     o.m.iae);
+  }
+  s += fmt::format("  {:<6} {:>12} {:>14} {:>16} {:>11}\n", "thrust", "peak", "effort", "max rate", "violations");
+  for (int i = 0; i < 4; ++i) {
+    s += fmt::format("  {:<6} {:>12.1f} {:>14.0f} {:>16.1f} {:>11}\n", kThrustNames[i], r.dof[i].peak_thrust,
+                     r.dof[i].effort, r.dof[i].max_command_rate, r.dof[i].limit_violations);
+  }
+  s += fmt::format("  solver time per step: mean {:.1f} us, max {:.1f} us; controller step: mean {:.1f} us\n",
+                   r.loop.solve_time_mean_s * 1e6, r.loop.solve_time_max_s * 1e6, r.loop.step_time_mean_s * 1e6);
+  std::string st;
+  for (int k = 0; k < kStepStatusCount; ++k) {
+    if (r.loop.status_counts[k] > 0) st += fmt::format(" {}={}", to_string(static_cast<StepStatus>(k)), r.loop.status_counts[k]);
+  }
+  s += fmt::format("  step status:{}\n", st);
+  return s;
+}
+
+
+namespace {
+
+nlohmann::json stats_json(const QpSolverConfiguration& c, const QpStudyStats& s) {
+  std::vector<double> it(s.iterations.begin(), s.iterations.end());
+  nlohmann::json j;
+  j["name"] = c.name;
+  j["solver"] = c.solver;
+  if (c.solver == "hildreth") {
+    j["max_sweeps"] = c.hildreth.max_sweeps;
+    j["stop_rule"] = c.hildreth.stop_rule == qp::HildrethStopRule::kKkt ? "kkt" : "multiplier_change";
+  }
+  j["warm_start"] = c.warm;
+  j["qps"] = s.qps;
+  j["with_active_constraints"] = s.with_active;
+  j["cap_hit"] = s.cap_hit;
+  j["solved"] = s.solved;
+  j["solved_not_optimal"] = s.solved_not_optimal;
+  j["infeasible_or_invalid"] = s.infeasible_or_invalid;
+  j["first_move_error_max"] = maximum_of(s.first_move_error);
+  j["first_move_error_median"] = median_of(s.first_move_error);
+  j["first_move_error_over_1pct"] = s.visible;
+  j["move_error_max"] = maximum_of(s.move_error);
+  j["max_violation"] = s.max_violation;
+  j["objective_excess_max"] = s.objective_excess_max;
+  j["iterations_median"] = median_of(it);
+  j["iterations_max"] = it.empty() ? 0 : static_cast<int>(maximum_of(it));
+  j["solve_time_mean_us"] = s.qps > 0 ? 1e6 * s.time_sum_s / s.qps : 0.0;
+  return j;
+}
+
+std::string qp_study_table(const nlohmann::json& results) {
+  std::string s;
+  s += fmt::format("{:<24} {:>5} {:>6} {:>7} {:>7} {:>11} {:>10} {:>10} {:>5} {:>9} {:>8} {:>8} {:>8}\n", "configuration",
+             "QPs", "active", "cap hit", "solved", "solved!=opt", "1st max", "1st med", ">1%", "max viol", "iter med",
+             "iter max", "mean us");
+  for (const auto& r : results) {
+    s += fmt::format("{:<24} {:>5} {:>6} {:>7} {:>7} {:>11} {:>10.2e} {:>10.2e} {:>5} {:>9.2e} {:>8} {:>8} {:>8.1f}\n",
+               r["name"].get<std::string>(), r["qps"].get<int>(), r["with_active_constraints"].get<int>(),
+               r["cap_hit"].get<int>(), r["solved"].get<int>(), r["solved_not_optimal"].get<int>(),
+               r["first_move_error_max"].get<double>(), r["first_move_error_median"].get<double>(),
+               r["first_move_error_over_1pct"].get<int>(), r["max_violation"].get<double>(),
+               r["iterations_median"].get<double>(), r["iterations_max"].get<int>(),
+               r["solve_time_mean_us"].get<double>());
+  }
+  return s;
+}
+
+}  // namespace
+
+nlohmann::json qp_study_to_json(const QpStudyResult& r) {
+  nlohmann::json runs = nlohmann::json::array();
+  for (const QpStudyManoeuvre& m : r.manoeuvres) {
+    runs.push_back({{"name", m.name},
+                    {"reference", {m.reference[0], m.reference[1], m.reference[2], m.reference[3]}},
+                    {"samples", m.samples},
+                    {"steps_not_ok", m.steps_not_ok},
+                    {"final_position", {m.final_position[0], m.final_position[1], m.final_position[2],
+                                        m.final_position[3]}}});
+  }
+  nlohmann::json results = nlohmann::json::array();
+  for (const QpStudyResult::Row& row : r.rows) {
+    nlohmann::json j = stats_json(row.configuration, row.all);
+    j["on_qps_with_active_constraints"] = stats_json(row.configuration, row.active);
+    results.push_back(std::move(j));
+  }
+  const MpcSettings& s = r.settings;
+  nlohmann::json j;
+  j["vehicle"] = r.vehicle;
+  j["settings"] = {{"Ts", r.sample_time},
+                   {"Np", s.Np},
+                   {"Nc", s.Nc},
+                   {"R", {s.R[0], s.R[1], s.R[2], s.R[3]}},
+                   {"du_max", {r.du_max[0], r.du_max[1], r.du_max[2], r.du_max[3]}},
+                   {"n", r.n},
+                   {"m", r.m},
+                   {"duration_per_manoeuvre", r.duration},
+                   {"loop_solver", "active_set"},
+                   {"optimal_tolerance", kQpStudyOptimalTolerance},
+                   {"errors", "|x - x*| / du_max of the DOF; first move = dU[0:4]"}};
+  j["manoeuvres"] = runs;
+  j["qps"] = static_cast<int>(r.qps.size());
+  j["qps_with_active_constraints"] = r.with_active_exact;
+  j["reference"] = {{"solver", "active_set (cold)"},
+                    {"not_solved", r.reference_not_solved},
+                    {"max_violation", r.reference_violation},
+                    {"max_stationarity_relative", r.reference_stationarity},
+                    {"max_complementarity_relative", r.reference_complementarity},
+                    {"loop_applied_error_max", r.loop_applied_error}};
+  j["configurations"] = results;
+  return j;
+}
+
+std::string format_qp_study(const QpStudyResult& r, const nlohmann::json& j) {
+  const double deg = std::numbers::pi / 180.0;
+  std::string s = fmt::format(
+      "qp-study: {} with default MPC settings (Ts = {} s, Np = {}, Nc = {}: n = {}, m = {}), "
+      "loop driven by the active-set solver\n",
+      r.vehicle, r.sample_time, r.settings.Np, r.settings.Nc, r.n, r.m);
+  for (const QpStudyManoeuvre& m : r.manoeuvres) {
+    s += fmt::format("  {:<8} {} samples, final xi,eta,zeta,psi = {:.3f}, {:.3f}, {:.3f}, {:.2f} deg\n", m.name,
+                     m.samples, m.final_position[0], m.final_position[1], m.final_position[2],
+                     m.final_position[3] / deg);
+  }
+  s += fmt::format("{} QPs, {} with an active constraint at the exact optimum; dU limit per DOF {:.1f}, {:.1f}, "
+                   "{:.1f}, {:.1f}\nerrors: |x - x*| / dU limit of the DOF (first move = dU[0:4]); solved!=opt: "
+                   "'solved' but some entry off by > {:g}\n\n",
+                   r.qps.size(), r.with_active_exact, r.du_max[0], r.du_max[1], r.du_max[2], r.du_max[3],
+                   kQpStudyOptimalTolerance);
+  s += qp_study_table(j["configurations"]);
+  nlohmann::json active = nlohmann::json::array();
+  for (const auto& c : j["configurations"]) active.push_back(c["on_qps_with_active_constraints"]);
+  s += fmt::format("\nthe {} QPs with an active constraint at the exact optimum only:\n", r.with_active_exact);
+  s += qp_study_table(active);
+  s += fmt::format("\nreference (active set, cold): {} not solved, max violation {:.2e}, stationarity {:.2e}, "
+                   "complementarity {:.2e} (relative); loop's applied dU vs reference: {:.2e}\n",
+                   r.reference_not_solved, r.reference_violation, r.reference_stationarity,
+                   r.reference_complementarity, r.loop_applied_error);
+  return s;
+}
+
+}  // namespace uuvmpc::io

@@ -1,0 +1,33 @@
+#pragma once
+// What the experiments write: metrics as JSON (metrics.json) and as a text table, the trajectory
+// for trajectory.csv, and the QP study's JSON and table.
+#include <string>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "uuvmpc/io/output_files.hpp"
+#include "uuvmpc/study/experiment.hpp"
+#include "uuvmpc/study/qp_study.hpp"
+
+namespace uuvmpc::io {
+
+/// The logged samples of a closed loop as trajectory rows.
+std::vector<TrajectorySample> trajectory_samples(const ClosedLoopResult& loop);
+
+nlohmann::json experiment_to_json(const ExperimentResult& r);
+
+/// The metrics table as text (one row per evaluated output, then thrust per DOF).
+std::string format_metrics_table(const ExperimentResult& r);
+
+/// Human-readable output value in the table's units (deg for psi).
+double display_value(int output, double value);
+const char* display_unit(int output);
+
+/// qp-study.json: settings, manoeuvres, the exact reference's quality and one entry per
+/// configuration (with its figures on the QPs with an active constraint).
+nlohmann::json qp_study_to_json(const QpStudyResult& r);
+/// The text report of the QP study (what `uuvmpc qp-study` prints).
+std::string format_qp_study(const QpStudyResult& r, const nlohmann::json& j);
+
+}  // namespace uuvmpc::io

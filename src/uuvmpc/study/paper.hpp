@@ -1,0 +1,30 @@
+#pragma once
+// The paper's three simulations (depth, heading, hovering: its Tables 1-3 and Figs. 3-5), the
+// values it publishes for its MPC, and the tables that put every controller beside them.
+#include <string>
+#include <vector>
+
+#include "uuvmpc/study/experiment.hpp"
+
+namespace uuvmpc {
+
+/// What the paper publishes for one output of one experiment (MPC only).
+struct PublishedMetrics {
+  int output = 0;  ///< index into [xi eta zeta psi]
+  double overshoot_pct, rise_s, settling_s, steady_state_error_pct;
+};
+
+struct PaperExperiment {
+  std::string scenario;  ///< scenario name (the file scenarios/<name>.toml)
+  std::string title;     ///< "Table 1. Depth control (0 -> 1 m)"
+  std::string figure;    ///< base name of its figures, "fig3-depth"
+  std::vector<PublishedMetrics> published;
+};
+
+/// Depth (Table 1), heading (Table 2), hovering (Table 3).
+const std::vector<PaperExperiment>& paper_experiments();
+
+/// One experiment's Markdown table: each evaluated output of each result, then the paper's row.
+std::string paper_table_markdown(const PaperExperiment& experiment, const std::vector<ExperimentResult>& results);
+
+}  // namespace uuvmpc

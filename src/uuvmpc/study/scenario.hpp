@@ -1,0 +1,41 @@
+#pragma once
+// A scenario: one experiment that any controller can run (the in-memory form of a scenario file;
+// io/scenario_file.hpp reads it). Everything SI with radians.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "uuvmpc/control/fuzzy_pid.hpp"
+#include "uuvmpc/control/lqr.hpp"
+#include "uuvmpc/control/mpc.hpp"
+#include "uuvmpc/control/pid.hpp"
+#include "uuvmpc/model/vehicle.hpp"
+#include "uuvmpc/sim/plant.hpp"
+#include "uuvmpc/study/reference.hpp"
+
+namespace uuvmpc {
+
+/// The controllers a scenario can be run with (names as in files and on the command line).
+inline const std::vector<std::string> kControllerNames = {"mpc", "pid", "fuzzy-pid", "lqr"};
+
+struct Scenario {
+  std::string file;          ///< where it was read from ("" when built in code)
+  std::string name;
+  std::string description;
+  std::string vehicle_file;  ///< resolved path ("" when built in code)
+  Vehicle vehicle;
+  double duration = 0.0;     ///< s
+  double sample_time = 0.5;  ///< s, every controller's
+  std::string controller = "mpc";
+  Vec8 initial_state = Vec8::Zero();
+  ReferenceSchedule reference;
+  PlantSettings plant;
+  std::vector<int> evaluated_outputs;  ///< indices into [xi eta zeta psi]
+  std::optional<double> final_window_s;
+  MpcSettings mpc;
+  PidSettings pid;
+  FuzzyPidSettings fuzzy_pid;
+  LqrSettings lqr;
+};
+
+}  // namespace uuvmpc
