@@ -1,0 +1,98 @@
+#pragma once
+// Vehicle-dependent defaults of the PID and LQR baselines (docs/baselines.md, "Default tuning
+// from the vehicle"). The former defaults were numbers tuned for vehicles/jiaolong.toml at
+// Ts = 0.5 s; the rules below compute them from the vehicle file and the sample time, and give
+// exactly those numbers for Jiao-long at Ts = 0.5 s (tests/control/default_tuning_test.cpp).
+//
+// PID bandwidth (the triple pole -omega of pid_pole_placement), per output DOF [xi eta zeta psi]:
+//
+//   omega_i = min(omega_thrust_i, omega_delay)
+//
+//   omega_thrust  the largest omega for which the ideal response to a nominal step D (1 m; 20 deg)
+//                 needs at most kThrustFraction of the thrust limit. The ideal closed loop (I-PD
+//                 with the prefilter Tr = 3/omega) is omega^3/(s + omega)^3, whose step response
+//                 has peak acceleration ka omega^2 D and peak velocity kv omega D with
+//                 ka = (sqrt2 - 1) e^(sqrt2 - 2) = 0.2306 (at omega t = 2 - sqrt2) and
+//                 kv = 2 e^-2 = 0.2707 (at omega t = 2). The force m a + d v + dq v|v| is bounded
+//                 by the sum of the peaks, so omega_thrust is the positive root of
+//                   (ka m D + dq kv^2 D^2) omega^2 + d kv D omega = kThrustFraction u_max
+//                 with m the effective mass (rigid body + added mass, mass_matrix() diagonal),
+//                 d the linear and dq the quadratic damping, u_max = min(max, -min).
+//                 xi and eta share the smaller of the surge and sway values: the PID acts in the
+//                 earth frame and rotates its horizontal force into the body (eq. 3), so at some
+//                 heading either earth axis is driven by either body axis.
+//   omega_delay   = kDelayPhase / (Ts/2 + tau): the zero-order hold (about half a sample of
+//                 delay) and the thruster lag tau (a delay tau at low frequency) together may lag
+//                 the loop by at most kDelayPhase rad at omega; the PID is a continuous design
+//                 discretised by Euler/backward differences, valid while omega Ts is small.
+//
+// Both constants are CALIBRATED on Jiao-long (the only vehicle whose defaults were tuned by
+// simulation): kThrustFraction so that its sway gives omega = 0.2 rad/s, kDelayPhase so that its
+// heave and yaw give 0.25 rad/s at Ts = 0.5 s, tau = 0.3 s. For Jiao-long the thrust rule binds in
+// xi and eta (sway is its weakest DOF: 870 N on 56.5 t) and the delay rule in zeta and psi.
+//
+// The PID's other time constants follow omega and Ts:
+//   reference_filter_time Tr = Ti = Kp/Ki = 3/omega   (cancels the set-point zero, pid.hpp)
+//   derivative_filter_time Tf = kDerivativeFilterSamples Ts = 2 Ts
+//   tracking_time Tt: unchanged (5 s); see docs/baselines.md.
+//
+// LQR: R = lqr_bryson_input_weight(v) = 1/u_max^2 per DOF (Bryson's rule), u_max = min(max, -min).
+#include "uuvmpc/control/pid.hpp"
+#include "uuvmpc/model/dynamics.hpp"
+#include "uuvmpc/model/vehicle.hpp"
+
+namespace uuvmpc {
+
+/// Constants of the default-tuning rules (see the top of this file).
+struct DefaultTuning {
+  /// Nominal steps the thrust rule is designed for: 1 m (paper Table 1) and 20 deg (Table 2).
+  static constexpr double kNominalTranslationStep = 1.0;                    ///< m
+  static constexpr double kNominalHeadingStep = 20.0 * 3.14159265358979323846 / 180.0;  ///< rad
+  /// Fraction of the thrust limit the ideal nominal step may use (bound on the sum of the peaks
+  /// of m a, d v and dq v|v|). Calibrated: Jiao-long's sway (56 500 kg, 1030 N s/m,
+  /// 10 300 kg/m, 870 N) gives omega = 0.2 rad/s. The real peak is higher (the filtered
+  /// derivative lags; measured 1.6x on Jiao-long), which the remaining 30 % absorbs.
+  static constexpr double kThrustFraction = 0.6977606259198372;
+  /// Largest phase lag (rad) of ZOH + thruster lag at omega: omega (Ts/2 + tau) <= this.
+  /// Calibrated: Jiao-long heave and yaw, 0.25 rad/s x (0.25 s + 0.3 s) = 0.1375 rad (7.9 deg).
+  static constexpr double kDelayPhase = 0.1375;
+  /// Derivative filter Tf = this x Ts (Jiao-long: 1 s at Ts = 0.5 s).
+  static constexpr double kDerivativeFilterSamples = 2.0;
+};
+
+/// The two limits of the PID bandwidth rule, per output DOF [xi eta zeta psi] (rad/s).
+struct PidBandwidthLimits {
+  Vec4 thrust = Vec4::Zero();  ///< omega_thrust (xi and eta already share the smaller value)
+  Vec4 delay = Vec4::Zero();   ///< omega_delay = kDelayPhase / (Ts/2 + tau), the same per DOF
+  Vec4 omega = Vec4::Zero();   ///< min(thrust, delay): what pid_default_bandwidth returns
+};
+
+/// Both limits of the rule (for reports and tests). Throws std::invalid_argument for Ts <= 0.
+PidBandwidthLimits pid_bandwidth_limits(const VehicleModel& model, double Ts);
+
+/// Pole-placement bandwidth omega per DOF [xi eta zeta psi] (rad/s) from the vehicle and Ts:
+/// min(omega_thrust, omega_delay), see the top of this file. Jiao-long, Ts = 0.5 s:
+/// (0.2, 0.2, 0.25, 0.25). Throws std::invalid_argument for Ts <= 0 (not finite).
+Vec4 pid_default_bandwidth(const VehicleModel& model, double Ts);
+
+/// pid_pole_placement(model, pid_default_bandwidth(model, Ts)). Jiao-long, Ts = 0.5 s:
+/// default_pid_gains().
+PidGains pid_default_gains(const VehicleModel& model, double Ts);
+
+/// Tr = Ti = Kp/Ki = 3/omega per DOF (s), omega = pid_default_bandwidth(model, Ts).
+/// Jiao-long, Ts = 0.5 s: (15, 15, 12, 12).
+Vec4 pid_default_reference_filter_time(const VehicleModel& model, double Ts);
+
+/// Tf = 2 Ts per DOF (s). Jiao-long, Ts = 0.5 s: (1, 1, 1, 1).
+Vec4 pid_default_derivative_filter_time(double Ts);
+
+/// PidSettings{} with gains, reference_filter_time and derivative_filter_time from the rules
+/// above (tracking_time keeps its default).
+PidSettings pid_default_settings(const VehicleModel& model, double Ts);
+
+/// Bryson's rule on the thrust: 1/u_max^2 per DOF [Tx Ty Tz Mz], u_max = min(max, -min) (the
+/// smaller of the two limits, so the weight holds in both directions). Jiao-long:
+/// LqrSettings{}.input_weight.
+Vec4 lqr_bryson_input_weight(const Vehicle& v);
+
+}  // namespace uuvmpc

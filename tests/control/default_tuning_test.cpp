@@ -1,0 +1,191 @@
+// Vehicle-dependent default tuning of the PID and LQR baselines (control/default_tuning.hpp,
+// docs/baselines.md "Default tuning from the vehicle").
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "support/test_paths.hpp"
+#include "uuvmpc/control/default_tuning.hpp"
+#include "uuvmpc/control/fuzzy_pid.hpp"
+#include "uuvmpc/control/lqr.hpp"
+#include "uuvmpc/control/pid.hpp"
+#include "uuvmpc/io/experiment.hpp"
+#include "uuvmpc/io/scenario_file.hpp"
+#include "uuvmpc/io/vehicle_file.hpp"
+
+namespace uuvmpc {
+namespace {
+
+const VehicleModel& jiaolong() {
+  static const VehicleModel model(io::load_vehicle(test::source_path("vehicles/jiaolong.toml")));
+  return model;
+}
+
+void expect_rel_near(const Vec4& actual, const Vec4& expected, const char* what) {
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_NEAR(actual(i), expected(i), 1e-12 * std::abs(expected(i))) << what << "[" << i << "]";
+  }
+}
+
+// (a) The rules reproduce the former hand-typed defaults for Jiao-long at Ts = 0.5 s, so the
+// paper's tables (README) do not change.
+TEST(DefaultTuningJiaolong, BandwidthIsTheFormerChoice) {
+  expect_rel_near(pid_default_bandwidth(jiaolong(), 0.5), Vec4(0.2, 0.2, 0.25, 0.25), "omega");
+}
+
+TEST(DefaultTuningJiaolong, PidGainsAreTheFormerDefaults) {
+  const PidGains g = pid_default_gains(jiaolong(), 0.5);
+  const PidGains old = default_pid_gains();
+  expect_rel_near(g.kp, old.kp, "kp");
+  expect_rel_near(g.ki, old.ki, "ki");
+  expect_rel_near(g.kd, old.kd, "kd");
+}
+
+TEST(DefaultTuningJiaolong, PidFilterTimesAreTheFormerDefaults) {
+  const PidSettings old;
+  expect_rel_near(pid_default_reference_filter_time(jiaolong(), 0.5), old.reference_filter_time,
+                  "reference_filter_time");
+  expect_rel_near(pid_default_derivative_filter_time(0.5), old.derivative_filter_time, "derivative_filter_time");
+  const PidSettings s = pid_default_settings(jiaolong(), 0.5);
+  expect_rel_near(s.gains.kp, old.gains.kp, "settings kp");
+  expect_rel_near(s.reference_filter_time, old.reference_filter_time, "settings reference_filter_time");
+  EXPECT_EQ(s.tracking_time, old.tracking_time);
+}
+
+TEST(DefaultTuningJiaolong, LqrInputWeightIsTheFormerDefault) {
+  expect_rel_near(lqr_bryson_input_weight(jiaolong().vehicle()), LqrSettings{}.input_weight, "input_weight");
+}
+
+// Which limit binds is part of the calibration: thrust in xi/eta (sway is Jiao-long's weakest
+// DOF), the delay (ZOH + thruster lag) in zeta/psi with a margin in thrust.
+TEST(DefaultTuningJiaolong, ThrustBindsHorizontallyDelayInHeaveAndYaw) {
+  const PidBandwidthLimits l = pid_bandwidth_limits(jiaolong(), 0.5);
+  EXPECT_NEAR(l.thrust(kSurge), 0.2, 1e-12);
+  EXPECT_NEAR(l.thrust(kSway), 0.2, 1e-12);
+  EXPECT_GT(l.thrust(kHeave), 1.1 * 0.25);
+  EXPECT_GT(l.thrust(kYaw), 1.1 * 0.25);
+  EXPECT_NEAR(l.delay(kHeave), 0.25, 1e-12);
+}
+
+// Properties of the rules.
+TEST(DefaultTuningRules, BandwidthFallsWithSampleTimeAndLag) {
+  Vehicle v = jiaolong().vehicle();
+  const Vec4 w10 = pid_default_bandwidth(VehicleModel(v), 1.0);
+  EXPECT_NEAR(w10(kHeave), 0.1375 / (0.5 + 0.3), 1e-12);  // the delay rule, slower than at 0.5 s
+  v.thrusters.time_constant = 0.0;                         // ideal thrusters: ZOH only
+  const PidBandwidthLimits l = pid_bandwidth_limits(VehicleModel(v), 0.5);
+  EXPECT_NEAR(l.delay(kHeave), 0.1375 / 0.25, 1e-12);
+  EXPECT_EQ(l.omega, l.thrust);  // now the thrust binds everywhere
+  EXPECT_GT(l.omega(kHeave), 0.25);
+}
+
+TEST(DefaultTuningRules, MoreThrustGivesMoreBandwidthWhenThrustBinds) {
+  Vehicle v = jiaolong().vehicle();
+  v.thrusters.max(kSway) *= 2.0;
+  v.thrusters.min(kSway) *= 2.0;
+  const Vec4 w = pid_default_bandwidth(VehicleModel(v), 0.5);
+  EXPECT_GT(w(kSway), 0.2);
+  EXPECT_EQ(w(kSurge), w(kSway));  // xi and eta share the weaker horizontal DOF
+}
+
+TEST(DefaultTuningRules, AsymmetricLimitsUseTheSmallerOne) {
+  Vehicle v = jiaolong().vehicle();
+  v.thrusters.min = -0.6 * v.thrusters.max;  // reverse thrust 60 % of forward
+  const Vec4 r = lqr_bryson_input_weight(v);
+  for (int i = 0; i < 4; ++i) EXPECT_DOUBLE_EQ(r(i), 1.0 / std::pow(0.6 * v.thrusters.max(i), 2));
+  const PidBandwidthLimits sym = pid_bandwidth_limits(jiaolong(), 0.5);
+  const PidBandwidthLimits asym = pid_bandwidth_limits(VehicleModel(v), 0.5);
+  for (int i = 0; i < 4; ++i) EXPECT_LT(asym.thrust(i), sym.thrust(i));
+}
+
+TEST(DefaultTuningRules, RejectsBadSampleTime) {
+  EXPECT_THROW((void)pid_default_bandwidth(jiaolong(), 0.0), std::invalid_argument);
+  EXPECT_THROW((void)pid_default_bandwidth(jiaolong(), -0.1), std::invalid_argument);
+  EXPECT_THROW((void)pid_default_derivative_filter_time(NAN), std::invalid_argument);
+}
+
+// (b) Acceptance: with the default rules, PID, fuzzy PID and LQR meet <= 5 % overshoot and reach
+// and hold the +-2 % band on the other vehicles' depth and heading steps.
+io::Scenario load(const std::string& name) {
+  return io::load_scenario(test::source_path("scenarios/" + name + ".toml"));
+}
+
+/// The scenario with the controller's settings from the default-tuning rules.
+io::Scenario with_default_tuning(io::Scenario sc) {
+  const VehicleModel model(sc.vehicle);
+  const double Ts = sc.sample_time;
+  PidSettings s;
+  s.gains = pid_default_gains(model, Ts);
+  s.reference_filter_time = pid_default_reference_filter_time(model, Ts);
+  s.derivative_filter_time = pid_default_derivative_filter_time(Ts);
+  sc.pid = s;
+  sc.fuzzy_pid.pid = s;
+  LqrSettings l;
+  l.input_weight = lqr_bryson_input_weight(model.vehicle());
+  sc.lqr = l;
+  return sc;
+}
+
+struct Case {
+  std::string scenario;
+  std::string controller;
+};
+
+std::string case_name(const ::testing::TestParamInfo<Case>& info) {
+  std::string s = info.param.scenario + "_" + info.param.controller;
+  for (char& c : s) {
+    if (c == '-') c = '_';
+  }
+  return s;
+}
+
+class DefaultTuningAcceptance : public ::testing::TestWithParam<Case> {};
+
+TEST_P(DefaultTuningAcceptance, OvershootAtMost5PercentAndSettles) {
+  const Case& c = GetParam();
+  const io::ExperimentResult r = io::run_experiment(with_default_tuning(load(c.scenario)), c.controller);
+  ASSERT_EQ(r.outputs.size(), 1u);
+  const StepMetrics& m = r.outputs[0].m;
+  RecordProperty("overshoot_pct", std::to_string(m.overshoot_pct));
+  RecordProperty("settling_time_s", m.settling_time_s ? std::to_string(*m.settling_time_s) : "never");
+  EXPECT_LE(m.overshoot_pct, 5.0);
+  EXPECT_TRUE(m.settling_time_s.has_value()) << "never settled in the +-2 % band";
+  EXPECT_LT(m.steady_state_error_pct, 1.0);
+  EXPECT_EQ(r.total_violations(), 0u);
+  EXPECT_EQ(r.loop.count(StepStatus::kOk), static_cast<int>(r.loop.samples.size()) - 1);
+  const std::string settling = m.settling_time_s ? std::to_string(*m.settling_time_s) + " s" : "never";
+  std::printf("    %s %s: overshoot %.2f %%, rise %.1f s, settling %s, sse %.3f %%, peak thrust %.3g %.3g %.3g %.3g\n",
+              c.scenario.c_str(), c.controller.c_str(), m.overshoot_pct, m.rise_time_s.value_or(NAN), settling.c_str(),
+              m.steady_state_error_pct,
+              r.dof[0].peak_thrust, r.dof[1].peak_thrust, r.dof[2].peak_thrust, r.dof[3].peak_thrust);
+}
+
+std::vector<Case> cases() {
+  std::vector<Case> out;
+  for (const char* s : {"rexrov-depth", "rexrov-heading", "bluerov2-depth", "bluerov2-heading"}) {
+    for (const char* c : {"pid", "fuzzy-pid", "lqr"}) out.push_back({s, c});
+  }
+  return out;
+}
+
+INSTANTIATE_TEST_SUITE_P(OtherVehicles, DefaultTuningAcceptance, ::testing::ValuesIn(cases()), case_name);
+
+// Why the rules exist: the former defaults (Jiao-long's numbers) do not meet the criterion on
+// RexROV's heading step.
+TEST(DefaultTuningFormerDefaults, JiaolongPidGainsFailOnRexrovHeading) {
+  io::Scenario sc = load("rexrov-heading");
+  sc.pid = PidSettings{};  // default_pid_gains(), Jiao-long's filter times
+  const io::ExperimentResult r = io::run_experiment(sc, "pid");
+  ASSERT_EQ(r.outputs.size(), 1u);
+  const StepMetrics& m = r.outputs[0].m;
+  std::printf("    rexrov-heading pid with Jiao-long's gains: overshoot %.2f %%, settling %s\n", m.overshoot_pct,
+              m.settling_time_s ? std::to_string(*m.settling_time_s).c_str() : "never");
+  EXPECT_TRUE(m.overshoot_pct > 5.0 || !m.settling_time_s.has_value());
+}
+
+}  // namespace
+}  // namespace uuvmpc
