@@ -13,7 +13,7 @@
 #include "uuvmpc/control/fuzzy_pid.hpp"
 #include "uuvmpc/control/lqr.hpp"
 #include "uuvmpc/control/pid.hpp"
-#include "uuvmpc/io/experiment.hpp"
+#include "uuvmpc/study/experiment.hpp"
 #include "uuvmpc/io/scenario_file.hpp"
 #include "uuvmpc/io/vehicle_file.hpp"
 
@@ -37,27 +37,50 @@ TEST(DefaultTuningJiaolong, BandwidthIsTheFormerChoice) {
   expect_rel_near(pid_default_bandwidth(jiaolong(), 0.5), Vec4(0.2, 0.2, 0.25, 0.25), "omega");
 }
 
+/// The former hand-typed defaults (pole placement on Jiao-long at omega = 0.2, 0.2, 0.25, 0.25).
+PidGains former_jiaolong_gains() {
+  PidGains g;
+  g.kp << 3456.0, 6780.0, 10593.75, 29718.75;
+  g.ki << 230.4, 452.0, 882.8125, 2476.5625;
+  g.kd << 17069.0, 32870.0, 41475.0, 110025.0;
+  return g;
+}
+
 TEST(DefaultTuningJiaolong, PidGainsAreTheFormerDefaults) {
   const PidGains g = pid_default_gains(jiaolong(), 0.5);
-  const PidGains old = default_pid_gains();
+  const PidGains old = former_jiaolong_gains();
   expect_rel_near(g.kp, old.kp, "kp");
   expect_rel_near(g.ki, old.ki, "ki");
   expect_rel_near(g.kd, old.kd, "kd");
+  // and the controllers built with default settings use them
+  const PidController pid(jiaolong(), 0.5);
+  expect_rel_near(pid.gains().kp, old.kp, "PidController kp");
+  const FuzzyPidController fuzzy(jiaolong(), 0.5);
+  expect_rel_near(fuzzy.base_gains().kd, old.kd, "FuzzyPidController kd");
 }
 
 TEST(DefaultTuningJiaolong, PidFilterTimesAreTheFormerDefaults) {
-  const PidSettings old;
-  expect_rel_near(pid_default_reference_filter_time(jiaolong(), 0.5), old.reference_filter_time,
-                  "reference_filter_time");
-  expect_rel_near(pid_default_derivative_filter_time(0.5), old.derivative_filter_time, "derivative_filter_time");
+  const Vec4 former_tr(15.0, 15.0, 12.0, 12.0), former_tf(1.0, 1.0, 1.0, 1.0);
+  expect_rel_near(pid_default_reference_filter_time(jiaolong(), 0.5), former_tr, "reference_filter_time");
+  expect_rel_near(pid_default_derivative_filter_time(0.5), former_tf, "derivative_filter_time");
   const PidSettings s = pid_default_settings(jiaolong(), 0.5);
-  expect_rel_near(s.gains.kp, old.gains.kp, "settings kp");
-  expect_rel_near(s.reference_filter_time, old.reference_filter_time, "settings reference_filter_time");
-  EXPECT_EQ(s.tracking_time, old.tracking_time);
+  expect_rel_near(*s.kp, former_jiaolong_gains().kp, "settings kp");
+  expect_rel_near(*s.reference_filter_time, former_tr, "settings reference_filter_time");
+  EXPECT_EQ(s.tracking_time, PidSettings{}.tracking_time);
+  // a value given in the settings is kept, the rest completed
+  PidSettings partial;
+  partial.ki = Vec4(1.0, 2.0, 3.0, 4.0);
+  const PidSettings c = partial.completed(jiaolong(), 0.5);
+  EXPECT_EQ(*c.ki, Vec4(1.0, 2.0, 3.0, 4.0));
+  expect_rel_near(*c.kp, former_jiaolong_gains().kp, "completed kp");
 }
 
 TEST(DefaultTuningJiaolong, LqrInputWeightIsTheFormerDefault) {
-  expect_rel_near(lqr_bryson_input_weight(jiaolong().vehicle()), LqrSettings{}.input_weight, "input_weight");
+  const Vec4 former(1.0 / (3490.0 * 3490.0), 1.0 / (870.0 * 870.0), 1.0 / (1750.0 * 1750.0), 1.0 / (2790.0 * 2790.0));
+  expect_rel_near(lqr_bryson_input_weight(jiaolong().vehicle()), former, "input_weight");
+  const LqrController lqr(jiaolong(), 0.5);
+  ASSERT_TRUE(lqr.settings().input_weight.has_value());
+  expect_rel_near(*lqr.settings().input_weight, former, "LqrController input_weight");
 }
 
 // Which limit binds is part of the calibration: thrust in xi/eta (sway is Jiao-long's weakest
@@ -110,24 +133,8 @@ TEST(DefaultTuningRules, RejectsBadSampleTime) {
 
 // (b) Acceptance: with the default rules, PID, fuzzy PID and LQR meet <= 5 % overshoot and reach
 // and hold the +-2 % band on the other vehicles' depth and heading steps.
-io::Scenario load(const std::string& name) {
+Scenario load(const std::string& name) {
   return io::load_scenario(test::source_path("scenarios/" + name + ".toml"));
-}
-
-/// The scenario with the controller's settings from the default-tuning rules.
-io::Scenario with_default_tuning(io::Scenario sc) {
-  const VehicleModel model(sc.vehicle);
-  const double Ts = sc.sample_time;
-  PidSettings s;
-  s.gains = pid_default_gains(model, Ts);
-  s.reference_filter_time = pid_default_reference_filter_time(model, Ts);
-  s.derivative_filter_time = pid_default_derivative_filter_time(Ts);
-  sc.pid = s;
-  sc.fuzzy_pid.pid = s;
-  LqrSettings l;
-  l.input_weight = lqr_bryson_input_weight(model.vehicle());
-  sc.lqr = l;
-  return sc;
 }
 
 struct Case {
@@ -147,7 +154,10 @@ class DefaultTuningAcceptance : public ::testing::TestWithParam<Case> {};
 
 TEST_P(DefaultTuningAcceptance, OvershootAtMost5PercentAndSettles) {
   const Case& c = GetParam();
-  const io::ExperimentResult r = io::run_experiment(with_default_tuning(load(c.scenario)), c.controller);
+  // The scenario files give no gains: the controllers use the defaults computed from the vehicle.
+  const Scenario sc = load(c.scenario);
+  ASSERT_FALSE(sc.pid.kp || sc.pid.ki || sc.pid.kd || sc.lqr.input_weight) << "the scenario sets gains";
+  const ExperimentResult r = run_experiment(sc, c.controller);
   ASSERT_EQ(r.outputs.size(), 1u);
   const StepMetrics& m = r.outputs[0].m;
   RecordProperty("overshoot_pct", std::to_string(m.overshoot_pct));
@@ -177,9 +187,14 @@ INSTANTIATE_TEST_SUITE_P(OtherVehicles, DefaultTuningAcceptance, ::testing::Valu
 // Why the rules exist: the former defaults (Jiao-long's numbers) do not meet the criterion on
 // RexROV's heading step.
 TEST(DefaultTuningFormerDefaults, JiaolongPidGainsFailOnRexrovHeading) {
-  io::Scenario sc = load("rexrov-heading");
-  sc.pid = PidSettings{};  // default_pid_gains(), Jiao-long's filter times
-  const io::ExperimentResult r = io::run_experiment(sc, "pid");
+  Scenario sc = load("rexrov-heading");
+  const PidGains g = former_jiaolong_gains();  // with Jiao-long's filter times
+  sc.pid.kp = g.kp;
+  sc.pid.ki = g.ki;
+  sc.pid.kd = g.kd;
+  sc.pid.reference_filter_time = Vec4(15.0, 15.0, 12.0, 12.0);
+  sc.pid.derivative_filter_time = Vec4(1.0, 1.0, 1.0, 1.0);
+  const ExperimentResult r = run_experiment(sc, "pid");
   ASSERT_EQ(r.outputs.size(), 1u);
   const StepMetrics& m = r.outputs[0].m;
   std::printf("    rexrov-heading pid with Jiao-long's gains: overshoot %.2f %%, settling %s\n", m.overshoot_pct,

@@ -62,11 +62,7 @@ Vec4 pid_default_derivative_filter_time(double Ts) {
 }
 
 PidSettings pid_default_settings(const VehicleModel& model, double Ts) {
-  PidSettings s;
-  s.gains = pid_default_gains(model, Ts);
-  s.reference_filter_time = pid_default_reference_filter_time(model, Ts);
-  s.derivative_filter_time = pid_default_derivative_filter_time(Ts);
-  return s;
+  return PidSettings{}.completed(model, Ts);
 }
 
 Vec4 lqr_bryson_input_weight(const Vehicle& v) {

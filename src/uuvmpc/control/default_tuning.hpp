@@ -75,8 +75,9 @@ PidBandwidthLimits pid_bandwidth_limits(const VehicleModel& model, double Ts);
 /// (0.2, 0.2, 0.25, 0.25). Throws std::invalid_argument for Ts <= 0 (not finite).
 Vec4 pid_default_bandwidth(const VehicleModel& model, double Ts);
 
-/// pid_pole_placement(model, pid_default_bandwidth(model, Ts)). Jiao-long, Ts = 0.5 s:
-/// default_pid_gains().
+/// pid_pole_placement(model, pid_default_bandwidth(model, Ts)). Jiao-long, Ts = 0.5 s: the former
+/// hand-typed defaults Kp = (3456, 6780, 10593.75, 29718.75), Ki = (230.4, 452, 882.8125,
+/// 2476.5625), Kd = (17069, 32870, 41475, 110025).
 PidGains pid_default_gains(const VehicleModel& model, double Ts);
 
 /// Tr = Ti = Kp/Ki = 3/omega per DOF (s), omega = pid_default_bandwidth(model, Ts).
@@ -86,13 +87,13 @@ Vec4 pid_default_reference_filter_time(const VehicleModel& model, double Ts);
 /// Tf = 2 Ts per DOF (s). Jiao-long, Ts = 0.5 s: (1, 1, 1, 1).
 Vec4 pid_default_derivative_filter_time(double Ts);
 
-/// PidSettings{} with gains, reference_filter_time and derivative_filter_time from the rules
-/// above (tracking_time keeps its default).
+/// PidSettings{}.completed(model, Ts): gains, reference_filter_time and derivative_filter_time
+/// from the rules above (tracking_time keeps its default).
 PidSettings pid_default_settings(const VehicleModel& model, double Ts);
 
 /// Bryson's rule on the thrust: 1/u_max^2 per DOF [Tx Ty Tz Mz], u_max = min(max, -min) (the
-/// smaller of the two limits, so the weight holds in both directions). Jiao-long:
-/// LqrSettings{}.input_weight.
+/// smaller of the two limits, so the weight holds in both directions). The LQR's default
+/// input weight.
 Vec4 lqr_bryson_input_weight(const Vehicle& v);
 
 }  // namespace uuvmpc

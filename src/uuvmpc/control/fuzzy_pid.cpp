@@ -71,12 +71,20 @@ double fuzzy_infer(const FuzzyTable& table, double e_n, double de_n, FuzzyAnd co
   return den > 0.0 ? num / den : 0.0;
 }
 
+namespace {
+/// The settings with the base PID's defaults filled in from the vehicle.
+FuzzyPidSettings completed(FuzzyPidSettings s, const VehicleModel& model, double Ts) {
+  s.pid = s.pid.completed(model, Ts);
+  return s;
+}
+}  // namespace
+
 FuzzyPidController::FuzzyPidController(std::shared_ptr<const VehicleModel> model, double Ts,
                                        const FuzzyPidSettings& settings)
     : Controller(std::move(model), Ts),
-      settings_((settings.validate(), settings)),
-      base_(settings.pid.gains(this->model(), Ts)),
-      core_(this->model().vehicle().thrusters, Ts, settings.pid),
+      settings_(completed((settings.validate(), settings), this->model(), Ts)),
+      base_(settings_.pid.gains()),
+      core_(this->model().vehicle().thrusters, Ts, settings_.pid),
       gains_(base_) {}
 
 PidGains FuzzyPidController::gain_lower_bound() const noexcept {

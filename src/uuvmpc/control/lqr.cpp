@@ -7,15 +7,11 @@
 #include <stdexcept>
 #include <string>
 
+#include "uuvmpc/control/default_tuning.hpp"
 #include "uuvmpc/control/riccati.hpp"
 #include "uuvmpc/model/kinematics.hpp"
 
 namespace uuvmpc {
-
-Vec4 lqr_bryson_input_weight(const Vehicle& vehicle) {
-  const Vec4 u_max = vehicle.thrusters.max.cwiseMin(-vehicle.thrusters.min);
-  return u_max.cwiseProduct(u_max).cwiseInverse();
-}
 
 LqrController::LqrController(std::shared_ptr<const VehicleModel> model, double Ts, const LqrSettings& settings)
     : Controller(std::move(model), Ts), settings_((settings.validate(), settings)), observer_(settings.observer) {

@@ -36,7 +36,7 @@ struct LqrSettings {
   /// on the integrated error with time scale kIntegralTime, bryson_integral_weight().
   Vec4 integral_weight = bryson_integral_weight(default_state_weight(), kIntegralTime);
   /// R on [Tx Ty Tz Mz] (> 0). Absent: Bryson's rule 1 / u_max^2 with the vehicle's thrust
-  /// limits, lqr_bryson_input_weight().
+  /// limits, lqr_bryson_input_weight() (control/default_tuning.hpp).
   std::optional<Vec4> input_weight;
   /// First-order prefilter of the reference [xi eta zeta psi] that drives the reference model,
   /// time constant s (>= 0, 0 = off): sets the speed of the response and keeps the feedforward
@@ -72,10 +72,6 @@ struct LqrSettings {
     return state_weight.tail<4>() / (integral_time * integral_time);
   }
 };
-
-/// Bryson's rule for the input weight: 1 / u_max^2 per DOF, u_max the smaller of the vehicle's
-/// two thrust limits of that DOF.
-Vec4 lqr_bryson_input_weight(const Vehicle& vehicle);
 
 class LqrController final : public Controller {
  public:

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "uuvmpc/control/default_tuning.hpp"
 #include "uuvmpc/model/kinematics.hpp"
 
 namespace uuvmpc {
@@ -27,21 +28,30 @@ PidGains pid_pole_placement(const VehicleModel& model, const Vec4& omega) {
   return g;
 }
 
-PidGains pid_default_gains(const VehicleModel& model, double /*Ts*/) {
-  return pid_pole_placement(model, Vec4(0.2, 0.2, 0.25, 0.25));
+PidSettings PidSettings::completed(const VehicleModel& model, double Ts) const {
+  PidSettings s = *this;
+  if (!kp || !ki || !kd) {
+    const PidGains g = pid_default_gains(model, Ts);
+    if (!kp) s.kp = g.kp;
+    if (!ki) s.ki = g.ki;
+    if (!kd) s.kd = g.kd;
+  }
+  if (!derivative_filter_time) s.derivative_filter_time = pid_default_derivative_filter_time(Ts);
+  if (!reference_filter_time) s.reference_filter_time = pid_default_reference_filter_time(model, Ts);
+  return s;
 }
 
-PidGains PidSettings::gains(const VehicleModel& model, double Ts) const {
-  PidGains g = (kp && ki && kd) ? PidGains{} : pid_default_gains(model, Ts);
-  if (kp) g.kp = *kp;
-  if (ki) g.ki = *ki;
-  if (kd) g.kd = *kd;
+PidGains PidSettings::gains() const {
+  PidGains g;
+  g.kp = kp.value_or(Vec4::Zero());
+  g.ki = ki.value_or(Vec4::Zero());
+  g.kd = kd.value_or(Vec4::Zero());
   return g;
 }
 
 PidCore::PidCore(const ThrusterLimits& limits, double Ts, const PidSettings& settings)
-    : limits_(limits), Ts_(Ts), Tf_(settings.derivative_filter_time), Tr_(settings.reference_filter_time),
-      Tt_(settings.tracking_time) {}
+    : limits_(limits), Ts_(Ts), Tf_(settings.derivative_filter_time.value_or(Vec4::Zero())),
+      Tr_(settings.reference_filter_time.value_or(Vec4::Zero())), Tt_(settings.tracking_time) {}
 
 void PidCore::reset(const Vec8& x0, const Vec4& u0) noexcept {
   y_prev_ = x0.tail<4>();
@@ -106,9 +116,9 @@ Vec4 PidCore::command(const Vec4& y, const Vec4& r_f, const PidGains& g) noexcep
 
 PidController::PidController(std::shared_ptr<const VehicleModel> model, double Ts, const PidSettings& settings)
     : Controller(std::move(model), Ts),
-      settings_((settings.validate(), settings)),
-      gains_(settings.gains(this->model(), Ts)),
-      core_(this->model().vehicle().thrusters, Ts, settings) {}
+      settings_((settings.validate(), settings.completed(this->model(), Ts))),
+      gains_(settings_.gains()),
+      core_(this->model().vehicle().thrusters, Ts, settings_) {}
 
 Vec4 PidController::on_reset(const Vec8& x0, const Vec4& u0) {
   core_.reset(x0, u0);

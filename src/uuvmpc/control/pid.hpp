@@ -36,15 +36,14 @@ struct PidGains {
 /// placed at a triple pole -omega: Kp = 3 m w^2, Ki = m w^3, Kd = max(0, 3 m w - d).
 PidGains pid_pole_placement(const VehicleModel& model, const Vec4& omega);
 
-/// The default gains for a vehicle and sample time: pole placement at a bandwidth derived from
-/// the vehicle (docs/baselines.md).
-PidGains pid_default_gains(const VehicleModel& model, double Ts);
-
+/// Settings of the PID. What is not given is computed from the vehicle and Ts when the
+/// controller is built (control/default_tuning.hpp: pole placement at a bandwidth the vehicle's
+/// thrust, mass, damping, thruster lag and the sample time allow; for Jiao-long at Ts = 0.5 s
+/// omega = (0.2, 0.2, 0.25, 0.25) rad/s, Tr = (15, 15, 12, 12) s, Tf = 1 s).
 struct PidSettings {
-  /// Gains per DOF; a gain not given is the vehicle's default, pid_default_gains(model, Ts).
-  std::optional<Vec4> kp, ki, kd;
-  Vec4 derivative_filter_time{1.0, 1.0, 1.0, 1.0};  ///< Tf, s (>= 0; 0 = raw difference)
-  Vec4 reference_filter_time{15.0, 15.0, 12.0, 12.0}; ///< Tr, s (>= 0; 0 = off); = Kp/Ki
+  std::optional<Vec4> kp, ki, kd;                 ///< gains per DOF; default pid_default_gains()
+  std::optional<Vec4> derivative_filter_time;     ///< Tf, s (>= 0; 0 = raw difference); default 2 Ts
+  std::optional<Vec4> reference_filter_time;      ///< Tr, s (>= 0; 0 = off); default Kp/Ki = 3/omega
   Vec4 tracking_time{5.0, 5.0, 5.0, 5.0};           ///< Tt of the back-calculation, s (> 0)
 
   template <class Self, class V>
@@ -52,19 +51,23 @@ struct PidSettings {
     v.optional_vector("kp", s.kp, Range::non_negative(), "N/m, N*m/rad");
     v.optional_vector("ki", s.ki, Range::non_negative(), "N/(m*s), N*m/(rad*s)");
     v.optional_vector("kd", s.kd, Range::non_negative(), "N*s/m, N*m*s/rad");
-    v.vector("derivative_filter_time", s.derivative_filter_time, Range::non_negative(), "s");
-    v.vector("reference_filter_time", s.reference_filter_time, Range::non_negative(), "s");
+    v.optional_vector("derivative_filter_time", s.derivative_filter_time, Range::non_negative(), "s");
+    v.optional_vector("reference_filter_time", s.reference_filter_time, Range::non_negative(), "s");
     v.vector("tracking_time", s.tracking_time, Range::positive(), "s");
   }
   /// Throws SettingError naming the bad field.
   void validate() const { validate_fields(*this); }
-  /// The gains given, completed by the vehicle's defaults.
-  [[nodiscard]] PidGains gains(const VehicleModel& model, double Ts) const;
+  /// These settings with everything not given filled in from the vehicle and Ts (every
+  /// optional set). Throws std::invalid_argument for Ts <= 0.
+  [[nodiscard]] PidSettings completed(const VehicleModel& model, double Ts) const;
+  /// The gains of completed settings.
+  [[nodiscard]] PidGains gains() const;
 };
 
 /// The PID law shared by PidController and FuzzyPidController (gains given per step).
 class PidCore {
  public:
+  /// `settings` must be completed().
   PidCore(const ThrusterLimits& limits, double Ts, const PidSettings& settings);
   void reset(const Vec8& x0, const Vec4& u0) noexcept;
   /// Updates the filtered measurement derivative (earth frame); call once per sample first.
@@ -102,8 +105,8 @@ class PidController final : public Controller {
   PidController(VehicleModel model, double Ts, const PidSettings& settings = {})
       : PidController(std::make_shared<const VehicleModel>(std::move(model)), Ts, settings) {}
   [[nodiscard]] std::string_view name() const noexcept override { return "pid"; }
+  /// The settings in use: those given, completed by the vehicle's defaults.
   [[nodiscard]] const PidSettings& settings() const noexcept { return settings_; }
-  /// The gains in use (settings completed by the vehicle's defaults).
   [[nodiscard]] const PidGains& gains() const noexcept { return gains_; }
 
  private:
