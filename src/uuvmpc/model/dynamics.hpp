@@ -1,6 +1,6 @@
 #pragma once
-// The 4-DOF nonlinear dynamics of HOV Jiao-long (paper eq. 4, as cleaned in reading-notes
-// section 2) and its quasi-LPV state-space form (paper eq. 5).
+// The 4-DOF nonlinear dynamics of HOV Jiao-long (paper eq. 4, as read in docs/equations.md,
+// eq. 4) and its quasi-LPV state-space form (paper eq. 5; docs/equations.md, eq. 5).
 //
 // With nu = [u v w r], the dynamics are   M nu' = f_RB(nu) + f_H(nu_r) + g + tau,  where
 //   M     = [m-Xu'   0      0      0    ]      general 4x4 mass matrix (rigid body + added mass);

@@ -21,7 +21,7 @@ struct HydroCoefficients {
   double Xu = 0, Yv = 0, Zw = 0, Nr = 0;
   // Quadratic damping: X = Xuu*u|u|, Y = Yvv*v*sqrt(v^2+w^2), Z = Zww*w*sqrt(v^2+w^2), N = Nrr*r|r|.
   double Xuu = 0, Yvv = 0, Zww = 0, Nrr = 0;
-  // Cross terms of the paper's eq. 4 (reading-notes section 2):
+  // Cross terms of the paper's eq. 4 (docs/equations.md, eq. 4):
   double Xrr = 0, Xvr = 0, Xvv = 0, Xww = 0;             // X: r^2, v r, v^2, w^2
   double Yur = 0, Yrr = 0, Yuv = 0, Yvw = 0;             // Y: u r, r|r|, u v, v w
   double Zrr = 0, Zvr = 0, Zuw = 0, Zuaw = 0, Zvv = 0;   // Z: r^2, v r, u w, u|w|, v^2

@@ -1,6 +1,7 @@
 #pragma once
-// Hildreth's quadratic programming procedure (reading-notes section 6; L. Wang, "Model
-// Predictive Control System Design and Implementation Using MATLAB", 2009, section 2.4).
+// Hildreth's quadratic programming procedure (docs/equations.md, "Hildreth's procedure";
+// L. Wang, "Model Predictive Control System Design and Implementation Using MATLAB", 2009,
+// section 2.4).
 //
 // Primal:  min 1/2 x^T H x + f^T x   s.t.  A x <= b.
 // 1. x0 = -H^{-1} f. If A x0 <= b (to the feasibility threshold), x0 is the answer: 0 sweeps.

@@ -33,7 +33,7 @@ QpProblem make_random_qp(std::mt19937_64& rng, int n, int m, int num_active, dou
 
 /// MPC-shaped QP in the increments dU of `block` inputs over n / block moves (block must divide
 /// n): rows [-C2; C2; -I; I] (m = 4n), i.e. the input bounds umin <= u_prev + C2 dU <= umax and
-/// the increment bounds -dmax <= dU <= dmax as pairs of rows (reading-notes section 4).
+/// the increment bounds -dmax <= dU <= dmax as pairs of rows (docs/equations.md, eq. 15).
 /// Up to `num_active` bounds are active (at most one row of a pair, independent rows only).
 QpProblem make_box_pair_qp(std::mt19937_64& rng, int n, int block, int num_active,
                            double condition);
