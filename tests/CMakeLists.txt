@@ -18,7 +18,10 @@ function(uuvmpc_tests layer)
   if(layer STREQUAL "app")
     add_dependencies(uuvmpc_${layer}_tests uuvmpc)  # the app tests run the CLI itself
   endif()
-  gtest_discover_tests(uuvmpc_${layer}_tests DISCOVERY_TIMEOUT 60)
+  # Parameterised cases are named by their INSTANTIATE_TEST_SUITE_P name generators
+  # (tests/support/test_names.hpp). NO_PRETTY_VALUES keeps CMake (3.25) from appending
+  # GoogleTest's "# GetParam() = ..." comment, a byte dump for structs, to such names.
+  gtest_discover_tests(uuvmpc_${layer}_tests DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES)
 endfunction()
 
 uuvmpc_tests(model DEPS uuvmpc::io)

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "support/cli.hpp"
+#include "support/test_names.hpp"
 #include "support/test_paths.hpp"
 
 namespace {
@@ -81,6 +82,7 @@ TEST(Cli, SimulateWritesTheTrajectory) {
 struct BadCli {
   const char* args;      // {V} = the Jiao-long file
   const char* expected;  // substring of the one-line message
+  const char* name;      // test name suffix
 };
 
 class BadInput : public ::testing::TestWithParam<BadCli> {};
@@ -100,16 +102,24 @@ TEST_P(BadInput, ExitsWithStatus2AndNoOutputFile) {
 INSTANTIATE_TEST_SUITE_P(
     Cases, BadInput,
     ::testing::Values(
-        BadCli{"vehicle /nonexistent.toml", "/nonexistent.toml: no such file"},
-        BadCli{"model --vehicle {V} --state 1,2,3", "--state: expected 8 comma-separated numbers, got 3"},
-        BadCli{"model --vehicle {V} --state 1,2,3,4,5,6,7,nan", "--state: values must be finite"},
-        BadCli{"model --vehicle {V} --state 1,2,3,4,5,6,7,x", "--state: 'x' is not a number"},
-        BadCli{"model --vehicle {V} --state 0,0,0,0,0,0,0,0 --thrust 1,2,3,inf", "--thrust: values must be finite"},
-        BadCli{"simulate --vehicle {V} --thrust 0,0,0,0 --duration 10 --dt 0 --out {D}", "--dt: time step must be > 0"},
-        BadCli{"simulate --vehicle {V} --thrust 0,0,0,0 --duration -1 --out {D}", "--duration: must be > 0"},
-        BadCli{"simulate --vehicle /nonexistent.toml --thrust 0,0,0,0 --duration 1 --out {D}", "no such file"},
-        BadCli{"simulate --vehicle {V} --thrust 0,0,0 --duration 1 --out {D}", "--thrust: expected 4"},
-        BadCli{"simulate --vehicle {V} --duration 1 --out {D}", "--thrust is required"},
-        BadCli{"frobnicate", "unknown sub-command 'frobnicate'"}));
+        BadCli{"vehicle /nonexistent.toml", "/nonexistent.toml: no such file", "vehicle_missing_file"},
+        BadCli{"model --vehicle {V} --state 1,2,3", "--state: expected 8 comma-separated numbers, got 3",
+               "model_state_too_short"},
+        BadCli{"model --vehicle {V} --state 1,2,3,4,5,6,7,nan", "--state: values must be finite", "model_state_nan"},
+        BadCli{"model --vehicle {V} --state 1,2,3,4,5,6,7,x", "--state: 'x' is not a number",
+               "model_state_not_a_number"},
+        BadCli{"model --vehicle {V} --state 0,0,0,0,0,0,0,0 --thrust 1,2,3,inf", "--thrust: values must be finite",
+               "model_thrust_inf"},
+        BadCli{"simulate --vehicle {V} --thrust 0,0,0,0 --duration 10 --dt 0 --out {D}", "--dt: time step must be > 0",
+               "simulate_zero_dt"},
+        BadCli{"simulate --vehicle {V} --thrust 0,0,0,0 --duration -1 --out {D}", "--duration: must be > 0",
+               "simulate_negative_duration"},
+        BadCli{"simulate --vehicle /nonexistent.toml --thrust 0,0,0,0 --duration 1 --out {D}", "no such file",
+               "simulate_missing_vehicle_file"},
+        BadCli{"simulate --vehicle {V} --thrust 0,0,0 --duration 1 --out {D}", "--thrust: expected 4",
+               "simulate_thrust_too_short"},
+        BadCli{"simulate --vehicle {V} --duration 1 --out {D}", "--thrust is required", "simulate_thrust_missing"},
+        BadCli{"frobnicate", "unknown sub-command 'frobnicate'", "unknown_subcommand"}),
+    uuvmpc::test::NameMemberParamName());
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "support/cli.hpp"
+#include "support/test_names.hpp"
 
 namespace {
 
@@ -53,7 +54,8 @@ TEST_P(KnownSolution, BothSolversFindIt) {
   EXPECT_LE(j["max_violation"].get<double>(), 1e-9);
 }
 
-INSTANTIATE_TEST_SUITE_P(Solvers, KnownSolution, ::testing::Values("hildreth", "active-set"));
+INSTANTIATE_TEST_SUITE_P(Solvers, KnownSolution, ::testing::Values("hildreth", "active-set"),
+                         uuvmpc::test::StringParamName());
 
 TEST(QpCli, UnconstrainedProblemNeedsNoAandB) {
   const std::string file = write_file("free.json", R"({"H": [[2, 0], [0, 4]], "f": [-2, 4]})");

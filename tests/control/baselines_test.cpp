@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "support/test_names.hpp"
 #include "uuvmpc/analysis/step_metrics.hpp"
 #include "uuvmpc/control/fuzzy_pid.hpp"
 #include "uuvmpc/control/lqr.hpp"
@@ -145,7 +146,7 @@ TEST_P(Baseline, StepDoesNotAllocate) {
   EXPECT_EQ(r2.info.status, StepStatus::kOk);
 }
 
-INSTANTIATE_TEST_SUITE_P(All, Baseline, ::testing::Values("pid", "fuzzy-pid", "lqr"));
+INSTANTIATE_TEST_SUITE_P(All, Baseline, ::testing::Values("pid", "fuzzy-pid", "lqr"), test::StringParamName());
 
 // The LQR's targets (docs/baselines.md): <= 5 % overshoot and <= 40 s settling on every axis,
 // zero steady-state error, no limit violation, at Ts = 0.2 s and at the scenarios' 0.5 s.

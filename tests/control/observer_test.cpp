@@ -56,8 +56,16 @@ TEST_P(ObserverLinear, ConvergesFromWrongInitialEstimate) {
   for (int i = 4; i < 8; ++i) EXPECT_LT(std::abs(err(i)), 1e-3) << kStateNames[i];
 }
 
+std::string gain_update_name(const ::testing::TestParamInfo<GainUpdate>& info) {
+  switch (info.param) {
+    case GainUpdate::kRiccatiStep: return "riccati_step";
+    case GainUpdate::kSteadyState: return "steady_state";
+  }
+  return "unknown";
+}
+
 INSTANTIATE_TEST_SUITE_P(Policies, ObserverLinear,
-                         ::testing::Values(GainUpdate::kRiccatiStep, GainUpdate::kSteadyState));
+                         ::testing::Values(GainUpdate::kRiccatiStep, GainUpdate::kSteadyState), gain_update_name);
 
 TEST(Observer, SteadyStateGainStabilisesErrorDynamics) {
   for (const double Ts : {0.1, 0.2, 0.5}) {
@@ -126,7 +134,7 @@ TEST_P(ObserverPlant, ConvergesOnNonlinearPlantOpenLoop) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Policies, ObserverPlant,
-                         ::testing::Values(GainUpdate::kRiccatiStep, GainUpdate::kSteadyState));
+                         ::testing::Values(GainUpdate::kRiccatiStep, GainUpdate::kSteadyState), gain_update_name);
 
 TEST(Observer, NoisyPlantWithThrusterLagStaysClose) {
   const double Ts = 0.2;

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <regex>
 
+#include "support/test_names.hpp"
 #include "support/test_paths.hpp"
 #include "uuvmpc/io/config_reader.hpp"
 #include "uuvmpc/io/experiment.hpp"
@@ -18,6 +19,11 @@ struct Case {
   const char* scenario;
   const char* controller;
 };
+
+// "depth" with "fuzzy-pid" -> "depth_fuzzy_pid".
+std::string case_name(const ::testing::TestParamInfo<Case>& info) {
+  return test::test_name(std::string(info.param.scenario) + "_" + info.param.controller);
+}
 
 class EveryScenarioAndController : public ::testing::TestWithParam<Case> {};
 
@@ -47,7 +53,8 @@ INSTANTIATE_TEST_SUITE_P(Paper, EveryScenarioAndController,
                          ::testing::Values(Case{"depth", "mpc"}, Case{"depth", "pid"}, Case{"depth", "fuzzy-pid"},
                                            Case{"depth", "lqr"}, Case{"heading", "mpc"}, Case{"heading", "pid"},
                                            Case{"heading", "fuzzy-pid"}, Case{"heading", "lqr"}, Case{"hover", "mpc"},
-                                           Case{"hover", "pid"}, Case{"hover", "fuzzy-pid"}, Case{"hover", "lqr"}));
+                                           Case{"hover", "pid"}, Case{"hover", "fuzzy-pid"}, Case{"hover", "lqr"}),
+                         case_name);
 
 // The scenarios beyond the paper (current and noise, a thruster fault, another vehicle): every
 // controller keeps within the limits and ends at the target.
@@ -69,7 +76,8 @@ INSTANTIATE_TEST_SUITE_P(BeyondThePaper, ExtraScenario,
                          ::testing::Values(Case{"hover-current", "mpc"}, Case{"hover-current", "lqr"},
                                            Case{"hover-current", "pid"}, Case{"depth-fault", "mpc"},
                                            Case{"depth-fault", "pid"}, Case{"depth-fault", "fuzzy-pid"},
-                                           Case{"depth-fault", "lqr"}, Case{"bluerov2-hover", "mpc"}));
+                                           Case{"depth-fault", "lqr"}, Case{"bluerov2-hover", "mpc"}),
+                         case_name);
 
 io::ExperimentResult mpc_run(const char* name) {
   return io::run_experiment(io::load_scenario(test::source_path(std::string("scenarios/") + name + ".toml")), "mpc");
@@ -122,6 +130,7 @@ struct BadScenario {
   const char* from;
   const char* to;
   const char* expected;
+  const char* name;  // test name suffix
 };
 
 class BadScenarioFile : public ::testing::TestWithParam<BadScenario> {};
@@ -153,18 +162,28 @@ TEST_P(BadScenarioFile, IsRefusedNamingFileAndKey) {
 
 INSTANTIATE_TEST_SUITE_P(
     Cases, BadScenarioFile,
-    ::testing::Values(BadScenario{"duration = 120.0", "duration = -1.0", "key 'duration': must be in (0, 1e+06]"},
-                      BadScenario{"duration = 120.0", "", "key 'duration': is required"},
-                      BadScenario{"sample_time = 0.5", "sample_time = 0.0", "key 'sample_time': must be in (0, 60]"},
-                      BadScenario{"controller = \"mpc\"", "controller = \"pd\"", "key 'controller': must be one of mpc"},
-                      BadScenario{"final_window = 20.0", "final_window = 20.0\nwindow = 3", "unknown key 'metrics.window'"},
-                      BadScenario{"outputs = [\"zeta\"]", "outputs = [\"depth\"]", "key 'metrics.outputs'"},
-                      BadScenario{"time = 0.0", "time = nan", "key 'reference.step[0].time': must be finite"},
+    ::testing::Values(BadScenario{"duration = 120.0", "duration = -1.0", "key 'duration': must be in (0, 1e+06]",
+                                  "negative_duration"},
+                      BadScenario{"duration = 120.0", "", "key 'duration': is required", "missing_duration"},
+                      BadScenario{"sample_time = 0.5", "sample_time = 0.0", "key 'sample_time': must be in (0, 60]",
+                                  "zero_sample_time"},
+                      BadScenario{"controller = \"mpc\"", "controller = \"pd\"", "key 'controller': must be one of mpc",
+                                  "unknown_controller"},
+                      BadScenario{"final_window = 20.0", "final_window = 20.0\nwindow = 3",
+                                  "unknown key 'metrics.window'", "unknown_metrics_key"},
+                      BadScenario{"outputs = [\"zeta\"]", "outputs = [\"depth\"]", "key 'metrics.outputs'",
+                                  "unknown_output"},
+                      BadScenario{"time = 0.0", "time = nan", "key 'reference.step[0].time': must be finite",
+                                  "nan_step_time"},
                       BadScenario{"value = [0.0, 0.0, 1.0, 0.0]", "value = [0.0, 1.0]",
-                                  "key 'reference.step[0].value': must be an array of 4"},
-                      BadScenario{"[metrics]", "[mpc]\nNc = 50\nNp = 10\n[metrics]", "key 'mpc.Nc': must be <= Np"},
-                      BadScenario{"[metrics]", "[pid]\nkp = [1.0, -1.0, 1.0, 1.0]\n[metrics]", "key 'pid.kp[1]': must be >= 0"},
-                      BadScenario{"vehicle = \"", "vehicle = \"/nonexistent/", "key 'vehicle': /nonexistent/"}));
+                                  "key 'reference.step[0].value': must be an array of 4", "short_step_value"},
+                      BadScenario{"[metrics]", "[mpc]\nNc = 50\nNp = 10\n[metrics]", "key 'mpc.Nc': must be <= Np",
+                                  "mpc_nc_above_np"},
+                      BadScenario{"[metrics]", "[pid]\nkp = [1.0, -1.0, 1.0, 1.0]\n[metrics]",
+                                  "key 'pid.kp[1]': must be >= 0", "negative_pid_gain"},
+                      BadScenario{"vehicle = \"", "vehicle = \"/nonexistent/", "key 'vehicle': /nonexistent/",
+                                  "missing_vehicle_file"}),
+    test::NameMemberParamName());
 
 }  // namespace
 }  // namespace uuvmpc

@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 
+#include "support/test_names.hpp"
 #include "support/test_paths.hpp"
 #include "uuvmpc/io/config_reader.hpp"
 #include "uuvmpc/io/vehicle_file.hpp"
@@ -150,7 +151,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"asymmetric coupling", "Zwdot", "Zwdot = -34500.0\nYrdot = -10.0\nNvdot = -20.0",
                 "key 'hydrodynamics.Nvdot': must equal Yrdot"},
         BadCase{"mass matrix not positive definite", "Zwdot", "Zwdot = -34500.0\nYrdot = -1e7",
-                "not positive definite"}));
+                "not positive definite"}),
+    [](const ::testing::TestParamInfo<BadCase>& p) { return test::test_name(p.param.what); });
 
 TEST(VehicleFile, MissingFileIsNamed) {
   try {

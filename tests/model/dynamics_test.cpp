@@ -4,6 +4,7 @@
 #include <Eigen/Eigenvalues>
 #include <random>
 
+#include "support/test_names.hpp"
 #include "support/test_paths.hpp"
 #include "uuvmpc/io/vehicle_file.hpp"
 #include "uuvmpc/model/dynamics.hpp"
@@ -79,7 +80,7 @@ TEST_P(EachVehicle, BIsTheInverseMassMatrixAndDiagonalWithoutCoupling) {
   EXPECT_EQ(lpv.B.bottomRows<4>().norm(), 0.0);
 }
 
-INSTANTIATE_TEST_SUITE_P(Vehicles, EachVehicle, ::testing::ValuesIn(test::kVehicleFiles));
+INSTANTIATE_TEST_SUITE_P(Vehicles, EachVehicle, ::testing::ValuesIn(test::kVehicleFiles), test::FileParamName());
 
 TEST(Dynamics, LpvIdentityHoldsWithEveryTermCouplingAndNetBuoyancy) {
   const Vehicle v = fully_coupled();

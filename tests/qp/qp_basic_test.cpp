@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "support/test_names.hpp"
 #include "uuvmpc/qp/active_set.hpp"
 #include "uuvmpc/qp/hildreth.hpp"
 
@@ -206,7 +207,7 @@ TEST_P(BothSolvers, WarmStartFromPreviousMultipliers) {
   EXPECT_EQ(solver->result().iterations, cold_iterations);  // cold again
 }
 
-INSTANTIATE_TEST_SUITE_P(Qp, BothSolvers, ::testing::Values("hildreth", "active_set"));
+INSTANTIATE_TEST_SUITE_P(Qp, BothSolvers, ::testing::Values("hildreth", "active_set"), test::StringParamName());
 
 // x <= -1 and -x <= -1 (x >= 1): no x satisfies both.
 TEST(ActiveSet, ContradictoryBoundsAreInfeasible) {

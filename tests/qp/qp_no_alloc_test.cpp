@@ -125,7 +125,8 @@ TEST_P(NoAllocationOnSolve, BothSolversCold) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Sizes, NoAllocationOnSolve, ::testing::Values(4, 8, 16, 40));
+INSTANTIATE_TEST_SUITE_P(Sizes, NoAllocationOnSolve, ::testing::Values(4, 8, 16, 40),
+                         [](const ::testing::TestParamInfo<int>& p) { return "n" + std::to_string(p.param); });
 
 }  // namespace
 }  // namespace uuvmpc::qp

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <random>
 
+#include "support/test_names.hpp"
 #include "support/test_paths.hpp"
 #include "uuvmpc/io/vehicle_file.hpp"
 #include "uuvmpc/sim/plant.hpp"
@@ -64,7 +65,7 @@ TEST_P(EachVehicle, ConstantThrustInOneDofReachesTheTerminalSpeed) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Vehicles, EachVehicle, ::testing::ValuesIn(test::kVehicleFiles));
+INSTANTIATE_TEST_SUITE_P(Vehicles, EachVehicle, ::testing::ValuesIn(test::kVehicleFiles), test::FileParamName());
 
 TEST(Plant, JiaolongFullThrustSpeedsMatchTheDataSheet) {
   // Data sheet: surge 1.24 m/s, sway 0.25, heave 0.39, yaw 0.10 rad/s at full thrust from rest.
