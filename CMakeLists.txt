@@ -28,6 +28,10 @@ target_compile_options(uuvmpc_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshad
 
 add_subdirectory(src)
 
+if(UUVMPC_BUILD_TESTS OR UUVMPC_BUILD_BENCH)
+  add_subdirectory(tests/support)
+endif()
+
 if(UUVMPC_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

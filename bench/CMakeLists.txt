@@ -2,6 +2,6 @@ file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cp
 foreach(src IN LISTS bench_sources)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE uuvmpc::io benchmark::benchmark benchmark::benchmark_main uuvmpc_warnings)
+  target_link_libraries(${name} PRIVATE uuvmpc::io uuvmpc_test_support benchmark::benchmark benchmark::benchmark_main uuvmpc_warnings)
   target_compile_definitions(${name} PRIVATE UUVMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()

@@ -1,7 +1,7 @@
 // Hildreth (default and textbook settings) against the dual active-set solver on the same QPs.
 //
 // Problem sets:
-//  - generated: MPC-shaped QPs (qp_problem.hpp, make_box_pair_qp) with n = 16 and 40
+//  - generated: MPC-shaped QPs (support/random_qp.hpp, make_box_pair_qp) with n = 16 and 40
 //    increments (4 inputs), m = 4n rows as box pairs, 25 % - 75 % of n bounds active;
 //  - recorded: every file *.qp in $UUVMPC_QP_BENCH_DIR (text format of qp_problem.hpp, e.g.
 //    QPs written by closed-loop runs) is a set of its own, grouped by file.
@@ -20,6 +20,7 @@
 #include "uuvmpc/qp/active_set.hpp"
 #include "uuvmpc/qp/hildreth.hpp"
 #include "uuvmpc/qp/qp_problem.hpp"
+#include "support/random_qp.hpp"
 
 namespace {
 
@@ -66,7 +67,7 @@ const ProblemSet& generated_set(int n) {
   std::uniform_int_distribution<int> active(n / 4, 3 * n / 4);
   ProblemSet set;
   for (int k = 0; k < 64; ++k) {
-    set.problems.push_back(uuvmpc::qp::make_box_pair_qp(rng, n, 4, active(rng), 1e3));
+    set.problems.push_back(uuvmpc::test::make_box_pair_qp(rng, n, 4, active(rng), 1e3));
   }
   add_warm_starts(set);
   cache.emplace_back(n, std::move(set));

@@ -10,7 +10,7 @@ function(uuvmpc_tests layer)
   endif()
   add_executable(uuvmpc_${layer}_tests ${sources})
   target_include_directories(uuvmpc_${layer}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(uuvmpc_${layer}_tests PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main uuvmpc_warnings)
+  target_link_libraries(uuvmpc_${layer}_tests PRIVATE ${ARG_DEPS} uuvmpc_test_support GTest::gtest GTest::gtest_main uuvmpc_warnings)
   # Tests find the project's own data files (vehicles/, scenarios/) and the CLI through these.
   target_compile_definitions(uuvmpc_${layer}_tests PRIVATE
     UUVMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -17,7 +17,7 @@
 
 #include "uuvmpc/qp/active_set.hpp"
 #include "uuvmpc/qp/hildreth.hpp"
-#include "uuvmpc/qp/qp_problem.hpp"
+#include "support/random_qp.hpp"
 
 // AddressSanitizer owns malloc itself: under it only Eigen's guard (1.) is active.
 #if defined(__SANITIZE_ADDRESS__)
@@ -52,6 +52,9 @@ extern "C" void* realloc(void* pointer, std::size_t size) noexcept {
 
 namespace uuvmpc::qp {
 namespace {
+
+using uuvmpc::test::make_box_pair_qp;
+using uuvmpc::test::make_random_qp;
 
 /// Runs `work` with both guards on and returns the number of heap allocations it made.
 template <typename Work>

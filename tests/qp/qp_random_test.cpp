@@ -1,4 +1,4 @@
-// Random strictly convex QPs with a constructed optimum (qp_problem.hpp): the active-set solver
+// Random strictly convex QPs with a constructed optimum (support/random_qp.hpp): the active-set solver
 // must satisfy the KKT conditions and find x*; Hildreth, when it says solved, must agree.
 #include <algorithm>
 #include <cmath>
@@ -12,9 +12,13 @@
 #include "uuvmpc/qp/active_set.hpp"
 #include "uuvmpc/qp/hildreth.hpp"
 #include "uuvmpc/qp/qp_problem.hpp"
+#include "support/random_qp.hpp"
 
 namespace uuvmpc::qp {
 namespace {
+
+using uuvmpc::test::make_box_pair_qp;
+using uuvmpc::test::make_random_qp;
 
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
