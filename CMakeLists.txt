@@ -17,10 +17,8 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(fmt REQUIRED)
 
-# Eigen's run-time allocation guard, in every translation unit alike, so that tests can prove that
-# real-time paths allocate nothing (Eigen::internal::set_is_malloc_allowed(false)). The presets
-# keep assertions on (no NDEBUG), which the guard needs.
-add_compile_definitions(EIGEN_RUNTIME_NO_MALLOC)
+# EIGEN_RUNTIME_NO_MALLOC, which every translation unit needs alike, is a usage requirement of
+# the library layers (src/CMakeLists.txt).
 
 add_library(uuvmpc_warnings INTERFACE)
 target_compile_options(uuvmpc_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor

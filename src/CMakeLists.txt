@@ -6,6 +6,12 @@ function(uuvmpc_layer name)
   add_library(uuvmpc_${name} STATIC ${sources})
   add_library(uuvmpc::${name} ALIAS uuvmpc_${name})
   target_include_directories(uuvmpc_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  # Eigen's run-time allocation guard, in every translation unit alike (it changes Eigen's inline
+  # functions), so that tests can prove that real-time paths allocate nothing
+  # (Eigen::internal::set_is_malloc_allowed(false)): a usage requirement of every layer, hence of
+  # everything that links one, installed consumers included. The presets keep assertions on (no
+  # NDEBUG), which the guard needs.
+  target_compile_definitions(uuvmpc_${name} PUBLIC EIGEN_RUNTIME_NO_MALLOC)
   target_link_libraries(uuvmpc_${name} PUBLIC Eigen3::Eigen ${ARG_DEPS} PRIVATE uuvmpc_warnings)
 endfunction()
 
