@@ -17,14 +17,29 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(fmt REQUIRED)
 
-# EIGEN_RUNTIME_NO_MALLOC, which every translation unit needs alike, is a usage requirement of
-# the library layers (src/CMakeLists.txt).
+# Install layout (bin/, include/, lib/, share/). EIGEN_RUNTIME_NO_MALLOC, which every translation
+# unit needs alike, is a usage requirement of the library layers (src/CMakeLists.txt).
+include(GNUInstallDirs)
 
 add_library(uuvmpc_warnings INTERFACE)
 target_compile_options(uuvmpc_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
                                                  $<$<BOOL:${UUVMPC_WERROR}>:-Werror>)
 
 add_subdirectory(src)
+
+# Data files. The build tree is laid out like an install prefix (bin/uuvmpc, share/uuvmpc/* as
+# links into the source tree), so the binary finds its data the same way in both:
+# <its directory>/../share/uuvmpc (src/uuvmpc/app/data_dir.cpp).
+set(UUVMPC_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/uuvmpc)
+if(NOT CMAKE_INSTALL_BINDIR STREQUAL "bin" OR NOT CMAKE_INSTALL_DATADIR STREQUAL "share")
+  message(WARNING "uuvmpc looks for its data in <bin>/../share/uuvmpc; with CMAKE_INSTALL_BINDIR="
+                  "${CMAKE_INSTALL_BINDIR} and CMAKE_INSTALL_DATADIR=${CMAKE_INSTALL_DATADIR} the "
+                  "installed binary needs UUVMPC_DATA_DIR")
+endif()
+file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/${UUVMPC_INSTALL_DATADIR})
+foreach(data IN ITEMS vehicles scenarios)
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${data} ${PROJECT_BINARY_DIR}/${UUVMPC_INSTALL_DATADIR}/${data} SYMBOLIC)
+endforeach()
 
 if(UUVMPC_BUILD_TESTS OR UUVMPC_BUILD_BENCH)
   add_subdirectory(tests/support)

@@ -29,7 +29,7 @@ echo "== machine"
 } | tee "$results/machine.txt"
 
 echo "== qp-study"
-build/default/src/uuvmpc qp-study --out build/qp-study --qp-files | tee "$results/qp-study.txt"
+build/default/bin/uuvmpc qp-study --out build/qp-study --qp-files | tee "$results/qp-study.txt"
 
 common=(--benchmark_min_time="$min_time" --benchmark_repetitions=5 --benchmark_report_aggregates_only=true)
 echo "== mpc_bench"

@@ -3,4 +3,4 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/build.sh
-build/default/src/uuvmpc paper --out "${1:-results/paper}"
+build/default/bin/uuvmpc paper --out "${1:-results/paper}"

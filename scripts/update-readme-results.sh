@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=$(mktemp -d)
-build/default/src/uuvmpc paper --no-plots --out "$out" >/dev/null
+build/default/bin/uuvmpc paper --no-plots --out "$out" >/dev/null
 awk -v tables="$out/tables.md" '
   /<!-- results:begin -->/ { print; while ((getline line < tables) > 0) print line; skip = 1; next }
   /<!-- results:end -->/ { skip = 0 }

@@ -12,10 +12,10 @@ struct CliRun {
   std::string out;  // stdout and stderr
 };
 
-/// `environment` is prefixed to the command line, e.g. "PATH=/nonexistent".
-inline CliRun run(const std::string& args, const std::string& environment = "") {
-  const std::string cmd =
-      (environment.empty() ? "" : environment + " ") + std::string(UUVMPC_CLI_PATH) + " " + args + " 2>&1";
+/// `environment` is prefixed to the command line, e.g. "PATH=/nonexistent"; `cli` is the binary.
+inline CliRun run(const std::string& args, const std::string& environment = "",
+                  const std::string& cli = UUVMPC_CLI_PATH) {
+  const std::string cmd = (environment.empty() ? "" : environment + " ") + cli + " " + args + " 2>&1";
   CliRun r;
   FILE* p = popen(cmd.c_str(), "r");
   std::array<char, 4096> buf{};

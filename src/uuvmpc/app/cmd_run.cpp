@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "uuvmpc/app/commands.hpp"
+#include "uuvmpc/app/data_dir.hpp"
 #include "uuvmpc/io/experiment.hpp"
 #include "uuvmpc/io/plots.hpp"
 
@@ -112,14 +113,16 @@ void add_paper_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "paper", "Reproduce the paper: depth, heading and hover with every controller, Tables 1-3 and a report");
   struct Options {
-    std::string out = "results/paper", scenarios = std::string(UUVMPC_DATA_DIR) + "/scenarios";
+    std::string out = "results/paper", scenarios;  // default: data_dir() / "scenarios", when the command runs
     bool no_plots = false;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("--out", o->out, "output directory")->capture_default_str();
-  cmd->add_option("--scenarios", o->scenarios, "folder with depth.toml, heading.toml, hover.toml")->capture_default_str();
+  cmd->add_option("--scenarios", o->scenarios, "folder with depth.toml, heading.toml, hover.toml "
+                  "(default: the data folder's scenarios/: $UUVMPC_DATA_DIR or <bin>/../share/uuvmpc)");
   cmd->add_flag("--no-plots", o->no_plots, "do not draw figures");
   cmd->callback([o] {
+    if (o->scenarios.empty()) o->scenarios = (data_dir() / "scenarios").string();
     const char* names[3] = {"depth", "heading", "hover"};
     const char* titles[3] = {"Table 1. Depth control (0 -> 1 m)", "Table 2. Heading control (0 -> 20 deg)",
                              "Table 3. Hovering control"};
