@@ -20,16 +20,18 @@ find_package(fmt REQUIRED)
 # Install layout (bin/, include/, lib/, share/). EIGEN_RUNTIME_NO_MALLOC, which every translation
 # unit needs alike, is a usage requirement of the library layers (src/CMakeLists.txt).
 include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
 
+# Build-only: not installed (the layers link it as $<BUILD_INTERFACE:...>).
 add_library(uuvmpc_warnings INTERFACE)
 target_compile_options(uuvmpc_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
                                                  $<$<BOOL:${UUVMPC_WERROR}>:-Werror>)
 
 add_subdirectory(src)
 
-# Data files. The build tree is laid out like an install prefix (bin/uuvmpc, share/uuvmpc/* as
-# links into the source tree), so the binary finds its data the same way in both:
-# <its directory>/../share/uuvmpc (src/uuvmpc/app/data_dir.cpp).
+# Data files: installed to share/uuvmpc/{vehicles,scenarios}. The build tree has the same layout
+# (bin/uuvmpc, share/uuvmpc/* as links into the source tree), so the binary finds its data the
+# same way in both: <its directory>/../share/uuvmpc (src/uuvmpc/app/data_dir.cpp).
 set(UUVMPC_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/uuvmpc)
 if(NOT CMAKE_INSTALL_BINDIR STREQUAL "bin" OR NOT CMAKE_INSTALL_DATADIR STREQUAL "share")
   message(WARNING "uuvmpc looks for its data in <bin>/../share/uuvmpc; with CMAKE_INSTALL_BINDIR="
@@ -39,7 +41,22 @@ endif()
 file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/${UUVMPC_INSTALL_DATADIR})
 foreach(data IN ITEMS vehicles scenarios)
   file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${data} ${PROJECT_BINARY_DIR}/${UUVMPC_INSTALL_DATADIR}/${data} SYMBOLIC)
+  install(DIRECTORY ${data}/ DESTINATION ${UUVMPC_INSTALL_DATADIR}/${data} FILES_MATCHING PATTERN "*.toml")
 endforeach()
+
+# The CMake package: find_package(uuvmpc CONFIG REQUIRED), then link uuvmpc::uuvmpc (every layer)
+# or single layers (uuvmpc::model, uuvmpc::qp, ...). Config, version file and exported targets go
+# to lib/cmake/uuvmpc.
+set(UUVMPC_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/uuvmpc)
+set(package_dir ${PROJECT_BINARY_DIR}/package-config)
+install(EXPORT uuvmpcTargets NAMESPACE uuvmpc:: DESTINATION ${UUVMPC_INSTALL_CMAKEDIR})
+configure_package_config_file(cmake/uuvmpcConfig.cmake.in ${package_dir}/uuvmpcConfig.cmake
+                              INSTALL_DESTINATION ${UUVMPC_INSTALL_CMAKEDIR}
+                              PATH_VARS UUVMPC_INSTALL_DATADIR)
+# 0.x: a minor version may break the API.
+write_basic_package_version_file(${package_dir}/uuvmpcConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${package_dir}/uuvmpcConfig.cmake ${package_dir}/uuvmpcConfigVersion.cmake
+        DESTINATION ${UUVMPC_INSTALL_CMAKEDIR})
 
 if(UUVMPC_BUILD_TESTS OR UUVMPC_BUILD_BENCH)
   add_subdirectory(tests/support)

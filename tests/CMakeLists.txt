@@ -28,3 +28,11 @@ uuvmpc_tests(sim DEPS uuvmpc::io)
 uuvmpc_tests(control DEPS uuvmpc::io)
 uuvmpc_tests(io DEPS uuvmpc::io)
 uuvmpc_tests(app DEPS uuvmpc::io)
+
+# The umbrella header <uuvmpc/uuvmpc.hpp> names every header of every library layer.
+get_property(layers GLOBAL PROPERTY UUVMPC_LAYERS)
+string(REPLACE ";" "," layers "${layers}")
+add_test(NAME install.umbrella_header
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DLAYERS=${layers}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install/umbrella_header.cmake)
+set_tests_properties(install.umbrella_header PROPERTIES LABELS install)

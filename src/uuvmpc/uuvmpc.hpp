@@ -1,0 +1,49 @@
+#pragma once
+// uuvmpc: every public header of the library, for programs that use it as a package:
+//   find_package(uuvmpc CONFIG REQUIRED)  +  target_link_libraries(app PRIVATE uuvmpc::uuvmpc)
+//   #include <uuvmpc/uuvmpc.hpp>
+//
+// A plain list, by layer from the bottom up: when a header is added to, moved between or removed
+// from the layers (src/uuvmpc/<layer>/, everything but app/), edit this list too. The test
+// install.umbrella_header checks that it names every header of every layer, and the installed
+// examples (examples/, test install.find_package_examples) compile it.
+
+// model: vehicle parameters, dynamics, kinematics, quasi-LPV form, ZOH
+#include "uuvmpc/model/types.hpp"
+#include "uuvmpc/model/vehicle.hpp"
+#include "uuvmpc/model/kinematics.hpp"
+#include "uuvmpc/model/dynamics.hpp"
+#include "uuvmpc/model/discretise.hpp"
+
+// qp: QP interface, Hildreth's procedure, dual active-set solver, QP text format
+#include "uuvmpc/qp/qp_types.hpp"
+#include "uuvmpc/qp/qp_solver.hpp"
+#include "uuvmpc/qp/hildreth.hpp"
+#include "uuvmpc/qp/active_set.hpp"
+#include "uuvmpc/qp/qp_problem.hpp"
+
+// analysis: step-response metrics, signal statistics
+#include "uuvmpc/analysis/checks.hpp"
+#include "uuvmpc/analysis/signal_stats.hpp"
+#include "uuvmpc/analysis/step_metrics.hpp"
+
+// control: controller interface, MPC, observer, DARE, PID, fuzzy PID, LQR
+#include "uuvmpc/control/controller.hpp"
+#include "uuvmpc/control/riccati.hpp"
+#include "uuvmpc/control/observer.hpp"
+#include "uuvmpc/control/mpc.hpp"
+#include "uuvmpc/control/pid.hpp"
+#include "uuvmpc/control/fuzzy_pid.hpp"
+#include "uuvmpc/control/lqr.hpp"
+
+// sim: plant, closed-loop runner
+#include "uuvmpc/sim/plant.hpp"
+#include "uuvmpc/sim/closed_loop.hpp"
+
+// io: TOML reading, vehicle and scenario files, experiments, output files, figures
+#include "uuvmpc/io/config_reader.hpp"
+#include "uuvmpc/io/vehicle_file.hpp"
+#include "uuvmpc/io/scenario_file.hpp"
+#include "uuvmpc/io/experiment.hpp"
+#include "uuvmpc/io/output_files.hpp"
+#include "uuvmpc/io/plots.hpp"
