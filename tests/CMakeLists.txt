@@ -29,6 +29,25 @@ uuvmpc_tests(control DEPS uuvmpc::io)
 uuvmpc_tests(io DEPS uuvmpc::io)
 uuvmpc_tests(app DEPS uuvmpc::io)
 
+# The installed package, as an outside project sees it: install this build into a temporary
+# prefix, then configure, build and run examples/ against it (find_package(uuvmpc CONFIG REQUIRED)
+# only). Uses the same generator, compiler, flags and compiler launcher as this build.
+string(TOUPPER "${CMAKE_BUILD_TYPE}" build_type)
+add_test(NAME install.find_package_examples
+         COMMAND ${CMAKE_COMMAND}
+                 -DBUILD_DIR=${PROJECT_BINARY_DIR}
+                 -DEXAMPLES_DIR=${PROJECT_SOURCE_DIR}/examples
+                 -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 "-DGENERATOR=${CMAKE_GENERATOR}"
+                 -DMAKE_PROGRAM=${CMAKE_MAKE_PROGRAM}
+                 -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+                 "-DCXX_COMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}"
+                 "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}"
+                 "-DCXX_FLAGS_CONFIG=${CMAKE_CXX_FLAGS_${build_type}}"
+                 -DBUILD_TYPE=${CMAKE_BUILD_TYPE}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install/find_package_examples.cmake)
+set_tests_properties(install.find_package_examples PROPERTIES LABELS install TIMEOUT 600)
+
 # The umbrella header <uuvmpc/uuvmpc.hpp> names every header of every library layer.
 get_property(layers GLOBAL PROPERTY UUVMPC_LAYERS)
 string(REPLACE ";" "," layers "${layers}")

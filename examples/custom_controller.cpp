@@ -1,0 +1,83 @@
+// A controller written outside the library: a PD on depth (heave thrust only), derived from
+// uuvmpc::Controller and run through the library's closed loop on the nonlinear plant.
+// Checks that it reaches a 1 m depth step within 2 cm in 120 s.
+//
+//   custom_controller [vehicle.toml]   (default: the installed vehicles/jiaolong.toml)
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <string>
+#include <string_view>
+
+#include <uuvmpc/uuvmpc.hpp>
+
+namespace {
+
+// Tz = kp (r - zeta) - kd zeta', the rate taken from the measurement (no kick on a reference
+// step), clipped to the thruster limits; the other DOFs get no thrust.
+class DepthPd final : public uuvmpc::Controller {
+ public:
+  DepthPd(double sample_time, double kp, double kd, const uuvmpc::ThrusterLimits& limits)
+      : ts_(sample_time), kp_(kp), kd_(kd), limits_(limits) {}
+
+  [[nodiscard]] double sample_time() const noexcept override { return ts_; }
+  [[nodiscard]] std::string_view name() const noexcept override { return "depth-pd"; }
+  void reset(const uuvmpc::Vec8& x0, const uuvmpc::Vec4&) override { last_depth_ = x0(uuvmpc::kZeta); }
+
+  [[nodiscard]] uuvmpc::StepResult step(const uuvmpc::Measurement& m, const uuvmpc::Vec4& reference) noexcept override {
+    uuvmpc::StepResult result;  // status kOk, command zero
+    const double depth = m.y(uuvmpc::kHeave);  // y = [xi eta zeta psi]
+    if (!std::isfinite(depth) || !reference.allFinite()) {
+      result.info.status = uuvmpc::StepStatus::kInvalidInput;
+      return result;
+    }
+    const double rate = (depth - last_depth_) / ts_;
+    last_depth_ = depth;
+    const double tz = kp_ * (reference(uuvmpc::kHeave) - depth) - kd_ * rate;
+    result.command(uuvmpc::kHeave) = std::clamp(tz, limits_.min(uuvmpc::kHeave), limits_.max(uuvmpc::kHeave));
+    return result;
+  }
+
+ private:
+  double ts_, kp_, kd_;
+  uuvmpc::ThrusterLimits limits_;
+  double last_depth_ = 0.0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) try {
+  const std::string vehicle_file =
+      argc > 1 ? argv[1] : std::string(UUVMPC_EXAMPLES_DATA_DIR) + "/vehicles/jiaolong.toml";
+  const uuvmpc::VehicleModel model(uuvmpc::io::load_vehicle(vehicle_file));
+
+  // Gains from the heave mass (rigid body + added mass): natural frequency 0.25 rad/s, damping 1.
+  const double heave_mass = model.mass_matrix()(uuvmpc::kHeave, uuvmpc::kHeave);
+  const double omega = 0.25;
+  DepthPd pd(0.5, heave_mass * omega * omega, 2.0 * omega * heave_mass, model.vehicle().thrusters);
+  const uuvmpc::Vec8 x0 = uuvmpc::Vec8::Zero();
+  pd.reset(x0, uuvmpc::Vec4::Zero());
+  uuvmpc::Plant plant(model, uuvmpc::PlantSettings{}, x0);
+
+  const double target = 1.0;  // m
+  uuvmpc::ReferenceSchedule reference;
+  reference.steps.push_back({0.0, uuvmpc::Vec4(0.0, 0.0, target, 0.0)});
+  const uuvmpc::ClosedLoopResult result = uuvmpc::run_closed_loop(plant, pd, reference, 120.0);
+
+  double max_depth = 0.0;
+  for (const uuvmpc::LoggedSample& s : result.samples) max_depth = std::max(max_depth, s.x(uuvmpc::kZeta));
+  const double depth = result.samples.back().x(uuvmpc::kZeta);
+  std::printf("controller:   %s (kp %.0f N/m, kd %.0f N s/m)\n", std::string(pd.name()).c_str(),
+              heave_mass * omega * omega, 2.0 * omega * heave_mass);
+  std::printf("final depth:  %.4f m at t = %.1f s (target %.2f m)\n", depth, result.samples.back().t, target);
+  std::printf("overshoot:    %.1f %%\n", 100.0 * std::max(0.0, max_depth - target) / target);
+  if (std::abs(depth - target) > 0.02) {
+    std::fprintf(stderr, "FAILED: final depth %.4f m is not within 2 cm of %.2f m\n", depth, target);
+    return 1;
+  }
+  return 0;
+} catch (const std::exception& e) {
+  std::fprintf(stderr, "error: %s\n", e.what());
+  return 2;
+}
