@@ -10,7 +10,7 @@ function(uuvmpc_tests layer)
   endif()
   add_executable(uuvmpc_${layer}_tests ${sources})
   target_include_directories(uuvmpc_${layer}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(uuvmpc_${layer}_tests PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main uuvmpc_warnings)
+  target_link_libraries(uuvmpc_${layer}_tests PRIVATE ${ARG_DEPS} uuvmpc_test_support GTest::gtest GTest::gtest_main uuvmpc_warnings)
   # Tests find the project's own data files (vehicles/, scenarios/) and the CLI through these.
   target_compile_definitions(uuvmpc_${layer}_tests PRIVATE
     UUVMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -32,3 +32,30 @@ uuvmpc_tests(sim DEPS uuvmpc::io)
 uuvmpc_tests(control DEPS uuvmpc::io)
 uuvmpc_tests(io DEPS uuvmpc::io)
 uuvmpc_tests(app DEPS uuvmpc::io)
+
+# The installed package, as an outside project sees it: install this build into a temporary
+# prefix, then configure, build and run examples/ against it (find_package(uuvmpc CONFIG REQUIRED)
+# only). Uses the same generator, compiler, flags and compiler launcher as this build.
+string(TOUPPER "${CMAKE_BUILD_TYPE}" build_type)
+add_test(NAME install.find_package_examples
+         COMMAND ${CMAKE_COMMAND}
+                 -DBUILD_DIR=${PROJECT_BINARY_DIR}
+                 -DEXAMPLES_DIR=${PROJECT_SOURCE_DIR}/examples
+                 -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 "-DGENERATOR=${CMAKE_GENERATOR}"
+                 -DMAKE_PROGRAM=${CMAKE_MAKE_PROGRAM}
+                 -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+                 "-DCXX_COMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}"
+                 "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}"
+                 "-DCXX_FLAGS_CONFIG=${CMAKE_CXX_FLAGS_${build_type}}"
+                 -DBUILD_TYPE=${CMAKE_BUILD_TYPE}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install/find_package_examples.cmake)
+set_tests_properties(install.find_package_examples PROPERTIES LABELS install TIMEOUT 600)
+
+# The umbrella header <uuvmpc/uuvmpc.hpp> names every header of every library layer.
+get_property(layers GLOBAL PROPERTY UUVMPC_LAYERS)
+string(REPLACE ";" "," layers "${layers}")
+add_test(NAME install.umbrella_header
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DLAYERS=${layers}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install/umbrella_header.cmake)
+set_tests_properties(install.umbrella_header PROPERTIES LABELS install)

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "uuvmpc/app/commands.hpp"
+#include "uuvmpc/app/data_dir.hpp"
 #include "uuvmpc/io/config_reader.hpp"
 #include "uuvmpc/io/plots.hpp"
 #include "uuvmpc/io/report.hpp"
@@ -106,20 +107,22 @@ void add_run_command(CLI::App& app) {
   });
 }
 
-std::filesystem::path scenario_dir() { return std::filesystem::path(UUVMPC_DATA_DIR) / "scenarios"; }
+std::filesystem::path scenario_dir() { return data_dir() / "scenarios"; }
 
 void add_paper_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "paper", "Reproduce the paper: depth, heading and hover with every controller, Tables 1-3 and a report");
   struct Options {
-    std::string out = "results/paper", scenarios = scenario_dir().string();
+    std::string out = "results/paper", scenarios;  // default: data_dir() / "scenarios", when the command runs
     bool no_plots = false;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("--out", o->out, "output directory")->capture_default_str();
-  cmd->add_option("--scenarios", o->scenarios, "folder with depth.toml, heading.toml, hover.toml")->capture_default_str();
+  cmd->add_option("--scenarios", o->scenarios, "folder with depth.toml, heading.toml, hover.toml "
+                  "(default: the data folder's scenarios/: $UUVMPC_DATA_DIR or <bin>/../share/uuvmpc)");
   cmd->add_flag("--no-plots", o->no_plots, "do not draw figures");
   cmd->callback([o] {
+    if (o->scenarios.empty()) o->scenarios = scenario_dir().string();
     std::vector<Scenario> scenarios;
     for (const PaperExperiment& e : paper_experiments()) {
       scenarios.push_back(io::load_scenario((fs::path(o->scenarios) / (e.scenario + ".toml")).string()));
