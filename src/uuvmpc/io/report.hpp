@@ -8,6 +8,7 @@
 
 #include "uuvmpc/io/output_files.hpp"
 #include "uuvmpc/study/experiment.hpp"
+#include "uuvmpc/study/paper.hpp"
 #include "uuvmpc/study/qp_study.hpp"
 
 namespace uuvmpc::io {
@@ -23,6 +24,13 @@ std::string format_metrics_table(const ExperimentResult& r);
 /// Human-readable output value in the table's units (deg for psi).
 double display_value(int output, double value);
 const char* display_unit(int output);
+
+/// report.md of `uuvmpc paper`: what was run, Tables 1-3, the metric definitions, and the
+/// figures that were drawn (base names) or, when there are none, `figures_note`.
+std::string paper_report_markdown(const PaperResults& paper, const std::vector<std::string>& figures,
+                                  const std::string& figures_note);
+/// results.json of `uuvmpc paper`: metrics.json of every run, by scenario and controller.
+nlohmann::json paper_results_json(const PaperResults& paper);
 
 /// qp-study.json: settings, manoeuvres, the exact reference's quality and one entry per
 /// configuration (with its figures on the QPs with an active constraint).

@@ -1,5 +1,7 @@
 #include "uuvmpc/study/paper.hpp"
 
+#include <stdexcept>
+
 #include <fmt/format.h>
 
 namespace uuvmpc {
@@ -38,6 +40,38 @@ std::string paper_table_markdown(const PaperExperiment& e, const std::vector<Exp
                      p.overshoot_pct, p.rise_s, p.settling_s, p.steady_state_error_pct);
   }
   return t;
+}
+
+std::string PaperResults::tables_markdown() const {
+  std::string t;
+  for (std::size_t e = 0; e < runs.size(); ++e) t += paper_table_markdown(paper_experiments()[e], runs[e]) + "\n";
+  return t;
+}
+
+std::size_t PaperResults::total_violations() const {
+  std::size_t n = 0;
+  for (const auto& experiment : runs) {
+    for (const ExperimentResult& r : experiment) n += r.total_violations();
+  }
+  return n;
+}
+
+PaperResults run_paper(std::vector<Scenario> scenarios, const ProgressFactory& progress) {
+  if (scenarios.size() != paper_experiments().size()) {
+    throw std::invalid_argument(fmt::format("the paper has {} experiments, got {} scenarios",
+                                            paper_experiments().size(), scenarios.size()));
+  }
+  PaperResults out;
+  out.scenarios = std::move(scenarios);
+  for (const Scenario& sc : out.scenarios) {
+    std::vector<ExperimentResult>& results = out.runs.emplace_back();
+    for (const std::string& c : kControllerNames) {
+      ClosedLoopOptions options;
+      if (progress) options.progress = progress(sc.name + " / " + c);
+      results.push_back(run_experiment(sc, c, options));
+    }
+  }
+  return out;
 }
 
 }  // namespace uuvmpc

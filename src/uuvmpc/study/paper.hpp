@@ -1,6 +1,7 @@
 #pragma once
 // The paper's three simulations (depth, heading, hovering: its Tables 1-3 and Figs. 3-5), the
 // values it publishes for its MPC, and the tables that put every controller beside them.
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -26,5 +27,22 @@ const std::vector<PaperExperiment>& paper_experiments();
 
 /// One experiment's Markdown table: each evaluated output of each result, then the paper's row.
 std::string paper_table_markdown(const PaperExperiment& experiment, const std::vector<ExperimentResult>& results);
+
+/// The paper's experiments run with every controller.
+struct PaperResults {
+  std::vector<Scenario> scenarios;                   ///< one per paper_experiments() entry
+  std::vector<std::vector<ExperimentResult>> runs;   ///< [experiment][controller], kControllerNames order
+  /// Tables 1-3 in Markdown, each followed by a blank line.
+  [[nodiscard]] std::string tables_markdown() const;
+  [[nodiscard]] std::size_t total_violations() const;
+};
+
+/// Gives the progress callback of one run from its label ("depth / mpc"); may return empty.
+using ProgressFactory = std::function<ProgressCallback(const std::string&)>;
+
+/// Runs every paper experiment (its scenario, in paper_experiments() order) with every
+/// controller. Throws std::invalid_argument when the number of scenarios is not that of the
+/// experiments, SettingError for settings a controller rejects.
+PaperResults run_paper(std::vector<Scenario> scenarios, const ProgressFactory& progress = {});
 
 }  // namespace uuvmpc
