@@ -7,6 +7,7 @@
 #include <regex>
 #include <string>
 
+#include "support/temp_files.hpp"
 #include "support/test_paths.hpp"
 #include "uuvmpc/io/config_reader.hpp"
 #include "uuvmpc/io/scenario_file.hpp"
@@ -17,21 +18,8 @@
 namespace uuvmpc {
 namespace {
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
-
-/// Writes `text` to a file of this test's own temporary folder (ctest runs tests in parallel).
-std::string write_temp(const std::string& name, const std::string& text) {
-  std::string id = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-  std::replace(id.begin(), id.end(), '/', '_');
-  const auto dir = std::filesystem::temp_directory_path() / ("uuvmpc-settings-" + id);
-  std::filesystem::create_directories(dir);
-  const std::string path = (dir / name).string();
-  std::ofstream(path) << text;
-  return path;
-}
+using test::read_file;
+using test::write_temp;
 
 /// A scenario: depth.toml with its vehicle path made absolute and `from` replaced by `to`.
 std::string scenario_with(const std::string& from, const std::string& to) {

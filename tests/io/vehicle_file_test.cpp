@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "support/test_names.hpp"
+#include "support/temp_files.hpp"
 #include "support/test_paths.hpp"
 #include "uuvmpc/io/config_reader.hpp"
 #include "uuvmpc/io/vehicle_file.hpp"
@@ -18,22 +19,8 @@
 namespace uuvmpc {
 namespace {
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
-
-// One folder per test: ctest runs the tests as parallel processes.
-std::string write_temp(const std::string& name, const std::string& text) {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  std::string id = std::string(info->test_suite_name()) + "." + info->name();
-  std::replace(id.begin(), id.end(), '/', '_');
-  const auto dir = std::filesystem::temp_directory_path() / "uuvmpc-io-test" / id;
-  std::filesystem::create_directories(dir);
-  const std::string path = (dir / name).string();
-  std::ofstream(path) << text;
-  return path;
-}
+using test::read_file;
+using test::write_temp;
 
 std::string jiaolong_text() { return read_file(test::source_path("vehicles/jiaolong.toml")); }
 

@@ -1,0 +1,31 @@
+#pragma once
+// Reading a file whole, and writing test inputs into a folder of the running test's own
+// (ctest runs the tests as parallel processes, so no two tests share a file).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+namespace uuvmpc::test {
+
+inline std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+/// Writes `text` to <tmp>/uuvmpc-io-test/<suite.test>/<name> and returns the path.
+inline std::string write_temp(const std::string& name, const std::string& text) {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string id = std::string(info->test_suite_name()) + "." + info->name();
+  std::replace(id.begin(), id.end(), '/', '_');
+  const auto dir = std::filesystem::temp_directory_path() / "uuvmpc-io-test" / id;
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / name).string();
+  std::ofstream(path) << text;
+  return path;
+}
+
+}  // namespace uuvmpc::test
