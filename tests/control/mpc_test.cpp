@@ -1,6 +1,10 @@
 // The MPC of the paper (control/mpc.hpp): prediction, eq. 14, constraints, closed loop, real time.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <memory>
+#include <vector>
+
 #include <Eigen/Dense>
 
 #include "support/test_paths.hpp"
@@ -208,7 +212,8 @@ TEST(Mpc, StepAllocatesNothing) {
     mpc.reset(Vec8::Zero(), Vec4::Zero());
     Measurement m;
     const Vec4 r(2.0, 1.0, 1.0, 0.2);
-    // Any allocation inside step() trips Eigen's assertion and aborts the test program.
+    const MpcController::State saved = mpc.state();
+    // Any allocation inside step() or restore() trips Eigen's assertion and aborts the test program.
     Eigen::internal::set_is_malloc_allowed(false);
     int unusable = 0, constrained = 0;
     for (int k = 0; k < 20; ++k) {  // constraints become active within these samples
@@ -217,7 +222,9 @@ TEST(Mpc, StepAllocatesNothing) {
       unusable += usable(res.info.status) ? 0 : 1;
       constrained += res.info.active_constraints > 0 ? 1 : 0;
     }
+    const bool restored = mpc.restore(saved);
     Eigen::internal::set_is_malloc_allowed(true);
+    EXPECT_TRUE(restored);
     EXPECT_EQ(unusable, 0);
     EXPECT_GT(constrained, 0);  // the constrained (and fallback) paths were exercised too
   }
@@ -234,6 +241,43 @@ TEST(Mpc, InvalidMeasurementHoldsTheLastCommand) {
   EXPECT_EQ(res.command, Vec4(10, 0, 0, 0));
   const StepResult res2 = mpc.step(Measurement{}, Vec4(0, 0, std::numeric_limits<double>::infinity(), 0));
   EXPECT_EQ(res2.info.status, StepStatus::kInvalidInput);
+}
+
+// A controller keeps its model alive: built from a temporary (it owns a copy) or from a shared
+// model (it shares it), it never holds a reference the caller could destroy.
+TEST(Mpc, OwnsOrSharesItsModel) {
+  MpcController from_temporary(VehicleModel(jiaolong()), kTs);
+  auto shared = std::make_shared<const VehicleModel>(jiaolong());
+  MpcController from_shared(shared, kTs);
+  EXPECT_EQ(shared.use_count(), 2);
+  EXPECT_EQ(&from_shared.model(), shared.get());
+  shared.reset();  // the caller lets go; the controller's model lives on
+  Measurement m;
+  m.y = Vec4(0.0, 0.0, 0.1, 0.0);
+  for (MpcController* c : {&from_temporary, &from_shared}) {
+    const StepResult r = c->step(m, Vec4(0.0, 0.0, 1.0, 0.0));
+    EXPECT_EQ(r.info.status, StepStatus::kOk);
+    EXPECT_GT(r.command[kHeave], 0.0);  // pushes down towards the deeper reference
+    EXPECT_EQ(c->model().vehicle().name, jiaolong().name);
+  }
+}
+
+// The run state is a value: saved, stepped on, restored, the controller repeats itself exactly.
+TEST(Mpc, RestoredStateRepeatsTheSameSteps) {
+  MpcController mpc(VehicleModel(jiaolong()), kTs);
+  Measurement m;
+  const Vec4 r(1.0, 0.5, 1.0, 0.2);
+  for (int k = 0; k < 5; ++k) (void)mpc.step(m, r);
+  const MpcController::State saved = mpc.state();
+  std::vector<Vec4> first, second;
+  for (int k = 0; k < 5; ++k) first.push_back(mpc.step(m, r).command);
+  ASSERT_TRUE(mpc.restore(saved));
+  for (int k = 0; k < 5; ++k) second.push_back(mpc.step(m, r).command);
+  EXPECT_EQ(first, second);
+  MpcSettings other;
+  other.Nc = 3;
+  MpcController smaller(VehicleModel(jiaolong()), kTs, other);
+  EXPECT_FALSE(smaller.restore(saved));  // a state of other sizes is refused
 }
 
 TEST(Mpc, BadSettingsAreRefusedByName) {
