@@ -160,7 +160,9 @@ TEST(RandomQp, HildrethAgreesWhenSolvedAndTheTextbookCapIsMeasured) {
     HildrethSolver textbook(p.H.rows(), p.A.rows(), HildrethSettings::textbook());
     if (textbook.solve(p.H, p.f, p.A, p.b) == QpStatus::kMaxIterations) {
       ++textbook_capped[family];
-      EXPECT_EQ(textbook.result().iterations, 38);
+      // 38 = the cap; fewer = the multipliers stalled at a point that violates A x <= b, which
+      // the verification in finish() no longer lets pass as `solved`.
+      EXPECT_LE(textbook.result().iterations, 38);
     } else {
       const double off = relative_distance(textbook.result().x, exact.result().x);
       textbook_worst[family] = std::max(textbook_worst[family], off);

@@ -39,10 +39,15 @@ ActiveSetSolver::ActiveSetSolver(Eigen::Index num_variables, Eigen::Index num_co
       work_(Eigen::VectorXd::Zero(num_variables)),
       column_(Eigen::VectorXd::Zero(num_variables)),
       row_norms_(Eigen::VectorXd::Zero(num_constraints)),
+      scale_(Eigen::VectorXd::Ones(num_constraints)),
+      As_(Eigen::MatrixXd::Zero(num_constraints, num_variables)),
+      bs_(Eigen::VectorXd::Zero(num_constraints)),
       Ax_(Eigen::VectorXd::Zero(num_constraints)),
       active_(Eigen::VectorXi::Zero(num_variables)),
       in_working_set_(Eigen::VectorXi::Zero(num_constraints)),
-      seed_(Eigen::VectorXi::Zero(num_constraints)) {}
+      seed_(Eigen::VectorXi::Zero(num_constraints)) {
+  verify_tolerance_ = std::max(1e-6, 10.0 * settings_.primal_tolerance);
+}
 
 bool ActiveSetSolver::set_warm_start(const Eigen::Ref<const Eigen::VectorXd>& lambda) noexcept {
   if (lambda.size() != m_ || !lambda.allFinite()) return false;
@@ -179,20 +184,23 @@ QpStatus ActiveSetSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
   in_working_set_.setZero();
   active_count_ = 0;
   result_.lambda.setZero();
-  if (m_ > 0) row_norms_ = A.rowwise().norm();
+  // The iteration works on equilibrated rows (As, bs); u is in their units and lambda_i =
+  // scale_i u_j. For ordinary rows scale = 1 exactly.
+  if (m_ > 0) equilibrate_rows(A, b, scale_, As_, bs_, row_norms_);
+  const bool equilibrated = m_ > 0 && (scale_.array() != 1.0).any();
 
   auto finish_with = [&](QpStatus status, int iterations) noexcept {
     result_.lambda.setZero();
     for (Eigen::Index j = 0; j < active_count_; ++j) {
-      result_.lambda(active_(j)) = std::max(0.0, u_(j));
+      result_.lambda(active_(j)) = std::max(0.0, u_(j)) * scale_(active_(j));
     }
     return finish(status, iterations, H, f, A, b);
   };
 
   // 0^T x <= b_i < 0 cannot hold for any x.
   for (Eigen::Index i = 0; i < m_; ++i) {
-    if (row_norms_(i) == 0.0 && b(i) < 0.0) {
-      solve_on_working_set(f, b);
+    if (row_norms_(i) == 0.0 && bs_(i) < 0.0) {
+      solve_on_working_set(f, bs_);
       return finish_with(QpStatus::kInfeasible, 0);
     }
   }
@@ -201,18 +209,18 @@ QpStatus ActiveSetSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
   for (Eigen::Index k = 0; k < seed_count_ && active_count_ < n_; ++k) {
     const Eigen::Index i = seed_(k);
     if (row_norms_(i) == 0.0 || in_working_set_(i) != 0) continue;
-    compute_d(A, i);
+    compute_d(As_, i);
     if (dependent_on_working_set()) continue;
     add_constraint(i, 0.0);
   }
   int iterations = 0;
-  solve_on_working_set(f, b);
+  solve_on_working_set(f, bs_);
   while (active_count_ > 0) {
     Eigen::Index k = 0;
     if (u_.head(active_count_).minCoeff(&k) >= 0.0) break;
     drop_constraint(k);
     ++iterations;
-    solve_on_working_set(f, b);
+    solve_on_working_set(f, bs_);
   }
 
   Eigen::VectorXd& x = result_.x;
@@ -221,11 +229,11 @@ QpStatus ActiveSetSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
     const double x_inf = x.lpNorm<Eigen::Infinity>();
     Eigen::Index p = -1;
     double worst = 0.0;
-    if (m_ > 0) Ax_.noalias() = A * x;  // one gemv instead of m strided row products
+    if (m_ > 0) Ax_.noalias() = As_ * x;  // one gemv instead of m strided row products
     for (Eigen::Index i = 0; i < m_; ++i) {
       if (in_working_set_(i) != 0 || row_norms_(i) == 0.0) continue;
-      const double violation = Ax_(i) - b(i);
-      if (violation > feasibility_threshold(row_norms_(i), b(i), x_inf,
+      const double violation = Ax_(i) - bs_(i);
+      if (violation > feasibility_threshold(row_norms_(i), bs_(i), x_inf,
                                             settings_.primal_tolerance)) {
         const double score = violation / row_norms_(i);
         if (score > worst) {
@@ -234,7 +242,13 @@ QpStatus ActiveSetSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
         }
       }
     }
-    if (p < 0) return finish_with(QpStatus::kSolved, iterations);
+    if (p < 0) {
+      // x accumulated by steps loses the digits of tiny b_i of an equilibrated row (x = x0 + t z
+      // cancels); recompute it from the working set, x = J R^{-T}(-b_W) - J2 J2^T f, which uses
+      // b_W directly. Only then: ordinary QPs keep their bit-identical answers.
+      if (equilibrated) solve_on_working_set(f, bs_);
+      return finish_with(QpStatus::kSolved, iterations);
+    }
 
     // Step 2: move towards satisfying p until it is added to the working set.
     double u_p = 0.0;
@@ -242,7 +256,7 @@ QpStatus ActiveSetSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
       if (iterations >= max_iterations) return finish_with(QpStatus::kMaxIterations, iterations);
       ++iterations;
       const Eigen::Index q = active_count_;
-      compute_d(A, p);
+      compute_d(As_, p);
       z_.noalias() = J_.rightCols(n_ - q) * d_.tail(n_ - q);
       auto r = r_.head(q);
       r = d_.head(q);
@@ -273,7 +287,7 @@ QpStatus ActiveSetSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
       }
 
       const double zn = d_.tail(n_ - q).squaredNorm();  // z^T n_p = ||d2||^2 > 0
-      const double slack = b(p) - A.row(p).dot(x);     // s_p(x) < 0
+      const double slack = bs_(p) - As_.row(p).dot(x);     // s_p(x) < 0
       const double t_full = std::max(0.0, -slack / zn);
       const double t = std::min(t_partial, t_full);
       x.noalias() += t * z_;

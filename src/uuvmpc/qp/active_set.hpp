@@ -90,6 +90,7 @@ class ActiveSetSolver final : public QpSolver {
   void set_settings(const ActiveSetSettings& settings) {
     settings.validate();
     settings_ = settings;
+    verify_tolerance_ = std::max(1e-6, 10.0 * settings.primal_tolerance);
   }
 
  private:
@@ -114,7 +115,10 @@ class ActiveSetSolver final : public QpSolver {
   Eigen::VectorXd u_;          // n, multipliers of the working set, in working-set order
   Eigen::VectorXd work_;       // n
   Eigen::VectorXd column_;     // n, scratch of the Givens column rotations
-  Eigen::VectorXd row_norms_;  // m
+  Eigen::VectorXd row_norms_;  // m, ||As_i||
+  Eigen::VectorXd scale_;      // m, row equilibration (1 for ordinary rows)
+  Eigen::MatrixXd As_;         // m x n, diag(scale) A: the rows the iteration works on
+  Eigen::VectorXd bs_;         // m, diag(scale) b
   Eigen::VectorXd Ax_;         // m
   Eigen::VectorXi active_;     // n, working-set row indices
   Eigen::VectorXi in_working_set_;  // m, 1 when the row is in W

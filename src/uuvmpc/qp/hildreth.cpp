@@ -20,8 +20,13 @@ HildrethSolver::HildrethSolver(Eigen::Index num_variables, Eigen::Index num_cons
       d_(Eigen::VectorXd::Zero(num_constraints)),
       g_(Eigen::VectorXd::Zero(num_constraints)),
       row_norms_(Eigen::VectorXd::Zero(num_constraints)),
+      scale_(Eigen::VectorXd::Ones(num_constraints)),
+      As_(Eigen::MatrixXd::Zero(num_constraints, num_variables)),
+      bs_(Eigen::VectorXd::Zero(num_constraints)),
       warm_lambda_(Eigen::VectorXd::Zero(num_constraints)),
-      Hx_(Eigen::VectorXd::Zero(num_variables)) {}
+      Hx_(Eigen::VectorXd::Zero(num_variables)) {
+  verify_tolerance_ = std::max(1e-6, 10.0 * settings_.primal_tolerance);
+}
 
 bool HildrethSolver::set_warm_start(const Eigen::Ref<const Eigen::VectorXd>& lambda) noexcept {
   if (lambda.size() != m_ || !lambda.allFinite()) return false;
@@ -78,6 +83,12 @@ QpStatus HildrethSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
   }
   has_warm_start_ = false;
   previous_valid_ = true;
+  // The sweeps work on equilibrated rows (As, bs) and multipliers lambda_s = lambda / scale;
+  // for ordinary rows scale = 1 exactly.
+  if (m_ > 0) {
+    equilibrate_rows(A, b, scale_, As_, bs_, row_norms_);
+    result_.lambda.array() /= scale_.array();
+  }
 
   // 1. Unconstrained optimum.
   x0_ = f;
@@ -87,16 +98,15 @@ QpStatus HildrethSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
   if (m_ == 0) {
     return finish(QpStatus::kSolved, 0, H, f, A, b);
   }
-  row_norms_ = A.rowwise().norm();
-  d_ = b;
-  d_.noalias() -= A * x0_;  // d = b - A x0 = slack of x0
+  d_ = bs_;
+  d_.noalias() -= As_ * x0_;  // d = b - A x0 = slack of x0
 
   // Zero rows: 0 <= b_i is always true or never; either way they take no multiplier.
   bool zero_row_infeasible = false;
   for (Eigen::Index i = 0; i < m_; ++i) {
     if (row_norms_(i) == 0.0) {
       result_.lambda(i) = 0.0;
-      if (b(i) < 0.0) zero_row_infeasible = true;
+      if (bs_(i) < 0.0) zero_row_infeasible = true;
     }
   }
   if (zero_row_infeasible) {
@@ -107,7 +117,7 @@ QpStatus HildrethSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
   const double x0_inf = x0_.lpNorm<Eigen::Infinity>();
   bool x0_feasible = true;
   for (Eigen::Index i = 0; i < m_ && x0_feasible; ++i) {
-    x0_feasible = -d_(i) <= feasibility_threshold(row_norms_(i), b(i), x0_inf,
+    x0_feasible = -d_(i) <= feasibility_threshold(row_norms_(i), bs_(i), x0_inf,
                                                   settings_.primal_tolerance);
   }
   if (x0_feasible) {
@@ -116,13 +126,14 @@ QpStatus HildrethSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
   }
 
   // 2. Dual data.
-  Hinv_At_ = A.transpose();
+  Hinv_At_ = As_.transpose();
   cholesky_.solveInPlace(Hinv_At_);
-  P_.noalias() = A * Hinv_At_;
+  P_.noalias() = As_ * Hinv_At_;
   refresh_dual_gradient();
 
   const bool kkt_rule = settings_.stop_rule == HildrethStopRule::kKkt;
-  if (kkt_rule && kkt_satisfied(H, f, b)) {  // a warm start may already be optimal
+  if (kkt_rule && kkt_satisfied(H, f, bs_)) {  // a warm start may already be optimal
+    result_.lambda.array() *= scale_.array();
     return finish(QpStatus::kSolved, 0, H, f, A, b);
   }
 
@@ -142,15 +153,16 @@ QpStatus HildrethSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
       if (delta != 0.0) {
         lambda(i) = updated;
         g_.noalias() += delta * P_.col(i);  // P symmetric: column i is row i
-        change_squared += delta * delta;
+        const double delta_original = delta * scale_(i);  // the rule is in the caller's units
+        change_squared += delta_original * delta_original;
       }
     }
     if (kkt_rule) {
       // Cheap test on the running g first; confirm on a freshly computed one.
-      converged = kkt_satisfied(H, f, b);
+      converged = kkt_satisfied(H, f, bs_);
       if (converged) {
         refresh_dual_gradient();
-        converged = kkt_satisfied(H, f, b);
+        converged = kkt_satisfied(H, f, bs_);
       }
     } else {
       converged = change_squared < settings_.multiplier_tolerance;
@@ -159,6 +171,7 @@ QpStatus HildrethSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
 
   // 3. Primal answer of the final multipliers.
   update_primal();
+  result_.lambda.array() *= scale_.array();
   return finish(converged ? QpStatus::kSolved : QpStatus::kMaxIterations, sweep, H, f, A, b);
 }
 

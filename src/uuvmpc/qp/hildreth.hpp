@@ -99,6 +99,7 @@ class HildrethSolver final : public QpSolver {
   void set_settings(const HildrethSettings& settings) {
     settings.validate();
     settings_ = settings;
+    verify_tolerance_ = std::max(1e-6, 10.0 * settings.primal_tolerance);
   }
 
  private:
@@ -117,7 +118,10 @@ class HildrethSolver final : public QpSolver {
   Eigen::MatrixXd P_;                     // m x m, A H^{-1} A^T
   Eigen::VectorXd d_;                     // m, b - A x0
   Eigen::VectorXd g_;                     // m, d + P lambda = b - A x(lambda)
-  Eigen::VectorXd row_norms_;             // m, ||a_i||_2
+  Eigen::VectorXd row_norms_;             // m, ||As_i||_2
+  Eigen::VectorXd scale_;                 // m, row equilibration (1 for ordinary rows)
+  Eigen::MatrixXd As_;                    // m x n, diag(scale) A: the rows the sweeps work on
+  Eigen::VectorXd bs_;                    // m, diag(scale) b
   Eigen::VectorXd warm_lambda_;           // m, pending warm start
   Eigen::VectorXd Hx_;                    // n
   bool has_warm_start_ = false;

@@ -51,20 +51,41 @@ QpStatus QpSolver::finish(QpStatus status, int iterations,
   double violation = 0.0;
   double complementarity = 0.0;
   int active = 0;
+  bool finite = x.allFinite() && lambda.allFinite();
+  bool feasible = true;
+  bool residuals_finite = true;
   if (m_ > 0) {
     residual_.noalias() = A * x;
     residual_ -= b;
+    const double x_inf = x.lpNorm<Eigen::Infinity>();
     for (Eigen::Index i = 0; i < m_; ++i) {
-      violation = std::max(violation, residual_(i));
-      complementarity = std::max(complementarity, lambda(i) * std::abs(residual_(i)));
+      const double r = residual_(i);
+      const double c = lambda(i) * std::abs(r);
+      if (!std::isfinite(r)) residuals_finite = false;
+      if (!std::isfinite(r) || !std::isfinite(c)) finite = false;
+      violation = std::max(violation, r);
+      complementarity = std::max(complementarity, c);
       if (lambda(i) > 0.0) ++active;
+      // NaN-aware: !(r <= threshold) is true for a NaN residual.
+      if (r > 0.0 && feasible &&
+          !(r <= feasibility_threshold(stable_row_norm(A, i), b(i), x_inf, verify_tolerance_))) {
+        feasible = false;
+      }
     }
   }
-  result_.max_violation = violation;
-  result_.complementarity = complementarity;
+  const double nan = std::nan("");
+  result_.max_violation = residuals_finite ? violation : nan;  // std::max would drop a NaN
+  result_.complementarity = finite ? complementarity : nan;
   result_.active_constraints = active;
-  result_.status = status;
+  if (!std::isfinite(result_.objective) || !std::isfinite(result_.kkt_residual)) finite = false;
   result_.defect = QpDefect::kNone;
+  if (status == QpStatus::kSolved && !finite) {
+    status = QpStatus::kInvalid;
+    result_.defect = QpDefect::kNumericalFailure;
+  } else if (status == QpStatus::kSolved && !feasible) {
+    status = QpStatus::kMaxIterations;
+  }
+  result_.status = status;
   result_.iterations = iterations;
   return status;
 }

@@ -45,6 +45,8 @@ class QpSolver {
 
   /// Fills the measured fields of result_ (objective, violation, residuals, active count) from
   /// result_.x and result_.lambda, sets status and iterations, and returns the status.
+  /// A kSolved is verified first (see qp_types.hpp): a non-finite answer becomes kInvalid /
+  /// kNumericalFailure, a violation beyond verify_tolerance_ becomes kMaxIterations.
   QpStatus finish(QpStatus status, int iterations, const Eigen::Ref<const Eigen::MatrixXd>& H,
                   const Eigen::Ref<const Eigen::VectorXd>& f,
                   const Eigen::Ref<const Eigen::MatrixXd>& A,
@@ -53,6 +55,7 @@ class QpSolver {
   Eigen::Index n_;
   Eigen::Index m_;
   QpResult result_;
+  double verify_tolerance_ = 1e-6;  ///< relative tolerance of finish()'s feasibility check
 
  private:
   Eigen::VectorXd Hx_;        // n

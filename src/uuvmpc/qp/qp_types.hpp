@@ -25,8 +25,15 @@ enum class QpStatus {
   kSolved,         ///< converged: KKT conditions hold to the solver's tolerances
   kMaxIterations,  ///< iteration / sweep cap hit; x is the last iterate (may violate A x <= b)
   kInfeasible,     ///< proven infeasible (the active-set solver; Hildreth only for 0^T x <= b < 0)
-  kInvalid,        ///< the data were rejected before solving (see QpDefect); x is meaningless
+  kInvalid,        ///< the data were rejected before solving (see QpDefect), or the answer was
+                   ///< not finite (QpDefect::kNumericalFailure); x is meaningless
 };
+// Verification (QpSolver::finish): a solve that would end in kSolved is checked once more on the
+// caller's A and b. If x, lambda, the objective or a residual is not finite the status becomes
+// kInvalid with QpDefect::kNumericalFailure; if some row violates A x <= b beyond
+// feasibility_threshold(||a_i||, b_i, ||x||_inf, max(1e-6, 10 primal_tolerance)) it becomes
+// kMaxIterations ("x is an iterate, not the optimum"). So kSolved is never reported with a NaN
+// or with a violation.
 
 /// Exactly "solved", "max_iterations", "infeasible", "invalid".
 const char* to_string(QpStatus status) noexcept;
@@ -38,9 +45,11 @@ enum class QpDefect {
   kNonFinite,             ///< a NaN or an infinity in H, f, A or b
   kNotSymmetric,          ///< |H_ij - H_ji| > 1e-10 max|H|
   kNotPositiveDefinite,   ///< Cholesky failed, or a pivot L_kk^2 < 1e-14 max H_ii (numerically singular)
+  kNumericalFailure,      ///< the data were accepted but the answer is not finite (overflow, NaN)
 };
 
-/// "none", "size_mismatch", "non_finite", "not_symmetric", "not_positive_definite".
+/// "none", "size_mismatch", "non_finite", "not_symmetric", "not_positive_definite",
+/// "numerical_failure".
 const char* to_string(QpDefect defect) noexcept;
 
 /// The answer of one solve. All vectors are sized at solver construction and never reallocated.
@@ -69,9 +78,29 @@ QpDefect validate_problem(const Eigen::Ref<const Eigen::MatrixXd>& H,
 /// Threshold under which a residual (A x - b)_i counts as satisfied. It is relative to the size
 /// of the terms that make up the row, so scaling a row (a_i, b_i) by any factor does not change
 /// the decision:  (A x - b)_i <= tol * (||a_i||_2 (1 + ||x||_inf) + |b_i|).
+/// The sum is formed as before; only if it overflows (rows near 1e308) is the tolerance applied
+/// to each term first, so that the threshold stays finite.
 inline double feasibility_threshold(double row_norm, double b_i, double x_inf_norm,
                                     double tolerance) noexcept {
-  return tolerance * (row_norm * (1.0 + x_inf_norm) + (b_i < 0.0 ? -b_i : b_i));
+  const double abs_b = b_i < 0.0 ? -b_i : b_i;
+  const double t = tolerance * (row_norm * (1.0 + x_inf_norm) + abs_b);
+  if (t <= 1.7e308) return t;
+  return (tolerance * row_norm) * (1.0 + x_inf_norm) + tolerance * abs_b;
 }
+
+/// ||a_i||_2 of row i of A without overflow or underflow: the plain norm when it lies in
+/// [1e-150, 1e150], else s ||a_i / s|| with s = max_j |a_ij|.
+double stable_row_norm(const Eigen::Ref<const Eigen::MatrixXd>& A, Eigen::Index i) noexcept;
+
+/// Row equilibration for extreme rows. For each row, scale_i = 1 when 1e-8 <= ||a_i|| <= 1e8
+/// (and for zero rows), otherwise the power of two 2^-e that brings ||a_i|| into [1, 2). Writes
+/// As = diag(scale) A, bs = diag(scale) b and norms_i = ||As_i|| (norms computed as
+/// A.rowwise().norm() for the unscaled rows). Powers of two are exact, so ordinary rows are
+/// copied bit for bit and the solvers' results on them do not change. All outputs must already
+/// have their sizes (m, m x n); nothing is allocated.
+void equilibrate_rows(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                      const Eigen::Ref<const Eigen::VectorXd>& b, Eigen::Ref<Eigen::VectorXd> scale,
+                      Eigen::Ref<Eigen::MatrixXd> As, Eigen::Ref<Eigen::VectorXd> bs,
+                      Eigen::Ref<Eigen::VectorXd> norms) noexcept;
 
 }  // namespace uuvmpc::qp
