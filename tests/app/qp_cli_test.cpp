@@ -83,6 +83,19 @@ TEST(QpCli, ContradictoryConstraints) {
   EXPECT_GT(j["max_violation"].get<double>(), 0.0);
 }
 
+// The data are valid but the answer overflows: the status says so (never "solved"), exit 0 like
+// any other honest answer, and NaN/inf print as null.
+TEST(QpCli, OverflowingAnswerIsReportedAsNumericalFailure) {
+  const std::string file = write_file("overflow_answer.json", R"({"H": [[1e-300]], "f": [1e300]})");
+  for (const char* solver : {"hildreth", "active-set"}) {
+    const CliRun r = run("qp " + file + " --solver " + solver);
+    ASSERT_EQ(r.status, 0) << r.out;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["status"], "invalid") << solver;
+    EXPECT_EQ(j["defect"], "numerical_failure") << solver;
+  }
+}
+
 struct BadFile {
   const char* name;
   const char* text;      // nullptr: the file does not exist
@@ -116,7 +129,32 @@ INSTANTIATE_TEST_SUITE_P(
                       BadFile{"a_b.json", R"({"H": [[1]], "f": [0], "A": [[1], [2]], "b": [1]})",
                               "has 2 rows but 'b' has 1"},
                       BadFile{"not_pd.json", R"({"H": [[1, 0], [0, -1]], "f": [0, 0]})", "not_positive_definite"},
-                      BadFile{"unknown.json", R"({"H": [[1]], "f": [0], "c": 1})", "unknown key 'c'"}),
+                      BadFile{"unknown.json", R"({"H": [[1]], "f": [0], "c": 1})", "unknown key 'c'"},
+                      // The input edge: every malformed input is exit 2 with one line naming
+                      // the file and, when known, the field.
+                      BadFile{"overflow.json", R"({"H": [[-1e400]], "f": [0]})",
+                              "number out of range (in key 'H'): number overflow parsing '-1e400'"},
+                      BadFile{"overflow_b.json", R"({"H": [[1]], "f": [0], "A": [[1]], "b": [1e999]})",
+                              "number out of range (in key 'b')"},
+                      BadFile{"duplicate.json", R"({"H": [[1]], "H": [[2]], "f": [0]})", "key 'H': given twice"},
+                      BadFile{"duplicate_f.json", R"({"f": [0], "H": [[1]], "f": [1]})", "key 'f': given twice"},
+                      BadFile{"type_h_string.json", R"({"H": "identity", "f": [0]})",
+                              "key 'H': must be an array of rows"},
+                      BadFile{"type_f_bool.json", R"({"H": [[1]], "f": [true]})", "key 'f[0]': must be a number"},
+                      BadFile{"type_h_null.json", R"({"H": [[null]], "f": [0]})", "key 'H[0][0]': must be a number"},
+                      BadFile{"type_top_array.json", R"([1, 2])", "must hold a JSON object"},
+                      BadFile{"nan.json", R"({"H": [[1]], "f": [NaN]})", "(in key 'f')"},
+                      BadFile{"inf.json", R"({"H": [[Infinity]], "f": [0]})", "(in key 'H')"},
+                      BadFile{"size_h_f.json", R"({"H": [[1, 0], [0, 1]], "f": [0, 0, 0]})",
+                              "key 'H': row 0 must be an array of 3 numbers"},
+                      BadFile{"size_h_rows.json", R"({"H": [[1, 0]], "f": [0, 0]})", "key 'H': must be 2 x 2"},
+                      BadFile{"size_a_cols.json", R"({"H": [[1]], "f": [0], "A": [[1, 2]], "b": [1]})",
+                              "key 'A': row 0 must be an array of 1 numbers"},
+                      BadFile{"size_f_empty.json", R"({"H": [], "f": []})", "key 'f': must have at least one element"},
+                      BadFile{"empty.json", "", "empty file"},
+                      BadFile{"blank.json", "  \n\t \n", "empty file"},
+                      BadFile{"binary.json", "\x89PNG\r\n\x1a\n\xff\xfe\x01\x02", "JSON syntax error at byte 1"},
+                      BadFile{"binary_in_value.json", "{\"H\": [[1]], \"f\": [\x01\xff]}", "(in key 'f')"}),
     [](const ::testing::TestParamInfo<BadFile>& p) {
       std::string s = p.param.name;
       return s.substr(0, s.find('.'));

@@ -1,7 +1,12 @@
 // `uuvmpc qp FILE.json`: solve one QP  min 1/2 x'Hx + f'x  s.t.  Ax <= b  with either solver.
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <memory>
+#include <set>
+#include <string_view>
+#include <string>
+#include <vector>
 
 #include <fmt/core.h>
 
@@ -46,6 +51,55 @@ Eigen::VectorXd read_vector(const nlohmann::json& j, const std::string& file, co
   return v;
 }
 
+/// One printable line: control bytes (a binary file's, say) become '?'.
+std::string printable(std::string_view text) {
+  std::string out;
+  for (const char c : text) out += (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) ? '?' : c;
+  return out;
+}
+
+/// Parses the whole file. Every failure is a UsageError naming the file, and the field when the
+/// parser had reached one: empty file, syntax error (NaN and Infinity are not JSON), a number
+/// out of the range of double (nlohmann's out_of_range.406), a key given twice in one object.
+nlohmann::json parse_qp_json(const std::string& file, const std::string& text) {
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos) {
+    throw UsageError(fmt::format("{}: empty file (expected a JSON object with keys H, f, A, b)", file));
+  }
+  std::vector<std::set<std::string>> keys;  // keys seen in each open object
+  std::string field;                        // the last key read: where the parser is
+  const auto where = [&] { return field.empty() ? std::string() : fmt::format(" (in key '{}')", printable(field)); };
+  const nlohmann::json::parser_callback_t track = [&](int, nlohmann::json::parse_event_t event,
+                                                      nlohmann::json& parsed) {
+    switch (event) {
+      case nlohmann::json::parse_event_t::object_start: keys.emplace_back(); break;
+      case nlohmann::json::parse_event_t::object_end:
+        if (!keys.empty()) keys.pop_back();
+        break;
+      case nlohmann::json::parse_event_t::key: {
+        field = parsed.get<std::string>();
+        if (!keys.empty() && !keys.back().insert(field).second) {
+          throw UsageError(fmt::format("{}: key '{}': given twice", file, printable(field)));
+        }
+        break;
+      }
+      default: break;
+    }
+    return true;
+  };
+  try {
+    return nlohmann::json::parse(text, track);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw UsageError(fmt::format("{}: JSON syntax error at byte {}{}", file, e.byte, where()));
+  } catch (const nlohmann::json::out_of_range& e) {
+    // "[json.exception.out_of_range.406] number overflow parsing '-1e400'"
+    std::string what = e.what();
+    if (const auto bracket = what.find("] "); bracket != std::string::npos) what.erase(0, bracket + 2);
+    throw UsageError(fmt::format("{}: number out of range{}: {}", file, where(), printable(what)));
+  } catch (const nlohmann::json::exception& e) {
+    throw UsageError(fmt::format("{}: invalid JSON{}: {}", file, where(), printable(e.what())));
+  }
+}
+
 }  // namespace
 
 void add_qp_command(CLI::App& app) {
@@ -64,14 +118,11 @@ void add_qp_command(CLI::App& app) {
   cmd->add_option("--max-sweeps", o->max_sweeps, "Hildreth's sweep cap (default 500; textbook 38)");
   cmd->add_flag("--textbook", o->textbook, "Hildreth exactly as Wang's textbook: 38 sweeps, stop on small change of lambda");
   cmd->callback([o] {
-    std::ifstream in(o->file);
+    std::ifstream in(o->file, std::ios::binary);
     if (!in) throw UsageError(fmt::format("{}: no such file", o->file));
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(in);
-    } catch (const nlohmann::json::parse_error& e) {
-      throw UsageError(fmt::format("{}: JSON syntax error at byte {}", o->file, e.byte));
-    }
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (in.bad()) throw UsageError(fmt::format("{}: cannot be read", o->file));
+    const nlohmann::json j = parse_qp_json(o->file, text);
     if (!j.is_object()) throw UsageError(fmt::format("{}: must hold a JSON object with keys H, f, A, b", o->file));
     for (const auto& [key, value] : j.items()) {
       if (key != "H" && key != "f" && key != "A" && key != "b") {
@@ -80,17 +131,17 @@ void add_qp_command(CLI::App& app) {
     }
     if (!j.contains("f")) throw UsageError(fmt::format("{}: key 'f' is required", o->file));
     if (!j.contains("H")) throw UsageError(fmt::format("{}: key 'H' is required", o->file));
-    const Eigen::VectorXd f = read_vector(j["f"], o->file, "f");
+    const Eigen::VectorXd f = read_vector(j.at("f"), o->file, "f");
     const Eigen::Index n = f.size();
     if (n == 0) throw UsageError(fmt::format("{}: key 'f': must have at least one element", o->file));
-    const Eigen::MatrixXd H = read_matrix(j["H"], o->file, "H", n);
+    const Eigen::MatrixXd H = read_matrix(j.at("H"), o->file, "H", n);
     if (H.rows() != n) throw UsageError(fmt::format("{}: key 'H': must be {} x {} to match f", o->file, n, n));
     if (j.contains("A") != j.contains("b")) throw UsageError(fmt::format("{}: keys 'A' and 'b' go together", o->file));
     Eigen::MatrixXd A(0, n);
     Eigen::VectorXd b(0);
     if (j.contains("A")) {
-      b = read_vector(j["b"], o->file, "b");
-      A = read_matrix(j["A"], o->file, "A", n);
+      b = read_vector(j.at("b"), o->file, "b");
+      A = read_matrix(j.at("A"), o->file, "A", n);
       if (A.rows() != b.size()) {
         throw UsageError(fmt::format("{}: key 'A': has {} rows but 'b' has {} elements", o->file, A.rows(), b.size()));
       }
@@ -106,13 +157,14 @@ void add_qp_command(CLI::App& app) {
     }
     const qp::QpStatus st = solver->solve(H, f, A, b);
     const qp::QpResult& r = solver->result();
-    if (st == qp::QpStatus::kInvalid) {
+    if (st == qp::QpStatus::kInvalid && r.defect != qp::QpDefect::kNumericalFailure) {
       throw UsageError(fmt::format("{}: key 'H': {} (H must be symmetric positive definite)", o->file,
                                    qp::to_string(r.defect)));
     }
     nlohmann::json out;
     out["solver"] = solver->name();
     out["status"] = qp::to_string(st);
+    if (st == qp::QpStatus::kInvalid) out["defect"] = qp::to_string(r.defect);  // numerical_failure
     out["x"] = std::vector<double>(r.x.data(), r.x.data() + r.x.size());
     out["lambda"] = std::vector<double>(r.lambda.data(), r.lambda.data() + r.lambda.size());
     out["iterations"] = r.iterations;

@@ -46,7 +46,12 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "uuvmpc: error: {}\n", e.what());
     return 2;
   } catch (const std::exception& e) {
-    fmt::print(stderr, "uuvmpc: failed: {}\n", e.what());
+    // Every error of the user's input is one of the types above (exit 2); anything else is a
+    // bug of uuvmpc, and says so.
+    fmt::print(stderr, "uuvmpc: internal error: {} (a bug; please report it)\n", e.what());
+    return 1;
+  } catch (...) {
+    fmt::print(stderr, "uuvmpc: internal error: unknown exception (a bug; please report it)\n");
     return 1;
   }
   return 0;
