@@ -42,6 +42,7 @@ struct StepInfo {
   int active_constraints = 0;   ///< constraints active at the applied answer
   double solve_time_s = 0.0;    ///< wall time of the optimisation inside step(), s
   double qp_max_violation = 0.0;///< largest constraint violation of the QP answer (>= 0)
+  bool qp_verified = false;     ///< the applied QP answer was checked: finite and feasible (MPC)
 };
 
 struct [[nodiscard]] StepResult {

@@ -139,12 +139,16 @@ void MpcController::build_qp(const Eigen::Ref<const Eigen::VectorXd>& xa, const 
   }
 }
 
-bool MpcController::verified_optimal(const qp::QpResult& r) const noexcept {
-  // Hildreth's x(lambda) is stationary and lambda >= 0 by construction; what remains of the KKT
-  // conditions is primal feasibility and complementarity. Tolerances: thrust in N (1e-6 of the
-  // largest bound) and cost units (1e-9 of the cost scale).
+bool MpcController::verified_optimal(const qp::QpResult& r, bool check_complementarity) const noexcept {
+  // Every answer: finite, and feasible to 1e-6 of the largest bound (thrust in N). The `<=`
+  // forms are false for NaN. Hildreth's x(lambda) is stationary and lambda >= 0 by
+  // construction; what remains of its KKT conditions is complementarity (1e-9 of the cost
+  // scale). The active-set solver's answer satisfies complementarity by construction.
+  if (!r.x.allFinite() || !std::isfinite(r.objective)) return false;
   const double gamma_scale = std::max(1.0, gamma_.cwiseAbs().maxCoeff());
-  return r.max_violation <= 1e-6 * gamma_scale && r.complementarity <= 1e-9 * std::max(1.0, std::abs(r.objective));
+  if (!(r.max_violation <= 1e-6 * gamma_scale)) return false;
+  return !check_complementarity ||
+         r.complementarity <= 1e-9 * std::max(1.0, std::abs(r.objective));
 }
 
 StepStatus MpcController::solve_qp(StepInfo& info) noexcept {
@@ -161,10 +165,12 @@ StepStatus MpcController::solve_qp(StepInfo& info) noexcept {
   qp::QpStatus st = primary->solve(E_, f_, M_, gamma_);
   const qp::QpResult* res = &primary->result();
   info.qp_iterations = res->iterations;
+  info.qp_verified = false;
   StepStatus status = StepStatus::kOk;
   // Hildreth's own "solved" may only mean "the multipliers stopped moving" (the textbook rule,
-  // which is scale-dependent): accept it only if the answer is verifiably optimal.
-  if (st == qp::QpStatus::kSolved && primary == &hildreth_ && !verified_optimal(*res)) {
+  // which is scale-dependent): accept it only if the answer is verifiably optimal. An active-set
+  // "solved" is checked too (finite, feasible): no step is kOk on an unverified answer.
+  if (st == qp::QpStatus::kSolved && !verified_optimal(*res, primary == &hildreth_)) {
     st = qp::QpStatus::kMaxIterations;
   }
   if (st == qp::QpStatus::kMaxIterations && primary == &hildreth_) {
@@ -175,6 +181,11 @@ StepStatus MpcController::solve_qp(StepInfo& info) noexcept {
         res = &active_set_.result();
         info.qp_iterations += res->iterations;
         status = StepStatus::kQpFallback;
+        if (st == qp::QpStatus::kSolved && !verified_optimal(*res, false)) {
+          dU_.setZero();  // hold the last command: nothing verified to apply
+          info.qp_max_violation = res->max_violation;
+          return StepStatus::kNumericalError;
+        }
         break;
       case UnconvergedPolicy::kApply:
         status = StepStatus::kQpNotConverged;
@@ -192,10 +203,12 @@ StepStatus MpcController::solve_qp(StepInfo& info) noexcept {
     case qp::QpStatus::kSolved:
       dU_ = res->x;
       lambda_prev_ = res->lambda;
+      info.qp_verified = status != StepStatus::kQpNotConverged;  // kApply applies unverified x
       return status;
     case qp::QpStatus::kInfeasible:
       return StepStatus::kQpInfeasible;
     case qp::QpStatus::kMaxIterations:
+      dU_.setZero();  // (an unverified active-set answer) hold the last command
       return StepStatus::kQpNotConverged;
     case qp::QpStatus::kInvalid:
       return StepStatus::kNumericalError;

@@ -147,7 +147,7 @@ class MpcController final : public Controller {
   /// Solves the current QP with the configured policy; returns the status and sets dU_.
   StepStatus solve_qp(StepInfo& info) noexcept;
   /// Primal feasibility and complementarity of a Hildreth answer, to tolerances of this QP's scale.
-  [[nodiscard]] bool verified_optimal(const qp::QpResult& r) const noexcept;
+  [[nodiscard]] bool verified_optimal(const qp::QpResult& r, bool check_complementarity) const noexcept;
 
   MpcSettings s_;
   StateObserver observer_;
