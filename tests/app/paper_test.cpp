@@ -48,6 +48,9 @@ TEST(RunCommand, WritesTrajectoryWithReferencesAndMetrics) {
   EXPECT_EQ(j["outputs"][0]["output"], "zeta");
   EXPECT_LT(j["outputs"][0]["steady_state_error_pct"].get<double>(), 1.0);
   EXPECT_EQ(j["thrust"]["Tz"]["limit_violations"], 0);
+  ASSERT_TRUE(j.contains("warnings")) << "metrics.json must carry a warnings array";
+  EXPECT_TRUE(j["warnings"].empty()) << j["warnings"].dump();
+  EXPECT_EQ(r.out.find("WARNING"), std::string::npos) << r.out;
 }
 
 TEST(RunCommand, BadScenarioExitsWith2) {

@@ -103,7 +103,7 @@ void add_run_command(CLI::App& app) {
                w.figures ? fmt::format(", {}/outputs.png, {}/thrust.png", dir, dir) : std::string());
     if (!note.empty()) fmt::print("{}\n", note);
     if (note.empty() && !w.figures) fmt::print("figures: gnuplot failed; the data files are complete\n");
-    if (r.total_violations() > 0) fmt::print("WARNING: {} thrust-limit violations\n", r.total_violations());
+    for (const std::string& warning : io::experiment_warnings(r)) fmt::print("WARNING: {}\n", warning);
   });
 }
 

@@ -23,6 +23,21 @@ namespace {
 nlohmann::json opt(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
 }  // namespace
 
+std::vector<std::string> experiment_warnings(const ExperimentResult& r) {
+  std::vector<std::string> w;
+  int steps = 0;
+  for (int s = 0; s < kStepStatusCount; ++s) steps += r.loop.status_counts[s];
+  const int numerical = r.loop.count(StepStatus::kNumericalError);
+  const int fallback = r.loop.count(StepStatus::kQpFallback);
+  if (steps > 0 && 2 * (numerical + fallback) > steps) {
+    w.push_back(fmt::format("numerical_error or qp_fallback in {} of {} steps ({} numerical_error, {} "
+                            "qp_fallback): the primary QP solver did not deliver most commands",
+                            numerical + fallback, steps, numerical, fallback));
+  }
+  if (r.total_violations() > 0) w.push_back(fmt::format("{} thrust-limit violations", r.total_violations()));
+  return w;
+}
+
 nlohmann::json experiment_to_json(const ExperimentResult& r) {
   using nlohmann::json;
   json j;
@@ -57,6 +72,7 @@ nlohmann::json experiment_to_json(const ExperimentResult& r) {
   j["step_status"] = statuses;
   j["solver_time_s"] = {{"mean", r.loop.solve_time_mean_s}, {"max", r.loop.solve_time_max_s}};
   j["step_time_s"] = {{"mean", r.loop.step_time_mean_s}, {"max", r.loop.step_time_max_s}};
+  j["warnings"] = experiment_warnings(r);
   return j;
 }
 

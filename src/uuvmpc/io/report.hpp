@@ -15,7 +15,13 @@ namespace uuvmpc::io {
 /// The logged samples of a closed loop as trajectory rows.
 std::vector<TrajectorySample> trajectory_samples(const ClosedLoopResult& loop);
 
+/// metrics.json; its "warnings" array holds experiment_warnings(r) (empty for a healthy run).
 nlohmann::json experiment_to_json(const ExperimentResult& r);
+
+/// Warnings about a run, one line each, without a "WARNING:" prefix: when numerical_error and
+/// qp_fallback together are the status of most (more than half of the) steps, the controller's
+/// own optimiser did not deliver the commands; also thrust-limit violations.
+std::vector<std::string> experiment_warnings(const ExperimentResult& r);
 
 /// The metrics table as text (one row per evaluated output, then thrust per DOF).
 std::string format_metrics_table(const ExperimentResult& r);
