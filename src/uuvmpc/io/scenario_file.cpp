@@ -20,10 +20,41 @@ Vec4 pose_from_file(Vec4 v) {
   return v;
 }
 
+/// Applies the dotted-key overrides of load_scenario(path, overrides) to the parsed file.
+void apply_overrides(toml::table& root, const toml::table& overrides, const std::string& path) {
+  for (auto&& [k, value] : overrides) {
+    const std::string key(k.str());
+    auto bad = [&](const std::string& what) { return ConfigError(fmt::format("{}: override '{}': {}", path, key, what)); };
+    toml::table* t = &root;
+    std::string done;
+    std::size_t start = 0;
+    for (std::size_t dot = key.find('.'); ; dot = key.find('.', start)) {
+      const std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+      if (part.empty()) throw bad("empty key part");
+      if (dot == std::string::npos) {
+        value.visit([&](const auto& v) { t->insert_or_assign(part, v); });
+        break;
+      }
+      done = join_key(done, part);
+      toml::node* n = t->get(part);
+      if (n == nullptr) {
+        t->insert(part, toml::table{});
+        n = t->get(part);
+      }
+      if (!n->is_table()) throw bad(fmt::format("'{}' is not a table", done));
+      t = n->as_table();
+      start = dot + 1;
+    }
+  }
+}
+
 }  // namespace
 
-Scenario load_scenario(const std::string& path) {
-  const toml::table root_table = parse_toml_file(path);
+Scenario load_scenario(const std::string& path) { return load_scenario(path, toml::table{}); }
+
+Scenario load_scenario(const std::string& path, const toml::table& overrides) {
+  toml::table root_table = parse_toml_file(path);
+  apply_overrides(root_table, overrides, path);
   TableReader root(root_table, path, "");
   Scenario sc;
   sc.file = path;

@@ -21,11 +21,21 @@
 // Angles are in degrees in the file (a person reads them) and radians inside.
 #include <string>
 
+#include <toml++/toml.h>
+
 #include "uuvmpc/study/scenario.hpp"
 
 namespace uuvmpc::io {
 
 /// Loads and validates a scenario (and its vehicle); throws ConfigError naming file and key.
 Scenario load_scenario(const std::string& path);
+
+/// The same, with `overrides` applied to the file's table before it is read: each key of
+/// `overrides` is a dotted scenario key ("mpc.Np", "duration", "plant.dt") and its value replaces
+/// (or adds) that key, in the file's units (degrees for angles). Missing tables on the way are
+/// created; arrays of tables ([[reference.step]]) cannot be addressed. The result is read by the
+/// same strict reader, so an unknown or out-of-range key is refused as in a file. Throws
+/// ConfigError ("f.toml: override 'duration.x': 'duration' is not a table").
+Scenario load_scenario(const std::string& path, const toml::table& overrides);
 
 }  // namespace uuvmpc::io
