@@ -42,8 +42,8 @@ TEST(ScenarioOverrides, ReplaceAndAddNestedKeys) {
 TEST(ScenarioOverrides, UnknownOrBadKeysAreRefusedByTheReader) {
   const std::string file = test::source_path("scenarios/depth.toml");
   toml::table typo;
-  typo.insert("mpc.Nq", 60);
-  EXPECT_EQ(message(typo), file + ": unknown key 'mpc.Nq' (did you mean 'mpc.Np'?)");
+  typo.insert("mpc.Npp", 60);
+  EXPECT_EQ(message(typo), file + ": unknown key 'mpc.Npp' (did you mean 'Np'?)");
   toml::table range;
   range.insert("mpc.Np", 0);
   EXPECT_EQ(message(range), file + ": key 'mpc.Np': must be an integer in [1, 400] (got 0)");
