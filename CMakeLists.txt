@@ -17,6 +17,23 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(fmt REQUIRED)
 
+# The Python module (python/): pybind11 for the interpreter whose packages Debian installs
+# (python3-numpy, python3-pytest, python3-matplotlib are for /usr/bin/python3, not for a pyenv
+# or virtualenv interpreter first on PATH). -DPython3_EXECUTABLE=... chooses another one.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter of the uuvmpc module")
+endif()
+find_package(Python3 COMPONENTS Interpreter Development.Module)
+if(Python3_FOUND)
+  find_package(pybind11 CONFIG)
+endif()
+if(pybind11_FOUND)
+  set(python_default ON)
+else()
+  set(python_default OFF)
+endif()
+option(UUVMPC_BUILD_PYTHON "Build the Python module (python/; default ON when pybind11 is found)" ${python_default})
+
 # Install layout (bin/, include/, lib/, share/). EIGEN_RUNTIME_NO_MALLOC, which every translation
 # unit needs alike, is a usage requirement of the library layers (src/CMakeLists.txt).
 include(GNUInstallDirs)
@@ -71,4 +88,12 @@ endif()
 if(UUVMPC_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+
+# After enable_testing(): python/ adds the test python.pytest.
+if(UUVMPC_BUILD_PYTHON)
+  if(NOT pybind11_FOUND)
+    message(FATAL_ERROR "UUVMPC_BUILD_PYTHON needs pybind11 and the Python headers (apt-get install pybind11-dev python3-dev)")
+  endif()
+  add_subdirectory(python)
 endif()

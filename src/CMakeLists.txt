@@ -23,7 +23,8 @@ function(uuvmpc_layer name)
   file(GLOB headers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/uuvmpc/${name}/*.hpp)
   add_library(uuvmpc_${name} STATIC ${sources})
   add_library(uuvmpc::${name} ALIAS uuvmpc_${name})
-  set_target_properties(uuvmpc_${name} PROPERTIES EXPORT_NAME ${name})
+  # Position-independent, so that shared consumers (the Python module, python/) can link it.
+  set_target_properties(uuvmpc_${name} PROPERTIES EXPORT_NAME ${name} POSITION_INDEPENDENT_CODE ON)
   target_include_directories(uuvmpc_${name} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
                                                    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   # Eigen's run-time allocation guard, in every translation unit alike (it changes Eigen's inline

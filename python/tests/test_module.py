@@ -1,0 +1,250 @@
+"""The Python module over the C++ core: vehicle model, plant, controllers, runs, QP, errors."""
+import csv
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import uuvmpc
+
+
+def test_model_is_the_exact_quasi_lpv_form(jiaolong):
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        x = rng.normal(size=8) * np.array([1, 0.3, 0.3, 0.1, 5, 5, 5, 1])
+        u = rng.normal(size=4) * 1000
+        xdot, A, B = jiaolong.model(x, u)
+        assert xdot.shape == (8,) and A.shape == (8, 8) and B.shape == (8, 4)
+        np.testing.assert_allclose(xdot, A @ x + B @ u + jiaolong.d, rtol=1e-12, atol=1e-12)
+    assert jiaolong.d.shape == (8,)
+
+
+def test_model_matches_the_cli(jiaolong, root, cli):
+    out = subprocess.run([cli, "model", "--vehicle", root / "vehicles/jiaolong.toml", "--state",
+                          "1,0.2,0.1,0.05,0,0,0,0.3", "--thrust", "1000,0,0,0"],
+                         check=True, capture_output=True, text=True).stdout
+    j = json.loads(out)
+    xdot, A, B = jiaolong.model([1, 0.2, 0.1, 0.05, 0, 0, 0, 0.3], [1000, 0, 0, 0])
+    np.testing.assert_allclose(xdot, j["xdot"], rtol=1e-15)
+    np.testing.assert_allclose(A, j["A"], rtol=1e-15)
+    np.testing.assert_allclose(B, j["B"], rtol=1e-15)
+    np.testing.assert_allclose(jiaolong.d, j["d"], rtol=1e-15)
+
+
+def test_plant_step_and_advance_agree(jiaolong):
+    a = uuvmpc.Plant(jiaolong, dt=0.01)
+    b = uuvmpc.Plant(jiaolong, dt=0.01)
+    for _ in range(100):
+        a.step([0, 0, 1000, 0])
+    b.advance([0, 0, 1000, 0], 1.0)
+    np.testing.assert_allclose(a.state, b.state, rtol=1e-12, atol=1e-15)
+    assert a.time == pytest.approx(1.0)
+    assert a.state[6] > 0  # heave thrust pushes down (zeta positive down)
+    assert a.thrust[2] > 0
+
+
+def test_builtin_controllers_step(jiaolong):
+    for c in (uuvmpc.Mpc(jiaolong, 0.5, Np=30, Nc=3, Q=[100, 100, 100, 1000], solver="active-set"),
+              uuvmpc.Pid(jiaolong, 0.5, kp=[1000, 1000, 1000, 1000]),
+              uuvmpc.Lqr(jiaolong, 0.5),
+              uuvmpc.FuzzyPid(jiaolong, 0.5)):
+        c.reset(np.zeros(8), np.zeros(4))
+        command, info = c.step([0, 0, 0, 0], [0, 0, 1, 0])
+        assert command.shape == (4,)
+        assert info["status"] == "ok", c.name
+        assert command[2] > 0, c.name
+        assert set(info) == {"status", "qp_iterations", "active_constraints", "solve_time_s", "qp_max_violation"}
+    assert uuvmpc.Mpc(jiaolong, 0.5).name == "mpc"
+
+
+def read_csv(path):
+    with open(path) as f:
+        rows = list(csv.reader(f))
+    return rows[0], rows[1:]
+
+
+def test_run_gives_the_cli_numbers(root, cli, tmp_path):
+    scenario = root / "scenarios/hover.toml"
+    for controller in ("mpc", "lqr"):
+        out = tmp_path / controller
+        subprocess.run([cli, "run", scenario, "--controller", controller, "--no-plots", "--out", out],
+                       check=True, capture_output=True)
+        r = uuvmpc.run(scenario, controller)
+        header, rows = read_csv(out / "trajectory.csv")
+        assert header[:13] == ["t", "u", "v", "w", "r", "xi", "eta", "zeta", "psi", "Tx", "Ty", "Tz", "Mz"]
+        assert len(rows) == len(r.t) and r.x.shape == (len(r.t), 8)
+        cli_data = np.array(rows, dtype=float)
+        mine = np.column_stack([r.t, r.x, r.thrust, r.reference])
+        # The CSV has 9 significant digits: the module's numbers written the same way are the same text.
+        for k in range(0, len(rows), 7):
+            assert rows[k][1:] == ["%.9g" % v for v in mine[k, 1:]], (controller, k)
+        scale = np.maximum(np.abs(cli_data), 1e-6)
+        rel = np.max(np.abs(mine - cli_data) / scale)
+        print(f"{controller}: max relative difference to trajectory.csv {rel:.2e}")
+        assert rel < 1e-8
+        with open(out / "metrics.json") as f:
+            metrics = json.load(f)
+        for timing in ("solver_time_s", "step_time_s"):  # wall-clock times differ from run to run
+            metrics.pop(timing)
+            r.metrics.pop(timing)
+        assert r.metrics == metrics
+
+
+def test_run_with_overrides_and_loaded_scenarios(root):
+    sc = uuvmpc.load_scenario(root / "scenarios/depth.toml", set={"duration": 40, "mpc.Np": 30})
+    assert sc.duration == 40 and sc.name == "depth"
+    r = uuvmpc.run(sc, "mpc")
+    assert r.t[-1] == pytest.approx(40.0) and len(r.t) == 81
+    r2 = uuvmpc.run(sc, "mpc", set={"duration": 20})  # added to the scenario's own overrides
+    assert r2.t[-1] == pytest.approx(20.0)
+    np.testing.assert_array_equal(r2.x, r.x[:41])  # the same Np=30 run, cut short
+    r3 = uuvmpc.run(root / "scenarios/depth.toml", "pid", set={"duration": 20})
+    assert r3.controller == "pid" and r3.metrics["controller"] == "pid"
+    # A built-in controller object runs as it is.
+    c = uuvmpc.Mpc(sc.vehicle, sc.sample_time, Np=30)
+    r4 = uuvmpc.run(sc, c)
+    np.testing.assert_array_equal(r4.x, r.x)
+
+
+class DepthPd:
+    """A user's own law: PD on depth, hold the rest at zero thrust."""
+
+    def __init__(self, kp=800.0, kd=12000.0, ts=0.5):
+        self.kp, self.kd, self.ts = kp, kd, ts
+        self.prev = None
+        self.resets = 0
+
+    def reset(self, x0, u0):
+        self.resets += 1
+        self.prev = None
+
+    def step(self, y, reference):
+        z = y[2]
+        rate = 0.0 if self.prev is None else (z - self.prev) / self.ts
+        self.prev = z
+        return [0.0, 0.0, self.kp * (reference[2] - z) - self.kd * rate, 0.0]
+
+
+def test_python_controller_reaches_the_depth(root):
+    law = DepthPd()
+    r = uuvmpc.run(root / "scenarios/depth.toml", law, set={"duration": 200})
+    assert law.resets == 1
+    assert r.controller == "DepthPd"
+    assert abs(r.x[-1, 6] - 1.0) < 0.02
+    assert set(r.status) == {"ok"}
+
+
+class Failing:
+    def __init__(self, after):
+        self.after, self.n = after, 0
+
+    def step(self, y, reference):
+        self.n += 1
+        if self.n > self.after:
+            raise ZeroDivisionError("my law broke")
+        return [0, 0, 100, 0]
+
+
+def test_python_controller_errors_stop_the_run(root):
+    law = Failing(after=3)
+    with pytest.raises(RuntimeError, match=r"controller Failing failed at t = 1\.5 s") as e:
+        uuvmpc.run(root / "scenarios/depth.toml", law)
+    assert isinstance(e.value.__cause__, ZeroDivisionError)
+    assert law.n == 4  # no further step after the failure
+
+    class WrongSize:
+        def step(self, y, reference):
+            return [1, 2]
+
+    with pytest.raises(RuntimeError, match="WrongSize failed at t = 0 s") as e:
+        uuvmpc.run(root / "scenarios/depth.toml", WrongSize())
+    assert isinstance(e.value.__cause__, ValueError)
+    assert "must be a sequence of 4 numbers" in str(e.value.__cause__)
+
+
+def test_solve_qp_known_answer():
+    # min 1/2 |x|^2 - x0 - x1  s.t.  x0 + x1 <= 1  ->  x = (0.5, 0.5), lambda = 0.5
+    for solver in ("active-set", "hildreth"):
+        r = uuvmpc.solve_qp(np.eye(2), [-1, -1], [[1, 1]], [1], solver=solver)
+        assert r["status"] == "solved", solver
+        np.testing.assert_allclose(r["x"], [0.5, 0.5], atol=1e-9)
+        np.testing.assert_allclose(r["lambda"], [0.5], atol=1e-9)
+        assert r["objective"] == pytest.approx(-0.75)
+        assert r["active_constraints"] == 1
+    free = uuvmpc.solve_qp([[2.0, 0], [0, 4.0]], [-2, -4])
+    np.testing.assert_allclose(free["x"], [1, 1])
+
+
+def test_solve_qp_matches_the_cli(cli, tmp_path):
+    problem = {"H": [[4, 1], [1, 2]], "f": [1, 1], "A": [[-1, 0], [0, -1], [1, 1]], "b": [0, 0, 0.5]}
+    (tmp_path / "p.json").write_text(json.dumps(problem))
+    for solver in ("active-set", "hildreth"):
+        printed = json.loads(subprocess.run([cli, "qp", tmp_path / "p.json", "--solver", solver],
+                                            check=True, capture_output=True, text=True).stdout)
+        mine = uuvmpc.solve_qp(problem["H"], problem["f"], problem["A"], problem["b"], solver=solver)
+        assert set(mine) == set(printed)
+        for k, v in printed.items():
+            if isinstance(v, list):
+                np.testing.assert_allclose(mine[k], v, rtol=1e-15, atol=1e-300)
+            else:
+                assert mine[k] == v, k
+
+
+def cli_error(cli, *args):
+    p = subprocess.run([cli, *args], capture_output=True, text=True)
+    assert p.returncode == 2
+    return p.stderr.strip().removeprefix("uuvmpc: error: ")
+
+
+def test_bad_input_raises_value_error_with_the_cli_message(root, cli, tmp_path):
+    missing = str(tmp_path / "nope.toml")
+    with pytest.raises(ValueError) as e:
+        uuvmpc.load_vehicle(missing)
+    assert str(e.value) == cli_error(cli, "vehicle", missing) == f"{missing}: no such file"
+
+    bad = tmp_path / "bad.toml"
+    bad.write_text((root / "scenarios/depth.toml").read_text().replace('vehicle = "../vehicles/',
+                                                                         f'vehicle = "{root}/vehicles/')
+                   + "\n[mpc]\nNp = 0\n")
+    with pytest.raises(ValueError) as e:
+        uuvmpc.load_scenario(bad)
+    assert str(e.value) == cli_error(cli, "run", str(bad), "--no-plots", "--out", str(tmp_path / "o"))
+    assert str(e.value) == f"{bad}: key 'mpc.Np': must be an integer in [1, 400] (got 0)"
+
+    # The same through set=, and an unknown key.
+    depth = str(root / "scenarios/depth.toml")
+    with pytest.raises(ValueError, match=r"key 'mpc\.Np': must be an integer in \[1, 400\] \(got 0\)"):
+        uuvmpc.run(depth, "mpc", set={"mpc.Np": 0})
+    with pytest.raises(ValueError, match=r"depth\.toml: unknown key 'mpc\.Npp' \(did you mean 'Np'\?\)$"):
+        uuvmpc.load_scenario(depth, set={"mpc.Npp": 3})
+    # A setting the controller rejects, reported against the file as `uuvmpc run` does.
+    with pytest.raises(ValueError, match=r"depth\.toml: key 'mpc\.Nc'"):
+        uuvmpc.run(depth, "mpc", set={"mpc.Nc": 50, "mpc.Np": 10})
+
+
+def test_bad_settings_raise_value_error(jiaolong):
+    with pytest.raises(ValueError, match=r"^uuvmpc\.Mpc: unknown key 'Npp' \(did you mean 'Np'\?\)$"):
+        uuvmpc.Mpc(jiaolong, 0.5, Npp=3)
+    with pytest.raises(ValueError, match=r"^uuvmpc\.Mpc: key 'Np': must be an integer in \[1, 400\] \(got 0\)$"):
+        uuvmpc.Mpc(jiaolong, 0.5, Np=0)
+    with pytest.raises(ValueError, match=r"uuvmpc\.Mpc: key 'solver'"):
+        uuvmpc.Mpc(jiaolong, 0.5, solver="simplex")
+    with pytest.raises(ValueError, match=r"uuvmpc\.Pid: key 'kp'"):
+        uuvmpc.Pid(jiaolong, 0.5, kp=[1, 2, 3])
+    with pytest.raises(ValueError, match="sample_time"):
+        uuvmpc.Lqr(jiaolong, -1.0)
+    with pytest.raises(ValueError, match=r"^state: must be a sequence of 8 numbers$"):
+        jiaolong.model([1, 2], [0, 0, 0, 0])
+    with pytest.raises(ValueError, match="run: controller 'nope'"):
+        uuvmpc.run(uuvmpc.load_scenario(jiaolong.file.replace("vehicles/jiaolong.toml", "scenarios/depth.toml")), "nope")
+    with pytest.raises(ValueError, match=r"^solve_qp: key 'H': must be 2 x 2 to match f$"):
+        uuvmpc.solve_qp([[1.0, 0.0]], [1, 2])
+
+
+def test_compare_example_writes_a_figure(root, tmp_path):
+    png = tmp_path / "compare.png"
+    subprocess.run([sys.executable, root / "examples/python/compare.py", root / "scenarios/depth.toml",
+                    "--duration", "20", "--out", png], check=True, capture_output=True)
+    assert png.stat().st_size > 1000

@@ -1,0 +1,588 @@
+// The Python module `uuvmpc` (pybind11): the same core as the command line, nothing re-implemented.
+//
+//   load_vehicle(path) -> Vehicle            .model(state, thrust) -> (xdot, A, B), .d
+//   load_scenario(path, set={...}) -> Scenario
+//   Plant(vehicle, dt=0.01, ...)             .step(thrust), .advance(thrust, duration), .state
+//   Mpc / Pid / FuzzyPid / Lqr(vehicle, Ts, **settings)   .reset(x0, u0), .step(y, reference)
+//   run(scenario, controller="mpc", set={...}) -> RunResult (t, x, thrust, command, reference, metrics)
+//   solve_qp(H, f, A=None, b=None, solver="active-set") -> dict (what `uuvmpc qp` prints)
+//
+// Bad input raises ValueError with the command line's one-line messages (io::ConfigError,
+// SettingError and std::invalid_argument all become ValueError).
+#include <pybind11/pybind11.h>
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+#include <toml++/toml.h>
+
+#include "uuvmpc/uuvmpc.hpp"
+
+namespace py = pybind11;
+using namespace uuvmpc;
+
+namespace {
+
+// ---- conversions ---------------------------------------------------------------------------
+
+/// A finite vector of exactly N numbers from any sequence or array; ValueError naming `what`.
+template <int N>
+Eigen::Matrix<double, N, 1> to_vec(py::handle obj, const std::string& what) {
+  py::array_t<double, py::array::c_style | py::array::forcecast> a;
+  try {
+    a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(obj);
+  } catch (const py::error_already_set&) {
+    a = {};
+  }
+  if (!a || a.ndim() != 1 || a.shape(0) != N) {
+    throw py::value_error(fmt::format("{}: must be a sequence of {} numbers", what, N));
+  }
+  Eigen::Matrix<double, N, 1> v;
+  for (int i = 0; i < N; ++i) {
+    v[i] = a.at(i);
+    if (!std::isfinite(v[i])) throw py::value_error(fmt::format("{}[{}]: must be finite", what, i));
+  }
+  return v;
+}
+
+/// A vector (compile-time one column) as a 1-D array, anything else as a 2-D array; copied once.
+template <class Derived>
+py::array_t<double> to_numpy(const Eigen::MatrixBase<Derived>& m) {
+  if constexpr (Derived::ColsAtCompileTime == 1) {
+    py::array_t<double> a(m.size());
+    auto r = a.mutable_unchecked<1>();
+    for (Eigen::Index i = 0; i < m.size(); ++i) r(i) = m(i);
+    return a;
+  } else {
+    py::array_t<double> a({m.rows(), m.cols()});
+    auto r = a.mutable_unchecked<2>();
+    for (Eigen::Index i = 0; i < m.rows(); ++i) {
+      for (Eigen::Index j = 0; j < m.cols(); ++j) r(i, j) = m(i, j);
+    }
+    return a;
+  }
+}
+
+std::string path_string(const py::object& p) { return py::str(py::module_::import("os").attr("fspath")(p)); }
+
+py::object json_to_python(const nlohmann::json& j) { return py::module_::import("json").attr("loads")(j.dump()); }
+
+toml::table to_table(const py::dict& d, const std::string& where, const std::string& prefix);
+toml::array to_array(py::handle v, const std::string& where, const std::string& key);
+
+/// Python value -> TOML value (bool, int, float, str, dict -> table, sequence/array -> array).
+template <class Sink>
+void with_toml(py::handle v, const std::string& where, const std::string& key, Sink&& sink) {
+  if (py::isinstance<py::bool_>(v)) {
+    sink(v.cast<bool>());
+  } else if (py::isinstance<py::str>(v)) {
+    sink(v.cast<std::string>());
+  } else if (py::isinstance<py::dict>(v)) {
+    sink(to_table(v.cast<py::dict>(), where, key));
+  } else if (py::isinstance<py::float_>(v)) {
+    sink(v.cast<double>());
+  } else if (py::isinstance<py::int_>(v) || py::hasattr(v, "__index__")) {
+    sink(static_cast<std::int64_t>(py::int_(py::reinterpret_borrow<py::object>(v)).cast<long long>()));
+  } else if (py::isinstance<py::array>(v) || py::isinstance<py::sequence>(v)) {
+    sink(to_array(v, where, key));  // not recursive in the template: one instantiation per sink
+  } else if (py::hasattr(v, "__float__")) {
+    sink(py::float_(py::reinterpret_borrow<py::object>(v)).cast<double>());
+  } else {
+    throw py::value_error(fmt::format("{}: key '{}': unsupported value of type {}", where, key,
+                                      py::str(py::type::of(v).attr("__name__")).cast<std::string>()));
+  }
+}
+
+toml::array to_array(py::handle v, const std::string& where, const std::string& key) {
+  toml::array a;
+  for (py::handle item : py::reinterpret_borrow<py::iterable>(v)) {
+    with_toml(item, where, key, [&](auto&& x) { a.push_back(std::forward<decltype(x)>(x)); });
+  }
+  return a;
+}
+
+toml::table to_table(const py::dict& d, const std::string& where, const std::string& prefix) {
+  toml::table t;
+  for (auto [k, v] : d) {
+    const std::string key = py::str(k);
+    with_toml(v, where, join_key(prefix, key), [&](auto&& x) { t.insert_or_assign(key, std::forward<decltype(x)>(x)); });
+  }
+  return t;
+}
+
+/// Reads settings struct S from keyword arguments with the file reader's rules (unknown keys,
+/// types, ranges); errors name `where` ("uuvmpc.Mpc") and the key.
+template <class S>
+S settings_from_kwargs(const py::kwargs& kw, const std::string& where) {
+  S s{};
+  const toml::table t = to_table(kw, where, "");
+  io::TableReader reader(t, where, "");
+  io::read_settings(reader, s);
+  return s;
+}
+
+// ---- vehicle, scenario ----------------------------------------------------------------------
+
+struct PyVehicle {
+  std::shared_ptr<const VehicleModel> model;
+  std::string file;
+};
+
+PyVehicle load_vehicle(const py::object& path) {
+  const std::string p = path_string(path);
+  return {std::make_shared<const VehicleModel>(io::load_vehicle(p)), p};
+}
+
+py::tuple vehicle_model(const PyVehicle& v, const py::object& state, const py::object& thrust) {
+  const Vec8 x = to_vec<8>(state, "state");
+  const Vec4 u = to_vec<4>(thrust, "thrust");
+  LpvModel lpv;
+  v.model->lpv(x, lpv);
+  return py::make_tuple(to_numpy(v.model->derivative(x, u)), to_numpy(lpv.A), to_numpy(lpv.B));
+}
+
+struct PyScenario {
+  Scenario sc;
+  toml::table overrides;  ///< what `set` gave (so that run(..., set=) can add to it)
+};
+
+PyScenario load_scenario(const py::object& path, const std::optional<py::dict>& set) {
+  PyScenario s;
+  const std::string p = path_string(path);
+  if (set) s.overrides = to_table(*set, p, "");
+  s.sc = io::load_scenario(p, s.overrides);
+  return s;
+}
+
+PyScenario with_overrides(const PyScenario& base, const py::dict& set) {
+  if (base.sc.file.empty()) throw py::value_error("run: set= needs a scenario loaded from a file");
+  PyScenario s;
+  s.overrides = base.overrides;
+  for (auto&& [k, v] : to_table(set, base.sc.file, "")) {
+    v.visit([&, key = std::string(k.str())](const auto& value) { s.overrides.insert_or_assign(key, value); });
+  }
+  s.sc = io::load_scenario(base.sc.file, s.overrides);
+  return s;
+}
+
+// ---- controllers ----------------------------------------------------------------------------
+
+py::dict info_dict(const StepInfo& i) {
+  py::dict d;
+  d["status"] = to_string(i.status);
+  d["qp_iterations"] = i.qp_iterations;
+  d["active_constraints"] = i.active_constraints;
+  d["solve_time_s"] = i.solve_time_s;
+  d["qp_max_violation"] = i.qp_max_violation;
+  return d;
+}
+
+/// A built-in controller (the Python classes Mpc, Pid, FuzzyPid, Lqr share this base).
+struct PyController {
+  std::unique_ptr<Controller> c;
+};
+
+template <class C, class S>
+PyController make_builtin(const PyVehicle& v, double Ts, const py::kwargs& kw, const char* where) {
+  const S s = settings_from_kwargs<S>(kw, where);
+  return {std::make_unique<C>(v.model, Ts, s)};
+}
+
+/// A Python object with step(y, reference) -> 4 numbers, as a Controller in the closed loop.
+/// compute() is noexcept: a Python exception (or a bad return value) is recorded, the step holds
+/// the last command (status numerical_error), and the caller stops the run and raises.
+class PythonController final : public Controller {
+ public:
+  PythonController(std::shared_ptr<const VehicleModel> model, double Ts, py::object obj)
+      : Controller(std::move(model), Ts), obj_(std::move(obj)) {
+    name_ = py::str(py::type::of(obj_).attr("__name__")).cast<std::string>();
+  }
+  [[nodiscard]] std::string_view name() const noexcept override { return name_; }
+  [[nodiscard]] const std::optional<py::error_already_set>& error() const noexcept { return error_; }
+  [[nodiscard]] double error_time() const noexcept { return error_time_; }
+
+ private:
+  Vec4 on_reset(const Vec8& x0, const Vec4& u0) override {
+    if (py::hasattr(obj_, "reset")) obj_.attr("reset")(to_numpy(x0), to_numpy(u0));
+    return u0;
+  }
+  [[nodiscard]] StepResult compute(const Measurement& m, const Vec4& reference) noexcept override {
+    StepResult r;
+    r.command = last_command();
+    r.info.status = StepStatus::kNumericalError;
+    if (error_) return r;
+    try {
+      py::gil_scoped_acquire gil;
+      try {
+        const py::object out = obj_.attr("step")(to_numpy(m.y), to_numpy(reference));
+        r.command = to_vec<4>(out, name_ + ".step() result");
+        r.info.status = StepStatus::kOk;
+      } catch (py::error_already_set& e) {
+        record(e, m.t);
+      } catch (py::builtin_exception& e) {
+        e.set_error();
+        py::error_already_set fetched;
+        record(fetched, m.t);
+      } catch (const std::exception& e) {
+        PyErr_SetString(PyExc_RuntimeError, e.what());
+        py::error_already_set fetched;
+        record(fetched, m.t);
+      }
+    } catch (...) {
+      // Nothing may leave a noexcept step; the run is stopped by the missing command's status.
+      error_time_ = m.t;
+    }
+    return r;
+  }
+  void record(py::error_already_set& e, double t) {
+    error_ = std::move(e);
+    error_time_ = t;
+  }
+
+  py::object obj_;
+  std::string name_;
+  std::optional<py::error_already_set> error_;
+  double error_time_ = -1.0;
+};
+
+// ---- run ------------------------------------------------------------------------------------
+
+struct RunResult {
+  std::string scenario, controller;
+  py::array_t<double> t, x, thrust, command, reference;
+  py::list status;
+  py::object metrics;
+};
+
+/// The logged samples as numpy arrays, each filled once from the samples.
+RunResult make_result(const ExperimentResult& r) {
+  const auto& S = r.loop.samples;
+  const auto n = static_cast<py::ssize_t>(S.size());
+  RunResult out;
+  out.scenario = r.scenario;
+  out.controller = r.controller;
+  out.t = py::array_t<double>(n);
+  out.x = py::array_t<double>({n, py::ssize_t{8}});
+  out.thrust = py::array_t<double>({n, py::ssize_t{4}});
+  out.command = py::array_t<double>({n, py::ssize_t{4}});
+  out.reference = py::array_t<double>({n, py::ssize_t{4}});
+  auto t = out.t.mutable_unchecked<1>();
+  auto x = out.x.mutable_unchecked<2>();
+  auto th = out.thrust.mutable_unchecked<2>();
+  auto cm = out.command.mutable_unchecked<2>();
+  auto rf = out.reference.mutable_unchecked<2>();
+  for (py::ssize_t k = 0; k < n; ++k) {
+    const LoggedSample& s = S[static_cast<std::size_t>(k)];
+    t(k) = s.t;
+    for (int i = 0; i < 8; ++i) x(k, i) = s.x[i];
+    for (int i = 0; i < 4; ++i) {
+      th(k, i) = s.thrust[i];
+      cm(k, i) = s.command[i];
+      rf(k, i) = s.reference[i];
+    }
+    out.status.append(to_string(s.info.status));
+  }
+  out.metrics = json_to_python(io::experiment_to_json(r));
+  return out;
+}
+
+struct NoMoreSamples {};
+
+RunResult run(const py::object& scenario, const py::object& controller, const std::optional<py::dict>& set) {
+  PyScenario ps;
+  if (py::isinstance<PyScenario>(scenario)) {
+    ps = set && !set->empty() ? with_overrides(scenario.cast<const PyScenario&>(), *set)
+                              : scenario.cast<const PyScenario&>();
+  } else {
+    ps = load_scenario(scenario, set);
+  }
+  const Scenario& sc = ps.sc;
+  ExperimentResult r;
+  if (py::isinstance<py::str>(controller)) {
+    const std::string name = controller.cast<std::string>();
+    if (std::find(kControllerNames.begin(), kControllerNames.end(), name) == kControllerNames.end()) {
+      throw py::value_error(fmt::format("run: controller '{}': must be one of mpc, pid, fuzzy-pid, lqr or an object "
+                                        "with step(y, reference)", name));
+    }
+    try {
+      py::gil_scoped_release release;
+      r = run_experiment(sc, name);
+    } catch (const SettingError& e) {
+      throw io::ConfigError(fmt::format("{}: {}", sc.file, e.what()));  // as `uuvmpc run` says it
+    }
+  } else if (py::isinstance<PyController>(controller)) {
+    Controller& c = *controller.cast<PyController&>().c;
+    py::gil_scoped_release release;
+    r = run_experiment(sc, c);
+  } else if (py::hasattr(controller, "step")) {
+    PythonController c(std::make_shared<const VehicleModel>(sc.vehicle), sc.sample_time, controller);
+    c.reset(sc.initial_state, Vec4::Zero());
+    ClosedLoopOptions options;
+    options.progress = [&c](double, double) {
+      if (c.error() || c.error_time() >= 0.0) throw NoMoreSamples{};
+    };
+    try {
+      r = run_experiment(sc, c, options);
+    } catch (const NoMoreSamples&) {
+      const std::string what =
+          fmt::format("run: controller {} failed at t = {:g} s; the run was stopped", c.name(), c.error_time());
+      if (c.error()) {
+        py::error_already_set e = *c.error();
+        py::raise_from(e, PyExc_RuntimeError, what.c_str());
+        throw py::error_already_set();
+      }
+      throw std::runtime_error(what);
+    }
+  } else {
+    throw py::value_error("run: controller must be a name (mpc, pid, fuzzy-pid, lqr), a uuvmpc controller or an "
+                          "object with step(y, reference)");
+  }
+  return make_result(r);
+}
+
+// ---- QP -------------------------------------------------------------------------------------
+
+Eigen::MatrixXd qp_matrix(const py::object& obj, const char* key, Eigen::Index cols) {
+  py::array_t<double, py::array::c_style | py::array::forcecast> a;
+  try {
+    a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(obj);
+  } catch (const py::error_already_set&) {
+    a = {};
+  }
+  if (!a || a.ndim() != 2) throw py::value_error(fmt::format("solve_qp: key '{}': must be an array of rows", key));
+  if (a.shape(1) != cols) {
+    throw py::value_error(fmt::format("solve_qp: key '{}': row 0 must be an array of {} numbers", key, cols));
+  }
+  Eigen::MatrixXd M(a.shape(0), cols);
+  for (Eigen::Index i = 0; i < M.rows(); ++i) {
+    for (Eigen::Index k = 0; k < cols; ++k) {
+      M(i, k) = a.at(i, k);
+      if (!std::isfinite(M(i, k))) throw py::value_error(fmt::format("solve_qp: key '{}[{}][{}]': must be finite", key, i, k));
+    }
+  }
+  return M;
+}
+
+Eigen::VectorXd qp_vector(const py::object& obj, const char* key) {
+  py::array_t<double, py::array::c_style | py::array::forcecast> a;
+  try {
+    a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(obj);
+  } catch (const py::error_already_set&) {
+    a = {};
+  }
+  if (!a || a.ndim() != 1) throw py::value_error(fmt::format("solve_qp: key '{}': must be an array of numbers", key));
+  Eigen::VectorXd v(a.shape(0));
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    v[i] = a.at(i);
+    if (!std::isfinite(v[i])) throw py::value_error(fmt::format("solve_qp: key '{}[{}]': must be finite", key, i));
+  }
+  return v;
+}
+
+py::dict solve_qp(const py::object& H_in, const py::object& f_in, const py::object& A_in, const py::object& b_in,
+                  const std::string& solver_name, int max_sweeps, bool textbook) {
+  if (solver_name != "hildreth" && solver_name != "active-set") {
+    throw py::value_error(fmt::format("solve_qp: solver '{}': must be one of hildreth, active-set", solver_name));
+  }
+  const Eigen::VectorXd f = qp_vector(f_in, "f");
+  const Eigen::Index n = f.size();
+  if (n == 0) throw py::value_error("solve_qp: key 'f': must have at least one element");
+  const Eigen::MatrixXd H = qp_matrix(H_in, "H", n);
+  if (H.rows() != n) throw py::value_error(fmt::format("solve_qp: key 'H': must be {} x {} to match f", n, n));
+  if (A_in.is_none() != b_in.is_none()) throw py::value_error("solve_qp: keys 'A' and 'b' go together");
+  Eigen::MatrixXd A(0, n);
+  Eigen::VectorXd b(0);
+  if (!A_in.is_none()) {
+    b = qp_vector(b_in, "b");
+    A = qp_matrix(A_in, "A", n);
+    if (A.rows() != b.size()) {
+      throw py::value_error(
+          fmt::format("solve_qp: key 'A': has {} rows but 'b' has {} elements", A.rows(), b.size()));
+    }
+  }
+  std::unique_ptr<qp::QpSolver> solver;
+  if (solver_name == "hildreth") {
+    qp::HildrethSettings hs = textbook ? qp::HildrethSettings::textbook() : qp::HildrethSettings{};
+    if (max_sweeps < 0) throw py::value_error("solve_qp: max_sweeps: must be >= 1");
+    if (max_sweeps > 0) hs.max_sweeps = max_sweeps;
+    solver = std::make_unique<qp::HildrethSolver>(n, A.rows(), hs);
+  } else {
+    solver = std::make_unique<qp::ActiveSetSolver>(n, A.rows());
+  }
+  qp::QpStatus st;
+  {
+    py::gil_scoped_release release;
+    st = solver->solve(H, f, A, b);
+  }
+  const qp::QpResult& r = solver->result();
+  if (st == qp::QpStatus::kInvalid) {
+    throw py::value_error(fmt::format("solve_qp: key 'H': {} (H must be symmetric positive definite)",
+                                      qp::to_string(r.defect)));
+  }
+  py::dict out;
+  out["solver"] = solver->name();
+  out["status"] = qp::to_string(st);
+  out["x"] = to_numpy(r.x);
+  out["lambda"] = to_numpy(r.lambda);
+  out["iterations"] = r.iterations;
+  out["objective"] = r.objective;
+  out["max_violation"] = r.max_violation;
+  out["kkt_residual"] = r.kkt_residual;
+  out["active_constraints"] = r.active_constraints;
+  return out;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(uuvmpc, m) {
+  m.doc() = "Model predictive control of underwater vehicles: the uuvmpc C++ core from Python";
+  m.attr("controller_names") = kControllerNames;
+
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const io::ConfigError& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    }
+  });
+
+  py::class_<PyVehicle>(m, "Vehicle", "A vehicle model (from load_vehicle)")
+      .def_property_readonly("name", [](const PyVehicle& v) { return v.model->vehicle().name; })
+      .def_readonly("file", &PyVehicle::file)
+      .def("model", &vehicle_model, py::arg("state"), py::arg("thrust"),
+           "(xdot, A, B) at a state and thrust: xdot = A state + B thrust + d exactly (eq. 5)")
+      .def_property_readonly(
+          "d",
+          [](const PyVehicle& v) {
+            LpvModel lpv;
+            v.model->lpv(Vec8::Zero(), lpv);
+            return to_numpy(lpv.d);
+          },
+          "the constant term of eq. 5 (net buoyancy), length 8")
+      .def_property_readonly("thrust_min", [](const PyVehicle& v) { return to_numpy(v.model->vehicle().thrusters.min); })
+      .def_property_readonly("thrust_max", [](const PyVehicle& v) { return to_numpy(v.model->vehicle().thrusters.max); })
+      .def("to_dict", [](const PyVehicle& v, bool primed) { return json_to_python(io::vehicle_to_json(v.model->vehicle(), primed)); },
+           py::arg("primed") = false, "resolved parameters, as `uuvmpc vehicle` prints them")
+      .def("__repr__", [](const PyVehicle& v) { return fmt::format("<uuvmpc.Vehicle '{}' from {}>", v.model->vehicle().name, v.file); });
+
+  m.def("load_vehicle", &load_vehicle, py::arg("path"), "Loads and validates a vehicle file (TOML)");
+
+  py::class_<PyScenario>(m, "Scenario", "A scenario (from load_scenario)")
+      .def_property_readonly("name", [](const PyScenario& s) { return s.sc.name; })
+      .def_property_readonly("description", [](const PyScenario& s) { return s.sc.description; })
+      .def_property_readonly("file", [](const PyScenario& s) { return s.sc.file; })
+      .def_property_readonly("duration", [](const PyScenario& s) { return s.sc.duration; })
+      .def_property_readonly("sample_time", [](const PyScenario& s) { return s.sc.sample_time; })
+      .def_property_readonly("controller", [](const PyScenario& s) { return s.sc.controller; })
+      .def_property_readonly("initial_state", [](const PyScenario& s) { return to_numpy(s.sc.initial_state); })
+      .def_property_readonly("vehicle", [](const PyScenario& s) {
+        return PyVehicle{std::make_shared<const VehicleModel>(s.sc.vehicle), s.sc.vehicle_file};
+      })
+      .def("__repr__", [](const PyScenario& s) { return fmt::format("<uuvmpc.Scenario '{}' from {}>", s.sc.name, s.sc.file); });
+
+  m.def("load_scenario", &load_scenario, py::arg("path"), py::kw_only(), py::arg("set") = py::none(),
+        "Loads a scenario file; set={dotted key: value} overrides keys of the file (its units) first");
+
+  py::class_<Plant>(m, "Plant", "The nonlinear plant (RK4, thrust saturation, thruster lag)")
+      .def(py::init([](const PyVehicle& v, double dt, const py::object& state, const py::object& thrust, bool saturate,
+                       bool thruster_lag) {
+             PlantSettings s;
+             s.dt = dt;
+             s.saturate = saturate;
+             s.thruster_lag = thruster_lag;
+             const Vec8 x0 = state.is_none() ? Vec8::Zero() : to_vec<8>(state, "state");
+             const Vec4 u0 = thrust.is_none() ? Vec4::Zero() : to_vec<4>(thrust, "thrust");
+             return std::make_unique<Plant>(v.model, s, x0, u0);
+           }),
+           py::arg("vehicle"), py::arg("dt") = 0.01, py::arg("state") = py::none(), py::arg("thrust") = py::none(),
+           py::arg("saturate") = true, py::arg("thruster_lag") = true)
+      .def("step", [](Plant& p, const py::object& thrust) {
+             p.step(to_vec<4>(thrust, "thrust"), p.settings().dt);
+             return to_numpy(p.state());
+           }, py::arg("thrust"), "one step dt holding the thrust; returns the new state")
+      .def("advance", [](Plant& p, const py::object& thrust, double duration) {
+             if (!(duration >= 0.0) || !std::isfinite(duration)) throw py::value_error("duration: must be >= 0");
+             p.advance(to_vec<4>(thrust, "thrust"), duration);
+             return to_numpy(p.state());
+           }, py::arg("thrust"), py::arg("duration"), "advance by duration holding the thrust; returns the new state")
+      .def("measure", [](Plant& p) { return to_numpy(p.measure().y); }, "[xi eta zeta psi] (with the plant's noise)")
+      .def_property_readonly("state", [](const Plant& p) { return to_numpy(p.state()); })
+      .def_property_readonly("time", &Plant::time)
+      .def_property_readonly("thrust", [](const Plant& p) { return to_numpy(p.delivered_thrust()); },
+                             "delivered thrust (after saturation and lag)");
+
+  py::class_<PyController>(m, "Controller", "A built-in controller (Mpc, Pid, FuzzyPid, Lqr)")
+      .def_property_readonly("name", [](const PyController& c) { return std::string(c.c->name()); })
+      .def_property_readonly("sample_time", [](const PyController& c) { return c.c->sample_time(); })
+      .def_property_readonly("last_command", [](const PyController& c) { return to_numpy(c.c->last_command()); })
+      .def("reset", [](PyController& c, const py::object& x0, const py::object& u0) {
+             c.c->reset(to_vec<8>(x0, "x0"), u0.is_none() ? Vec4::Zero() : to_vec<4>(u0, "u0"));
+           }, py::arg("x0"), py::arg("u0") = py::none())
+      .def("step", [](PyController& c, const py::object& y, const py::object& reference, double t) {
+             Measurement meas;
+             meas.t = t;
+             meas.y = to_vec<4>(y, "y");
+             const Vec4 r = to_vec<4>(reference, "reference");
+             StepResult res;
+             {
+               py::gil_scoped_release release;
+               res = c.c->step(meas, r);
+             }
+             return py::make_tuple(to_numpy(res.command), info_dict(res.info));
+           }, py::arg("y"), py::arg("reference"), py::arg("t") = 0.0,
+           "one sample: y = [xi eta zeta psi], reference likewise -> (command [Tx Ty Tz Mz], info)")
+      .def("__repr__", [](const PyController& c) {
+        return fmt::format("<uuvmpc.Controller {} Ts={:g}>", c.c->name(), c.c->sample_time());
+      });
+
+  struct Mpc : PyController {};
+  struct Pid : PyController {};
+  struct FuzzyPid : PyController {};
+  struct Lqr : PyController {};
+  py::class_<Mpc, PyController>(m, "Mpc", "MPC; keyword settings as a scenario's [mpc] table (Np, Nc, Q, R, solver, ...)")
+      .def(py::init([](const PyVehicle& v, double Ts, const py::kwargs& kw) {
+             return Mpc{make_builtin<MpcController, MpcSettings>(v, Ts, kw, "uuvmpc.Mpc")};
+           }), py::arg("vehicle"), py::arg("Ts"));
+  py::class_<Pid, PyController>(m, "Pid", "PID; keyword settings as a scenario's [pid] table (kp, ki, kd, ...)")
+      .def(py::init([](const PyVehicle& v, double Ts, const py::kwargs& kw) {
+             return Pid{make_builtin<PidController, PidSettings>(v, Ts, kw, "uuvmpc.Pid")};
+           }), py::arg("vehicle"), py::arg("Ts"));
+  py::class_<FuzzyPid, PyController>(m, "FuzzyPid", "Self-tuning fuzzy PID; keyword settings as [fuzzy_pid]")
+      .def(py::init([](const PyVehicle& v, double Ts, const py::kwargs& kw) {
+             return FuzzyPid{make_builtin<FuzzyPidController, FuzzyPidSettings>(v, Ts, kw, "uuvmpc.FuzzyPid")};
+           }), py::arg("vehicle"), py::arg("Ts"));
+  py::class_<Lqr, PyController>(m, "Lqr", "Adaptive LQR; keyword settings as [lqr] (state_weight, input_weight, ...)")
+      .def(py::init([](const PyVehicle& v, double Ts, const py::kwargs& kw) {
+             return Lqr{make_builtin<LqrController, LqrSettings>(v, Ts, kw, "uuvmpc.Lqr")};
+           }), py::arg("vehicle"), py::arg("Ts"));
+
+  py::class_<RunResult>(m, "RunResult", "One closed-loop run: logged samples (numpy) and metrics")
+      .def_readonly("scenario", &RunResult::scenario)
+      .def_readonly("controller", &RunResult::controller)
+      .def_readonly("t", &RunResult::t)
+      .def_readonly("x", &RunResult::x, "true state, N x 8 [u v w r xi eta zeta psi]")
+      .def_readonly("thrust", &RunResult::thrust, "delivered thrust, N x 4")
+      .def_readonly("command", &RunResult::command, "commanded thrust, N x 4")
+      .def_readonly("reference", &RunResult::reference, "N x 4 [xi eta zeta psi]")
+      .def_readonly("status", &RunResult::status, "step status per sample")
+      .def_readonly("metrics", &RunResult::metrics, "what metrics.json holds")
+      .def("__repr__", [](const RunResult& r) {
+        return fmt::format("<uuvmpc.RunResult {} / {}: {} samples>", r.scenario, r.controller, r.t.size());
+      });
+
+  m.def("run", &run, py::arg("scenario"), py::arg("controller") = "mpc", py::kw_only(), py::arg("set") = py::none(),
+        "Runs a scenario (path or Scenario) with a controller: a name, a uuvmpc controller, or an object with "
+        "step(y, reference) -> 4 numbers (and optionally reset(x0, u0))");
+  m.def("solve_qp", &solve_qp, py::arg("H"), py::arg("f"), py::arg("A") = py::none(), py::arg("b") = py::none(),
+        py::kw_only(), py::arg("solver") = "active-set", py::arg("max_sweeps") = 0, py::arg("textbook") = false,
+        "min 1/2 x'Hx + f'x s.t. Ax <= b; the dict `uuvmpc qp` prints");
+}
