@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "support/qp_solvers.hpp"
 #include "support/test_names.hpp"
 #include "uuvmpc/qp/active_set.hpp"
 #include "uuvmpc/qp/hildreth.hpp"
@@ -17,10 +18,7 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-std::unique_ptr<QpSolver> make_solver(const std::string& kind, Eigen::Index n, Eigen::Index m) {
-  if (kind == "hildreth") return std::make_unique<HildrethSolver>(n, m);
-  return std::make_unique<ActiveSetSolver>(n, m);
-}
+using test::make_solver;
 
 VectorXd vec(std::initializer_list<double> values) {
   VectorXd v(static_cast<Eigen::Index>(values.size()));

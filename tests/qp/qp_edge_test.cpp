@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "support/qp_solvers.hpp"
 #include "support/test_names.hpp"
 #include "uuvmpc/qp/active_set.hpp"
 #include "uuvmpc/qp/hildreth.hpp"
@@ -18,10 +19,7 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-std::unique_ptr<QpSolver> make_solver(const std::string& kind, Eigen::Index n, Eigen::Index m) {
-  if (kind == "hildreth") return std::make_unique<HildrethSolver>(n, m);
-  return std::make_unique<ActiveSetSolver>(n, m);
-}
+using test::make_solver;
 
 /// What every answer must satisfy, whatever the problem: solved means finite and feasible.
 void expect_honest(const QpResult& r, const MatrixXd& A, const VectorXd& b) {
