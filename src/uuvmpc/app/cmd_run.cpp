@@ -155,10 +155,8 @@ void add_paper_command(CLI::App& app) {
     }
     const std::string tables = paper.tables_markdown();
     fmt::print("{}", tables);
-    StepMetricsSettings defs_settings;  // the scenarios share their metric settings
-    defs_settings.final_window_s = paper.scenarios.front().final_window_s;
     fmt::print("Definitions:\n");
-    for (const std::string& d : step_metric_definitions(defs_settings)) fmt::print("- {}\n", d);
+    for (const std::string& d : step_metric_definitions(paper.metric_settings())) fmt::print("- {}\n", d);
     io::write_text_file((fs::path(o->out) / "report.md").string(),
                         io::paper_report_markdown(paper, figures, note.empty() ? "Figures: gnuplot failed." : note));
     io::write_text_file((fs::path(o->out) / "tables.md").string(), tables);
