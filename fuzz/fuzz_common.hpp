@@ -13,6 +13,7 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <string_view>
 
@@ -36,6 +37,22 @@ inline std::string write_scratch(const std::string& name, std::string_view bytes
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   return path;
+}
+
+/// Writes the source tree's Jiao-long vehicle file as "vehicle.toml" into the scratch folder, once
+/// (for targets whose input is a scenario or campaign that names it).
+inline void write_source_vehicle() {
+  static const bool written = [] {
+    std::ifstream in(UUVMPC_FUZZ_VEHICLE, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (bytes.empty()) {
+      std::fprintf(stderr, "fuzz: cannot read %s\n", UUVMPC_FUZZ_VEHICLE);
+      std::abort();
+    }
+    (void)write_scratch("vehicle.toml", bytes);
+    return true;
+  }();
+  (void)written;
 }
 
 /// A bad-input message must be one line (no control characters, no newline).

@@ -21,7 +21,9 @@ function(uuvmpc_tests layer)
   # Parameterised cases are named by their INSTANTIATE_TEST_SUITE_P name generators
   # (tests/support/test_names.hpp). NO_PRETTY_VALUES keeps CMake (3.25) from appending
   # GoogleTest's "# GetParam() = ..." comment, a byte dump for structs, to such names.
-  gtest_discover_tests(uuvmpc_${layer}_tests DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES)
+  # Each test carries its layer as a label (ctest -L qp), so that a subset can be run by layer
+  # (the sanitizer stage of CI, scripts/sanitize.sh --ci).
+  gtest_discover_tests(uuvmpc_${layer}_tests DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES PROPERTIES LABELS ${layer})
 endfunction()
 
 uuvmpc_tests(architecture)

@@ -120,8 +120,8 @@ TEST(StiffVehicle, DivergingPlantExitsTwoSayingWhenAndWhy) {
   for (const char* ctl : {"mpc", "pid", "fuzzy-pid", "lqr"}) {
     const std::string out = (std::filesystem::path(path).parent_path() / ctl).string();
     const test::CliRun r = test::run("run " + path + " --no-plots --controller " + ctl + " --out " + out);
-    expect_one_line_exit_2(r, path, "(key 'plant.dt': the plant's state stopped being finite between t = 0 s and "
-                                    "t = 0.5 s|key 'vehicle': the [a-z-]+ controller cannot)");
+    expect_one_line_exit_2(r, path, "(key 'plant.dt': the vehicle's damping became too stiff to integrate at "
+                                    "t = 0 s .*more than 1000 RK4 sub-steps|key 'vehicle': the [a-z-]+ controller cannot)");
   }
 }
 

@@ -170,3 +170,70 @@ TEST(Plant, InvalidSettingsAreRefused) {
 
 }  // namespace
 }  // namespace uuvmpc
+
+namespace uuvmpc {
+namespace {
+
+// Stiff damping: sub-stepped, refused, or stopped with a reason (never a NaN state).
+TEST(StiffDamping, JiaolongAtFullThrustNeedsNoSubsteps) {
+  const VehicleModel model(load("vehicles/jiaolong.toml"));
+  Plant plant(model, PlantSettings{}, Vec8::Zero());
+  plant.advance(model.vehicle().thrusters.max, 120.0);  // every DOF at full thrust: top speeds
+  EXPECT_EQ(plant.max_substeps(), 1);
+  EXPECT_FALSE(plant.failed());
+}
+
+TEST(StiffDamping, StiffLinearDampingIsSubsteppedAndMatchesAFineStep) {
+  Vehicle v = load("vehicles/jiaolong.toml");
+  v.hydro.Yv = -1e8;  // sway time constant of a few 1e-4 s against dt = 0.01 s
+  const VehicleModel model(v);
+  Vec8 x0 = Vec8::Zero();
+  x0[kV] = 0.5;
+  x0[kU] = 1.0;
+  PlantSettings coarse;
+  coarse.thruster_lag = false;
+  PlantSettings fine = coarse;
+  fine.dt = 1e-5;
+  Plant a(model, coarse, x0), b(model, fine, x0);
+  const Vec4 tau(1000.0, 500.0, 0.0, 200.0);
+  a.advance(tau, 2.0);
+  b.advance(tau, 2.0);
+  ASSERT_FALSE(a.failed());
+  EXPECT_GE(a.max_substeps(), 10);
+  EXPECT_EQ(b.max_substeps(), 1);
+  ASSERT_TRUE(a.state().allFinite());
+  EXPECT_LT((a.state() - b.state()).cwiseAbs().maxCoeff(), 1e-6) << (a.state() - b.state()).transpose();
+}
+
+TEST(StiffDamping, LinearDampingBeyondTheSubstepBudgetIsRefusedNamingDt) {
+  Vehicle v = load("vehicles/jiaolong.toml");
+  v.hydro.Yv = -1e11;  // needs about 4000 sub-steps of dt = 0.01 s
+  PlantSettings ps;
+  try {
+    check_integrable(v, ps);
+    FAIL() << "not refused";
+  } catch (const SettingError& e) {
+    EXPECT_EQ(e.key(), "dt");
+    EXPECT_NE(std::string(e.what()).find("linear damping"), std::string::npos) << e.what();
+  }
+  ps.dt = 1e-3;  // within the budget at a shorter step
+  EXPECT_NO_THROW(check_integrable(v, ps));
+}
+
+TEST(StiffDamping, ExtremeQuadraticDampingStopsThePlantWithAReason) {
+  Vehicle v = load("vehicles/jiaolong.toml");
+  v.hydro.Yvv = -1e308;
+  const VehicleModel model(v);
+  Vec8 x0 = Vec8::Zero();
+  x0[kV] = 0.1;
+  Plant plant(model, PlantSettings{}, x0);
+  plant.advance(Vec4::Zero(), 0.5);
+  ASSERT_TRUE(plant.failed());
+  EXPECT_TRUE(plant.state().allFinite());
+  EXPECT_TRUE(plant.state() == x0);  // the refused step changed nothing
+  EXPECT_NE(std::string(plant.failure_reason()).find("too stiff to integrate at t = 0 s"), std::string::npos)
+      << plant.failure_reason();
+}
+
+}  // namespace
+}  // namespace uuvmpc

@@ -166,6 +166,7 @@ void add_simulate_command(CLI::App& app) {
     for (long k = 1; k <= n; ++k) {
       plant.advance(tau, k * sample - plant.time());
       log.push_back({plant.time(), plant.state(), plant.delivered_thrust(), Vec4::Zero(), plant.roll_pitch()});
+      if (plant.failed()) throw UsageError(fmt::format("{}: {}", o->vehicle, plant.failure_reason()));
       if (!plant.state().allFinite()) {
         throw UsageError(fmt::format("{}: the plant's state stopped being finite at t = {:g} s (the vehicle's "
                                      "dynamics are too stiff for --dt = {:g} s, or a coefficient is extreme)",

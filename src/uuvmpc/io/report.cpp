@@ -66,7 +66,8 @@ nlohmann::json experiment_to_json(const ExperimentResult& r) {
                            {"damping", sc.damping},
                            {"mass", sc.mass},
                            {"thruster_lag", sc.thruster_lag},
-                           {"net_buoyancy", sc.net_buoyancy}}}};
+                           {"net_buoyancy", sc.net_buoyancy}}},
+                {"rk4_substeps_max", r.loop.plant_substeps_max}};
   json outs = json::array();
   for (const OutputMetrics& o : r.outputs) {
     outs.push_back({{"output", kOutputNames[o.output]},

@@ -1,6 +1,8 @@
 #include "uuvmpc/sim/plant.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -41,13 +43,34 @@ void PlantSettings::validate() const {
   SettingsValidator().table("disturbance", disturbance);
 }
 
+double damping_stiffness(const VehicleModel& model, const Vec4& nu_r) noexcept {
+  const Mat4 J = model.mass_matrix_inverse() * model.damping_factorisation(nu_r);
+  return 2.0 * J.cwiseAbs().rowwise().sum().maxCoeff();
+}
+
 void check_integrable(const Vehicle& vehicle, const PlantSettings& settings) {
   const double tau = vehicle.thrusters.time_constant;
-  if (settings.thruster_lag && tau > 0.0 && settings.dt > 2.5 * tau) {
+  if (settings.thruster_lag && tau > 0.0 && settings.dt > kRk4StableStep * tau) {
     throw SettingError("dt", fmt::format("must be <= 2.5 x the vehicle's thrusters.time_constant = {:g} s, i.e. "
                                          "<= {:g} s, for the explicit RK4 to integrate the thruster lag stably "
                                          "(got {:g} s; or set thruster_lag = false)",
-                                         tau, 2.5 * tau, settings.dt));
+                                         tau, kRk4StableStep * tau, settings.dt));
+  }
+  std::optional<VehicleModel> model;
+  try {
+    model.emplace(vehicle);
+  } catch (const std::invalid_argument&) {
+    return;  // an invalid vehicle is refused where it is read, with its own key
+  }
+  // Linear damping only (nu = 0): its decay rate is there from the start, whatever the motion.
+  const Mat4 J = model->mass_matrix_inverse() * model->damping_factorisation(Vec4::Zero());
+  const double lambda = J.cwiseAbs().rowwise().sum().maxCoeff();
+  const double dt_max = kRk4StableStep * kMaxPlantSubsteps / lambda;
+  if (!(settings.dt <= dt_max)) {
+    throw SettingError("dt", fmt::format("the vehicle's linear damping decays at up to {:g} 1/s (a time constant of "
+                                         "{:g} s); with at most {} RK4 sub-steps per step the plant needs dt <= {:g} s "
+                                         "(got {:g} s): check the vehicle's [linear_damping] and mass",
+                                         lambda, 1.0 / lambda, kMaxPlantSubsteps, dt_max, settings.dt));
   }
 }
 
@@ -115,9 +138,34 @@ V rk4_step(const F& f, double t, const V& y, double h) noexcept {
 }  // namespace
 
 void Plant::step(const Vec4& command, double h) noexcept {
+  if (failed_) return;
+  // Stiff damping (a large quadratic coefficient at speed) is integrated with sub-steps short
+  // enough for RK4's stability; the rate is taken at the state the step starts from.
+  const Vec4 nu_r = x_.head<4>() - VehicleModel::body_current(current(), x_[kPsi]);
+  const double needed = h * damping_stiffness(*model_, nu_r) / kRk4StableStep;
+  if (!(needed <= kMaxPlantSubsteps)) {
+    failed_ = true;
+    fmt::format_to_n(failure_reason_.data(), failure_reason_.size() - 1,
+                     "the vehicle's damping became too stiff to integrate at t = {:g} s (decay rate {:g} 1/s at "
+                     "the body velocity [{:g}, {:g}, {:g}, {:g}]: more than {} RK4 sub-steps of dt = {:g} s)",
+                     t_, needed * kRk4StableStep / h, nu_r[0], nu_r[1], nu_r[2], nu_r[3], kMaxPlantSubsteps, h);
+    return;
+  }
+  const int n = std::max(1, static_cast<int>(std::ceil(needed)));
+  max_substeps_ = std::max(max_substeps_, n);
   const Vec4 target = saturate(command);
   const double tau = model_->vehicle().thrusters.time_constant;
   if (!settings_.thruster_lag || tau <= 0.0) thrust_ = target;
+  const double hs = h / n;
+  for (int i = 0; i < n; ++i) rk4_substep(target, hs);
+  const GaussMarkovCurrent& gm = settings_.disturbance.random_current;
+  if (gm.active()) {
+    const double a = std::exp(-h / gm.time_constant), b = std::sqrt(1.0 - a * a);
+    for (int i = 0; i < 3; ++i) random_current_[i] = a * random_current_[i] + gm.stddev[i] * b * current_normal_(current_rng_);
+  }
+}
+
+void Plant::rk4_substep(const Vec4& target, double h) noexcept {
   if (six_) {
     Vec16 s;
     s << x6_, thrust_;
@@ -133,11 +181,6 @@ void Plant::step(const Vec4& command, double h) noexcept {
     thrust_ = s.tail<4>();
   }
   t_ += h;
-  const GaussMarkovCurrent& gm = settings_.disturbance.random_current;
-  if (gm.active()) {
-    const double a = std::exp(-h / gm.time_constant), b = std::sqrt(1.0 - a * a);
-    for (int i = 0; i < 3; ++i) random_current_[i] = a * random_current_[i] + gm.stddev[i] * b * current_normal_(current_rng_);
-  }
 }
 
 Vec4 Plant::roll_pitch() const noexcept {

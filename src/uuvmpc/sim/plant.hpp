@@ -143,10 +143,24 @@ struct PlantSettings {
   void validate() const;
 };
 
-/// Refuses (SettingError, key "dt") a plant step the explicit RK4 cannot integrate stably: with
-/// the thruster lag on, dt must be <= 2.5 tau_T (RK4's stability limit on the decay -1/tau_T is
-/// dt = 2.785 tau_T; Butcher 2016, sec. 23).
+/// Most RK4 sub-steps the plant takes within one step dt when the vehicle's damping is stiff.
+inline constexpr int kMaxPlantSubsteps = 1000;
+/// RK4 is stable on a real decay -lambda for h lambda <= 2.785 (Butcher 2016, sec. 23); the plant
+/// keeps h lambda <= 2.5.
+inline constexpr double kRk4StableStep = 2.5;
+
+/// Refuses (SettingError, key "dt") a plant step the explicit RK4 cannot integrate stably:
+/// - with the thruster lag on, dt must be <= 2.5 tau_T (the lag is not sub-stepped);
+/// - the linear damping's fastest decay rate lambda_0 = ||M^-1 D(0)||_inf (an upper bound of
+///   the spectral radius) must allow dt / kMaxPlantSubsteps <= 2.5 / lambda_0: the plant sub-steps
+///   stiff damping (Plant::step) but not without bound.
 void check_integrable(const Vehicle& vehicle, const PlantSettings& settings);
+
+/// Upper bound of the decay rate of the velocity dynamics at body velocity nu_r (1/s): the
+/// infinity norm of M^-1 J, with J the damping's Jacobian bounded by 2 D(nu_r) (the quadratic
+/// terms' derivative is twice their factor; the linear terms' once, so this is conservative).
+/// Infinite or NaN for extreme coefficients.
+[[nodiscard]] double damping_stiffness(const VehicleModel& model, const Vec4& nu_r) noexcept;
 
 class Plant {
  public:
@@ -163,8 +177,16 @@ class Plant {
   /// Advances by `duration` (a whole number of steps dt, the last one shortened if needed)
   /// holding `command`. No allocation.
   void advance(const Vec4& command, double duration) noexcept;
-  /// One RK4 step of length h holding `command`.
+  /// One step of length h holding `command`: one RK4 step, or n equal RK4 sub-steps when the
+  /// damping at the present state is stiff (n = ceil(h damping_stiffness / 2.5), at most
+  /// kMaxPlantSubsteps). A step that would need more is not taken: the plant stops (failed()).
   void step(const Vec4& command, double h) noexcept;
+  /// True once a step was refused as too stiff; failure_reason() says when and why. The state
+  /// stays the last one integrated (finite).
+  [[nodiscard]] bool failed() const noexcept { return failed_; }
+  [[nodiscard]] const char* failure_reason() const noexcept { return failure_reason_.data(); }
+  /// Most RK4 sub-steps taken in one step so far (1 unless the damping was stiff).
+  [[nodiscard]] int max_substeps() const noexcept { return max_substeps_; }
 
   [[nodiscard]] double time() const noexcept { return t_; }
   /// [u v w r xi eta zeta psi] (for the 6-DOF plant: those components of its state).
@@ -198,6 +220,8 @@ class Plant {
   [[nodiscard]] Vec16 rhs6(double t, const Vec16& s, const Vec4& target) const noexcept;
   [[nodiscard]] Vec4 thrust_rate(const Vec4& thrust, const Vec4& target) const noexcept;
   [[nodiscard]] Vec4 fault_scale(double t) const noexcept;
+  /// One RK4 step of length h towards the (saturated) thrust target.
+  void rk4_substep(const Vec4& target, double h) noexcept;
 
   std::shared_ptr<const VehicleModel> model_;
   PlantSettings settings_;
@@ -211,6 +235,9 @@ class Plant {
   Current random_current_ = Current::Zero();  ///< Gauss-Markov part, held over a step
   std::mt19937_64 current_rng_;
   std::normal_distribution<double> current_normal_{0.0, 1.0};
+  int max_substeps_ = 1;
+  bool failed_ = false;
+  std::array<char, 320> failure_reason_{};  ///< set once, without allocation (step() is noexcept)
 };
 
 }  // namespace uuvmpc

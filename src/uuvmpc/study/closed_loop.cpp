@@ -74,6 +74,11 @@ ClosedLoopResult run_closed_loop(Plant& plant, Controller& controller, const Ref
     out.samples.push_back({t, plant.state(), plant.delivered_thrust(), command, r, res.info, plant.roll_pitch(), faulted,
                            guidance ? guidance->leg() : -1});
     plant.advance(command, Ts);
+    if (plant.failed()) {
+      out.plant_failure = PlantFailure{t, fmt::format("{}; the run stopped there", plant.failure_reason())};
+      steps_done = k + 1;
+      break;
+    }
     if (!plant.state().allFinite() || !plant.delivered_thrust().allFinite()) {
       out.plant_failure = PlantFailure{
           t, fmt::format("the plant's state stopped being finite between t = {:g} s and t = {:g} s (the vehicle's "
@@ -92,6 +97,7 @@ ClosedLoopResult run_closed_loop(Plant& plant, Controller& controller, const Ref
                       plant.roll_pitch(), 0, guidance ? guidance->leg() : -1};
     out.samples.push_back(last);
   }
+  out.plant_substeps_max = plant.max_substeps();
   if (steps_done > 0) {
     out.solve_time_mean_s = solve_sum / static_cast<double>(steps_done);
     out.step_time_mean_s = step_sum / static_cast<double>(steps_done);

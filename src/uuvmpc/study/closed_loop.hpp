@@ -53,6 +53,7 @@ struct ClosedLoopResult {
   int sensor_fault_samples = 0;                 ///< samples with any scripted sensor fault
   int sensor_fault_samples_by_output[4] = {0, 0, 0, 0};  ///< [xi eta zeta psi]
   std::optional<PlantFailure> plant_failure;    ///< set when the plant diverged (run cut short)
+  int plant_substeps_max = 1;                   ///< most RK4 sub-steps the plant took in one dt
   double solve_time_mean_s = 0.0;
   double solve_time_max_s = 0.0;
   double step_time_mean_s = 0.0;   ///< wall time of whole controller steps
