@@ -55,6 +55,7 @@
 // study: references and LOS guidance, the closed loop, scenarios, controller factory, experiments, the paper, the QP study, campaigns
 #include "uuvmpc/study/reference.hpp"
 #include "uuvmpc/study/guidance.hpp"
+#include "uuvmpc/study/actuation.hpp"
 #include "uuvmpc/study/closed_loop.hpp"
 #include "uuvmpc/study/scenario.hpp"
 #include "uuvmpc/study/controller_factory.hpp"

@@ -119,7 +119,7 @@ void add_compare_command(CLI::App& app) {
       const std::string sub = (fs::path(dir) / r.controller).string();
       io::ensure_directory(sub);
       const std::string csv = (fs::path(sub) / "trajectory.csv").string();
-      io::write_trajectory_csv(csv, io::trajectory_samples(r.loop), true);
+      io::write_trajectory_csv(csv, io::trajectory_samples(r.loop), true, r.loop.actuation.names);
       const nlohmann::json j = io::experiment_to_json(r);
       io::write_json_file((fs::path(sub) / "metrics.json").string(), j);
       all[r.controller] = j;

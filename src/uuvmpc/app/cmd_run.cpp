@@ -61,7 +61,7 @@ Written write_run(const Scenario& sc, const ExperimentResult& r, const std::stri
   io::ensure_directory(dir);
   Written w;
   w.csv = (fs::path(dir) / "trajectory.csv").string();
-  io::write_trajectory_csv(w.csv, io::trajectory_samples(r.loop), true);
+  io::write_trajectory_csv(w.csv, io::trajectory_samples(r.loop), true, r.loop.actuation.names);
   io::write_json_file((fs::path(dir) / "metrics.json").string(), io::experiment_to_json(r));
   if (plots) {
     std::vector<int> outs = sc.evaluated_outputs.empty() ? std::vector<int>{0, 1, 2, 3} : sc.evaluated_outputs;

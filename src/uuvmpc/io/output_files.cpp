@@ -11,7 +11,7 @@
 
 namespace uuvmpc::io {
 
-std::string trajectory_csv_header(bool with_reference) {
+std::string trajectory_csv_header(bool with_reference, const std::vector<std::string>& thruster_names) {
   std::string h = "t";
   for (const char* n : kStateNames) h += fmt::format(",{}", n);
   for (const char* n : kThrustNames) h += fmt::format(",{}", n);
@@ -19,7 +19,10 @@ std::string trajectory_csv_header(bool with_reference) {
     for (const char* n : kOutputNames) h += fmt::format(",ref_{}", n);
     h += ",sensor_fault";
   }
-  return h + ",p,q,phi,theta";
+  h += ",p,q,phi,theta";
+  for (const std::string& n : thruster_names) h += fmt::format(",f_{}", n);
+  for (const std::string& n : thruster_names) h += fmt::format(",c_{}", n);
+  return h;
 }
 
 void write_text_file(const std::string& path, const std::string& text) {
@@ -39,9 +42,10 @@ void write_text_file(const std::string& path, const std::string& text) {
 }
 
 void write_trajectory_csv(const std::string& path, const std::vector<TrajectorySample>& samples,
-                          bool with_reference) {
-  std::string text = trajectory_csv_header(with_reference) + "\n";
-  text.reserve(samples.size() * 280);
+                          bool with_reference, const std::vector<std::string>& thruster_names) {
+  std::string text = trajectory_csv_header(with_reference, thruster_names) + "\n";
+  const std::size_t nt = thruster_names.size();
+  text.reserve(samples.size() * (280 + 30 * nt));
   for (const TrajectorySample& s : samples) {
     text += fmt::format("{:.4f}", s.t);
     for (int i = 0; i < 8; ++i) text += fmt::format(",{:.9g}", s.x[i]);
@@ -51,6 +55,13 @@ void write_trajectory_csv(const std::string& path, const std::vector<TrajectoryS
       text += fmt::format(",{}", s.sensor_fault);
     }
     for (int i = 0; i < 4; ++i) text += fmt::format(",{:.9g}", s.roll_pitch[i]);
+    if (nt > 0) {
+      if (s.thruster_delivered.size() != nt || s.thruster_commanded.size() != nt) {
+        throw std::invalid_argument(fmt::format("{}: a sample without one thrust per thruster ({})", path, nt));
+      }
+      for (double f : s.thruster_delivered) text += fmt::format(",{:.9g}", f);
+      for (double c : s.thruster_commanded) text += fmt::format(",{:.9g}", c);
+    }
     text += '\n';
   }
   write_text_file(path, text);

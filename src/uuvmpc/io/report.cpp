@@ -15,7 +15,15 @@ const char* display_unit(int output) { return output == 3 ? "deg" : "m"; }
 std::vector<TrajectorySample> trajectory_samples(const ClosedLoopResult& loop) {
   std::vector<TrajectorySample> out;
   out.reserve(loop.samples.size());
-  for (const LoggedSample& s : loop.samples) out.push_back({s.t, s.x, s.thrust, s.reference, s.roll_pitch, s.sensor_fault});
+  for (const LoggedSample& s : loop.samples) out.push_back({s.t, s.x, s.thrust, s.reference, s.roll_pitch, s.sensor_fault, {}, {}});
+  const ActuationLog& a = loop.actuation;
+  if (a.active()) {
+    const std::size_t n = a.size();
+    for (std::size_t k = 0; k < out.size() && (k + 1) * n <= a.commanded.size(); ++k) {
+      out[k].thruster_delivered.assign(a.delivered.begin() + static_cast<long>(k * n), a.delivered.begin() + static_cast<long>((k + 1) * n));
+      out[k].thruster_commanded.assign(a.commanded.begin() + static_cast<long>(k * n), a.commanded.begin() + static_cast<long>((k + 1) * n));
+    }
+  }
   return out;
 }
 
@@ -36,6 +44,13 @@ std::vector<std::string> experiment_warnings(const ExperimentResult& r) {
                             numerical + fallback, steps, numerical, fallback));
   }
   if (r.total_violations() > 0) w.push_back(fmt::format("{} thrust-limit violations", r.total_violations()));
+  if (r.actuation.violations() > 0) {
+    w.push_back(fmt::format("{} samples with a thruster beyond its limits", r.actuation.violations()));
+  }
+  if (r.actuation.allocation_failed > 0) {
+    w.push_back(fmt::format("the thrust allocation failed in {} samples (the thrusts were held)",
+                            r.actuation.allocation_failed));
+  }
   for (int i = 0; i < 4; ++i) {
     const DofMetrics& d = r.dof[i];
     if (!d.saturated) continue;
@@ -137,6 +152,38 @@ nlohmann::json experiment_to_json(const ExperimentResult& r) {
                              {"final_window_at_limit_pct", 100.0 * r.dof[i].final_window_at_limit}};
   }
   j["thrust"] = dofs;
+  {
+    const ActuationMetrics& a = r.actuation;
+    json act = {{"mode", choice_name(kActuationModeNames, a.mode)}};
+    if (!a.thrusters.empty()) {
+      json th = json::object();
+      for (const ThrusterMetrics& t : a.thrusters) {
+        th[t.name] = {{"lower", t.lower},
+                      {"upper", t.upper},
+                      {"max_abs_commanded", t.max_abs_commanded},
+                      {"max_abs_delivered", t.max_abs_delivered},
+                      {"commanded_range", {t.min_commanded, t.max_commanded}},
+                      {"delivered_range", {t.min_delivered, t.max_delivered}},
+                      {"time_at_limit_s", t.time_at_limit_s},
+                      {"limit_violations", t.limit_violations}};
+      }
+      act["units"] = "N, s";
+      act["thrusters"] = th;
+      act["allocation_status"] = {{"exact", a.allocation_exact},
+                                  {"saturated", a.allocation_saturated},
+                                  {"failed", a.allocation_failed}};
+      json faults = json::array();
+      for (const ThrusterFaultRecord& f : a.faults) {
+        faults.push_back({{"thruster", f.name},
+                          {"time_s", f.time},
+                          {"efficiency", f.efficiency},
+                          {"detect_after_s", f.detect_after},
+                          {"detected_at_s", opt(f.detected_at)}});
+      }
+      act["faults"] = faults;
+    }
+    j["actuation"] = act;
+  }
   json statuses = json::object();
   for (int s = 0; s < kStepStatusCount; ++s) statuses[to_string(static_cast<StepStatus>(s))] = r.loop.status_counts[s];
   j["step_status"] = statuses;

@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "uuvmpc/io/config_reader.hpp"
 #include "uuvmpc/io/vehicle_file.hpp"
@@ -303,6 +304,24 @@ Scenario load_scenario(const std::string& path, const toml::table& overrides) {
     root.fail("sample_time", fmt::format("must be >= plant.dt = {:g} s (the plant's default integration step)",
                                          sc.plant.dt));
   }
+  if (auto t = root.table_if("actuation")) read_settings(*t, sc.actuation);
+  sc.plant.thruster_level = sc.actuation.thruster_level();
+  if (sc.actuation.thruster_level()) {
+    // Both the controllers' vehicle (the allocator's layout) and the plant's need the thrusters.
+    const auto names = sc.vehicle.thruster_layout.names();
+    if (sc.vehicle.thruster_layout.empty() || sc.plant_base_vehicle().thruster_layout.empty()) {
+      const std::string& file = sc.vehicle.thruster_layout.empty() ? sc.vehicle_file : sc.plant_base_vehicle_file();
+      root.fail("actuation.mode", fmt::format("\"{}\" needs [[thruster]] entries in the vehicle file {} (it has only "
+                                              "the per-DOF box); use \"wrench-box\"",
+                                              choice_name(kActuationModeNames, sc.actuation.mode), file));
+    }
+    if (sc.plant_base_vehicle().thruster_layout.names() != names) {
+      root.fail("plant.vehicle", fmt::format("its thrusters ({}) must be the controllers' vehicle's ({}) with [actuation] "
+                                             "mode = \"{}\"",
+                                             fmt::join(sc.plant_base_vehicle().thruster_layout.names(), ", "),
+                                             fmt::join(names, ", "), choice_name(kActuationModeNames, sc.actuation.mode)));
+    }
+  }
   if (auto t = root.table_if("disturbance")) {
     Disturbances& d = sc.plant.disturbance;
     auto vec3 = [&](const char* key, const Current& fallback) -> Current {
@@ -338,6 +357,21 @@ Scenario load_scenario(const std::string& path, const toml::table& overrides) {
       read_settings(ft, f);
       if (f.time >= sc.duration) ft.fail("time", fmt::format("must be < duration = {:g} s", sc.duration));
       d.sensor_faults.push_back(f);
+    }
+    for (TableReader& ft : t->tables("thruster_fault")) {
+      if (!sc.actuation.thruster_level()) {
+        ft.fail("name", "a thruster fault needs thruster-level actuation: [actuation] mode = \"allocated\" or "
+                        "\"thruster-mpc\" (with \"wrench-box\" use [disturbance.fault] on a DOF)");
+      }
+      ThrusterFaultEvent f;
+      const ThrusterLayout& layout = sc.plant_base_vehicle().thruster_layout;
+      std::vector<std::string> allowed = layout.names();
+      if (!ft.has("name")) ft.fail("name", fmt::format("is required (a thruster of the plant's vehicle: {})", fmt::join(allowed, ", ")));
+      f.name = ft.choice_or("name", "", allowed);  // refused unless a thruster of the plant's layout
+      f.detect_after = sc.actuation.detect_after;
+      read_settings(ft, f);
+      if (f.time >= sc.duration) ft.fail("time", fmt::format("must be < duration = {:g} s", sc.duration));
+      d.thruster_faults.push_back(f);
     }
     read_settings(*t, d);
   }

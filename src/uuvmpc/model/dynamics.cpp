@@ -22,6 +22,7 @@ Vehicle scaled_vehicle(const Vehicle& vehicle, const VehicleScale& scale) {
   v.Iy *= scale.mass;
   v.net_buoyancy += scale.net_buoyancy;
   v.thrusters.time_constant *= scale.thruster_lag;
+  for (Thruster& t : v.thruster_layout.thrusters) t.time_constant *= scale.thruster_lag;
   HydroCoefficients& h = v.hydro;
   for (const HydroCoefficientInfo& c : kHydroCoefficients) {
     const bool added_mass = std::string_view(c.key).ends_with("dot");  // Xudot, Yrdot, ...

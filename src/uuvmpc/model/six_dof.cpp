@@ -73,6 +73,15 @@ Vec6 SixDofModel::restoring_forces(double phi, double theta) const noexcept {
 }
 
 Vec12 SixDofModel::derivative(const Vec12& x, const Vec4& tau, const Current& current) const noexcept {
+  Vec6 wrench = Vec6::Zero();  // no roll or pitch moment (adding 0 leaves the sums as they were)
+  wrench[k6U] = tau[kSurge];
+  wrench[k6V] = tau[kSway];
+  wrench[k6W] = tau[kHeave];
+  wrench[k6R] = tau[kYaw];
+  return derivative_wrench(x, wrench, current);
+}
+
+Vec12 SixDofModel::derivative_wrench(const Vec12& x, const Vec6& tau, const Current& current) const noexcept {
   const Vec6 nu = x.head<6>();
   const double phi = x[k6Phi], theta = x[k6Theta], psi = x[k6Psi];
   const Mat3 R = rotation_body_to_earth(phi, theta, psi);
@@ -84,10 +93,7 @@ Vec12 SixDofModel::derivative(const Vec12& x, const Vec4& tau, const Current& cu
   const Vec6 nu_r = nu - nu_c;
   Vec6 forces = rigid_body_coriolis(nu) + damping_forces(nu_r) + restoring_forces(phi, theta);
   if (vehicle().munk_moment) forces += added_mass_coriolis(nu_r);
-  forces[k6U] += tau[kSurge];
-  forces[k6V] += tau[kSway];
-  forces[k6W] += tau[kHeave];
-  forces[k6R] += tau[kYaw];
+  forces += tau;  // rows X Y Z K M N = u v w p q r
   forces.noalias() += M_A_ * nu_c_dot;
   Vec12 xdot;
   xdot.head<6>().noalias() = M_inv_ * forces;

@@ -74,6 +74,10 @@ class SixDofModel {
   /// X6' = f(X6, tau) with tau = [X Y Z N] (no roll or pitch moment), optional ocean current.
   [[nodiscard]] Vec12 derivative(const Vec12& x, const Vec4& tau,
                                  const Current& current = Current::Zero()) const noexcept;
+  /// The same with the full wrench tau = [X Y Z K M N] (e.g. B f of a thruster layout, whose
+  /// roll and pitch moments act too; model/thrusters.hpp).
+  [[nodiscard]] Vec12 derivative_wrench(const Vec12& x, const Vec6& wrench,
+                                        const Current& current = Current::Zero()) const noexcept;
 
   /// Kinetic energy 1/2 nu^T M nu, J.
   [[nodiscard]] double kinetic_energy(const Vec6& nu) const noexcept { return 0.5 * nu.dot(M_ * nu); }

@@ -152,7 +152,7 @@ struct Vehicle {
 ///                 terms of eq. 4 (Xrr ... Nvw), and the roll / pitch damping of the 6-DOF plant
 ///   mass          the rigid-body mass and every moment of inertia (the net buoyancy W - B is kept:
 ///                 the vehicle is assumed re-trimmed; change it with net_buoyancy)
-///   thruster_lag  the thrusters' first-order time constant
+///   thruster_lag  the thrusters' first-order time constant (the per-DOF one and every [[thruster]]'s)
 struct VehicleScale {
   double added_mass = 1.0;
   double damping = 1.0;

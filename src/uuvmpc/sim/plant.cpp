@@ -1,10 +1,12 @@
 #include "uuvmpc/sim/plant.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 namespace uuvmpc {
 
@@ -28,6 +30,13 @@ void Disturbances::validate() const {
       throw e.prefixed(fmt::format("sensor_fault[{}]", i));
     }
   }
+  for (std::size_t i = 0; i < thruster_faults.size(); ++i) {
+    try {
+      thruster_faults[i].validate();
+    } catch (const SettingError& e) {
+      throw e.prefixed(fmt::format("thruster_fault[{}]", i));
+    }
+  }
   if (std::isnan(current.step_time) || current.step_time < 0.0) v.fail("current_step_time", "must be >= 0 s");
   for (std::size_t i = 0; i < current.series.size(); ++i) {
     const auto& p = current.series[i];
@@ -43,6 +52,7 @@ void PlantSettings::validate() const {
 
 void check_integrable(const Vehicle& vehicle, const PlantSettings& settings) {
   const double tau = vehicle.thrusters.time_constant;
+  if (settings.thruster_level) return;  // the thruster plant's lag is exact (no RK4 stability limit)
   if (settings.thruster_lag && tau > 0.0 && settings.dt > 2.5 * tau) {
     throw SettingError("dt", fmt::format("must be <= 2.5 x the vehicle's thrusters.time_constant = {:g} s, i.e. "
                                          "<= {:g} s, for the explicit RK4 to integrate the thruster lag stably "
@@ -66,6 +76,42 @@ Plant::Plant(std::shared_ptr<const VehicleModel> model, const PlantSettings& set
   }
   check_integrable(model_->vehicle(), settings_);
   if (!x0.allFinite() || !thrust0.allFinite()) throw std::invalid_argument("plant: initial state must be finite");
+  const auto& faults = settings_.disturbance.thruster_faults;
+  if (!settings_.thruster_level) {
+    if (!faults.empty()) {
+      throw SettingError("disturbance.thruster_fault",
+                         "needs thruster-level actuation ([actuation] mode = \"allocated\" or \"thruster-mpc\")");
+    }
+    return;
+  }
+  ThrusterLayout layout = model_->vehicle().thruster_layout;
+  if (layout.empty()) {
+    throw SettingError("actuation.mode", fmt::format("thruster-level actuation needs [[thruster]] entries in the plant's "
+                                                     "vehicle file ({} has only the per-DOF box); use \"wrench-box\"",
+                                                     model_->vehicle().name));
+  }
+  if (settings_.disturbance.fault.dof >= 0) {
+    throw SettingError("disturbance.fault", "a per-DOF fault does not apply to thruster-level actuation; use "
+                                            "[[disturbance.thruster_fault]] with a thruster's name");
+  }
+  if (!thrust0.isZero(0.0)) throw std::invalid_argument("plant: thruster-level actuation starts from zero thrust");
+  if (!settings_.thruster_lag) {
+    for (Thruster& t : layout.thrusters) t.time_constant = 0.0;
+  }
+  for (std::size_t i = 0; i < faults.size(); ++i) {
+    const auto index = layout.index(faults[i].name);
+    if (!index) {
+      throw SettingError(fmt::format("disturbance.thruster_fault[{}].name", i),
+                         fmt::format("'{}' is no thruster of {} (allowed: {})", faults[i].name,
+                                     model_->vehicle().name, fmt::join(layout.names(), ", ")));
+    }
+    thruster_faults_.push_back({faults[i].time, *index, faults[i].efficiency});
+  }
+  std::stable_sort(thruster_faults_.begin(), thruster_faults_.end(),
+                   [](const PendingThrusterFault& a, const PendingThrusterFault& b) { return a.time < b.time; });
+  thrusters_ = std::make_unique<ThrusterPlant>(std::move(layout));
+  apply_thruster_faults();
+  thrust_ = thrusters_->wrench4();
 }
 
 Vec4 Plant::saturate(const Vec4& command) const noexcept {
@@ -133,11 +179,59 @@ void Plant::step(const Vec4& command, double h) noexcept {
     thrust_ = s.tail<4>();
   }
   t_ += h;
+  update_random_current(h);
+}
+
+void Plant::update_random_current(double h) noexcept {
   const GaussMarkovCurrent& gm = settings_.disturbance.random_current;
   if (gm.active()) {
     const double a = std::exp(-h / gm.time_constant), b = std::sqrt(1.0 - a * a);
     for (int i = 0; i < 3; ++i) random_current_[i] = a * random_current_[i] + gm.stddev[i] * b * current_normal_(current_rng_);
   }
+}
+
+void Plant::step_thrusters(const Eigen::Ref<const Eigen::VectorXd>& command, double h) noexcept {
+  if (!thrusters_) return;
+  apply_thruster_faults();
+  // The wrench held over the step: the thrusters' mean over it (exact for their lag). A bad
+  // command (wrong size, non-finite) holds the thrusters' state.
+  const Vec6 w = thrusters_->step(command, h) ? thrusters_->mean_wrench() : thrusters_->wrench();
+  const Current c0 = random_current_;
+  if (six_) {
+    x6_ = rk4_step([this, &w, &c0](double t, const Vec12& y) {
+                     return six_->derivative_wrench(y, w, settings_.disturbance.current.at(t) + c0);
+                   }, t_, x6_, h);
+    x_ = SixDofModel::to_4dof(x6_);
+  } else {
+    const Vec4 w4(w[kWrenchX], w[kWrenchY], w[kWrenchZ], w[kWrenchN]);
+    x_ = rk4_step([this, &w4, &c0](double t, const Vec8& y) {
+                    return model_->derivative(y, w4, settings_.disturbance.current.at(t) + c0);
+                  }, t_, x_, h);
+  }
+  thrust_ = thrusters_->wrench4();
+  t_ += h;
+  update_random_current(h);
+}
+
+void Plant::apply_thruster_faults() noexcept {
+  // Faults due by now (a tolerance so that a fault at 60 s is not one step late from rounding).
+  while (next_thruster_fault_ < thruster_faults_.size() && thruster_faults_[next_thruster_fault_].time <= t_ + 1e-9) {
+    const PendingThrusterFault& f = thruster_faults_[next_thruster_fault_++];
+    thrusters_->set_efficiency(f.thruster, f.efficiency);
+  }
+}
+
+void Plant::advance_thrusters(const Eigen::Ref<const Eigen::VectorXd>& command, double duration) noexcept {
+  if (!thrusters_) return;
+  const double dt = settings_.dt;
+  const auto n = static_cast<long>(std::floor(duration / dt + 1e-9));
+  const double t_end = t_ + duration;
+  for (long i = 0; i < n; ++i) step_thrusters(command, dt);
+  const double rest = t_end - t_;
+  if (rest > 1e-12 * std::max(1.0, std::abs(t_end))) step_thrusters(command, rest);
+  t_ = t_end;
+  apply_thruster_faults();  // what is delivered at t_end already knows a fault at t_end
+  thrust_ = thrusters_->wrench4();
 }
 
 Vec4 Plant::roll_pitch() const noexcept {

@@ -14,6 +14,14 @@
 //   (settings.model = k6Dof: roll and pitch with restoring moments, the full Coriolis terms and
 //   kinematics). Either way the plant takes the 4-DOF thrust [X Y Z N] and state() is the 4-DOF
 //   view [u v w r xi eta zeta psi]; roll_pitch() gives [p q phi theta] (zero for the 4-DOF plant).
+// - Thruster-level actuation (settings.thruster_level, set by a scenario's [actuation] mode other
+//   than "wrench-box"): the plant vehicle's [[thruster]] layout is stepped by a ThrusterPlant
+//   (sim/thruster_plant.hpp: per-thruster limits, dead band, curve, lag and health) from the
+//   per-thruster command of advance_thrusters(); the rigid body gets its wrench B f (the 4-DOF
+//   model the rows X Y Z N, the 6-DOF model all six, roll and pitch moments included), held over
+//   each RK4 step at the thrusters' mean over it (ThrusterPlant::mean_wrench). The per-DOF box and
+//   lag above are then not applied (nothing is limited or lagged twice); thruster_lag = false
+//   makes every thruster ideal. Faults act by thruster name (Disturbances::thruster_faults).
 #include <array>
 #include <cstdint>
 #include <limits>
@@ -26,6 +34,7 @@
 #include "uuvmpc/model/measurement.hpp"
 #include "uuvmpc/model/six_dof.hpp"
 #include "uuvmpc/sim/sensor_fault.hpp"
+#include "uuvmpc/sim/thruster_plant.hpp"
 
 namespace uuvmpc {
 
@@ -100,6 +109,8 @@ struct Disturbances {
   Vec4 noise_std = Vec4::Zero();    ///< measurement noise on [xi eta zeta psi], m and rad
   std::uint64_t seed = 1;           ///< noise seed (runs are reproducible)
   std::vector<SensorFault> sensor_faults;  ///< scripted, applied by the closed loop after the noise
+  /// [[disturbance.thruster_fault]]: by thruster name (thruster-level actuation only).
+  std::vector<ThrusterFaultEvent> thruster_faults;
 
   /// Largest current accepted, m/s (ocean currents stay below about 3 m/s).
   static constexpr double kMaxCurrent = 20.0;
@@ -130,6 +141,9 @@ struct PlantSettings {
   /// by the Plant to the model it is given: the controllers keep theirs.
   VehicleScale scale;
   Disturbances disturbance;         ///< current, fault, sensor noise (checked by validate() too)
+  /// Drive the rigid body through the vehicle's [[thruster]] layout (advance_thrusters()). Not a
+  /// key of [plant]: a scenario sets it from [actuation] mode (study/actuation.hpp).
+  bool thruster_level = false;
 
   template <class Self, class V>
   static void fields(Self& s, V& v) {
@@ -145,7 +159,8 @@ struct PlantSettings {
 
 /// Refuses (SettingError, key "dt") a plant step the explicit RK4 cannot integrate stably: with
 /// the thruster lag on, dt must be <= 2.5 tau_T (RK4's stability limit on the decay -1/tau_T is
-/// dt = 2.785 tau_T; Butcher 2016, sec. 23).
+/// dt = 2.785 tau_T; Butcher 2016, sec. 23). Thruster-level actuation integrates each thruster's
+/// lag exactly (sim/thruster_plant.hpp): no limit then.
 void check_integrable(const Vehicle& vehicle, const PlantSettings& settings);
 
 class Plant {
@@ -153,7 +168,10 @@ class Plant {
   /// Shares the model (the plant keeps it alive); with a settings.scale other than the identity the
   /// plant integrates its own scaled copy instead (model() is that one). Throws SettingError /
   /// std::invalid_argument on invalid settings, a scaled mass matrix that is not positive definite
-  /// or a non-finite initial state.
+  /// or a non-finite initial state. With settings.thruster_level: SettingError "actuation.mode"
+  /// for a vehicle without a [[thruster]] layout, "disturbance.thruster_fault[i].name" for a name
+  /// not in it, "disturbance.fault" for a per-DOF fault (use thruster faults); the thrusters start
+  /// at 0 (thrust0 must be zero). Without it, thruster faults are refused.
   Plant(std::shared_ptr<const VehicleModel> model, const PlantSettings& settings, const Vec8& x0,
         const Vec4& thrust0 = Vec4::Zero());
   /// Owns a copy of the model.
@@ -165,6 +183,14 @@ class Plant {
   void advance(const Vec4& command, double duration) noexcept;
   /// One RK4 step of length h holding `command`.
   void step(const Vec4& command, double h) noexcept;
+  /// Thruster-level actuation: as advance(), holding the per-thruster `command` (N, one per
+  /// thruster of the layout; a command of the wrong size or non-finite one holds the thrusters'
+  /// state). No allocation. Only with settings().thruster_level (else nothing happens).
+  void advance_thrusters(const Eigen::Ref<const Eigen::VectorXd>& command, double duration) noexcept;
+  /// One step of length h of the thrusters and the rigid body (faults due by then applied first).
+  void step_thrusters(const Eigen::Ref<const Eigen::VectorXd>& command, double h) noexcept;
+  /// The thruster plant (nullptr without thruster-level actuation).
+  [[nodiscard]] const ThrusterPlant* thruster_plant() const noexcept { return thrusters_.get(); }
 
   [[nodiscard]] double time() const noexcept { return t_; }
   /// [u v w r xi eta zeta psi] (for the 6-DOF plant: those components of its state).
@@ -198,6 +224,15 @@ class Plant {
   [[nodiscard]] Vec16 rhs6(double t, const Vec16& s, const Vec4& target) const noexcept;
   [[nodiscard]] Vec4 thrust_rate(const Vec4& thrust, const Vec4& target) const noexcept;
   [[nodiscard]] Vec4 fault_scale(double t) const noexcept;
+  void update_random_current(double h) noexcept;
+  /// Sets the efficiency of the thrusters whose fault time has come (thruster-level only).
+  void apply_thruster_faults() noexcept;
+
+  struct PendingThrusterFault {
+    double time = 0.0;
+    Eigen::Index thruster = 0;
+    double efficiency = 1.0;
+  };
 
   std::shared_ptr<const VehicleModel> model_;
   PlantSettings settings_;
@@ -211,6 +246,9 @@ class Plant {
   Current random_current_ = Current::Zero();  ///< Gauss-Markov part, held over a step
   std::mt19937_64 current_rng_;
   std::normal_distribution<double> current_normal_{0.0, 1.0};
+  std::unique_ptr<ThrusterPlant> thrusters_;        ///< thruster-level actuation, or nullptr
+  std::vector<PendingThrusterFault> thruster_faults_;  ///< by time
+  std::size_t next_thruster_fault_ = 0;
 };
 
 }  // namespace uuvmpc

@@ -14,11 +14,13 @@ ThrusterPlant::ThrusterPlant(ThrusterLayout layout)
       B_(layout_.matrix()),
       state_(Eigen::VectorXd::Zero(layout_.size())),
       delivered_(Eigen::VectorXd::Zero(layout_.size())),
-      efficiency_(Eigen::VectorXd::Ones(layout_.size())) {}
+      efficiency_(Eigen::VectorXd::Ones(layout_.size())),
+      mean_(Eigen::VectorXd::Zero(layout_.size())) {}
 
 void ThrusterPlant::reset() noexcept {
   state_.setZero();
   delivered_.setZero();
+  mean_.setZero();
 }
 
 bool ThrusterPlant::reset(const Eigen::Ref<const Eigen::VectorXd>& thrust) noexcept {
@@ -28,6 +30,7 @@ bool ThrusterPlant::reset(const Eigen::Ref<const Eigen::VectorXd>& thrust) noexc
     state_[i] = std::clamp(thrust[i], -t.max_reverse, t.max_forward);
   }
   delivered_ = efficiency_.cwiseProduct(state_);
+  mean_ = delivered_;
   return true;
 }
 
@@ -42,10 +45,20 @@ bool ThrusterPlant::step(const Eigen::Ref<const Eigen::VectorXd>& command, doubl
       c = std::copysign(t.kt * n * n, c);
     }
     const double old = state_[i];
-    double s = t.time_constant > 0.0 ? old + (1.0 - std::exp(-dt / t.time_constant)) * (c - old) : c;
-    if (t.rate_limit > 0.0) s = std::clamp(s, old - t.rate_limit * dt, old + t.rate_limit * dt);
+    double s = c, mean = c;
+    if (t.time_constant > 0.0) {
+      const double a = 1.0 - std::exp(-dt / t.time_constant);
+      s = old + a * (c - old);
+      mean = c + (old - c) * (t.time_constant / dt) * a;  // the exact mean of the lag over dt
+    }
+    if (t.rate_limit > 0.0) {
+      const double limited = std::clamp(s, old - t.rate_limit * dt, old + t.rate_limit * dt);
+      if (limited != s) mean = 0.5 * (old + limited);
+      s = limited;
+    }
     state_[i] = s;
     delivered_[i] = efficiency_[i] * s;
+    mean_[i] = efficiency_[i] * mean;
   }
   return true;
 }
@@ -69,6 +82,12 @@ bool ThrusterPlant::set_efficiency(std::string_view name, double efficiency) noe
 Vec6 ThrusterPlant::wrench() const noexcept {
   Vec6 w = Vec6::Zero();
   for (Eigen::Index i = 0; i < size(); ++i) w += B_.col(i) * delivered_[i];
+  return w;
+}
+
+Vec6 ThrusterPlant::mean_wrench() const noexcept {
+  Vec6 w = Vec6::Zero();
+  for (Eigen::Index i = 0; i < size(); ++i) w += B_.col(i) * mean_[i];
   return w;
 }
 

@@ -12,9 +12,16 @@
 //   5. rate        |s_new - s_old| <= rate_limit dt   (only with an explicit rate_limit)
 //   6. health      delivered f_i = efficiency_i s    (efficiency in [0, 1]; 0 = lost)
 // The wrench is B f with B the layout's allocation matrix (rows X Y Z K M N).
+// mean_wrench() is the mean of B f over the last step: per thruster the exact mean of the lag
+// over dt, c + (s_old - c) (T / dt) (1 - exp(-dt / T)) (c when T = 0; the mean of the two ends
+// when the rate limit acted), times its health. A rigid body integrated over the step with that
+// wrench held gets the thrusters' impulse right.
 //
-// Not wired into the scenarios yet (sim/plant.hpp still takes the per-DOF thrust): a closed loop
-// that uses it passes wrench4() to the rigid-body plant with its own thruster lag switched off.
+// The scenarios use it when their [actuation] mode is not "wrench-box" (sim/plant.hpp,
+// PlantSettings::thruster_level): the Plant then steps it with the per-thruster command and
+// drives the rigid body with its wrench (wrench4() for the 4-DOF model, wrench() for the 6-DOF
+// one), its own per-DOF saturation and lag switched off (nothing is lagged twice).
+#include <string>
 #include <string_view>
 
 #include <Eigen/Core>
@@ -23,6 +30,24 @@
 #include "uuvmpc/model/types.hpp"
 
 namespace uuvmpc {
+
+/// Loss of thrust of one named thruster (a scenario's [[disturbance.thruster_fault]]): from `time`
+/// on, thruster `name` delivers `efficiency` x its thrust (0 = lost). The closed loop tells the
+/// allocator and the controller `detect_after` seconds later (the scripted detection delay).
+struct ThrusterFaultEvent {
+  std::string name;           ///< a thruster of the plant's layout (not a field: the reader checks it)
+  double time = 0.0;          ///< s
+  double efficiency = 0.0;    ///< in [0, 1]
+  double detect_after = 0.5;  ///< s, >= 0 (the reader's default: [actuation] detect_after)
+
+  template <class Self, class V>
+  static void fields(Self& s, V& v) {
+    v.required_number("time", s.time, Range::closed(0.0, 1e9), "s");
+    v.required_number("efficiency", s.efficiency, Range::closed(0.0, 1.0));
+    v.number("detect_after", s.detect_after, Range::closed(0.0, 1e6), "s");
+  }
+  void validate() const { validate_fields(*this); }
+};
 
 class ThrusterPlant {
  public:
@@ -47,6 +72,8 @@ class ThrusterPlant {
   [[nodiscard]] const Eigen::VectorXd& delivered() const noexcept { return delivered_; }
   /// B f: the wrench on the vehicle, rows X Y Z K M N.
   [[nodiscard]] Vec6 wrench() const noexcept;
+  /// The mean of B f over the last step (see above); wrench() before any step.
+  [[nodiscard]] Vec6 mean_wrench() const noexcept;
   /// The 4-DOF part [X Y Z N] = [Tx Ty Tz Mz].
   [[nodiscard]] Vec4 wrench4() const noexcept;
 
@@ -59,6 +86,7 @@ class ThrusterPlant {
   Eigen::VectorXd state_;       // n, lagged thrust before health
   Eigen::VectorXd delivered_;   // n
   Eigen::VectorXd efficiency_;  // n
+  Eigen::VectorXd mean_;        // n, mean delivered thrust over the last step
 };
 
 }  // namespace uuvmpc

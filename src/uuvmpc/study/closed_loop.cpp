@@ -4,6 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <span>
+
+#include <fmt/ranges.h>
 
 #include "uuvmpc/study/guidance.hpp"
 
@@ -47,6 +50,45 @@ ClosedLoopResult run_closed_loop(Plant& plant, Controller& controller, const Ref
   double solve_sum = 0.0, step_sum = 0.0;
   long steps_done = n;
   Vec4 guidance_y = plant.state().tail<4>();
+
+  // Thruster-level actuation: the allocator, the held thrusts and the health the loop has told.
+  const ThrusterPlant* thrusters = plant.thruster_plant();
+  if (options.actuation.thruster_level() != (thrusters != nullptr)) {
+    throw SettingError("actuation.mode", fmt::format("\"{}\" needs a plant built {} thruster-level actuation",
+                                                     choice_name(kActuationModeNames, options.actuation.mode),
+                                                     thrusters ? "without" : "with"));
+  }
+  ActuationLog& act = out.actuation;
+  std::optional<ThrustAllocator> allocator;
+  Eigen::VectorXd thrust_command, health;
+  Eigen::Index nt = 0;
+  if (thrusters) {
+    nt = thrusters->size();
+    const ThrusterLayout& layout = thrusters->layout();
+    act.mode = options.actuation.mode;
+    act.names = layout.names();
+    act.lower = layout.lower_limits();
+    act.upper = layout.upper_limits();
+    act.commanded.reserve((static_cast<std::size_t>(n) + 1) * static_cast<std::size_t>(nt));
+    act.delivered.reserve(act.commanded.capacity());
+    const ThrusterLayout& alloc_layout = options.allocation_layout.empty() ? layout : options.allocation_layout;
+    if (alloc_layout.names() != act.names) {
+      throw SettingError("plant.vehicle", fmt::format("the plant's thrusters ({}) must be the controllers' ({}) for "
+                                                      "thruster-level actuation",
+                                                      fmt::join(act.names, ", "), fmt::join(alloc_layout.names(), ", ")));
+    }
+    allocator.emplace(alloc_layout, options.actuation.allocation);  // rows X Y Z N
+    thrust_command = Eigen::VectorXd::Zero(nt);
+    health = Eigen::VectorXd::Ones(nt);
+    for (const ThrusterFaultEvent& f : plant.settings().disturbance.thruster_faults) {
+      act.faults.push_back({f.name, *layout.index(f.name), f.time, f.efficiency, f.detect_after, std::nullopt});
+    }
+  }
+  auto log_thrusters = [&] {
+    act.commanded.insert(act.commanded.end(), thrust_command.data(), thrust_command.data() + nt);
+    act.delivered.insert(act.delivered.end(), thrusters->delivered().data(), thrusters->delivered().data() + nt);
+  };
+
   for (long k = 0; k < n; ++k) {
     const double t = plant.time();
     Measurement m = plant.measure();
@@ -61,11 +103,34 @@ ClosedLoopResult run_closed_loop(Plant& plant, Controller& controller, const Ref
     }
     const Vec4 r = guidance ? guidance->update(t, guidance_y) : reference.at(t);
     for (int j = 0; j < np; ++j) preview.col(j) = reference.at(t + (j + 1) * Ts);
+    if (thrusters) {
+      bool told = false;
+      for (ThrusterFaultRecord& f : act.faults) {
+        if (f.detected_at || t + 1e-9 < f.time + f.detect_after) continue;
+        f.detected_at = t;
+        health[f.thruster] = f.efficiency;
+        allocator->set_efficiency(f.thruster, f.efficiency);
+        told = true;
+      }
+      if (told) controller.set_thruster_health(std::span<const double>(health.data(), static_cast<std::size_t>(nt)));
+    }
     const auto t0 = Clock::now();
     const StepResult res = np > 0 ? controller.step(m, r, preview) : controller.step(m, r);
     const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
     if (options.on_sample) options.on_sample(m, res, controller);
     if (usable(res.info.status) && res.command.allFinite()) command = res.command;
+    if (thrusters && usable(res.info.status)) {
+      const std::span<const double> own = controller.thruster_command();
+      if (!own.empty()) {  // a thruster-level controller: its thrusts as they are
+        const Eigen::Map<const Eigen::VectorXd> f(own.data(), static_cast<Eigen::Index>(own.size()));
+        if (f.size() == nt && f.allFinite()) thrust_command = f;
+      } else if (res.command.allFinite()) {  // a wrench: allocated (rate limit from the held thrusts)
+        (void)allocator->set_previous(thrust_command, Ts);
+        const AllocationStatus st = allocator->allocate(res.command);
+        act.allocation_counts[static_cast<int>(st)]++;
+        if (st != AllocationStatus::kFailed) thrust_command = allocator->thrust();
+      }
+    }
     out.status_counts[static_cast<int>(res.info.status)]++;
     solve_sum += res.info.solve_time_s;
     step_sum += wall;
@@ -73,7 +138,12 @@ ClosedLoopResult run_closed_loop(Plant& plant, Controller& controller, const Ref
     out.step_time_max_s = std::max(out.step_time_max_s, wall);
     out.samples.push_back({t, plant.state(), plant.delivered_thrust(), command, r, res.info, plant.roll_pitch(), faulted,
                            guidance ? guidance->leg() : -1});
-    plant.advance(command, Ts);
+    if (thrusters) {
+      log_thrusters();
+      plant.advance_thrusters(thrust_command, Ts);
+    } else {
+      plant.advance(command, Ts);
+    }
     if (!plant.state().allFinite() || !plant.delivered_thrust().allFinite()) {
       out.plant_failure = PlantFailure{
           t, fmt::format("the plant's state stopped being finite between t = {:g} s and t = {:g} s (the vehicle's "
@@ -91,6 +161,7 @@ ClosedLoopResult run_closed_loop(Plant& plant, Controller& controller, const Ref
     LoggedSample last{plant.time(), plant.state(), plant.delivered_thrust(), command, r_end, {},
                       plant.roll_pitch(), 0, guidance ? guidance->leg() : -1};
     out.samples.push_back(last);
+    if (thrusters) log_thrusters();
   }
   if (steps_done > 0) {
     out.solve_time_mean_s = solve_sum / static_cast<double>(steps_done);

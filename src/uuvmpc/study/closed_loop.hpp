@@ -15,6 +15,14 @@
 // they touch are counted and logged. If the plant's state stops being finite (dynamics too stiff
 // for its dt, extreme coefficients) the loop stops there and says so (plant_failure); the log
 // ends with the last finite state.
+//
+// Thruster-level actuation (options.actuation.mode other than "wrench-box", study/actuation.hpp;
+// the plant built with PlantSettings::thruster_level): every Ts the controller's per-thruster
+// command (Controller::thruster_command(), when it gives one) or else the allocation of its wrench
+// (ThrustAllocator, rate-limited from the previous thrusts over Ts) is held on the plant's
+// thrusters (Plant::advance_thrusters). A thruster fault (Disturbances::thruster_faults) is told
+// to the allocator and to the controller (set_thruster_health) at the first sample at or after
+// its time + detect_after. The commanded and delivered thrust of every thruster is logged.
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -23,6 +31,7 @@
 
 #include "uuvmpc/control/controller.hpp"
 #include "uuvmpc/sim/plant.hpp"
+#include "uuvmpc/study/actuation.hpp"
 #include "uuvmpc/study/reference.hpp"
 
 namespace uuvmpc {
@@ -47,12 +56,38 @@ struct PlantFailure {
   std::string reason;   ///< one line, e.g. "the plant's state is not finite at t = ..."
 };
 
+/// A thruster fault as the closed loop saw it.
+struct ThrusterFaultRecord {
+  std::string name;
+  Eigen::Index thruster = 0;      ///< index in the layout
+  double time = 0.0;              ///< s, when the thruster lost thrust
+  double efficiency = 0.0;
+  double detect_after = 0.0;      ///< s
+  std::optional<double> detected_at;  ///< s, the sample at which allocator and controller were told
+};
+
+/// What the thrusters did (thruster-level actuation only; empty otherwise).
+struct ActuationLog {
+  ActuationMode mode = ActuationMode::kWrenchBox;
+  std::vector<std::string> names;   ///< the plant's thrusters, in layout order
+  Eigen::VectorXd lower, upper;     ///< their limits (-max_reverse, max_forward), N
+  /// Per logged sample (same order as ClosedLoopResult::samples), names.size() values each:
+  /// the thrust commanded at t (held until t + Ts) and the thrust delivered at t, N.
+  std::vector<double> commanded, delivered;
+  int allocation_counts[3] = {0, 0, 0};  ///< indexed by AllocationStatus (exact, saturated, failed)
+  std::vector<ThrusterFaultRecord> faults;
+  [[nodiscard]] bool active() const noexcept { return !names.empty(); }
+  [[nodiscard]] std::size_t size() const noexcept { return names.size(); }
+  [[nodiscard]] int count(AllocationStatus s) const noexcept { return allocation_counts[static_cast<int>(s)]; }
+};
+
 struct ClosedLoopResult {
   std::vector<LoggedSample> samples;   ///< one per controller sample, plus the final state
   int status_counts[kStepStatusCount] = {0, 0, 0, 0, 0, 0, 0};  ///< indexed by StepStatus
   int sensor_fault_samples = 0;                 ///< samples with any scripted sensor fault
   int sensor_fault_samples_by_output[4] = {0, 0, 0, 0};  ///< [xi eta zeta psi]
   std::optional<PlantFailure> plant_failure;    ///< set when the plant diverged (run cut short)
+  ActuationLog actuation;                       ///< thruster-level actuation: per-thruster log
   double solve_time_mean_s = 0.0;
   double solve_time_max_s = 0.0;
   double step_time_mean_s = 0.0;   ///< wall time of whole controller steps
@@ -69,6 +104,11 @@ using SampleCallback = std::function<void(const Measurement&, const StepResult&,
 struct ClosedLoopOptions {
   ProgressCallback progress;
   SampleCallback on_sample;
+  /// Must be thruster-level exactly when the plant is (PlantSettings::thruster_level).
+  ActuationSettings actuation;
+  /// The allocator's layout (the controllers' vehicle's; same thruster names as the plant's);
+  /// empty: the plant's.
+  ThrusterLayout allocation_layout;
 };
 
 /// Largest number of samples one closed loop logs (about 0.4 kB each: 2e6 samples ~ 0.9 GB).
@@ -82,6 +122,8 @@ inline constexpr double kMaxPlantSteps = 2e9;
 void check_run_size(double duration, double Ts, double dt);
 
 /// Runs floor(duration / Ts) samples from the plant's present state and time (check_run_size first).
+/// Throws SettingError ("actuation.mode") when options.actuation and the plant disagree about
+/// thruster-level actuation, ("plant.vehicle") when the allocator's layout has other thrusters.
 ClosedLoopResult run_closed_loop(Plant& plant, Controller& controller, const ReferenceSchedule& reference,
                                  double duration, const ClosedLoopOptions& options = {});
 

@@ -9,6 +9,12 @@ namespace uuvmpc {
 std::unique_ptr<Controller> make_controller(const std::string& name, const Scenario& sc,
                                             std::shared_ptr<const VehicleModel> model) {
   std::unique_ptr<Controller> c;
+  if (sc.actuation.mode == ActuationMode::kThrusterMpc) {
+    // TODO(issue 9): construct ThrusterMpcController (control/thruster_mpc.hpp, branch
+    // thrustermpc) here, the one place controllers are built; the closed loop runs it through
+    // Controller::thruster_command() / set_thruster_health().
+    throw SettingError("actuation.mode", "thruster-mpc not available in this build");
+  }
   // The table a file gives each controller's settings in, so errors name the key the user wrote.
   const char* table = name == "fuzzy-pid" ? "fuzzy_pid" : name.c_str();
   try {

@@ -194,7 +194,12 @@ ExperimentResult run_experiment(const Scenario& sc, const std::string& controlle
 ExperimentResult run_experiment(const Scenario& sc, Controller& controller, const ClosedLoopOptions& options) {
   // The plant has its own vehicle (plant_vehicle, scaled by plant.scale); the controller keeps
   // the model it was built with (the scenario's vehicle).
-  Plant plant(std::make_shared<const VehicleModel>(sc.plant_base_vehicle()), sc.plant, sc.initial_state);
+  PlantSettings plant_settings = sc.plant;
+  plant_settings.thruster_level = sc.actuation.thruster_level();
+  Plant plant(std::make_shared<const VehicleModel>(sc.plant_base_vehicle()), plant_settings, sc.initial_state);
+  ClosedLoopOptions loop_options = options;
+  loop_options.actuation = sc.actuation;
+  loop_options.allocation_layout = sc.vehicle.thruster_layout;
   ExperimentResult r;
   r.scenario = sc.name;
   r.plant.vehicle_file = sc.plant_base_vehicle_file();
@@ -203,7 +208,7 @@ ExperimentResult run_experiment(const Scenario& sc, Controller& controller, cons
   r.plant.scale = sc.plant.scale;
   r.plant.model = choice_name(kPlantModelNames, sc.plant.model);
   r.controller = std::string(controller.name());
-  r.loop = run_closed_loop(plant, controller, sc.reference, sc.duration, options);
+  r.loop = run_closed_loop(plant, controller, sc.reference, sc.duration, loop_options);
   if (r.loop.plant_failure) throw SettingError("plant.dt", r.loop.plant_failure->reason);
   evaluate_experiment(sc, r);
   return r;
@@ -332,6 +337,46 @@ void evaluate_experiment(const Scenario& sc, ExperimentResult& r) {
     d.limit_violations = count_range_violations(thrust, std::max(lim.min[i], plant_lim.min[i]),
                                                 std::min(lim.max[i], plant_lim.max[i]), 1e-9) +
                          count_range_violations(command, lim.min[i], lim.max[i], 1e-9);
+  }
+  evaluate_actuation(r);
+}
+
+void evaluate_actuation(ExperimentResult& r) {
+  const ActuationLog& log = r.loop.actuation;
+  ActuationMetrics& a = r.actuation;
+  a = ActuationMetrics{};
+  a.mode = log.mode;
+  if (!log.active()) return;
+  a.allocation_exact = log.count(AllocationStatus::kExact);
+  a.allocation_saturated = log.count(AllocationStatus::kSaturated);
+  a.allocation_failed = log.count(AllocationStatus::kFailed);
+  a.faults = log.faults;
+  const auto& S = r.loop.samples;
+  const std::size_t n = log.size();
+  const std::size_t m = std::min(S.size(), log.commanded.size() / n);
+  std::vector<double> t(m), c(m), f(m);
+  for (std::size_t k = 0; k < m; ++k) t[k] = S[k].t;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t k = 0; k < m; ++k) {
+      c[k] = log.commanded[k * n + i];
+      f[k] = log.delivered[k * n + i];
+    }
+    ThrusterMetrics tm;
+    tm.name = log.names[i];
+    tm.lower = log.lower[static_cast<Eigen::Index>(i)];
+    tm.upper = log.upper[static_cast<Eigen::Index>(i)];
+    tm.max_abs_commanded = peak_abs(c);
+    tm.max_abs_delivered = peak_abs(f);
+    if (m > 0) {
+      tm.max_commanded = *std::max_element(c.begin(), c.end());
+      tm.min_commanded = *std::min_element(c.begin(), c.end());
+      tm.max_delivered = *std::max_element(f.begin(), f.end());
+      tm.min_delivered = *std::min_element(f.begin(), f.end());
+    }
+    tm.time_at_limit_s = time_at_limit(t, c, tm.lower, tm.upper, DofMetrics::kAtLimitTolerance);
+    tm.limit_violations = count_range_violations(c, tm.lower, tm.upper, 1e-9) +
+                          count_range_violations(f, tm.lower, tm.upper, 1e-9);
+    a.thrusters.push_back(tm);
   }
 }
 

@@ -62,6 +62,31 @@ struct PlantRecord {
   VehicleScale scale;        ///< the multipliers applied to that vehicle
 };
 
+/// One thruster over a run (thruster-level actuation; metrics.json "actuation").
+struct ThrusterMetrics {
+  std::string name;
+  double lower = 0, upper = 0;          ///< limits, N (-max_reverse, max_forward)
+  double max_abs_commanded = 0;         ///< max |commanded thrust|, N
+  double max_abs_delivered = 0;         ///< max |delivered thrust|, N
+  double max_commanded = 0, min_commanded = 0, max_delivered = 0, min_delivered = 0;  ///< signed extremes, N
+  /// Time the commanded thrust sat at a limit (within DofMetrics::kAtLimitTolerance of it), s.
+  double time_at_limit_s = 0;
+  /// Samples with commanded or delivered thrust beyond the limits (relative tolerance 1e-9).
+  std::size_t limit_violations = 0;
+};
+
+struct ActuationMetrics {
+  ActuationMode mode = ActuationMode::kWrenchBox;
+  std::vector<ThrusterMetrics> thrusters;   ///< empty for wrench-box
+  int allocation_exact = 0, allocation_saturated = 0, allocation_failed = 0;
+  std::vector<ThrusterFaultRecord> faults;
+  [[nodiscard]] std::size_t violations() const noexcept {
+    std::size_t n = 0;
+    for (const ThrusterMetrics& t : thrusters) n += t.limit_violations;
+    return n;
+  }
+};
+
 struct ExperimentResult {
   std::string scenario, controller;
   PlantRecord plant;
@@ -72,6 +97,7 @@ struct ExperimentResult {
   Vec4 max_error = Vec4::Zero();
   std::optional<double> cross_track_rms, cross_track_max;  ///< waypoint paths, whole path
   DofMetrics dof[4];
+  ActuationMetrics actuation;           ///< per-thruster figures (thruster-level actuation)
   StepMetricsSettings metric_settings;
   double final_window_s = 0;  ///< the window of DofMetrics::final_window_at_limit, s
   [[nodiscard]] std::size_t total_violations() const noexcept;
@@ -100,5 +126,7 @@ ExperimentResult run_experiment(const Scenario& scenario, Controller& controller
 
 /// The step metrics and thrust statistics of a finished closed loop on the scenario.
 void evaluate_experiment(const Scenario& scenario, ExperimentResult& result);
+/// result.actuation from result.loop.actuation (called by evaluate_experiment).
+void evaluate_actuation(ExperimentResult& result);
 
 }  // namespace uuvmpc

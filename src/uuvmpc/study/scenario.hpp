@@ -11,6 +11,7 @@
 #include "uuvmpc/control/pid.hpp"
 #include "uuvmpc/model/vehicle.hpp"
 #include "uuvmpc/sim/plant.hpp"
+#include "uuvmpc/study/actuation.hpp"
 #include "uuvmpc/study/reference.hpp"
 
 namespace uuvmpc {
@@ -33,6 +34,7 @@ struct Scenario {
   Vec8 initial_state = Vec8::Zero();
   ReferenceSchedule reference;
   PlantSettings plant;
+  ActuationSettings actuation;  ///< [actuation]: wrench box (default), allocated or thruster MPC
   std::vector<int> evaluated_outputs;  ///< indices into [xi eta zeta psi]
   std::optional<double> final_window_s;
   MpcSettings mpc;
