@@ -133,15 +133,21 @@ TEST_P(AllocatedManoeuvres, StayWithinEveryThrustersLimitsAndTrackLikeTheBoxMode
 }
 
 INSTANTIATE_TEST_SUITE_P(Jiaolong, AllocatedManoeuvres,
-                         ::testing::Values(AllocatedCase{"depth", "scenarios/depth.toml", 2.0, 5.0},
-                                           AllocatedCase{"heading", "scenarios/heading.toml", 2.0, 5.0},
-                                           AllocatedCase{"hover", "scenarios/hover.toml", 5.0, 15.0},
-                                           AllocatedCase{"hover_current", "scenarios/hover-current.toml", 5.0, 15.0}),
+                         // Measured: depth and heading are exact allocations (single-axis wrenches
+                         // inside the attainable set) and match the box run; hover and hover-current
+                         // saturate 22 and 20 samples (surge with yaw) and settle xi 1.8 s and 7.7 s
+                         // later, eta 0.7 s / 0 s later, with the same overshoot.
+                         ::testing::Values(AllocatedCase{"depth", "scenarios/depth.toml", 0.5, 1.0},
+                                           AllocatedCase{"heading", "scenarios/heading.toml", 0.5, 1.0},
+                                           AllocatedCase{"hover", "scenarios/hover.toml", 0.5, 3.0},
+                                           AllocatedCase{"hover_current", "scenarios/hover-current.toml", 0.5, 10.0}),
                          test::NameMemberParamName{});
 
-// hover-thruster-fault.toml: stern_stbd_upper lost at 15 s (efficiency 0), detected 1 s later.
-// From 15 s it delivers nothing; from the detection on the allocator commands it nothing; the
-// other thrusters stay within their limits; and the vehicle still holds the hover point.
+// hover-thruster-fault.toml: stern_stbd_upper lost at 5 s at full surge (efficiency 0), detected
+// 1 s later. From 5 s it delivers nothing; from the detection on the allocator commands it
+// nothing; the other thrusters stay within their limits; the vehicle overshoots (measured: xi
+// 19 %, eta 27 %; bound 35 %) and still settles at the hover point: the final 20 s within 5 cm
+// and 1 deg, every output settled by 60 s (measured 46 s).
 TEST(ThrusterFault, HoverLosesASternThrusterAndStillReachesItsTarget) {
   const Scenario sc = load("scenarios/hover-thruster-fault.toml");
   ASSERT_EQ(sc.plant.disturbance.thruster_faults.size(), 1u);
@@ -150,7 +156,7 @@ TEST(ThrusterFault, HoverLosesASternThrusterAndStillReachesItsTarget) {
   ASSERT_EQ(r.actuation.faults.size(), 1u);
   EXPECT_EQ(r.actuation.faults[0].name, "stern_stbd_upper");
   ASSERT_TRUE(r.actuation.faults[0].detected_at.has_value());
-  EXPECT_NEAR(*r.actuation.faults[0].detected_at, 16.0, 1e-9);
+  EXPECT_NEAR(*r.actuation.faults[0].detected_at, 6.0, 1e-9);
   const std::string csv = write_trajectory(r);
   check_thruster_columns(csv, sc.vehicle, r.loop.samples.size());
   const auto cols = read_csv_columns(csv);
@@ -159,11 +165,11 @@ TEST(ThrusterFault, HoverLosesASternThrusterAndStillReachesItsTarget) {
   const auto& cmd = cols.at("c_stern_stbd_upper");
   double before = 0.0;
   for (std::size_t k = 0; k < t.size(); ++k) {
-    if (t[k] < 15.0) before = std::max(before, std::abs(f[k]));
-    if (t[k] >= 15.0) EXPECT_EQ(f[k], 0.0) << "t = " << t[k];
-    if (t[k] >= 16.0) EXPECT_EQ(cmd[k], 0.0) << "t = " << t[k];
+    if (t[k] < 5.0) before = std::max(before, std::abs(f[k]));
+    if (t[k] >= 5.0) EXPECT_EQ(f[k], 0.0) << "t = " << t[k];
+    if (t[k] >= 6.0) EXPECT_EQ(cmd[k], 0.0) << "t = " << t[k];
   }
-  EXPECT_GT(before, 100.0);  // it was working before the fault
+  EXPECT_GT(before, 500.0);  // it was pushing before the fault
   // The hover point is reached and held: the final 20 s within 5 cm and 1 deg.
   const Vec4 target(2.0, 1.0, 1.0, 10.0 * M_PI / 180.0);
   for (const LoggedSample& s : r.loop.samples) {
@@ -171,10 +177,15 @@ TEST(ThrusterFault, HoverLosesASternThrusterAndStillReachesItsTarget) {
     for (int i = 0; i < 3; ++i) EXPECT_NEAR(s.x[4 + i], target[i], 0.05) << "t = " << s.t;
     EXPECT_NEAR(s.x[7], target[3], 1.0 * M_PI / 180.0) << "t = " << s.t;
   }
-  for (const OutputMetrics& o : r.outputs) EXPECT_TRUE(o.m.settling_time_s.has_value()) << kOutputNames[o.output];
+  for (const OutputMetrics& o : r.outputs) {
+    SCOPED_TRACE(kOutputNames[o.output]);
+    ASSERT_TRUE(o.m.settling_time_s.has_value());
+    EXPECT_LT(*o.m.settling_time_s, 60.0);
+    EXPECT_LT(o.m.overshoot_pct, 35.0);
+  }
   const nlohmann::json j = io::experiment_to_json(r);
   EXPECT_EQ(j["actuation"]["faults"][0]["thruster"], "stern_stbd_upper");
-  EXPECT_DOUBLE_EQ(j["actuation"]["faults"][0]["detected_at_s"].get<double>(), 16.0);
+  EXPECT_DOUBLE_EQ(j["actuation"]["faults"][0]["detected_at_s"].get<double>(), 6.0);
 }
 
 // The 6-DOF plant takes the whole wrench B f (the stern thrusters' pitch moments and the vertical

@@ -21,6 +21,32 @@ TEST(ThrusterPlant, EachThrusterLagsWithItsTimeConstant) {
   for (Eigen::Index i = 0; i < 7; ++i) EXPECT_NEAR(p.delivered()[i], 500.0 * (1 - std::exp(-1.0)), 1e-9);
 }
 
+// mean_wrench() of a step is the time average of the lagged wrench over it: the same as the mean
+// of the delivered wrench over 10^4 sub-steps of the same held command (midpoint rule, relative
+// error ~1e-9), from a non-zero start and with one thruster at half health.
+TEST(ThrusterPlant, MeanWrenchIsTheLagsAverageOverTheStep) {
+  ThrusterPlant coarse(jiaolong()), fine(jiaolong());
+  Eigen::VectorXd c0(7), c(7);
+  c0 << 100, -200, 300, -400, 500, -600, 700;
+  c << 800, 600, -400, 200, -700, 300, -100;
+  for (ThrusterPlant* p : {&coarse, &fine}) {
+    ASSERT_TRUE(p->reset(c0));
+    p->set_efficiency(Eigen::Index{2}, 0.5);
+  }
+  const double h = 0.2;
+  ASSERT_TRUE(coarse.step(c, h));
+  const int n = 10000;
+  Vec6 sum = Vec6::Zero();
+  for (int k = 0; k < n; ++k) {
+    const Vec6 before = fine.wrench();
+    ASSERT_TRUE(fine.step(c, h / n));
+    sum += 0.5 * (before + fine.wrench());  // trapezoid per sub-step
+  }
+  const Vec6 mean = sum / n;
+  for (int r = 0; r < 6; ++r) EXPECT_NEAR(coarse.mean_wrench()[r], mean[r], 1e-6 * (1.0 + std::abs(mean[r]))) << r;
+  for (int r = 0; r < 6; ++r) EXPECT_NEAR(coarse.wrench()[r], fine.wrench()[r], 1e-9 * (1.0 + std::abs(mean[r]))) << r;
+}
+
 TEST(ThrusterPlant, LimitsDeadBandRateAndHealth) {
   ThrusterLayout l = jiaolong();
   for (Thruster& t : l.thrusters) {
