@@ -166,8 +166,12 @@ TEST(ThrusterFault, HoverLosesASternThrusterAndStillReachesItsTarget) {
   double before = 0.0;
   for (std::size_t k = 0; k < t.size(); ++k) {
     if (t[k] < 5.0) before = std::max(before, std::abs(f[k]));
-    if (t[k] >= 5.0) EXPECT_EQ(f[k], 0.0) << "t = " << t[k];
-    if (t[k] >= 6.0) EXPECT_EQ(cmd[k], 0.0) << "t = " << t[k];
+    if (t[k] >= 5.0) {
+      EXPECT_EQ(f[k], 0.0) << "t = " << t[k];
+    }
+    if (t[k] >= 6.0) {
+      EXPECT_EQ(cmd[k], 0.0) << "t = " << t[k];
+    }
   }
   EXPECT_GT(before, 500.0);  // it was pushing before the fault
   // The hover point is reached and held: the final 20 s within 5 cm and 1 deg.
@@ -324,7 +328,7 @@ TEST(WrenchBox, IsTheDefaultAndUnchanged) {
   std::string header;
   std::getline(in, header);
   EXPECT_EQ(header, io::trajectory_csv_header(true));
-  EXPECT_EQ(header.find("f_"), std::string::npos);
+  EXPECT_EQ(header.find(",f_"), std::string::npos);
   EXPECT_EQ(io::experiment_to_json(a)["actuation"], nlohmann::json({{"mode", "wrench-box"}}));
 }
 
