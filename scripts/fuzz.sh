@@ -2,6 +2,7 @@
 # Builds the libFuzzer targets (preset `fuzz`: clang, -fsanitize=fuzzer,address,undefined) and
 # runs each one on a copy of its seed corpus (fuzz/corpus/<target>/), one after the other.
 #   scripts/fuzz.sh [RUNS] [TARGET...]      RUNS default 1000000; TARGETs: vehicle scenario qp
+#                                          campaign trajectory runs (default: all)
 # New crash reproducers land in build/fuzz/findings/<target>/ (crash-*, leak-*, timeout-*): copy
 # each into fuzz/corpus/<target>/ once it is fixed, so that fuzz.replay.<target> keeps it.
 # One process per target (no -jobs/-workers: libFuzzer would then log to fuzz-N.log). The log of each run (with libFuzzer's final cov/ft figures) is build/fuzz/logs/<target>.log.
@@ -10,7 +11,7 @@ cd "$(dirname "$0")/.."
 runs=${1:-1000000}
 shift || true
 targets=("$@")
-((${#targets[@]})) || targets=(vehicle scenario qp)
+((${#targets[@]})) || targets=(vehicle scenario qp campaign trajectory runs)
 # clang and libFuzzer are needed for this path only: the default build and tests use g++.
 UUVMPC_EXTRA_PACKAGES="clang libclang-rt-14-dev libfuzzer-14-dev" scripts/bootstrap.sh
 cmake --preset fuzz >/dev/null

@@ -365,7 +365,7 @@ CampaignDefinition load_campaign(const std::string& path) {
           if (!v.number() || std::holds_alternative<bool>(v.v)) root.fail(join_key("vary", key), "an array element must be a number");
         }
       }
-    } else if (std::any_of(def.vary.begin(), def.vary.end(), [&](const VariedKey& o) { return o.path == key && o.index; })) {
+    } else if (std::any_of(def.vary.begin(), def.vary.end(), [&k](const VariedKey& o) { return o.path == k.key && o.index; })) {
       root.fail(join_key("vary", key), "its elements are varied too");
     }
     def.vary.push_back(std::move(k));

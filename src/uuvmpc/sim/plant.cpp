@@ -7,6 +7,7 @@
 #include <string>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 namespace uuvmpc {
 
@@ -30,6 +31,13 @@ void Disturbances::validate() const {
       throw e.prefixed(fmt::format("sensor_fault[{}]", i));
     }
   }
+  for (std::size_t i = 0; i < thruster_faults.size(); ++i) {
+    try {
+      thruster_faults[i].validate();
+    } catch (const SettingError& e) {
+      throw e.prefixed(fmt::format("thruster_fault[{}]", i));
+    }
+  }
   if (std::isnan(current.step_time) || current.step_time < 0.0) v.fail("current_step_time", "must be >= 0 s");
   for (std::size_t i = 0; i < current.series.size(); ++i) {
     const auto& p = current.series[i];
@@ -50,7 +58,8 @@ double damping_stiffness(const VehicleModel& model, const Vec4& nu_r) noexcept {
 
 void check_integrable(const Vehicle& vehicle, const PlantSettings& settings) {
   const double tau = vehicle.thrusters.time_constant;
-  if (settings.thruster_lag && tau > 0.0 && settings.dt > kRk4StableStep * tau) {
+  // The thruster plant's lag is exact (no RK4 stability limit); the per-DOF lag is not.
+  if (!settings.thruster_level && settings.thruster_lag && tau > 0.0 && settings.dt > kRk4StableStep * tau) {
     throw SettingError("dt", fmt::format("must be <= 2.5 x the vehicle's thrusters.time_constant = {:g} s, i.e. "
                                          "<= {:g} s, for the explicit RK4 to integrate the thruster lag stably "
                                          "(got {:g} s; or set thruster_lag = false)",
@@ -89,6 +98,42 @@ Plant::Plant(std::shared_ptr<const VehicleModel> model, const PlantSettings& set
   }
   check_integrable(model_->vehicle(), settings_);
   if (!x0.allFinite() || !thrust0.allFinite()) throw std::invalid_argument("plant: initial state must be finite");
+  const auto& faults = settings_.disturbance.thruster_faults;
+  if (!settings_.thruster_level) {
+    if (!faults.empty()) {
+      throw SettingError("disturbance.thruster_fault",
+                         "needs thruster-level actuation ([actuation] mode = \"allocated\" or \"thruster-mpc\")");
+    }
+    return;
+  }
+  ThrusterLayout layout = model_->vehicle().thruster_layout;
+  if (layout.empty()) {
+    throw SettingError("actuation.mode", fmt::format("thruster-level actuation needs [[thruster]] entries in the plant's "
+                                                     "vehicle file ({} has only the per-DOF box); use \"wrench-box\"",
+                                                     model_->vehicle().name));
+  }
+  if (settings_.disturbance.fault.dof >= 0) {
+    throw SettingError("disturbance.fault", "a per-DOF fault does not apply to thruster-level actuation; use "
+                                            "[[disturbance.thruster_fault]] with a thruster's name");
+  }
+  if (!thrust0.isZero(0.0)) throw std::invalid_argument("plant: thruster-level actuation starts from zero thrust");
+  if (!settings_.thruster_lag) {
+    for (Thruster& t : layout.thrusters) t.time_constant = 0.0;
+  }
+  for (std::size_t i = 0; i < faults.size(); ++i) {
+    const auto index = layout.index(faults[i].name);
+    if (!index) {
+      throw SettingError(fmt::format("disturbance.thruster_fault[{}].name", i),
+                         fmt::format("'{}' is no thruster of {} (allowed: {})", faults[i].name,
+                                     model_->vehicle().name, fmt::join(layout.names(), ", ")));
+    }
+    thruster_faults_.push_back({faults[i].time, *index, faults[i].efficiency});
+  }
+  std::stable_sort(thruster_faults_.begin(), thruster_faults_.end(),
+                   [](const PendingThrusterFault& a, const PendingThrusterFault& b) { return a.time < b.time; });
+  thrusters_ = std::make_unique<ThrusterPlant>(std::move(layout));
+  apply_thruster_faults();
+  thrust_ = thrusters_->wrench4();
 }
 
 Vec4 Plant::saturate(const Vec4& command) const noexcept {
@@ -137,8 +182,8 @@ V rk4_step(const F& f, double t, const V& y, double h) noexcept {
 }
 }  // namespace
 
-void Plant::step(const Vec4& command, double h) noexcept {
-  if (failed_) return;
+int Plant::substeps(double h) noexcept {
+  if (failed_) return 0;
   // Stiff damping (a large quadratic coefficient at speed) is integrated with sub-steps short
   // enough for RK4's stability; the rate is taken at the state the step starts from.
   const Vec4 nu_r = x_.head<4>() - VehicleModel::body_current(current(), x_[kPsi]);
@@ -149,20 +194,22 @@ void Plant::step(const Vec4& command, double h) noexcept {
                      "the vehicle's damping became too stiff to integrate at t = {:g} s (decay rate {:g} 1/s at "
                      "the body velocity [{:g}, {:g}, {:g}, {:g}]: more than {} RK4 sub-steps of dt = {:g} s)",
                      t_, needed * kRk4StableStep / h, nu_r[0], nu_r[1], nu_r[2], nu_r[3], kMaxPlantSubsteps, h);
-    return;
+    return 0;
   }
   const int n = std::max(1, static_cast<int>(std::ceil(needed)));
   max_substeps_ = std::max(max_substeps_, n);
+  return n;
+}
+
+void Plant::step(const Vec4& command, double h) noexcept {
+  const int n = substeps(h);
+  if (n == 0) return;
   const Vec4 target = saturate(command);
   const double tau = model_->vehicle().thrusters.time_constant;
   if (!settings_.thruster_lag || tau <= 0.0) thrust_ = target;
   const double hs = h / n;
   for (int i = 0; i < n; ++i) rk4_substep(target, hs);
-  const GaussMarkovCurrent& gm = settings_.disturbance.random_current;
-  if (gm.active()) {
-    const double a = std::exp(-h / gm.time_constant), b = std::sqrt(1.0 - a * a);
-    for (int i = 0; i < 3; ++i) random_current_[i] = a * random_current_[i] + gm.stddev[i] * b * current_normal_(current_rng_);
-  }
+  update_random_current(h);
 }
 
 void Plant::rk4_substep(const Vec4& target, double h) noexcept {
@@ -181,6 +228,65 @@ void Plant::rk4_substep(const Vec4& target, double h) noexcept {
     thrust_ = s.tail<4>();
   }
   t_ += h;
+}
+
+void Plant::update_random_current(double h) noexcept {
+  const GaussMarkovCurrent& gm = settings_.disturbance.random_current;
+  if (gm.active()) {
+    const double a = std::exp(-h / gm.time_constant), b = std::sqrt(1.0 - a * a);
+    for (int i = 0; i < 3; ++i) random_current_[i] = a * random_current_[i] + gm.stddev[i] * b * current_normal_(current_rng_);
+  }
+}
+
+void Plant::step_thrusters(const Eigen::Ref<const Eigen::VectorXd>& command, double h) noexcept {
+  if (!thrusters_) return;
+  const int n = substeps(h);
+  if (n == 0) return;
+  apply_thruster_faults();
+  // The wrench held over the step: the thrusters' mean over it (exact for their lag). A bad
+  // command (wrong size, non-finite) holds the thrusters' state.
+  const Vec6 w = thrusters_->step(command, h) ? thrusters_->mean_wrench() : thrusters_->wrench();
+  const Current c0 = random_current_;
+  const double hs = h / n;
+  const double t0 = t_;
+  for (int i = 0; i < n; ++i) {
+    const double ti = t0 + i * hs;
+    if (six_) {
+      x6_ = rk4_step([this, &w, &c0](double t, const Vec12& y) {
+                       return six_->derivative_wrench(y, w, settings_.disturbance.current.at(t) + c0);
+                     }, ti, x6_, hs);
+      x_ = SixDofModel::to_4dof(x6_);
+    } else {
+      const Vec4 w4(w[kWrenchX], w[kWrenchY], w[kWrenchZ], w[kWrenchN]);
+      x_ = rk4_step([this, &w4, &c0](double t, const Vec8& y) {
+                      return model_->derivative(y, w4, settings_.disturbance.current.at(t) + c0);
+                    }, ti, x_, hs);
+    }
+  }
+  thrust_ = thrusters_->wrench4();
+  t_ = t0 + h;
+  update_random_current(h);
+}
+
+void Plant::apply_thruster_faults() noexcept {
+  // Faults due by now (a tolerance so that a fault at 60 s is not one step late from rounding).
+  while (next_thruster_fault_ < thruster_faults_.size() && thruster_faults_[next_thruster_fault_].time <= t_ + 1e-9) {
+    const PendingThrusterFault& f = thruster_faults_[next_thruster_fault_++];
+    thrusters_->set_efficiency(f.thruster, f.efficiency);
+  }
+}
+
+void Plant::advance_thrusters(const Eigen::Ref<const Eigen::VectorXd>& command, double duration) noexcept {
+  if (!thrusters_) return;
+  const double dt = settings_.dt;
+  const auto n = static_cast<long>(std::floor(duration / dt + 1e-9));
+  const double t_end = t_ + duration;
+  for (long i = 0; i < n; ++i) step_thrusters(command, dt);
+  const double rest = t_end - t_;
+  if (rest > 1e-12 * std::max(1.0, std::abs(t_end))) step_thrusters(command, rest);
+  t_ = t_end;
+  apply_thruster_faults();  // what is delivered at t_end already knows a fault at t_end
+  thrust_ = thrusters_->wrench4();
 }
 
 Vec4 Plant::roll_pitch() const noexcept {
