@@ -16,6 +16,7 @@
 // command is not finite holds the last command, and the last command is remembered.
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string_view>
 
 #include "uuvmpc/model/dynamics.hpp"
@@ -95,6 +96,14 @@ class Controller {
   /// The controller's estimate of the measured outputs [xi eta zeta psi] now, used in place of
   /// invalid channels. Default: the last valid measurement of each channel (a hold).
   [[nodiscard]] virtual Vec4 output_estimate() const noexcept { return last_valid_y_; }
+  /// Per-thruster forces (N, one per thruster of the layout) decided by the last step, when the
+  /// controller's decision variables are the thrusters themselves (thruster-level MPC). Empty for
+  /// a controller that commands a wrench (the closed loop then allocates it or applies it as is).
+  [[nodiscard]] virtual std::span<const double> thruster_command() const noexcept { return {}; }
+  /// Thruster health as the controller should now believe it (efficiency per thruster in [0, 1],
+  /// 0 = lost), told by the closed loop after a fault's detection delay. No allocation, no
+  /// throw. Default: ignored (a wrench controller does not know thrusters).
+  virtual void set_thruster_health(std::span<const double> /*efficiency*/) noexcept {}
 
  protected:
   /// Throws SettingError for a null model or Ts not > 0 (key "sample_time").

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -27,26 +28,31 @@ void MpcSettings::validate() const {
   }
 }
 
-MpcController::MpcController(std::shared_ptr<const VehicleModel> model, double Ts, const MpcSettings& settings)
-    : Controller(std::move(model), Ts),
-      s_((settings.validate(), settings)),
-      lag_(settings.actuator_model == ActuatorModel::kLag && this->model().vehicle().thrusters.time_constant > 0.0),
+IncrementalMpc::IncrementalMpc(const VehicleModel& model, double Ts, const MpcSettings& settings, int nu)
+    : s_((settings.validate(), settings)),
+      Ts_(Ts),
+      nu_(nu),
+      lag_(settings.actuator_model == ActuatorModel::kLag && model.vehicle().thrusters.time_constant > 0.0),
       nz_(lag_ ? 12 : 8),
-      observer_(settings.observer, this->model().vehicle().thrusters),
-      hildreth_(kNu * settings.Nc + settings.output_limits.count(),
-                4 * kNu * settings.Nc + settings.output_limits.count() * (settings.Np + 1), settings.hildreth),
-      active_set_(kNu * settings.Nc + settings.output_limits.count(),
-                  4 * kNu * settings.Nc + settings.output_limits.count() * (settings.Np + 1), settings.active_set) {
-  const ThrusterLimits& lim = this->model().vehicle().thrusters;
-  u_min_ = s_.thrust_margin * lim.min;
-  u_max_ = s_.thrust_margin * lim.max;
-  for (int i = 0; i < kNu; ++i) {
-    const double rate = s_.rate_limit[i] > 0.0 ? s_.rate_limit[i] : (lim.max[i] - lim.min[i]) / s_.rate_full_range_s;
-    du_max_[i] = rate * sample_time();
-  }
-  const int np = s_.Np, nc = s_.Nc, n = kNu * nc, na = nz_ + kNy;
+      observer_(settings.observer, model.vehicle().thrusters),
+      hildreth_(nu * settings.Nc + settings.output_limits.count(),
+                4 * nu * settings.Nc + settings.output_limits.count() * (settings.Np + 1), settings.hildreth),
+      active_set_(nu * settings.Nc + settings.output_limits.count(),
+                  4 * nu * settings.Nc + settings.output_limits.count() * (settings.Np + 1), settings.active_set) {
+  if (nu < 1) throw std::invalid_argument("IncrementalMpc: at least one input");
+  const int np = s_.Np, nc = s_.Nc, n = nu * nc, na = nz_ + kNy;
   nb_ = s_.output_limits.count();
   const int nv = n + nb_, m = 4 * n + nb_ * (np + 1);  // QP unknowns [dU; eps] and rows
+  G_ = InputMatrix::Zero(kNy, nu);
+  if (nu == kNu) G_.setIdentity();
+  identity_input_ = nu == kNu;
+  Rv_ = Eigen::MatrixXd::Zero(nu, nu);
+  const double inf = std::numeric_limits<double>::infinity();
+  v_min_ = Eigen::VectorXd::Constant(nu, -inf);
+  v_max_ = Eigen::VectorXd::Constant(nu, inf);
+  dv_max_ = Eigen::VectorXd::Constant(nu, inf);
+  v_prev_ = Eigen::VectorXd::Zero(nu);
+  v_ = Eigen::VectorXd::Zero(nu);
   F_ = Eigen::MatrixXd::Zero(kNy * np, na);
   Phi_ = Eigen::MatrixXd::Zero(kNy * np, n);
   QPhi_ = Eigen::MatrixXd::Zero(kNy * np, n);
@@ -58,18 +64,19 @@ MpcController::MpcController(std::shared_ptr<const VehicleModel> model, double T
   xa_ = Eigen::VectorXd::Zero(na);
   Aa_ = Eigen::MatrixXd::Zero(na, na);
   Ba_ = Eigen::MatrixXd::Zero(na, kNu);
+  BaG_ = Eigen::MatrixXd::Zero(na, nu);
   CA_next_ = Eigen::MatrixXd::Zero(kNy, na);
   dU_ = Eigen::VectorXd::Zero(nv);
   lambda_prev_ = Eigen::VectorXd::Zero(m);
   CA_ = Eigen::MatrixXd::Zero(kNy, na);
-  markov_ = Eigen::MatrixXd::Zero(kNy, kNu * np);
+  markov_ = Eigen::MatrixXd::Zero(kNy, nu * np);
   Qbar_ = s_.Q.replicate(np, 1);
   // Eq. 15: M = [-C2; C2; -I; I], C2 block lower-triangular of identities. Constant.
   M_ = Eigen::MatrixXd::Zero(m, nv);
   for (int i = 0; i < nc; ++i) {
     for (int j = 0; j <= i; ++j) {
-      M_.block(kNu * i, kNu * j, kNu, kNu) = -Mat4::Identity();
-      M_.block(n + kNu * i, kNu * j, kNu, kNu) = Mat4::Identity();
+      M_.block(nu * i, nu * j, nu, nu) = -Eigen::MatrixXd::Identity(nu, nu);
+      M_.block(n + nu * i, nu * j, nu, nu) = Eigen::MatrixXd::Identity(nu, nu);
     }
   }
   M_.block(2 * n, 0, n, n) = -Eigen::MatrixXd::Identity(n, n);
@@ -80,14 +87,34 @@ MpcController::MpcController(std::shared_ptr<const VehicleModel> model, double T
     M_.block(4 * n + b * np, n + b, np, 1).setConstant(-1.0);
     M_(4 * n + nb_ * np + b, n + b) = -1.0;
   }
-  reset(Vec8::Zero(), Vec4::Zero());
 }
 
-Vec4 MpcController::on_reset(const Vec8& x0, const Vec4& u0) {
-  fixed_model_ = discretise_actuated(model(), x0, sample_time(), lag_);
+void IncrementalMpc::set_input_matrix(const InputMatrix& G) noexcept {
+  G_ = G;
+  identity_input_ = false;
+  u_prev_.noalias() = G_.lazyProduct(v_prev_);
+}
+
+void IncrementalMpc::set_limits(const Eigen::VectorXd& v_min, const Eigen::VectorXd& v_max,
+                                const Eigen::VectorXd& dv_max) noexcept {
+  v_min_ = v_min;
+  v_max_ = v_max;
+  dv_max_ = dv_max;
+}
+
+void IncrementalMpc::set_previous_input(Eigen::Index i, double value) noexcept {
+  if (i < 0 || i >= nu_) return;
+  v_prev_[i] = value;
+  u_prev_.noalias() = G_.lazyProduct(v_prev_);
+}
+
+Vec4 IncrementalMpc::reset(const VehicleModel& model, const Vec8& x0, const Eigen::VectorXd& v0) {
+  if (v0.size() != nu_) throw std::invalid_argument("IncrementalMpc::reset: wrong input size");
+  fixed_model_ = discretise_actuated(model, x0, Ts_, lag_);
   model_d_ = fixed_model_;
-  u_prev_ = u0.cwiseMax(u_min_).cwiseMin(u_max_);
-  // The command u0 is taken as applied long enough to be delivered: T(0) = u0.
+  v_prev_ = v0.cwiseMax(v_min_).cwiseMin(v_max_);
+  u_prev_ = identity_input_ ? Vec4(v_prev_) : Vec4(G_ * v_prev_);
+  // The command is taken as applied long enough to be delivered: T(0) = G v0.
   observer_.reset(x0, u_prev_, fixed_model_);
   z_prev_ = observer_.extended_estimate();
   lambda_prev_.setZero();
@@ -97,63 +124,69 @@ Vec4 MpcController::on_reset(const Vec8& x0, const Vec4& u0) {
   return u_prev_;
 }
 
-MpcController::State MpcController::state() const {
-  return {observer_.state(), u_prev_, z_prev_, fixed_model_, lambda_prev_, dU_};
+IncrementalMpc::State IncrementalMpc::state() const {
+  return {observer_.state(), v_prev_, z_prev_, fixed_model_, lambda_prev_, dU_};
 }
 
-bool MpcController::restore(const State& s) noexcept {
-  if (s.lambda_prev.size() != lambda_prev_.size() || s.dU.size() != dU_.size()) return false;
+bool IncrementalMpc::restore(const State& s) noexcept {
+  if (s.lambda_prev.size() != lambda_prev_.size() || s.dU.size() != dU_.size() || s.v_prev.size() != nu_) {
+    return false;
+  }
   observer_.restore(s.observer);
-  u_prev_ = s.u_prev;
+  v_prev_ = s.v_prev;
+  u_prev_.noalias() = G_.lazyProduct(v_prev_);
   z_prev_ = s.z_prev;
   fixed_model_ = s.fixed_model;
   lambda_prev_ = s.lambda_prev;
   dU_ = s.dU;
-  set_last_command(u_prev_);
   return true;
 }
 
-void MpcController::build_prediction(const ActuatedModel& md) noexcept {
+void IncrementalMpc::build_prediction(const ActuatedModel& md) noexcept {
   // Eq. 6 on z (n states): Aa = [Am 0; Cm Am I], Ba = [Bm; Cm Bm], Cm picking z(4..7) = y.
-  const int nz = nz_, na = nz_ + kNy;
+  const int nz = nz_, na = nz_ + kNy, nu = nu_;
   Aa_.setZero();
   Aa_.topLeftCorner(nz, nz) = md.Ad.topLeftCorner(nz, nz);
   Aa_.bottomLeftCorner(kNy, nz) = md.Ad.block(4, 0, kNy, nz);
   Aa_.bottomRightCorner(kNy, kNy).setIdentity();
   Ba_.topRows(nz) = md.Bd.topRows(nz);
   Ba_.bottomRows(kNy) = md.Bd.middleRows<4>(4);
-  // Eq. 10: F stacks Ca Aa^i (i = 1..Np); the Markov blocks Ca Aa^k Ba (k = 0..Np-1) fill Phi.
+  // The decision variables enter through G: Ba G (skipped for G = I, the wrench MPC).
+  const Eigen::MatrixXd& B = identity_input_ ? Ba_ : BaG_;
+  if (!identity_input_) BaG_.noalias() = Ba_.lazyProduct(G_);
+  // Eq. 10: F stacks Ca Aa^i (i = 1..Np); the Markov blocks Ca Aa^k Ba G (k = 0..Np-1) fill Phi.
   // (Coefficient-wise products: small, and free of Eigen's GEMM work buffers.)
   CA_.setZero();
   CA_.rightCols(kNy).setIdentity();  // Ca = [0 I]
   for (int i = 0; i < s_.Np; ++i) {
-    markov_.block<4, 4>(0, kNu * i).noalias() = CA_.lazyProduct(Ba_);
+    markov_.middleCols(nu * i, nu).noalias() = CA_.lazyProduct(B);
     CA_next_.noalias() = CA_.lazyProduct(Aa_);
     CA_ = CA_next_;
     F_.block(kNy * i, 0, kNy, na) = CA_;
   }
   for (int i = 0; i < s_.Np; ++i) {
     for (int j = 0; j < s_.Nc && j <= i; ++j) {
-      Phi_.block<4, 4>(kNy * i, kNu * j) = markov_.block<4, 4>(0, kNu * (i - j));
+      Phi_.block(kNy * i, nu * j, kNy, nu) = markov_.middleCols(nu * (i - j), nu);
     }
   }
 }
 
-void MpcController::build_qp(const Eigen::Ref<const Eigen::VectorXd>& xa, const Vec4& reference,
-                             const Vec4& u_prev) noexcept {
+void IncrementalMpc::build_qp(const Eigen::Ref<const Eigen::VectorXd>& xa, const Vec4& reference,
+                              const Eigen::Ref<const Eigen::VectorXd>& v_prev) noexcept {
   for (int i = 0; i < s_.Np; ++i) rs_.segment<4>(kNy * i) = reference;  // eq. 12
-  build_qp_preview(xa, rs_, u_prev);
+  build_qp_preview(xa, rs_, v_prev);
 }
 
-void MpcController::build_qp_preview(const Eigen::Ref<const Eigen::VectorXd>& xa,
-                                     const Eigen::Ref<const Eigen::VectorXd>& Rs, const Vec4& u_prev) noexcept {
-  const int n = kNu * s_.Nc;
+void IncrementalMpc::build_qp_preview(const Eigen::Ref<const Eigen::VectorXd>& xa,
+                                      const Eigen::Ref<const Eigen::VectorXd>& Rs,
+                                      const Eigen::Ref<const Eigen::VectorXd>& v_prev) noexcept {
+  const int nu = nu_, n = nu * s_.Nc;
   // Eqs. 12-13: err = Rs - F x_a;  E = 2 (Phi^T Qbar Phi + Rbar);  f = -2 Phi^T Qbar err.
   err_.noalias() = -F_ * xa;
   err_ += Rs;
   QPhi_.noalias() = Qbar_.asDiagonal() * Phi_;
   E_.topLeftCorner(n, n).noalias() = Phi_.transpose() * QPhi_;
-  for (int j = 0; j < s_.Nc; ++j) E_.diagonal().segment<4>(kNu * j) += s_.R;
+  for (int j = 0; j < s_.Nc; ++j) E_.block(nu * j, nu * j, nu, nu) += Rv_;
   E_.topLeftCorner(n, n) *= 2.0;
   f_.head(n).noalias() = QPhi_.transpose() * err_;
   f_.head(n) *= -2.0;
@@ -176,14 +209,14 @@ void MpcController::build_qp_preview(const Eigen::Ref<const Eigen::VectorXd>& xa
   }
   // Eq. 15: gamma = [-Umin + C1 u(k-1); Umax - C1 u(k-1); -dUmin; dUmax], dUmin = -dUmax.
   for (int j = 0; j < s_.Nc; ++j) {
-    gamma_.segment<4>(kNu * j) = u_prev - u_min_;
-    gamma_.segment<4>(n + kNu * j) = u_max_ - u_prev;
-    gamma_.segment<4>(2 * n + kNu * j) = du_max_;
-    gamma_.segment<4>(3 * n + kNu * j) = du_max_;
+    gamma_.segment(nu * j, nu) = v_prev - v_min_;
+    gamma_.segment(n + nu * j, nu) = v_max_ - v_prev;
+    gamma_.segment(2 * n + nu * j, nu) = dv_max_;
+    gamma_.segment(3 * n + nu * j, nu) = dv_max_;
   }
 }
 
-bool MpcController::verified_optimal(const qp::QpResult& r, bool check_complementarity) const noexcept {
+bool IncrementalMpc::verified_optimal(const qp::QpResult& r, bool check_complementarity) const noexcept {
   // Every answer: finite, and feasible to 1e-6 of the largest bound (thrust in N). The `<=`
   // forms are false for NaN. Hildreth's x(lambda) is stationary and lambda >= 0 by
   // construction; what remains of its KKT conditions is complementarity (1e-9 of the cost
@@ -195,13 +228,13 @@ bool MpcController::verified_optimal(const qp::QpResult& r, bool check_complemen
          r.complementarity <= 1e-9 * std::max(1.0, std::abs(r.objective));
 }
 
-StepStatus MpcController::solve_qp(StepInfo& info) noexcept {
-  const int n = kNu * s_.Nc;
+StepStatus IncrementalMpc::solve_qp(StepInfo& info) noexcept {
+  const int nu = nu_, n = nu * s_.Nc;
   // Warm start: last sample's multipliers shifted one block forward in each of the four groups.
   for (int g = 0; g < 4; ++g) {
     auto block = lambda_prev_.segment(g * n, n);
-    for (int j = 0; j + 1 < s_.Nc; ++j) block.segment<4>(kNu * j) = block.segment<4>(kNu * (j + 1));
-    block.tail<4>().setZero();
+    for (int j = 0; j + 1 < s_.Nc; ++j) block.segment(nu * j, nu) = block.segment(nu * (j + 1), nu);
+    block.tail(nu).setZero();
   }
   qp::QpSolver* primary = s_.solver == QpSolverChoice::kHildreth ? static_cast<qp::QpSolver*>(&hildreth_)
                                                                   : static_cast<qp::QpSolver*>(&active_set_);
@@ -261,22 +294,13 @@ StepStatus MpcController::solve_qp(StepInfo& info) noexcept {
   return StepStatus::kNumericalError;
 }
 
-StepResult MpcController::compute(const Measurement& m, const Vec4& reference) noexcept {
-  return compute_step(m, reference, nullptr);
-}
-
-StepResult MpcController::compute_with_preview(const Measurement& m, const Vec4& reference,
-                                               const ReferencePreview& preview) noexcept {
-  return compute_step(m, reference, s_.preview ? &preview : nullptr);
-}
-
-StepResult MpcController::compute_step(const Measurement& m, const Vec4& reference,
-                                       const ReferencePreview* preview) noexcept {
+StepResult IncrementalMpc::step(const VehicleModel& model, const Measurement& m, const Vec4& reference,
+                                const ReferencePreview* preview) noexcept {
   StepResult out;
   out.command = u_prev_;
   const Vec12 zhat = observer_.extended_estimate();
   if (s_.linearisation == Linearisation::kTimeVariant) {
-    model_d_ = discretise_actuated(model(), zhat.head<8>(), sample_time(), lag_);
+    model_d_ = discretise_actuated(model, zhat.head<8>(), Ts_, lag_);
   } else {
     model_d_ = fixed_model_;
   }
@@ -291,7 +315,7 @@ StepResult MpcController::compute_step(const Measurement& m, const Vec4& referen
   Vec4 r = reference;
   r[3] = m.y[3] + wrap_angle(reference[3] - m.y[3]);
   if (preview == nullptr) {
-    build_qp(xa_, r, u_prev_);
+    build_qp(xa_, r, v_prev_);
   } else {
     // r(k+i) from the preview; the heading continues from r's by the previewed changes, each
     // the short way round, so a turn through +-pi stays continuous over the horizon.
@@ -304,29 +328,62 @@ StepResult MpcController::compute_step(const Measurement& m, const Vec4& referen
       prev_value = p;
       prev_r = ri;
     }
-    build_qp_preview(xa_, rs_, u_prev_);
+    build_qp_preview(xa_, rs_, v_prev_);
   }
   const auto t_qp = std::chrono::steady_clock::now();
   StepStatus status = solve_qp(out.info);
   out.info.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_qp).count();
   Vec4 u = u_prev_;
+  bool moved = false;
   if (usable(status)) {
     // Clipping only removes round-off (and a kApply answer's violation): the QP respects both.
-    const Vec4 du = dU_.head<4>().cwiseMax(-du_max_).cwiseMin(du_max_);
-    u = (u_prev_ + du).cwiseMax(u_min_).cwiseMin(u_max_);
-    if (!u.allFinite()) {
+    v_ = v_prev_ + dU_.head(nu_).cwiseMax(-dv_max_).cwiseMin(dv_max_);
+    v_ = v_.cwiseMax(v_min_).cwiseMin(v_max_);
+    if (identity_input_) {
+      u = v_;
+    } else {
+      u.noalias() = G_.lazyProduct(v_);
+    }
+    if (!v_.allFinite() || !u.allFinite()) {
       u = u_prev_;
       status = StepStatus::kNumericalError;
+    } else {
+      moved = true;
     }
   }
   if (observer_.update(model_d_, u, m) != ObserverStatus::kOk && status == StepStatus::kOk) {
     status = StepStatus::kNumericalError;  // the command stands; the estimate was held
   }
   z_prev_ = zhat;
+  if (moved) v_prev_ = v_;
   u_prev_ = u;
   out.command = u;
   out.info.status = status;
   return out;
+}
+
+MpcController::MpcController(std::shared_ptr<const VehicleModel> model, double Ts, const MpcSettings& settings)
+    : Controller(std::move(model), Ts), core_(this->model(), Ts, settings, kNu) {
+  const ThrusterLimits& lim = this->model().vehicle().thrusters;
+  const MpcSettings& s = core_.settings();
+  Vec4 du_max;
+  for (int i = 0; i < kNu; ++i) {
+    const double rate = s.rate_limit[i] > 0.0 ? s.rate_limit[i] : (lim.max[i] - lim.min[i]) / s.rate_full_range_s;
+    du_max[i] = rate * sample_time();
+  }
+  core_.set_limits(s.thrust_margin * lim.min, s.thrust_margin * lim.max, du_max);
+  core_.set_input_weight(Eigen::MatrixXd(s.R.asDiagonal()));
+  reset(Vec8::Zero(), Vec4::Zero());
+}
+
+Vec4 MpcController::on_reset(const Vec8& x0, const Vec4& u0) {
+  return core_.reset(model(), x0, Eigen::VectorXd(u0));
+}
+
+bool MpcController::restore(const State& s) noexcept {
+  if (!core_.restore(s)) return false;
+  set_last_command(core_.command());
+  return true;
 }
 
 }  // namespace uuvmpc

@@ -153,6 +153,122 @@ struct MpcSettings {
   void validate() const;
 };
 
+/// Steps 1-6 above for a general input: the QP's decision variables v (nu of them per sample)
+/// enter the model's thrust input through a 4 x nu input matrix G, u = G v (N, N*m). The
+/// prediction then uses Ba G in place of Ba (Phi(i, j) = Ca Aa^(i-j) Ba G), the input weight is
+/// an nu x nu matrix Rv (Rbar = I_Nc (x) Rv), and the constraints of eq. 15 are on v:
+///   v_min <= v <= v_max,  |dv| <= dv_max  (per decision variable, over the control horizon).
+/// The observer still sees the wrench u = G v it is told was commanded. MpcController is this
+/// with v = u, G = I, Rv = diag(R); ThrusterMpcController (control/thruster_mpc.hpp) has v = f,
+/// the thruster forces, and G = B_alloc. Owned by those controllers; the vehicle model is passed
+/// to each call (the controller owns it).
+class IncrementalMpc {
+ public:
+  using InputMatrix = Eigen::Matrix<double, 4, Eigen::Dynamic>;
+  struct State {
+    ExtendedObserver::State observer;
+    Eigen::VectorXd v_prev;
+    Vec12 z_prev = Vec12::Zero();
+    ActuatedModel fixed_model;
+    Eigen::VectorXd lambda_prev;
+    Eigen::VectorXd dU;
+  };
+
+  /// Validates the settings (SettingError) and allocates every buffer. G starts as the identity
+  /// (nu = 4) or zero; Rv as zero; the limits as +-infinity: the owner sets them.
+  IncrementalMpc(const VehicleModel& model, double Ts, const MpcSettings& settings, int nu);
+
+  // Set-up; no allocation (the sizes are fixed at construction).
+  void set_input_matrix(const InputMatrix& G) noexcept;
+  void set_input_weight(const Eigen::MatrixXd& Rv) noexcept { Rv_ = Rv; }
+  void set_limits(const Eigen::VectorXd& v_min, const Eigen::VectorXd& v_max, const Eigen::VectorXd& dv_max) noexcept;
+
+  /// z^ = [x0; G v0] with v0 clipped to the limits; returns the wrench G v0. Not real-time.
+  Vec4 reset(const VehicleModel& model, const Vec8& x0, const Eigen::VectorXd& v0);
+  /// One sample (steps 1-6); the StepResult's command is the wrench G v(k), input() is v(k).
+  [[nodiscard]] StepResult step(const VehicleModel& model, const Measurement& m, const Vec4& reference,
+                                const ReferencePreview* preview) noexcept;
+  [[nodiscard]] State state() const;
+  /// False (and no change) for a state of other sizes; allocates nothing otherwise.
+  bool restore(const State& s) noexcept;
+  /// Sets v_prev(i) (e.g. 0 for a lost thruster) and the wrench that follows. No allocation.
+  void set_previous_input(Eigen::Index i, double value) noexcept;
+
+  void build_prediction(const ActuatedModel& model) noexcept;
+  void build_qp_preview(const Eigen::Ref<const Eigen::VectorXd>& xa, const Eigen::Ref<const Eigen::VectorXd>& Rs,
+                        const Eigen::Ref<const Eigen::VectorXd>& v_prev) noexcept;
+  /// Rs = Np copies of the reference (eq. 12).
+  void build_qp(const Eigen::Ref<const Eigen::VectorXd>& xa, const Vec4& reference,
+                const Eigen::Ref<const Eigen::VectorXd>& v_prev) noexcept;
+
+  [[nodiscard]] const MpcSettings& settings() const noexcept { return s_; }
+  [[nodiscard]] int inputs() const noexcept { return nu_; }
+  [[nodiscard]] bool models_lag() const noexcept { return lag_; }
+  [[nodiscard]] int model_states() const noexcept { return nz_; }
+  [[nodiscard]] const ExtendedObserver& observer() const noexcept { return observer_; }
+  [[nodiscard]] const InputMatrix& input_matrix() const noexcept { return G_; }
+  [[nodiscard]] const Eigen::MatrixXd& input_weight() const noexcept { return Rv_; }
+  [[nodiscard]] const Eigen::VectorXd& input() const noexcept { return v_prev_; }
+  [[nodiscard]] const Vec4& command() const noexcept { return u_prev_; }
+  [[nodiscard]] const Eigen::VectorXd& v_min() const noexcept { return v_min_; }
+  [[nodiscard]] const Eigen::VectorXd& v_max() const noexcept { return v_max_; }
+  [[nodiscard]] const Eigen::VectorXd& dv_max() const noexcept { return dv_max_; }
+  [[nodiscard]] const Eigen::MatrixXd& F() const noexcept { return F_; }
+  [[nodiscard]] const Eigen::MatrixXd& Phi() const noexcept { return Phi_; }
+  [[nodiscard]] const Eigen::MatrixXd& qp_hessian() const noexcept { return E_; }
+  [[nodiscard]] const Eigen::VectorXd& qp_linear() const noexcept { return f_; }
+  [[nodiscard]] const Eigen::MatrixXd& qp_constraints() const noexcept { return M_; }
+  [[nodiscard]] const Eigen::VectorXd& qp_bounds() const noexcept { return gamma_; }
+  [[nodiscard]] const Eigen::VectorXd& augmented_state() const noexcept { return xa_; }
+  [[nodiscard]] const Eigen::VectorXd& last_move_sequence() const noexcept { return dU_; }
+
+ private:
+  StepStatus solve_qp(StepInfo& info) noexcept;
+  [[nodiscard]] bool verified_optimal(const qp::QpResult& r, bool check_complementarity) const noexcept;
+
+  MpcSettings s_;
+  double Ts_;
+  int nu_;
+  bool lag_ = false;
+  int nz_ = 8;
+  ExtendedObserver observer_;
+  qp::HildrethSolver hildreth_;
+  qp::ActiveSetSolver active_set_;
+
+  InputMatrix G_;
+  bool identity_input_ = false;  ///< G = I (nu = 4): Ba G = Ba, skipped
+  Eigen::MatrixXd Rv_;     ///< nu x nu
+  Eigen::VectorXd v_min_, v_max_, dv_max_;  ///< nu
+  Eigen::VectorXd v_prev_; ///< nu
+  Eigen::VectorXd v_;      ///< nu, work
+  Vec4 u_prev_ = Vec4::Zero();  ///< G v_prev
+  Vec12 z_prev_ = Vec12::Zero();
+  ActuatedModel model_d_;  ///< discrete model used for this sample's prediction
+  ActuatedModel fixed_model_;
+
+  // Prediction and QP buffers, sized once (nv = nu Nc).
+  Eigen::MatrixXd F_;      ///< 4Np x (n + 4)
+  Eigen::MatrixXd Phi_;    ///< 4Np x nv
+  Eigen::MatrixXd QPhi_;   ///< Qbar Phi
+  Eigen::MatrixXd E_;      ///< (nv + nb) x (nv + nb)
+  Eigen::VectorXd f_;      ///< nv + nb
+  Eigen::MatrixXd M_;      ///< (4nv + nb (Np + 1)) x (nv + nb): eq. 15, then the soft output rows
+  Eigen::VectorXd gamma_;  ///< 4nv + nb (Np + 1)
+  int nb_ = 0;             ///< soft output bounds in force (0, 1 or 2), one slack each
+  Eigen::VectorXd Qbar_;   ///< 4Np
+  Eigen::VectorXd err_;    ///< Rs - F x_a, 4Np
+  Eigen::VectorXd rs_;     ///< Rs, 4Np (eq. 12, or the previewed reference)
+  Eigen::VectorXd xa_;     ///< n + 4
+  Eigen::VectorXd dU_;     ///< nv + nb
+  Eigen::VectorXd lambda_prev_;  ///< for the warm start
+  Eigen::MatrixXd Aa_;     ///< (n + 4) x (n + 4)
+  Eigen::MatrixXd Ba_;     ///< (n + 4) x 4
+  Eigen::MatrixXd BaG_;    ///< (n + 4) x nu: Ba G
+  Eigen::MatrixXd CA_;     ///< 4 x (n + 4) work: Ca Aa^i
+  Eigen::MatrixXd CA_next_;
+  Eigen::MatrixXd markov_; ///< 4 x nu Np: Ca Aa^k Ba G, k = 0..Np-1
+};
+
 class MpcController final : public Controller {
  public:
   /// Allocates every buffer for the horizons; throws SettingError on bad settings.
@@ -163,101 +279,63 @@ class MpcController final : public Controller {
 
   [[nodiscard]] std::string_view name() const noexcept override { return "mpc"; }
   /// The observer's prediction of the outputs: an invalid channel is predicted through.
-  [[nodiscard]] Vec4 output_estimate() const noexcept override { return observer_.estimate().tail<4>(); }
+  [[nodiscard]] Vec4 output_estimate() const noexcept override { return core_.observer().estimate().tail<4>(); }
   /// Np when settings().preview, else 0.
-  [[nodiscard]] int preview_samples() const noexcept override { return s_.preview ? s_.Np : 0; }
+  [[nodiscard]] int preview_samples() const noexcept override { return core_.settings().preview ? core_.settings().Np : 0; }
 
   /// What changes from sample to sample: save with state(), go back with restore() (e.g. to
   /// replay a window of samples in a benchmark). restore() allocates nothing for a state of
   /// this controller's sizes and returns false (changing nothing) for one of other sizes.
-  struct State {
-    ExtendedObserver::State observer;
-    Vec4 u_prev = Vec4::Zero();
-    Vec12 z_prev = Vec12::Zero();
-    ActuatedModel fixed_model;
-    Eigen::VectorXd lambda_prev;
-    Eigen::VectorXd dU;
-  };
-  [[nodiscard]] State state() const;
+  using State = IncrementalMpc::State;
+  [[nodiscard]] State state() const { return core_.state(); }
   bool restore(const State& s) noexcept;
 
   // Inspection (tests, benchmarks, QP recording).
-  [[nodiscard]] const MpcSettings& settings() const noexcept { return s_; }
-  [[nodiscard]] Vec8 estimate() const noexcept { return observer_.estimate(); }
-  [[nodiscard]] const ExtendedObserver& observer() const noexcept { return observer_; }
+  [[nodiscard]] const MpcSettings& settings() const noexcept { return core_.settings(); }
+  [[nodiscard]] Vec8 estimate() const noexcept { return core_.observer().estimate(); }
+  [[nodiscard]] const ExtendedObserver& observer() const noexcept { return core_.observer(); }
   /// True when the prediction and the observer carry the thrusters' lag (actuator_model "lag"
   /// and a time constant > 0).
-  [[nodiscard]] bool models_lag() const noexcept { return lag_; }
+  [[nodiscard]] bool models_lag() const noexcept { return core_.models_lag(); }
   /// n: 12 with the lag (z = [x; T]), else 8; the augmented state has n + 4.
-  [[nodiscard]] int model_states() const noexcept { return nz_; }
-  [[nodiscard]] const Eigen::MatrixXd& F() const noexcept { return F_; }
-  [[nodiscard]] const Eigen::MatrixXd& Phi() const noexcept { return Phi_; }
-  [[nodiscard]] const Eigen::MatrixXd& qp_hessian() const noexcept { return E_; }
-  [[nodiscard]] const Eigen::VectorXd& qp_linear() const noexcept { return f_; }
-  [[nodiscard]] const Eigen::MatrixXd& qp_constraints() const noexcept { return M_; }
-  [[nodiscard]] const Eigen::VectorXd& qp_bounds() const noexcept { return gamma_; }
-  [[nodiscard]] const Eigen::VectorXd& augmented_state() const noexcept { return xa_; }
-  [[nodiscard]] const Eigen::VectorXd& last_move_sequence() const noexcept { return dU_; }
-  [[nodiscard]] Vec4 du_max() const noexcept { return du_max_; }
-  [[nodiscard]] Vec4 u_min() const noexcept { return u_min_; }
-  [[nodiscard]] Vec4 u_max() const noexcept { return u_max_; }
+  [[nodiscard]] int model_states() const noexcept { return core_.model_states(); }
+  [[nodiscard]] const Eigen::MatrixXd& F() const noexcept { return core_.F(); }
+  [[nodiscard]] const Eigen::MatrixXd& Phi() const noexcept { return core_.Phi(); }
+  [[nodiscard]] const Eigen::MatrixXd& qp_hessian() const noexcept { return core_.qp_hessian(); }
+  [[nodiscard]] const Eigen::VectorXd& qp_linear() const noexcept { return core_.qp_linear(); }
+  [[nodiscard]] const Eigen::MatrixXd& qp_constraints() const noexcept { return core_.qp_constraints(); }
+  [[nodiscard]] const Eigen::VectorXd& qp_bounds() const noexcept { return core_.qp_bounds(); }
+  [[nodiscard]] const Eigen::VectorXd& augmented_state() const noexcept { return core_.augmented_state(); }
+  [[nodiscard]] const Eigen::VectorXd& last_move_sequence() const noexcept { return core_.last_move_sequence(); }
+  [[nodiscard]] Vec4 du_max() const noexcept { return core_.dv_max(); }
+  [[nodiscard]] Vec4 u_min() const noexcept { return core_.v_min(); }
+  [[nodiscard]] Vec4 u_max() const noexcept { return core_.v_max(); }
 
   /// Steps 1-5 for a given model, augmented state and reference (public so that tests can check
   /// the prediction and eq. 14 directly). No allocation. The first n states of the model are used.
-  void build_prediction(const ActuatedModel& model) noexcept;
+  void build_prediction(const ActuatedModel& model) noexcept { core_.build_prediction(model); }
   /// The same for a model without lag (embedded by actuated_without_lag).
   void build_prediction(const DiscreteModel& model) noexcept { build_prediction(actuated_without_lag(model)); }
-  void build_qp(const Eigen::Ref<const Eigen::VectorXd>& xa, const Vec4& reference, const Vec4& u_prev) noexcept;
+  void build_qp(const Eigen::Ref<const Eigen::VectorXd>& xa, const Vec4& reference, const Vec4& u_prev) noexcept {
+    core_.build_qp(xa, reference, u_prev);
+  }
   /// The same with the reference over the horizon: Rs = [r(k+1); ...; r(k+Np)] (4 Np).
   void build_qp_preview(const Eigen::Ref<const Eigen::VectorXd>& xa, const Eigen::Ref<const Eigen::VectorXd>& Rs,
-                        const Vec4& u_prev) noexcept;
+                        const Vec4& u_prev) noexcept {
+    core_.build_qp_preview(xa, Rs, u_prev);
+  }
 
  private:
   Vec4 on_reset(const Vec8& x0, const Vec4& u0) override;
-  [[nodiscard]] StepResult compute(const Measurement& m, const Vec4& reference) noexcept override;
+  [[nodiscard]] StepResult compute(const Measurement& m, const Vec4& reference) noexcept override {
+    return core_.step(model(), m, reference, nullptr);
+  }
   [[nodiscard]] StepResult compute_with_preview(const Measurement& m, const Vec4& reference,
-                                                const ReferencePreview& preview) noexcept override;
-  /// Steps 1-6; `preview` null: r held over the horizon.
-  [[nodiscard]] StepResult compute_step(const Measurement& m, const Vec4& reference,
-                                        const ReferencePreview* preview) noexcept;
-  /// Solves the current QP with the configured policy; returns the status and sets dU_.
-  StepStatus solve_qp(StepInfo& info) noexcept;
-  /// Primal feasibility and complementarity of a Hildreth answer, to tolerances of this QP's scale.
-  [[nodiscard]] bool verified_optimal(const qp::QpResult& r, bool check_complementarity) const noexcept;
+                                                const ReferencePreview& preview) noexcept override {
+    return core_.step(model(), m, reference, core_.settings().preview ? &preview : nullptr);
+  }
 
-  MpcSettings s_;
-  bool lag_ = false;
-  int nz_ = 8;
-  ExtendedObserver observer_;
-  qp::HildrethSolver hildreth_;
-  qp::ActiveSetSolver active_set_;
-
-  Vec4 u_min_, u_max_, du_max_;
-  Vec4 u_prev_ = Vec4::Zero();
-  Vec12 z_prev_ = Vec12::Zero();
-  ActuatedModel model_d_;  ///< discrete model used for this sample's prediction
-  ActuatedModel fixed_model_;
-
-  // Prediction and QP buffers, sized once.
-  Eigen::MatrixXd F_;      ///< 4Np x (n + 4)
-  Eigen::MatrixXd Phi_;    ///< 4Np x 4Nc
-  Eigen::MatrixXd QPhi_;   ///< Qbar Phi
-  Eigen::MatrixXd E_;      ///< 4Nc x 4Nc
-  Eigen::VectorXd f_;      ///< 4Nc
-  Eigen::MatrixXd M_;      ///< (16Nc + nb (Np + 1)) x (4Nc + nb): eq. 15, then the soft output rows
-  Eigen::VectorXd gamma_;  ///< 16Nc + nb (Np + 1)
-  int nb_ = 0;             ///< soft output bounds in force (0, 1 or 2), one slack each
-  Eigen::VectorXd Qbar_;   ///< 4Np
-  Eigen::VectorXd err_;    ///< Rs - F x_a, 4Np
-  Eigen::VectorXd rs_;     ///< Rs, 4Np (eq. 12, or the previewed reference)
-  Eigen::VectorXd xa_;     ///< n + 4
-  Eigen::VectorXd dU_;     ///< 4Nc
-  Eigen::VectorXd lambda_prev_;  ///< 16Nc, for the warm start
-  Eigen::MatrixXd Aa_;     ///< (n + 4) x (n + 4)
-  Eigen::MatrixXd Ba_;     ///< (n + 4) x 4
-  Eigen::MatrixXd CA_;     ///< 4 x (n + 4) work: Ca Aa^i
-  Eigen::MatrixXd CA_next_;
-  Eigen::MatrixXd markov_; ///< 4 x 4Np: Ca Aa^k Ba, k = 0..Np-1
+  IncrementalMpc core_;
 };
 
 }  // namespace uuvmpc
