@@ -15,6 +15,12 @@
 //    steps that fell back to the exact solver, qp_iter = mean QP iterations, qp_us = mean time
 //    of the QP solve inside step() (the step's own clock), step_median_us / step_max_us = median
 //    and largest wall time of single steps (timed one by one around step()).
+//  - BM_ThrusterMpcStep/<solver>/<phase>: the same for the thruster-level MPC
+//    (ThrusterMpcController, 7 thrust inputs of Jiao-long's layout, default settings), on its own
+//    closed-loop hover manoeuvre (same target; rigid-body plant driven by sim/ThrusterPlant's
+//    B f), recorded once the same way. Same phases and counters. Its QP has 7 Nc unknowns and
+//    28 Nc rows (the wrench MPC's: 4 Nc and 16 Nc). Nc: the default 5, or 3 (21 unknowns, about
+//    the wrench MPC's 20; the controller's own settings, not the default).
 //  - BM_BuildPrediction: build_prediction (Aa, Ba, F, Phi) alone.
 //  - BM_BuildQp: build_qp (E, f, gamma) alone.
 //  - BM_Discretise: ZOH of the 8-state model (matrix exponential of the 12 x 12 augmented
@@ -29,8 +35,10 @@
 #include <benchmark/benchmark.h>
 
 #include "uuvmpc/control/mpc.hpp"
+#include "uuvmpc/control/thruster_mpc.hpp"
 #include "uuvmpc/io/vehicle_file.hpp"
 #include "uuvmpc/model/discretise.hpp"
+#include "uuvmpc/sim/thruster_plant.hpp"
 #include "uuvmpc/study/closed_loop.hpp"
 
 namespace {
@@ -75,25 +83,59 @@ const HoverRun& hover_run() {
   return run;
 }
 
-MpcSettings settings_for(int solver) {
-  MpcSettings s;  // defaults: Hildreth with the KKT rule and exact fallback
+/// The thruster MPC's own hover manoeuvre (active-set QP, as hover_run), 90 s: the rigid-body
+/// plant without its per-DOF saturation and lag, driven by the thruster plant's B f.
+const HoverRun& thruster_hover_run() {
+  static const HoverRun run = [] {
+    HoverRun r;
+    ThrusterMpcSettings s;
+    s.solver = QpSolverChoice::kActiveSet;
+    ThrusterMpcController mpc(jiaolong_model(), kTs, s);
+    PlantSettings ps;
+    ps.saturate = false;
+    ps.thruster_lag = false;
+    Plant plant(jiaolong_model(), ps, Vec8::Zero());
+    ThrusterPlant thrusters(jiaolong().vehicle().thruster_layout);
+    constexpr double dt = 0.01;
+    for (int k = 0; k < 180; ++k) {
+      const Measurement m = plant.measure();
+      r.measurements.push_back(m);
+      r.states.push_back(plant.state());
+      (void)mpc.step(m, hover_reference());
+      const Eigen::Map<const Eigen::VectorXd> f(mpc.thruster_command().data(),
+                                                static_cast<Eigen::Index>(mpc.thruster_command().size()));
+      for (int j = 0; j < 50; ++j) {
+        (void)thrusters.step(f, dt);
+        plant.step(thrusters.wrench4(), dt);
+      }
+    }
+    return r;
+  }();
+  return run;
+}
+
+template <class Settings>
+Settings settings_for(int solver) {
+  Settings s;  // defaults: Hildreth with the KKT rule and exact fallback
   if (solver == 1) s.solver = QpSolverChoice::kActiveSet;
   return s;
 }
 
-void BM_MpcStep(benchmark::State& state) {
+template <class Mpc, class Settings>
+void mpc_step_benchmark(benchmark::State& state, const HoverRun& run, int nc = 0) {
   const int solver = static_cast<int>(state.range(0));
   const int phase = static_cast<int>(state.range(1));  // 0 transient, 1 settled, 2 whole manoeuvre
-  const HoverRun& run = hover_run();
   const std::size_t first = phase == 1 ? 120 : 0, window = phase == 2 ? run.measurements.size() : 32;
   if (run.measurements.size() < first + window) {
     state.SkipWithError("hover run too short");
     return;
   }
   // Step a controller up to the window's start, and keep that state to come back to.
-  MpcController mpc(jiaolong_model(), kTs, settings_for(solver));
+  Settings settings = settings_for<Settings>(solver);
+  if (nc > 0) settings.Nc = nc;  // a shorter control horizon (fewer QP unknowns)
+  Mpc mpc(jiaolong_model(), kTs, settings);
   for (std::size_t k = 0; k < first; ++k) benchmark::DoNotOptimize(mpc.step(run.measurements[k], hover_reference()));
-  const MpcController::State start = mpc.state();
+  const typename Mpc::State start = mpc.state();
   const Vec4 reference = hover_reference();
   std::size_t k = 0;
   long steps = 0, active = 0, fallback = 0, iterations = 0, not_ok = 0;
@@ -133,9 +175,19 @@ void BM_MpcStep(benchmark::State& state) {
   const char* phases[] = {"/transient", "/settled", "/whole"};
   state.SetLabel(std::string(solver == 1 ? "active_set" : "hildreth") + phases[phase]);
 }
+void BM_MpcStep(benchmark::State& state) { mpc_step_benchmark<MpcController, MpcSettings>(state, hover_run()); }
 BENCHMARK(BM_MpcStep)
     ->ArgNames({"solver", "phase"})
     ->ArgsProduct({{0, 1}, {0, 1, 2}})
+    ->Unit(benchmark::kMicrosecond);
+
+void BM_ThrusterMpcStep(benchmark::State& state) {
+  mpc_step_benchmark<ThrusterMpcController, ThrusterMpcSettings>(state, thruster_hover_run(),
+                                                                  static_cast<int>(state.range(2)));
+}
+BENCHMARK(BM_ThrusterMpcStep)
+    ->ArgNames({"solver", "phase", "Nc"})
+    ->ArgsProduct({{0, 1}, {0, 1, 2}, {5, 3}})
     ->Unit(benchmark::kMicrosecond);
 
 /// The discrete model at the plant state of an early hover sample (moving, turning).

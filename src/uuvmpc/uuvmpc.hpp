@@ -45,6 +45,7 @@
 #include "uuvmpc/control/extended_observer.hpp"
 #include "uuvmpc/control/observer.hpp"
 #include "uuvmpc/control/mpc.hpp"
+#include "uuvmpc/control/thruster_mpc.hpp"
 #include "uuvmpc/control/pid.hpp"
 #include "uuvmpc/control/fuzzy_pid.hpp"
 #include "uuvmpc/control/lqr.hpp"
