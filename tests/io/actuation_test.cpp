@@ -87,6 +87,7 @@ double check_thruster_columns(const std::string& csv, const Vehicle& v, std::siz
 struct AllocatedCase {
   std::string name;
   std::string scenario;
+  std::string mode;             ///< "allocated" or "thruster-mpc"
   double overshoot_margin_pct;  ///< allocated overshoot <= box overshoot + this, every output
   double settling_margin_s;     ///< allocated settling time <= box settling time + this
 };
@@ -100,8 +101,9 @@ class AllocatedManoeuvres : public ::testing::TestWithParam<AllocatedCase> {};
 TEST_P(AllocatedManoeuvres, StayWithinEveryThrustersLimitsAndTrackLikeTheBoxModel) {
   const AllocatedCase& c = GetParam();
   const Scenario box_sc = load(c.scenario);
-  const Scenario sc = load(c.scenario, {"actuation.mode=allocated"});
-  ASSERT_EQ(sc.actuation.mode, ActuationMode::kAllocated);
+  const Scenario sc = load(c.scenario, {"actuation.mode=\"" + c.mode + "\""});
+  const bool thruster_mpc = c.mode == "thruster-mpc";
+  ASSERT_EQ(sc.actuation.mode, thruster_mpc ? ActuationMode::kThrusterMpc : ActuationMode::kAllocated);
   const ExperimentResult box = run_experiment(box_sc, "mpc");
   const ExperimentResult r = run_experiment(sc, "mpc");
   ASSERT_EQ(r.loop.actuation.size(), 7u);
@@ -110,7 +112,12 @@ TEST_P(AllocatedManoeuvres, StayWithinEveryThrustersLimitsAndTrackLikeTheBoxMode
   EXPECT_GT(use, 0.05);  // the thrusters did work
   EXPECT_EQ(r.actuation.violations(), 0u);
   EXPECT_EQ(r.actuation.allocation_failed, 0);
-  EXPECT_GT(r.actuation.allocation_exact + r.actuation.allocation_saturated, 0);
+  if (thruster_mpc) {
+    // The MPC decides the thrusters itself: nothing is allocated.
+    EXPECT_EQ(r.actuation.allocation_exact + r.actuation.allocation_saturated, 0);
+  } else {
+    EXPECT_GT(r.actuation.allocation_exact + r.actuation.allocation_saturated, 0);
+  }
   ASSERT_EQ(r.outputs.size(), box.outputs.size());
   for (std::size_t i = 0; i < r.outputs.size(); ++i) {
     const StepMetrics& a = r.outputs[i].m;
@@ -124,7 +131,7 @@ TEST_P(AllocatedManoeuvres, StayWithinEveryThrustersLimitsAndTrackLikeTheBoxMode
   }
   // metrics.json says what the thrusters did.
   const nlohmann::json j = io::experiment_to_json(r);
-  EXPECT_EQ(j["actuation"]["mode"], "allocated");
+  EXPECT_EQ(j["actuation"]["mode"], c.mode);
   EXPECT_EQ(j["actuation"]["thrusters"].size(), 7u);
   for (const auto& [name, t] : j["actuation"]["thrusters"].items()) {
     EXPECT_LE(t["max_abs_commanded"].get<double>(), t["upper"].get<double>() * (1 + 1e-12)) << name;
@@ -137,10 +144,14 @@ INSTANTIATE_TEST_SUITE_P(Jiaolong, AllocatedManoeuvres,
                          // inside the attainable set) and match the box run; hover and hover-current
                          // saturate 22 and 20 samples (surge with yaw) and settle xi 1.8 s and 7.7 s
                          // later, eta 0.7 s / 0 s later, with the same overshoot.
-                         ::testing::Values(AllocatedCase{"depth", "scenarios/depth.toml", 0.5, 1.0},
-                                           AllocatedCase{"heading", "scenarios/heading.toml", 0.5, 1.0},
-                                           AllocatedCase{"hover", "scenarios/hover.toml", 0.5, 3.0},
-                                           AllocatedCase{"hover_current", "scenarios/hover-current.toml", 0.5, 10.0}),
+                         ::testing::Values(AllocatedCase{"depth", "scenarios/depth.toml", "allocated", 0.5, 1.0},
+                                           AllocatedCase{"heading", "scenarios/heading.toml", "allocated", 0.5, 1.0},
+                                           AllocatedCase{"hover", "scenarios/hover.toml", "allocated", 0.5, 3.0},
+                                           AllocatedCase{"hover_current", "scenarios/hover-current.toml", "allocated", 0.5, 10.0},
+                                           AllocatedCase{"depth_thruster_mpc", "scenarios/depth.toml", "thruster-mpc", 0.5, 1.0},
+                                           AllocatedCase{"heading_thruster_mpc", "scenarios/heading.toml", "thruster-mpc", 0.5, 1.0},
+                                           AllocatedCase{"hover_thruster_mpc", "scenarios/hover.toml", "thruster-mpc", 0.5, 3.0},
+                                           AllocatedCase{"hover_current_thruster_mpc", "scenarios/hover-current.toml", "thruster-mpc", 0.5, 10.0}),
                          test::NameMemberParamName{});
 
 // hover-thruster-fault.toml: stern_stbd_upper lost at 5 s at full surge (efficiency 0), detected
@@ -296,15 +307,34 @@ TEST(ThrusterLevel, VehicleWithoutALayoutIsRefused) {
   }
 }
 
-// thruster-mpc parses but this build has no thruster-level MPC: refused naming actuation.mode.
-TEST(ThrusterLevel, ThrusterMpcIsRefusedUntilItExists) {
-  const Scenario sc = load("scenarios/hover.toml", {"actuation.mode=thruster-mpc"});
-  EXPECT_EQ(sc.actuation.mode, ActuationMode::kThrusterMpc);
-  try {
-    (void)run_experiment(sc, "mpc");
-    ADD_FAILURE() << "ran";
-  } catch (const SettingError& e) {
-    EXPECT_EQ(e.key(), "actuation.mode");
+// mode thruster-mpc on the fault scenario: the MPC is told of the lost thruster after the
+// detection delay (set_thruster_health), commands it nothing from then on, keeps every thruster
+// within its limits, and still reaches the hover point (the final 20 s within 5 cm and 1 deg).
+TEST(ThrusterFault, ThrusterMpcReconfiguresAndReachesTheHoverPoint) {
+  const Scenario sc = load("scenarios/hover-thruster-fault.toml", {"actuation.mode=\"thruster-mpc\""});
+  const ExperimentResult r = run_experiment(sc, "mpc");
+  EXPECT_EQ(r.actuation.violations(), 0u);
+  const std::string csv = write_trajectory(r);
+  check_thruster_columns(csv, sc.vehicle, r.loop.samples.size());
+  const auto cols = read_csv_columns(csv);
+  const auto& t = cols.at("t");
+  const auto& cmd = cols.at("c_stern_stbd_upper");
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    if (t[k] >= 6.0) {
+      EXPECT_EQ(cmd[k], 0.0) << "t = " << t[k];
+    }
+  }
+  const Vec4 target(2.0, 1.0, 1.0, 10.0 * M_PI / 180.0);
+  for (const LoggedSample& s : r.loop.samples) {
+    if (s.t < sc.duration - 20.0) continue;
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(s.x[4 + i], target[i], 0.05) << "t = " << s.t;
+    EXPECT_NEAR(s.x[7], target[3], 1.0 * M_PI / 180.0) << "t = " << s.t;
+  }
+  for (const OutputMetrics& o : r.outputs) {
+    SCOPED_TRACE(kOutputNames[o.output]);
+    ASSERT_TRUE(o.m.settling_time_s.has_value());
+    EXPECT_LT(*o.m.settling_time_s, 60.0);
+    EXPECT_LT(o.m.overshoot_pct, 35.0);
   }
 }
 

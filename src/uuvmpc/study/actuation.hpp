@@ -32,12 +32,19 @@ struct ActuationSettings {
   ActuationMode mode = ActuationMode::kWrenchBox;
   double detect_after = 0.5;  ///< s, default detection delay of thruster faults
   AllocationSettings allocation;
+  /// mode thruster-mpc: the MPC takes every setting of [mpc] but its control horizon, which is
+  /// this one (7 thrusters x Nc unknowns; 3 keeps its step near the wrench MPC's, BENCHMARKS.md),
+  /// and the cost of moving a thruster by its full capacity in a sample (docs/mpc.md).
+  int thruster_mpc_Nc = 3;
+  double thruster_weight = 1.0;
 
   template <class Self, class V>
   static void fields(Self& s, V& v) {
     v.choice("mode", s.mode, kActuationModeNames);
     v.number("detect_after", s.detect_after, Range::closed(0.0, 1e6), "s");
     AllocationSettings::fields(s.allocation, v);
+    v.integer("thruster_mpc_Nc", s.thruster_mpc_Nc, 1, 50);
+    v.number("thruster_weight", s.thruster_weight, Range::closed(0.0, 1e9));
   }
   /// Ranges and the allocator's settings. Throws SettingError.
   void validate() const {

@@ -4,21 +4,26 @@
 
 #include <fmt/format.h>
 
+#include "uuvmpc/control/thruster_mpc.hpp"
+
 namespace uuvmpc {
 
 std::unique_ptr<Controller> make_controller(const std::string& name, const Scenario& sc,
                                             std::shared_ptr<const VehicleModel> model) {
   std::unique_ptr<Controller> c;
-  if (sc.actuation.mode == ActuationMode::kThrusterMpc) {
-    // TODO(issue 9): construct ThrusterMpcController (control/thruster_mpc.hpp, branch
-    // thrustermpc) here, the one place controllers are built; the closed loop runs it through
-    // Controller::thruster_command() / set_thruster_health().
-    throw SettingError("actuation.mode", "thruster-mpc not available in this build");
-  }
+  // mode thruster-mpc: the MPC decides the thruster forces itself (the closed loop applies its
+  // thruster_command()); the other controllers' wrenches are allocated as in mode allocated.
+  const bool thruster_mpc = sc.actuation.mode == ActuationMode::kThrusterMpc && name == "mpc";
   // The table a file gives each controller's settings in, so errors name the key the user wrote.
   const char* table = name == "fuzzy-pid" ? "fuzzy_pid" : name.c_str();
   try {
-    if (name == "mpc") {
+    if (thruster_mpc) {
+      ThrusterMpcSettings ts;
+      static_cast<MpcSettings&>(ts) = sc.mpc;
+      ts.Nc = sc.actuation.thruster_mpc_Nc;
+      ts.thruster_weight = sc.actuation.thruster_weight;
+      c = std::make_unique<ThrusterMpcController>(std::move(model), sc.sample_time, ts);
+    } else if (name == "mpc") {
       c = std::make_unique<MpcController>(std::move(model), sc.sample_time, sc.mpc);
     } else if (name == "pid") {
       c = std::make_unique<PidController>(std::move(model), sc.sample_time, sc.pid);
