@@ -106,6 +106,11 @@ std::vector<BadText> bad_scenarios() {
       {"current", depth("\\[metrics\\]", "[disturbance]\ncurrent = [1e6, 0.0, 0.0]\n[metrics]"),
        "key 'disturbance.current': must be finite and in \\[-20, 20\\] m/s"},
       {"thruster_lag", "VEHICLE:time_constant=0.003", "key 'plant.dt': must be <= 2.5 x"},
+      {"sensors_key", depth("\\[metrics\\]", "[sensors.dvl]\nenabeld = true\n[metrics]"), "sensors\\.dvl\\.enabeld"},
+      {"sensors_noise_range", depth("\\[metrics\\]", "[sensors.dvl]\nenabled = true\nnoise_std = [0.01, -0.01, 0.01]\n[metrics]"),
+       "key 'sensors\\.dvl\\.noise_std"},
+      {"sensors_every", depth("\\[metrics\\]", "[sensors.gyro]\nenabled = true\nevery = 0\n[metrics]"),
+       "key 'sensors\\.gyro\\.every'"},
   };
 }
 

@@ -26,10 +26,8 @@
 
 namespace uuvmpc {
 
+/// ObserverSettings (with velocity_measurement_weight) plus the thrust states' process noise.
 struct ExtendedObserverSettings : ObserverSettings {
-  /// V of the velocity channels [u v w r] when measured ((m/s)^2, (rad/s)^2), all > 0. The default
-  /// is the noise of a typical DVL (0.01 m/s) and fibre-optic gyro (0.05 deg/s) squared.
-  Vec4 velocity_measurement_weight{1e-4, 1e-4, 1e-4, 7.6e-7};
   /// Per-sample standard deviation of the delivered thrust's process noise, as a fraction of each
   /// DOF's range max - min (the T states, used only with the lag model), > 0. It lets the
   /// estimate of T follow a plant whose lag differs from the model's.
@@ -38,7 +36,6 @@ struct ExtendedObserverSettings : ObserverSettings {
   template <class Self, class V>
   static void fields(Self& s, V& v) {
     ObserverSettings::fields(s, v);
-    v.vector("velocity_measurement_weight", s.velocity_measurement_weight, Range::positive(), "(m/s)^2, (rad/s)^2");
     v.number("thrust_process_fraction", s.thrust_process_fraction, Range::left_open(0.0, 10.0));
   }
   void validate() const { validate_fields(*this); }

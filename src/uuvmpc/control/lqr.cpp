@@ -54,7 +54,7 @@ StepResult LqrController::compute(const Measurement& m, const Vec4& reference) n
   riccati_ = solve_dare<12, 4>(A, B, Q_, R_, P_, settings_.riccati_max_iterations, settings_.riccati_tolerance);
   if (!riccati_.converged || !(riccati_.residual < 1e-6)) {
     out.info.status = StepStatus::kNumericalError;
-    (void)observer_.update(dm, held, m.y);  // keep estimating with the held command
+    (void)observer_.update(dm, held, m);  // keep estimating with the held command
     return out;
   }
   K_ = dare_gain<12, 4>(A, B, R_, P_);
@@ -74,7 +74,7 @@ StepResult LqrController::compute(const Measurement& m, const Vec4& reference) n
   const Vec4 u_sat = u.cwiseMax(lim.min).cwiseMin(lim.max);
   if (!u.allFinite() || !u_sat.allFinite()) {
     out.info.status = StepStatus::kNumericalError;
-    (void)observer_.update(dm, held, m.y);
+    (void)observer_.update(dm, held, m);
     return out;
   }
   const bool saturated = (u_sat - u).cwiseAbs().maxCoeff() > 0.0;
@@ -86,7 +86,7 @@ StepResult LqrController::compute(const Measurement& m, const Vec4& reference) n
     }
   }
   xm_ = dm.Ad * xm_ + dm.Bd * u_m + dm.dd;  // x_m(k+1): reachable, the command was saturated
-  const ObserverStatus os = observer_.update(dm, u_sat, m.y);
+  const ObserverStatus os = observer_.update(dm, u_sat, m);
   out.command = u_sat;
   out.info.status = os == ObserverStatus::kOk ? StepStatus::kOk : StepStatus::kNumericalError;
   return out;

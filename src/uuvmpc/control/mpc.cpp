@@ -92,13 +92,14 @@ Vec4 MpcController::on_reset(const Vec8& x0, const Vec4& u0) {
   z_prev_ = observer_.extended_estimate();
   lambda_prev_.setZero();
   dU_.setZero();
+  output_bias_.setZero();
   hildreth_.clear_warm_start();
   active_set_.clear_warm_start();
   return u_prev_;
 }
 
 MpcController::State MpcController::state() const {
-  return {observer_.state(), u_prev_, z_prev_, fixed_model_, lambda_prev_, dU_};
+  return {observer_.state(), u_prev_, z_prev_, fixed_model_, lambda_prev_, dU_, output_bias_};
 }
 
 bool MpcController::restore(const State& s) noexcept {
@@ -109,6 +110,7 @@ bool MpcController::restore(const State& s) noexcept {
   fixed_model_ = s.fixed_model;
   lambda_prev_ = s.lambda_prev;
   dU_ = s.dU;
+  output_bias_ = s.output_bias;
   set_last_command(u_prev_);
   return true;
 }
@@ -286,10 +288,21 @@ StepResult MpcController::compute_step(const Measurement& m, const Vec4& referen
   }
   build_prediction(model_d_);
   xa_.head(nz_) = (zhat - z_prev_).head(nz_);
-  xa_.tail<4>() = m.y;
+  Vec4 y = m.y;
+  if (s_.output_filter_time > 0.0) {
+    // Complementary filter (MpcSettings::output_filter_time): model-based estimate plus the
+    // low-passed innovation. The estimate's heading may be unwrapped; the innovation is wrapped.
+    const Vec4 yhat = zhat.segment<4>(4);
+    Vec4 d = m.y - yhat;
+    d[3] = wrap_angle(d[3]);
+    const double a = sample_time() / (s_.output_filter_time + sample_time());
+    output_bias_ += a * (d - output_bias_);
+    y = yhat + output_bias_;
+  }
+  xa_.tail<4>() = y;
   // Heading: aim at the reference by the short way round.
   Vec4 r = reference;
-  r[3] = m.y[3] + wrap_angle(reference[3] - m.y[3]);
+  r[3] = y[3] + wrap_angle(reference[3] - y[3]);
   if (preview == nullptr) {
     build_qp(xa_, r, u_prev_);
   } else {

@@ -119,6 +119,13 @@ struct MpcSettings {
   /// r(k+1), ..., r(k+Np) instead of Np copies of r(k). False: r(k) held over the horizon.
   bool preview = true;
   OutputLimits output_limits = {};
+  /// The output y(k) of the augmented state x_a = [dx; y] (eq. 6): 0 = the measurement itself
+  /// (the paper, Wang). > 0: a complementary filter with this time constant (s),
+  ///   y_used = y^ + b,   b(k) = b(k-1) + Ts / (tau + Ts) (y(k) - y^ - b(k-1)),
+  /// y^ the observer's prediction of the outputs: the model-based estimate above 1/tau, the
+  /// measurement below it (b is the low-passed innovation, so in steady state y_used = y and the
+  /// tracking stays offset-free) -- the measurement noise no longer reaches the thrust directly.
+  double output_filter_time = 0.0;
 
   static constexpr std::array<ChoiceName<QpSolverChoice>, 2> kSolverNames{
       {{"hildreth", QpSolverChoice::kHildreth}, {"active-set", QpSolverChoice::kActiveSet}}};
@@ -148,6 +155,7 @@ struct MpcSettings {
     v.table("observer", s.observer);
     v.boolean("preview", s.preview);
     v.table("output_limits", s.output_limits);
+    v.number("output_filter_time", s.output_filter_time, Range::closed(0.0, 1e4), "s");
   }
   /// Throws SettingError naming the field (e.g. "Nc", "observer.process_weight[2]").
   void validate() const;
@@ -177,6 +185,7 @@ class MpcController final : public Controller {
     ActuatedModel fixed_model;
     Eigen::VectorXd lambda_prev;
     Eigen::VectorXd dU;
+    Vec4 output_bias = Vec4::Zero();
   };
   [[nodiscard]] State state() const;
   bool restore(const State& s) noexcept;
@@ -235,6 +244,7 @@ class MpcController final : public Controller {
   Vec4 u_min_, u_max_, du_max_;
   Vec4 u_prev_ = Vec4::Zero();
   Vec12 z_prev_ = Vec12::Zero();
+  Vec4 output_bias_ = Vec4::Zero();  ///< b of output_filter_time
   ActuatedModel model_d_;  ///< discrete model used for this sample's prediction
   ActuatedModel fixed_model_;
 

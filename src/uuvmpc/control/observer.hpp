@@ -18,11 +18,20 @@
 //   kSteadyState  the DARE is solved once (at reset, or on recompute_steady_state()) and K_ob
 //                 is kept fixed.
 // Both start from the steady-state covariance of the model given to reset().
+//
+// Velocity measurements (a DVL's u v w, a gyro's r; Measurement::measured_velocities): when a
+// sample carries some, the output is y8 = [xi eta zeta psi u v w r] with C8 = [0 I; S 0], S the
+// diagonal selector of the channels present (a zero row for each absent one, so it contributes
+// nothing), V8 = diag(measurement_weight, velocity_measurement_weight), and the same predictor
+// with the 8 x 8 gain K8 = Ad P C8^T (C8 P C8^T + V8)^-1. Without velocities the 4-output form
+// above runs unchanged (bit-identical results).
 #include <array>
+#include <cstdint>
 
 #include "uuvmpc/control/riccati.hpp"
 #include "uuvmpc/core/settings.hpp"
 #include "uuvmpc/model/discretise.hpp"
+#include "uuvmpc/model/measurement.hpp"
 #include "uuvmpc/model/types.hpp"
 
 namespace uuvmpc {
@@ -52,6 +61,9 @@ struct ObserverSettings {
   /// W = diag(.): process noise covariance of [u v w r xi eta zeta psi] per sample, all > 0.
   Vec8 process_weight = default_observer_process_weight();
   GainUpdate gain_update = GainUpdate::kRiccatiStep;
+  /// V of the velocity channels [u v w r] when measured ((m/s)^2, (rad/s)^2), all > 0. The default
+  /// is the noise of a typical DVL (0.01 m/s) and fibre-optic gyro (0.05 deg/s) squared.
+  Vec4 velocity_measurement_weight{1e-4, 1e-4, 1e-4, 7.6e-7};
 
   static constexpr std::array<ChoiceName<GainUpdate>, 2> kGainUpdateNames{
       {{"riccati-step", GainUpdate::kRiccatiStep}, {"steady-state", GainUpdate::kSteadyState}}};
@@ -60,6 +72,7 @@ struct ObserverSettings {
     v.vector("measurement_weight", s.measurement_weight, Range::positive(), "m^2, rad^2");
     v.vector("process_weight", s.process_weight, Range::positive(), "(m/s)^2, (rad/s)^2, m^2, rad^2");
     v.choice("gain_update", s.gain_update, kGainUpdateNames);
+    v.vector("velocity_measurement_weight", s.velocity_measurement_weight, Range::positive(), "(m/s)^2, (rad/s)^2");
   }
   /// Throws SettingError naming the bad field (non-finite or <= 0 weight).
   void validate() const { validate_fields(*this); }
@@ -90,6 +103,9 @@ class StateObserver {
   /// One sample of eq. 11: uses y(k), u(k) applied over [k, k+1) and the model of this sample;
   /// afterwards estimate() is x^(k+1). No allocation.
   ObserverStatus update(const DiscreteModel& model, const Vec4& u, const Vec4& y) noexcept;
+  /// The same with a Measurement: y and the velocities it carries (measured_velocities); with
+  /// none it is update(model, u, m.y). No allocation.
+  ObserverStatus update(const DiscreteModel& model, const Vec4& u, const Measurement& m) noexcept;
 
   /// Overwrites the estimate (e.g. re-initialising the positions); covariance untouched.
   void set_estimate(const Vec8& x) noexcept { x_hat_ = x; }
@@ -105,6 +121,9 @@ class StateObserver {
     K_ = s.K;
     innovation_ = s.innovation;
   }
+  /// Gain of the velocity channels [u v w r] in the last update that had any (zero columns for
+  /// the channels it lacked; zero before).
+  [[nodiscard]] const Mat84& velocity_gain() const noexcept { return K_vel_; }
   /// Innovation y - C x^ (heading wrapped) of the last successful update.
   [[nodiscard]] const Vec4& innovation() const noexcept { return innovation_; }
 
@@ -119,6 +138,10 @@ class StateObserver {
   Mat8 P_ = Mat8::Zero();
   Mat84 K_ = Mat84::Zero();
   Vec4 innovation_ = Vec4::Zero();
+  Mat84 K_vel_ = Mat84::Zero();
+  std::uint8_t steady_channels_ = 0;  ///< velocity channels the steady-state gain K8 is for
+  Mat8 K8_ = Mat8::Zero();            ///< steady-state 8-output gain (kSteadyState with velocities)
+  Mat8 P8_ = Mat8::Zero();            ///< its covariance
 };
 
 }  // namespace uuvmpc

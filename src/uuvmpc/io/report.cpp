@@ -67,6 +67,16 @@ nlohmann::json experiment_to_json(const ExperimentResult& r) {
                            {"mass", sc.mass},
                            {"thruster_lag", sc.thruster_lag},
                            {"net_buoyancy", sc.net_buoyancy}}}};
+  {
+    // The measurements the controllers had: positions and heading always, velocities per [sensors].
+    const SensorSettings& ss = r.plant.sensors;
+    j["sensors"] = json::object();
+    j["sensors"]["dvl"] = {{"enabled", ss.dvl.enabled},
+                           {"noise_std_m_s", {ss.dvl.noise_std[0], ss.dvl.noise_std[1], ss.dvl.noise_std[2]}},
+                           {"every", ss.dvl.every}};
+    j["sensors"]["gyro"] = {{"enabled", ss.gyro.enabled}, {"noise_std_rad_s", ss.gyro.noise_std}, {"every", ss.gyro.every}};
+    j["sensors"]["seed"] = ss.seed;
+  }
   json outs = json::array();
   for (const OutputMetrics& o : r.outputs) {
     outs.push_back({{"output", kOutputNames[o.output]},

@@ -341,6 +341,7 @@ Scenario load_scenario(const std::string& path, const toml::table& overrides) {
     }
     read_settings(*t, d);
   }
+  if (auto t = root.table_if("sensors")) read_settings(*t, sc.plant.sensors);  // velocity sensors
   try {
     check_integrable(sc.vehicle, sc.plant);
   } catch (const SettingError& e) {

@@ -39,6 +39,7 @@ void Disturbances::validate() const {
 void PlantSettings::validate() const {
   validate_fields(*this);
   SettingsValidator().table("disturbance", disturbance);
+  SettingsValidator().table("sensors", sensors);
 }
 
 void check_integrable(const Vehicle& vehicle, const PlantSettings& settings) {
@@ -54,6 +55,7 @@ void check_integrable(const Vehicle& vehicle, const PlantSettings& settings) {
 Plant::Plant(std::shared_ptr<const VehicleModel> model, const PlantSettings& settings, const Vec8& x0,
              const Vec4& thrust0)
     : model_(std::move(model)), settings_(settings), x_(x0), thrust_(thrust0), rng_(settings.disturbance.seed),
+      sensor_rng_(settings.sensors.seed),
       current_rng_(settings.disturbance.random_current.seed) {
   if (!model_) throw std::invalid_argument("plant: no vehicle model");
   settings_.validate();
@@ -175,6 +177,20 @@ Measurement Plant::measure() noexcept {
   for (int i = 0; i < 4; ++i) {
     if (settings_.disturbance.noise_std[i] > 0.0) m.y[i] += settings_.disturbance.noise_std[i] * normal_(rng_);
   }
+  const SensorSettings& s = settings_.sensors;
+  if (s.dvl.enabled && measure_count_ % s.dvl.every == 0) {
+    for (int i = 0; i < 3; ++i) {
+      m.nu[i] = x_[i];
+      if (s.dvl.noise_std[i] > 0.0) m.nu[i] += s.dvl.noise_std[i] * sensor_normal_(sensor_rng_);
+    }
+    m.measured_velocities |= 0x07U;
+  }
+  if (s.gyro.enabled && measure_count_ % s.gyro.every == 0) {
+    m.nu[3] = x_[3];
+    if (s.gyro.noise_std > 0.0) m.nu[3] += s.gyro.noise_std * sensor_normal_(sensor_rng_);
+    m.measured_velocities |= 0x08U;
+  }
+  ++measure_count_;
   return m;
 }
 

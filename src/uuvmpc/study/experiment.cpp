@@ -201,6 +201,7 @@ ExperimentResult run_experiment(const Scenario& sc, Controller& controller, cons
   r.plant.vehicle_name = sc.plant_base_vehicle().name;
   r.plant.own_vehicle = sc.plant_vehicle.has_value();
   r.plant.scale = sc.plant.scale;
+  r.plant.sensors = sc.plant.sensors;
   r.plant.model = choice_name(kPlantModelNames, sc.plant.model);
   r.controller = std::string(controller.name());
   r.loop = run_closed_loop(plant, controller, sc.reference, sc.duration, options);

@@ -60,6 +60,7 @@ struct PlantRecord {
   bool own_vehicle = false;  ///< [plant] vehicle named a file other than the controllers'
   std::string model = "4dof";
   VehicleScale scale;        ///< the multipliers applied to that vehicle
+  SensorSettings sensors;    ///< the velocity sensors the controllers were given ([sensors])
 };
 
 struct ExperimentResult {
