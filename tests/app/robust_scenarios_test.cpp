@@ -98,7 +98,9 @@ TEST_P(RobustScenario, StepMetricsFromTheTrajectory) {
     }
     all_settled = all_settled && settled && pp <= c.max_pp_pct;
   }
-  if (!c.settles) EXPECT_FALSE(all_settled) << "measured: an output does not settle (limit cycle)";
+  if (!c.settles) {
+    EXPECT_FALSE(all_settled) << "measured: an output does not settle (limit cycle)";
+  }
 }
 
 std::vector<RobustCase> cases() {

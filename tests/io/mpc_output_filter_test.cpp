@@ -32,7 +32,7 @@ TEST(MpcOutputFilter, StaysOffsetFreeUnderAConstantCurrent) {
 // 0 (the default) is the paper's raw measurement: the same run sample for sample.
 TEST(MpcOutputFilter, ZeroIsTheRawMeasurement) {
   toml::table o;
-  o.insert("duration", 30.0);
+  o.insert("duration", 60.0);
   const Scenario a = io::load_scenario(test::source_path("scenarios/hover-current.toml"), o);
   o.insert("mpc.output_filter_time", 0.0);
   const Scenario b = io::load_scenario(test::source_path("scenarios/hover-current.toml"), o);

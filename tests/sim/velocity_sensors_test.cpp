@@ -67,7 +67,9 @@ TEST(VelocitySensors, RatesAndExactValuesWithoutNoise) {
     EXPECT_EQ(m.velocity_measured(2), k % 3 == 0) << k;
     EXPECT_EQ(m.velocity_measured(3), k % 2 == 0) << k;
     for (int i = 0; i < 4; ++i) {
-      if (m.velocity_measured(i)) EXPECT_EQ(m.nu[i], plant.state()[i]) << k << " " << i;
+      if (m.velocity_measured(i)) {
+        EXPECT_EQ(m.nu[i], plant.state()[i]) << k << " " << i;
+      }
     }
     plant.advance(Vec4(200.0, 50.0, 0.0, 100.0), 0.5);
   }
