@@ -119,13 +119,14 @@ Vec4 IncrementalMpc::reset(const VehicleModel& model, const Vec8& x0, const Eige
   z_prev_ = observer_.extended_estimate();
   lambda_prev_.setZero();
   dU_.setZero();
+  output_bias_.setZero();
   hildreth_.clear_warm_start();
   active_set_.clear_warm_start();
   return u_prev_;
 }
 
 IncrementalMpc::State IncrementalMpc::state() const {
-  return {observer_.state(), v_prev_, z_prev_, fixed_model_, lambda_prev_, dU_};
+  return {observer_.state(), v_prev_, z_prev_, fixed_model_, lambda_prev_, dU_, output_bias_};
 }
 
 bool IncrementalMpc::restore(const State& s) noexcept {
@@ -139,6 +140,7 @@ bool IncrementalMpc::restore(const State& s) noexcept {
   fixed_model_ = s.fixed_model;
   lambda_prev_ = s.lambda_prev;
   dU_ = s.dU;
+  output_bias_ = s.output_bias;
   return true;
 }
 
@@ -310,10 +312,21 @@ StepResult IncrementalMpc::step(const VehicleModel& model, const Measurement& m,
   }
   build_prediction(model_d_);
   xa_.head(nz_) = (zhat - z_prev_).head(nz_);
-  xa_.tail<4>() = m.y;
+  Vec4 y = m.y;
+  if (s_.output_filter_time > 0.0) {
+    // Complementary filter (MpcSettings::output_filter_time): model-based estimate plus the
+    // low-passed innovation. The estimate's heading may be unwrapped; the innovation is wrapped.
+    const Vec4 yhat = zhat.segment<4>(4);
+    Vec4 d = m.y - yhat;
+    d[3] = wrap_angle(d[3]);
+    const double a = Ts_ / (s_.output_filter_time + Ts_);
+    output_bias_ += a * (d - output_bias_);
+    y = yhat + output_bias_;
+  }
+  xa_.tail<4>() = y;
   // Heading: aim at the reference by the short way round.
   Vec4 r = reference;
-  r[3] = m.y[3] + wrap_angle(reference[3] - m.y[3]);
+  r[3] = y[3] + wrap_angle(reference[3] - y[3]);
   if (preview == nullptr) {
     build_qp(xa_, r, v_prev_);
   } else {
