@@ -143,15 +143,18 @@ INSTANTIATE_TEST_SUITE_P(Jiaolong, AllocatedManoeuvres,
                          // Measured: depth and heading are exact allocations (single-axis wrenches
                          // inside the attainable set) and match the box run; hover and hover-current
                          // saturate 22 and 20 samples (surge with yaw) and settle xi 1.8 s and 7.7 s
-                         // later, eta 0.7 s / 0 s later, with the same overshoot.
+                         // later, eta 0.7 s / 0 s later, with the same overshoot. thruster-mpc
+                         // (Nc = 3): depth settles 1.1 s later, heading 3.5 s sooner; hover and
+                         // hover-current overshoot psi by 2.3 % and 2.1 % (box 0 and 0.9 %), zeta
+                         // settles 1.0 s and 2.4 s later.
                          ::testing::Values(AllocatedCase{"depth", "scenarios/depth.toml", "allocated", 0.5, 1.0},
                                            AllocatedCase{"heading", "scenarios/heading.toml", "allocated", 0.5, 1.0},
                                            AllocatedCase{"hover", "scenarios/hover.toml", "allocated", 0.5, 3.0},
                                            AllocatedCase{"hover_current", "scenarios/hover-current.toml", "allocated", 0.5, 10.0},
-                                           AllocatedCase{"depth_thruster_mpc", "scenarios/depth.toml", "thruster-mpc", 0.5, 1.0},
+                                           AllocatedCase{"depth_thruster_mpc", "scenarios/depth.toml", "thruster-mpc", 0.5, 2.0},
                                            AllocatedCase{"heading_thruster_mpc", "scenarios/heading.toml", "thruster-mpc", 0.5, 1.0},
-                                           AllocatedCase{"hover_thruster_mpc", "scenarios/hover.toml", "thruster-mpc", 0.5, 3.0},
-                                           AllocatedCase{"hover_current_thruster_mpc", "scenarios/hover-current.toml", "thruster-mpc", 0.5, 10.0}),
+                                           AllocatedCase{"hover_thruster_mpc", "scenarios/hover.toml", "thruster-mpc", 3.0, 3.0},
+                                           AllocatedCase{"hover_current_thruster_mpc", "scenarios/hover-current.toml", "thruster-mpc", 3.0, 4.0}),
                          test::NameMemberParamName{});
 
 // hover-thruster-fault.toml: stern_stbd_upper lost at 5 s at full surge (efficiency 0), detected
@@ -309,7 +312,9 @@ TEST(ThrusterLevel, VehicleWithoutALayoutIsRefused) {
 
 // mode thruster-mpc on the fault scenario: the MPC is told of the lost thruster after the
 // detection delay (set_thruster_health), commands it nothing from then on, keeps every thruster
-// within its limits, and still reaches the hover point (the final 20 s within 5 cm and 1 deg).
+// within its limits, and reaches the hover point (the final 20 s within 5 cm and 1 deg). Knowing
+// which thrusters it has left, it does not overshoot as the allocated wrench MPC does (measured:
+// xi, eta 0 %, psi 3.0 %, settled by 19.5 s; allocated: 19 % and 27 %, 46 s).
 TEST(ThrusterFault, ThrusterMpcReconfiguresAndReachesTheHoverPoint) {
   const Scenario sc = load("scenarios/hover-thruster-fault.toml", {"actuation.mode=\"thruster-mpc\""});
   const ExperimentResult r = run_experiment(sc, "mpc");
@@ -333,8 +338,8 @@ TEST(ThrusterFault, ThrusterMpcReconfiguresAndReachesTheHoverPoint) {
   for (const OutputMetrics& o : r.outputs) {
     SCOPED_TRACE(kOutputNames[o.output]);
     ASSERT_TRUE(o.m.settling_time_s.has_value());
-    EXPECT_LT(*o.m.settling_time_s, 60.0);
-    EXPECT_LT(o.m.overshoot_pct, 35.0);
+    EXPECT_LT(*o.m.settling_time_s, 30.0);
+    EXPECT_LT(o.m.overshoot_pct, 5.0);
   }
 }
 

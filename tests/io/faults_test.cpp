@@ -144,8 +144,8 @@ TEST(PlantLimits, ExtremeCurrentIsRefused) {
                  R"(key 'disturbance\.current': must be finite and in \[-20, 20\] m/s)");
 }
 
-// Stiff damping (Yvv = -1e308) with some sway: the explicit plant diverges within a sample;
-// the run stops there with a SettingError (exit 2 of `uuvmpc run`) that says when and why.
+// Stiff damping (Yvv = -1e308) with some sway would need more RK4 sub-steps than the plant takes:
+// the run stops at that step with a SettingError (exit 2 of `uuvmpc run`) that says when and why.
 TEST(PlantLimits, DivergingPlantStopsTheRunSayingWhenAndWhy) {
   std::string v = test::read_file(test::source_path("vehicles/jiaolong.toml"));
   v = std::regex_replace(v, std::regex(R"(\nYvv = [-0-9.e]+)"), "\nYvv = -1e308");
@@ -159,7 +159,10 @@ TEST(PlantLimits, DivergingPlantStopsTheRunSayingWhenAndWhy) {
       ADD_FAILURE() << ctl << ": the run did not stop";
     } catch (const SettingError& e) {
       EXPECT_EQ(e.key(), "plant.dt") << ctl;
-      EXPECT_NE(std::string(e.what()).find("stopped being finite between t = 0 s and t = 0.5 s"), std::string::npos)
+      // The plant refuses the step that would need more than 1000 RK4 sub-steps, at its time.
+      EXPECT_NE(std::string(e.what()).find("became too stiff to integrate at t = 0 s"), std::string::npos)
+          << ctl << ": " << e.what();
+      EXPECT_NE(std::string(e.what()).find("more than 1000 RK4 sub-steps of dt = 0.01 s"), std::string::npos)
           << ctl << ": " << e.what();
     }
   }
