@@ -3,8 +3,8 @@
 #   scripts/sanitize.sh         every test but the Python module and the install test (labels
 #                               python, install: they test packaging, not the code the sanitizers
 #                               watch, and would double the build time)
-#   scripts/sanitize.sh --ci    the subset .ci/run runs after the test command, to keep CI under
-#                               30 minutes on a 2-core machine: the library, the model, QP and
+#   scripts/sanitize.sh --ci    the subset .ci/run runs after the test command, chosen for a
+#                               30-minute CI on a 2-core machine: the library, the model, QP and
 #                               plant tests (labels model, qp, sim) and the replay of every fuzz
 #                               corpus (label fuzz: each parser, the controllers on every seed
 #                               scenario, both QP solvers); docs/reliability.md has the timing
