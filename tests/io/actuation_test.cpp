@@ -84,6 +84,25 @@ double check_thruster_columns(const std::string& csv, const Vehicle& v, std::siz
   return use;
 }
 
+// The fault scenario's hover point (2 m, 1 m, 1 m, 10 deg) is held over the final 20 s within
+// 5 cm and 1 deg, and every output settles before `settling_max_s` with overshoot below
+// `overshoot_max_pct`.
+void expect_holds_hover_point(const ExperimentResult& r, const Scenario& sc, double settling_max_s,
+                              double overshoot_max_pct) {
+  const Vec4 target(2.0, 1.0, 1.0, 10.0 * M_PI / 180.0);
+  for (const LoggedSample& s : r.loop.samples) {
+    if (s.t < sc.duration - 20.0) continue;
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(s.x[4 + i], target[i], 0.05) << "t = " << s.t;
+    EXPECT_NEAR(s.x[7], target[3], 1.0 * M_PI / 180.0) << "t = " << s.t;
+  }
+  for (const OutputMetrics& o : r.outputs) {
+    SCOPED_TRACE(kOutputNames[o.output]);
+    ASSERT_TRUE(o.m.settling_time_s.has_value());
+    EXPECT_LT(*o.m.settling_time_s, settling_max_s);
+    EXPECT_LT(o.m.overshoot_pct, overshoot_max_pct);
+  }
+}
+
 struct AllocatedCase {
   std::string name;
   std::string scenario;
@@ -189,18 +208,7 @@ TEST(ThrusterFault, HoverLosesASternThrusterAndStillReachesItsTarget) {
   }
   EXPECT_GT(before, 500.0);  // it was pushing before the fault
   // The hover point is reached and held: the final 20 s within 5 cm and 1 deg.
-  const Vec4 target(2.0, 1.0, 1.0, 10.0 * M_PI / 180.0);
-  for (const LoggedSample& s : r.loop.samples) {
-    if (s.t < sc.duration - 20.0) continue;
-    for (int i = 0; i < 3; ++i) EXPECT_NEAR(s.x[4 + i], target[i], 0.05) << "t = " << s.t;
-    EXPECT_NEAR(s.x[7], target[3], 1.0 * M_PI / 180.0) << "t = " << s.t;
-  }
-  for (const OutputMetrics& o : r.outputs) {
-    SCOPED_TRACE(kOutputNames[o.output]);
-    ASSERT_TRUE(o.m.settling_time_s.has_value());
-    EXPECT_LT(*o.m.settling_time_s, 60.0);
-    EXPECT_LT(o.m.overshoot_pct, 35.0);
-  }
+  expect_holds_hover_point(r, sc, 60.0, 35.0);
   const nlohmann::json j = io::experiment_to_json(r);
   EXPECT_EQ(j["actuation"]["faults"][0]["thruster"], "stern_stbd_upper");
   EXPECT_DOUBLE_EQ(j["actuation"]["faults"][0]["detected_at_s"].get<double>(), 6.0);
@@ -329,18 +337,7 @@ TEST(ThrusterFault, ThrusterMpcReconfiguresAndReachesTheHoverPoint) {
       EXPECT_EQ(cmd[k], 0.0) << "t = " << t[k];
     }
   }
-  const Vec4 target(2.0, 1.0, 1.0, 10.0 * M_PI / 180.0);
-  for (const LoggedSample& s : r.loop.samples) {
-    if (s.t < sc.duration - 20.0) continue;
-    for (int i = 0; i < 3; ++i) EXPECT_NEAR(s.x[4 + i], target[i], 0.05) << "t = " << s.t;
-    EXPECT_NEAR(s.x[7], target[3], 1.0 * M_PI / 180.0) << "t = " << s.t;
-  }
-  for (const OutputMetrics& o : r.outputs) {
-    SCOPED_TRACE(kOutputNames[o.output]);
-    ASSERT_TRUE(o.m.settling_time_s.has_value());
-    EXPECT_LT(*o.m.settling_time_s, 30.0);
-    EXPECT_LT(o.m.overshoot_pct, 5.0);
-  }
+  expect_holds_hover_point(r, sc, 30.0, 5.0);
 }
 
 // The default is the wrench box, exactly as before: an explicit mode = "wrench-box" gives the

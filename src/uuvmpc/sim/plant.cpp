@@ -280,13 +280,7 @@ void Plant::apply_thruster_faults() noexcept {
 
 void Plant::advance_thrusters(const Eigen::Ref<const Eigen::VectorXd>& command, double duration) noexcept {
   if (!thrusters_) return;
-  const double dt = settings_.dt;
-  const auto n = static_cast<long>(std::floor(duration / dt + 1e-9));
-  const double t_end = t_ + duration;
-  for (long i = 0; i < n; ++i) step_thrusters(command, dt);
-  const double rest = t_end - t_;
-  if (rest > 1e-12 * std::max(1.0, std::abs(t_end))) step_thrusters(command, rest);
-  t_ = t_end;
+  advance_in_steps(duration, [&](double h) { step_thrusters(command, h); });
   apply_thruster_faults();  // what is delivered at t_end already knows a fault at t_end
   thrust_ = thrusters_->wrench4();
 }
@@ -309,14 +303,7 @@ void Plant::set_roll_pitch(const Vec4& p_q_phi_theta) {
 }
 
 void Plant::advance(const Vec4& command, double duration) noexcept {
-  const double dt = settings_.dt;
-  // Whole steps, with a tolerance so that e.g. 0.1 / 0.01 gives exactly 10 steps.
-  const auto n = static_cast<long>(std::floor(duration / dt + 1e-9));
-  const double t_end = t_ + duration;
-  for (long i = 0; i < n; ++i) step(command, dt);
-  const double rest = t_end - t_;
-  if (rest > 1e-12 * std::max(1.0, std::abs(t_end))) step(command, rest);
-  t_ = t_end;  // no drift of the clock over long runs
+  advance_in_steps(duration, [&](double h) { step(command, h); });
 }
 
 Measurement Plant::measure() noexcept {

@@ -23,7 +23,9 @@
 //   each RK4 step at the thrusters' mean over it (ThrusterPlant::mean_wrench). The per-DOF box and
 //   lag above are then not applied (nothing is limited or lagged twice); thruster_lag = false
 //   makes every thruster ideal. Faults act by thruster name (Disturbances::thruster_faults).
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <memory>
@@ -301,6 +303,20 @@ class Plant {
   [[nodiscard]] Vec16 rhs6(double t, const Vec16& s, const Vec4& target) const noexcept;
   [[nodiscard]] Vec4 thrust_rate(const Vec4& thrust, const Vec4& target) const noexcept;
   [[nodiscard]] Vec4 fault_scale(double t) const noexcept;
+  /// Calls step_fn(h) for the whole steps dt in `duration`, then once for the rest (if any), and
+  /// sets the clock to its end (no drift over long runs). Shared by advance() and
+  /// advance_thrusters().
+  template <class StepFn>
+  void advance_in_steps(double duration, StepFn&& step_fn) noexcept {
+    const double dt = settings_.dt;
+    // Whole steps, with a tolerance so that e.g. 0.1 / 0.01 gives exactly 10 steps.
+    const auto n = static_cast<long>(std::floor(duration / dt + 1e-9));
+    const double t_end = t_ + duration;
+    for (long i = 0; i < n; ++i) step_fn(dt);
+    const double rest = t_end - t_;
+    if (rest > 1e-12 * std::max(1.0, std::abs(t_end))) step_fn(rest);
+    t_ = t_end;
+  }
   /// One RK4 step of length h towards the (saturated) thrust target.
   void rk4_substep(const Vec4& target, double h) noexcept;
   /// RK4 sub-steps for a step of length h at the present state (>= 1), or 0 when more than
