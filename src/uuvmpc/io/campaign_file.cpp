@@ -184,8 +184,11 @@ std::vector<std::vector<std::string>> parse_csv(const std::string& text, const s
         ++i;
       } else if (c == '"') {
         quoted = false;
+      } else if (c == '\n' || c == '\r') {
+        // The writer (csv_cell) keeps every record on one line, so a field that spans lines is
+        // not a table of uuvmpc's; accepting it would not survive a write and a read.
+        throw ConfigError(fmt::format("{}: line {}: a quoted field runs past the end of the line", path, line));
       } else {
-        if (c == '\n') ++line;
         cell += c;
       }
       continue;
