@@ -38,6 +38,7 @@
 #include "uuvmpc/control/thruster_mpc.hpp"
 #include "uuvmpc/io/vehicle_file.hpp"
 #include "uuvmpc/model/discretise.hpp"
+#include "uuvmpc/model/zoh.hpp"
 #include "uuvmpc/sim/thruster_plant.hpp"
 #include "uuvmpc/study/closed_loop.hpp"
 

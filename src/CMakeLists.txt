@@ -55,6 +55,8 @@ target_precompile_headers(uuvmpc_io PRIVATE <toml++/toml.h> <nlohmann/json.hpp> 
 file(GLOB app_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/uuvmpc/app/*.cpp)
 add_executable(uuvmpc ${app_sources})
 target_link_libraries(uuvmpc PRIVATE uuvmpc::io CLI11::CLI11 uuvmpc_warnings)
+# Every subcommand's file includes CLI11, nlohmann-json, fmt and Eigen: parse them once.
+target_precompile_headers(uuvmpc PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <fmt/format.h> <Eigen/Dense>)
 # The build tree mirrors an install prefix: build/<preset>/bin/uuvmpc finds its data files in
 # ../share/uuvmpc (app/data_dir.cpp), where the root CMakeLists.txt links the source tree's.
 set_target_properties(uuvmpc PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_BINDIR})

@@ -15,6 +15,12 @@ function(uuvmpc_tests layer)
   target_compile_definitions(uuvmpc_${layer}_tests PRIVATE
     UUVMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     UUVMPC_CLI_PATH="$<TARGET_FILE:uuvmpc>")
+  # Build time (CI runs on 2 cores): every test file includes GoogleTest and Eigen, so they are
+  # precompiled once per program; and the test programs carry line tables only (-g1), not full
+  # debug information, which cut a test file's compile time by about a quarter. The library and
+  # the CLI keep the preset's -g; the `debug` preset builds the tests with everything.
+  target_precompile_headers(uuvmpc_${layer}_tests PRIVATE <gtest/gtest.h> <Eigen/Dense> <string> <vector>)
+  target_compile_options(uuvmpc_${layer}_tests PRIVATE $<$<CONFIG:RelWithDebInfo>:-g1>)
   if(layer STREQUAL "app")
     add_dependencies(uuvmpc_${layer}_tests uuvmpc)  # the app tests run the CLI itself
   endif()

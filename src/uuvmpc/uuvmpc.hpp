@@ -18,6 +18,7 @@
 #include "uuvmpc/model/kinematics.hpp"
 #include "uuvmpc/model/dynamics.hpp"
 #include "uuvmpc/model/discretise.hpp"
+#include "uuvmpc/model/zoh.hpp"
 #include "uuvmpc/model/measurement.hpp"
 #include "uuvmpc/model/six_dof.hpp"
 

@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/test_paths.hpp"
+
 #include "support/test_names.hpp"
 #include "uuvmpc/analysis/step_metrics.hpp"
 #include "uuvmpc/control/fuzzy_pid.hpp"
@@ -20,7 +22,7 @@ namespace uuvmpc {
 namespace {
 
 const VehicleModel& jiaolong() {
-  static const VehicleModel model(io::load_vehicle(std::string(UUVMPC_SOURCE_DIR) + "/vehicles/jiaolong.toml"));
+  static const VehicleModel model(io::load_vehicle(test::source_path("vehicles/jiaolong.toml")));
   return model;
 }
 

@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/test_paths.hpp"
+
 #include "uuvmpc/io/vehicle_file.hpp"
 #include "uuvmpc/model/dynamics.hpp"
 #include "uuvmpc/sim/plant.hpp"
@@ -18,7 +20,7 @@ namespace uuvmpc {
 namespace {
 
 const VehicleModel& jiaolong() {
-  static const VehicleModel model(io::load_vehicle(std::string(UUVMPC_SOURCE_DIR) + "/vehicles/jiaolong.toml"));
+  static const VehicleModel model(io::load_vehicle(test::source_path("vehicles/jiaolong.toml")));
   return model;
 }
 

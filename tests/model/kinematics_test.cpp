@@ -4,6 +4,7 @@
 #include <random>
 
 #include "uuvmpc/model/discretise.hpp"
+#include "uuvmpc/model/zoh.hpp"
 #include "uuvmpc/model/kinematics.hpp"
 
 namespace uuvmpc {

@@ -1,26 +1,11 @@
 #pragma once
-// Zero-order-hold discretisation, exact: with the input held over one sample Ts,
-//   exp([A B; 0 0] Ts) = [Ad Bd; 0 I],   x(k+1) = Ad x(k) + Bd u(k).
-// Uses Eigen's matrix exponential (scaling and squaring with Pade approximants) on the fixed-size
-// augmented matrix, so it allocates nothing.
-#include <unsupported/Eigen/MatrixFunctions>
-
+// The vehicle's discrete-time models for the controllers and observers: its quasi-LPV model
+// (eq. 5) discretised exactly over one sample (zero-order hold, model/zoh.hpp), without and with
+// the thrusters' first-order lag. Implemented in model/discretise.cpp.
 #include "uuvmpc/model/dynamics.hpp"
 #include "uuvmpc/model/types.hpp"
 
 namespace uuvmpc {
-
-template <int N, int M>
-void discretise_zoh(const Eigen::Matrix<double, N, N>& A, const Eigen::Matrix<double, N, M>& B, double Ts,
-                    Eigen::Matrix<double, N, N>& Ad, Eigen::Matrix<double, N, M>& Bd) noexcept {
-  using Augmented = Eigen::Matrix<double, N + M, N + M>;
-  Augmented aug = Augmented::Zero();
-  aug.template topLeftCorner<N, N>() = A * Ts;
-  aug.template topRightCorner<N, M>() = B * Ts;
-  const Augmented e = aug.exp();
-  Ad = e.template topLeftCorner<N, N>();
-  Bd = e.template topRightCorner<N, M>();
-}
 
 /// Discrete-time model of the vehicle for one sample: x(k+1) = Ad x(k) + Bd u(k) + dd.
 struct DiscreteModel {
@@ -32,14 +17,7 @@ struct DiscreteModel {
 /// The vehicle's quasi-LPV model (eq. 5) at state x, discretised exactly over Ts. The affine term
 /// d = B g (net buoyancy through the inverse mass matrix) is constant, so its ZOH is Bd g.
 /// No allocation; the model every controller predicts with.
-inline DiscreteModel discretise_vehicle(const VehicleModel& model, const Vec8& x, double Ts) noexcept {
-  LpvModel lpv;
-  model.lpv(x, lpv);
-  DiscreteModel out;
-  discretise_zoh<8, 4>(lpv.A, lpv.B, Ts, out.Ad, out.Bd);
-  out.dd.noalias() = out.Bd * model.restoring_forces();
-  return out;
-}
+DiscreteModel discretise_vehicle(const VehicleModel& model, const Vec8& x, double Ts) noexcept;
 
 /// Sizes of the model with the thrusters' lag: z = [x (8); T (4)], T the delivered thrust.
 using Vec12 = Eigen::Matrix<double, 12, 1>;
@@ -70,37 +48,10 @@ struct ActuatedModel {
 };
 
 /// Embeds an 8-state model without lag (T states decoupled zeros).
-inline ActuatedModel actuated_without_lag(const DiscreteModel& m) noexcept {
-  ActuatedModel out;
-  out.Ad.setZero();
-  out.Ad.topLeftCorner<8, 8>() = m.Ad;
-  out.Bd.topRows<8>() = m.Bd;
-  out.dd.head<8>() = m.dd;
-  out.lag = false;
-  return out;
-}
+ActuatedModel actuated_without_lag(const DiscreteModel& m) noexcept;
 
 /// The vehicle's model at state x with the thrusters' lag when `lag` and the vehicle's
 /// time constant > 0 (see ActuatedModel). No allocation.
-inline ActuatedModel discretise_actuated(const VehicleModel& model, const Vec8& x, double Ts, bool lag) noexcept {
-  const double tau = model.vehicle().thrusters.time_constant;
-  if (!lag || !(tau > 0.0)) return actuated_without_lag(discretise_vehicle(model, x, Ts));
-  LpvModel lpv;
-  model.lpv(x, lpv);
-  Mat12 Ac = Mat12::Zero();
-  Ac.topLeftCorner<8, 8>() = lpv.A;
-  Ac.topRightCorner<8, 4>() = lpv.B;
-  Ac.bottomRightCorner<4, 4>() = -Mat4::Identity() / tau;
-  Eigen::Matrix<double, 12, 5> Bc = Eigen::Matrix<double, 12, 5>::Zero();
-  Bc.bottomLeftCorner<4, 4>() = Mat4::Identity() / tau;
-  Bc.topRightCorner<8, 1>() = lpv.B * model.restoring_forces();
-  ActuatedModel out;
-  Eigen::Matrix<double, 12, 5> Bd;
-  discretise_zoh<12, 5>(Ac, Bc, Ts, out.Ad, Bd);
-  out.Bd = Bd.leftCols<4>();
-  out.dd = Bd.col(4);
-  out.lag = true;
-  return out;
-}
+ActuatedModel discretise_actuated(const VehicleModel& model, const Vec8& x, double Ts, bool lag) noexcept;
 
 }  // namespace uuvmpc
