@@ -5,7 +5,11 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <cstdio>
 #include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -109,6 +113,101 @@ TEST(PlantCli, SaturationIsAWarningOnTheTerminalAndInMetricsJson) {
                         (dir / "depth").string());
   ASSERT_EQ(ok.status, 0) << ok.out;
   EXPECT_EQ(ok.out.find("WARNING"), std::string::npos) << ok.out;
+}
+
+// The beam-current steps of one output read from trajectory.csv with this test's own code:
+// overshoot past the final reference (% of the step from the initial value) and the largest
+// |reference - output| after the current sets in (t >= 60 s).
+struct CsvStepStats {
+  double overshoot_pct = 0, max_error_after_current = 0, final_error = 0;
+};
+
+CsvStepStats csv_step_stats(const std::filesystem::path& csv_path, const std::string& output) {
+  std::ifstream csv(csv_path);
+  std::string header, line;
+  std::getline(csv, header);
+  std::vector<std::string> names;
+  {
+    std::stringstream h(header);
+    for (std::string c; std::getline(h, c, ',');) names.push_back(c);
+  }
+  const auto col = [&](const std::string& n) {
+    return static_cast<std::size_t>(std::find(names.begin(), names.end(), n) - names.begin());
+  };
+  const std::size_t it = col("t"), iy = col(output), ir = col("ref_" + output);
+  EXPECT_LT(iy, names.size()) << output;
+  EXPECT_LT(ir, names.size()) << output;
+  std::vector<double> t, y, r;
+  while (std::getline(csv, line)) {
+    std::vector<double> v;
+    std::stringstream l(line);
+    for (std::string c; std::getline(l, c, ',');) v.push_back(std::stod(c));
+    t.push_back(v.at(it));
+    y.push_back(v.at(iy));
+    r.push_back(v.at(ir));
+  }
+  CsvStepStats st;
+  if (y.empty()) return st;
+  const double step = r.back() - y.front();
+  for (std::size_t k = 0; k < y.size(); ++k) {
+    st.overshoot_pct = std::max(st.overshoot_pct, 100.0 * (y[k] - r.back()) / step);
+    if (t[k] >= 60.0) st.max_error_after_current = std::max(st.max_error_after_current, std::abs(r[k] - y[k]));
+  }
+  st.final_error = std::abs(r.back() - y.back());
+  return st;
+}
+
+// Issue 8 item 6: the MPC keeps its priorities when sway saturates in the beam current
+// ([mpc.saturation_priority], on by default): heading and depth are held, sway drifts and is
+// reported saturated, and the QP stays well-conditioned (few fallbacks). Without the priority
+// (enabled = false, the former controller) the heading is lost. Bounds: measured (docs/mpc.md)
+// psi 1.2 % / 0.0021 rad, zeta 0.00 %, 3 fallbacks; without: psi 12.0 %, 218 fallbacks.
+TEST(PlantCli, BeamCurrentMpcKeepsHeadingAndDepthWhileSwaySaturates) {
+  const auto dir = fresh_dir();
+  const std::string scenario = uuvmpc::test::source_path("scenarios/hover-beam-current.toml");
+  const CliRun r = run("run " + scenario + " --no-plots --out " + (dir / "on").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("WARNING: sway thrust Ty at its limit for"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("the reference cannot be held within the thrust limits"), std::string::npos) << r.out;
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  const CsvStepStats psi = csv_step_stats(dir / "on" / "trajectory.csv", "psi");
+  const CsvStepStats zeta = csv_step_stats(dir / "on" / "trajectory.csv", "zeta");
+  const CsvStepStats eta = csv_step_stats(dir / "on" / "trajectory.csv", "eta");
+  EXPECT_LE(psi.overshoot_pct, 2.0);                        // of the 10 deg step
+  EXPECT_LE(psi.max_error_after_current, 0.25 * kDeg);       // heading error once the current is on
+  EXPECT_LE(psi.final_error, 0.1 * kDeg);
+  EXPECT_LE(zeta.overshoot_pct, 0.5);
+  EXPECT_LE(zeta.max_error_after_current, 0.005);            // m, of a 1 m step
+  EXPECT_GT(eta.final_error, 3.0);                           // m: sway drifts, as it must
+  std::ifstream in(dir / "on" / "metrics.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["thrust"]["Ty"]["saturated"], true);
+  for (const char* k : {"Tx", "Tz", "Mz"}) EXPECT_EQ(j["thrust"][k]["saturated"], false) << k;
+  const int fallbacks = j["step_status"]["qp_fallback"].get<int>();
+  EXPECT_LE(fallbacks, 20);
+  EXPECT_EQ(j["step_status"]["ok"].get<int>() + fallbacks, 360);
+  // The same run without the priority loses the heading (the measurement that motivated it).
+  const CliRun off = run("run " + scenario + " --no-plots --set mpc.saturation_priority.enabled=false --out " +
+                         (dir / "off").string());
+  ASSERT_EQ(off.status, 0) << off.out;
+  const CsvStepStats psi_off = csv_step_stats(dir / "off" / "trajectory.csv", "psi");
+  EXPECT_GE(psi_off.overshoot_pct, 5.0);
+  std::ifstream in_off(dir / "off" / "metrics.json");
+  EXPECT_GE(nlohmann::json::parse(in_off)["step_status"]["qp_fallback"].get<int>(), 100);
+  std::printf("beam current, MPC: psi overshoot %.2f %% (off: %.2f %%), max |e_psi| after 60 s %.3f deg, "
+              "zeta %.2f %% / %.4f m, eta final error %.2f m, %d fallbacks\n",
+              psi.overshoot_pct, psi_off.overshoot_pct, psi.max_error_after_current / kDeg, zeta.overshoot_pct,
+              zeta.max_error_after_current, eta.final_error, fallbacks);
+}
+
+// A bad [mpc.saturation_priority] is exit status 2 naming the key.
+TEST(PlantCli, BadSaturationPriorityNamesTheKey) {
+  const auto dir = fresh_dir();
+  const CliRun r = run("run " + uuvmpc::test::source_path("scenarios/hover-beam-current.toml") +
+                       " --no-plots --set mpc.saturation_priority.leave=0.95 --out " + (dir / "out").string());
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("mpc.saturation_priority.leave"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("must be < enter"), std::string::npos) << r.out;
 }
 
 // trajectory.csv always ends with p, q, phi, theta; the 6-DOF plant fills them.

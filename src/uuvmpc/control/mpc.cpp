@@ -17,6 +17,13 @@ constexpr int kNu = 4;   // inputs Tx Ty Tz Mz
 
 }  // namespace
 
+void SaturationPriority::validate() const {
+  validate_fields(*this);
+  if (!(leave < enter)) {
+    SettingsValidator().fail("leave", fmt::format("must be < enter = {:g} (got {:g})", enter, leave));
+  }
+}
+
 void MpcSettings::validate() const {
   validate_fields(*this);
   const SettingsValidator v;
@@ -120,13 +127,19 @@ Vec4 IncrementalMpc::reset(const VehicleModel& model, const Vec8& x0, const Eige
   lambda_prev_.setZero();
   dU_.setZero();
   output_bias_.setZero();
+  saturation_level_.setZero();
+  priority_error_.setZero();
+  priority_weight_.setOnes();
+  saturated_ = {};
+  apply_priority(0.0);
   hildreth_.clear_warm_start();
   active_set_.clear_warm_start();
   return u_prev_;
 }
 
 IncrementalMpc::State IncrementalMpc::state() const {
-  return {observer_.state(), v_prev_, z_prev_, fixed_model_, lambda_prev_, dU_, output_bias_};
+  return {observer_.state(), v_prev_, z_prev_, fixed_model_, lambda_prev_, dU_, output_bias_,
+          saturation_level_, priority_weight_, saturated_, priority_error_};
 }
 
 bool IncrementalMpc::restore(const State& s) noexcept {
@@ -141,7 +154,71 @@ bool IncrementalMpc::restore(const State& s) noexcept {
   lambda_prev_ = s.lambda_prev;
   dU_ = s.dU;
   output_bias_ = s.output_bias;
+  saturation_level_ = s.saturation_level;
+  priority_weight_ = s.priority_weight;
+  saturated_ = s.saturated;
+  priority_error_ = s.priority_error;
   return true;
+}
+
+void IncrementalMpc::apply_priority(double psi) noexcept {
+  const bool weighted = (priority_weight_.array() < 1.0).any();
+  if (!weighted && !qbar_weighted_) return;  // Qbar is the configured one: leave it bit for bit
+  Vec4 q = s_.Q;
+  if (weighted) {
+    // The diagonal of R(psi) diag(w_X, w_Y) R(psi)^T on xi, eta (SaturationPriority).
+    const double c = std::cos(psi), sn = std::sin(psi);
+    const double wx = priority_weight_[0], wy = priority_weight_[1];
+    q[0] *= c * c * wx + sn * sn * wy;
+    q[1] *= sn * sn * wx + c * c * wy;
+    q[2] *= priority_weight_[2];
+    q[3] *= priority_weight_[3];
+  }
+  for (int i = 0; i < s_.Np; ++i) Qbar_.segment<4>(kNy * i) = q;
+  qbar_weighted_ = weighted;
+}
+
+void IncrementalMpc::update_priority(const Eigen::VectorXd& v, const Vec4& u, const Vec4& e_prev) noexcept {
+  const SaturationPriority& p = s_.saturation_priority;
+  if (!p.enabled) return;
+  const double a = Ts_ / (p.time_constant + Ts_);
+  // Geometric ramp: ramp_time from 1 to weight_factor (a ramp of 0 jumps at once).
+  const double ratio = p.ramp_time > 0.0 ? std::pow(p.weight_factor, Ts_ / p.ramp_time) : 0.0;
+  for (int i = 0; i < kNy; ++i) {
+    // DOF i is at a limit when it is pushed (sign of u_i) and every decision variable that
+    // pushes it that way sits at its bound in that direction (G = I: u_i at its own limit).
+    const double dir = u[i] > 0.0 ? 1.0 : (u[i] < 0.0 ? -1.0 : 0.0);
+    bool at_limit = false;
+    if (dir != 0.0) {
+      const double gmax = G_.row(i).cwiseAbs().maxCoeff();
+      int contributing = 0;
+      bool all = true;
+      for (int j = 0; j < nu_ && gmax > 0.0; ++j) {
+        const double g = dir * G_(i, j);
+        if (std::abs(g) <= 1e-6 * gmax) continue;
+        ++contributing;
+        const double tol = p.tolerance * (v_max_[j] - v_min_[j]);
+        if (g > 0.0 ? !(v[j] >= v_max_[j] - tol) : !(v[j] <= v_min_[j] + tol)) {
+          all = false;
+          break;
+        }
+      }
+      at_limit = all && contributing > 0;
+    }
+    // ... and losing ground: the error it pushes against is not shrinking (a long turn or transit
+    // at full thrust, whose error shrinks, is a transient, not a reference the thrust cannot hold).
+    at_limit = at_limit && std::abs(priority_error_[i]) > std::abs(e_prev[i]);
+    saturation_level_[i] += a * ((at_limit ? 1.0 : 0.0) - saturation_level_[i]);
+    const auto k = static_cast<std::size_t>(i);
+    if (!saturated_[k] && saturation_level_[i] >= p.enter) saturated_[k] = true;
+    if (saturated_[k] && saturation_level_[i] <= p.leave) saturated_[k] = false;
+    double& w = priority_weight_[i];
+    if (saturated_[k]) {
+      w = std::max(p.weight_factor, w * ratio);
+    } else if (w < 1.0) {
+      w = ratio > 0.0 ? std::min(1.0, w / ratio) : 1.0;
+    }
+  }
 }
 
 void IncrementalMpc::build_prediction(const ActuatedModel& md) noexcept {
@@ -324,6 +401,14 @@ StepResult IncrementalMpc::step(const VehicleModel& model, const Measurement& m,
     y = yhat + output_bias_;
   }
   xa_.tail<4>() = y;
+  apply_priority(y[3]);  // SaturationPriority: no change while nothing is saturated
+  const Vec4 e_prev = priority_error_;
+  {
+    // The present tracking error per body DOF (X Y from the earth-frame xi, eta at heading psi).
+    const double c = std::cos(y[3]), sn = std::sin(y[3]);
+    const double ex = reference[0] - y[0], ey = reference[1] - y[1];
+    priority_error_ = Vec4(c * ex + sn * ey, -sn * ex + c * ey, reference[2] - y[2], wrap_angle(reference[3] - y[3]));
+  }
   // Heading: aim at the reference by the short way round.
   Vec4 r = reference;
   r[3] = y[3] + wrap_angle(reference[3] - y[3]);
@@ -369,6 +454,7 @@ StepResult IncrementalMpc::step(const VehicleModel& model, const Measurement& m,
   }
   z_prev_ = zhat;
   if (moved) v_prev_ = v_;
+  update_priority(v_prev_, u, e_prev);
   u_prev_ = u;
   out.command = u;
   out.info.status = status;

@@ -93,6 +93,42 @@ struct OutputLimits {
   [[nodiscard]] int count() const noexcept { return int(has_upper()) + int(has_lower()); }
 };
 
+/// Priorities when a DOF saturates ([mpc.saturation_priority]; issue 8): depth and heading
+/// before a position the thrust cannot hold. A DOF whose command u = G v has sat at a thrust limit
+/// for a sustained time is "saturated"; its output weight in Qbar is then lowered (smoothly, by
+/// `weight_factor` over `ramp_time`) so that the QP no longer trades the DOFs it can hold (yaw)
+/// for an error it cannot remove; it is restored (the same ramp) once the DOF has left the limit.
+/// Detection, per DOF i and sample k, with h_i(k) = 1 when u_i(k) is at a limit (every decision
+/// variable pushing DOF i that way at its bound, within `tolerance` of its range) and the DOF's
+/// tracking error (body frame: X Y from xi eta at the heading) grows, |e_i(k)| > |e_i(k-1)|:
+///   level_i(k) = level_i(k-1) + Ts / (time_constant + Ts) (h_i(k) - level_i(k-1))
+/// saturated from level >= enter until level <= leave (hysteresis). Weights per body DOF
+/// w = (w_X, w_Y, w_Z, w_N) in [weight_factor, 1]; the horizontal ones act on the earth-frame
+/// outputs through the heading psi: Qbar's diagonal of R(psi) diag(w_X, w_Y) R(psi)^T, i.e.
+///   Q_xi * (c^2 w_X + s^2 w_Y),  Q_eta * (s^2 w_X + c^2 w_Y),  Q_zeta * w_Z,  Q_psi * w_N.
+/// While every w = 1 (nothing saturated) Qbar is the configured one, bit for bit.
+struct SaturationPriority {
+  bool enabled = true;
+  double weight_factor = 0.01;  ///< output weight of a saturated DOF, fraction of its Q
+  double time_constant = 2.0;   ///< s, of the at-limit level filter
+  double enter = 0.9;           ///< level at which a DOF counts as saturated (2.3 time constants at the limit)
+  double leave = 0.1;           ///< level at or below which it no longer does
+  double ramp_time = 4.0;       ///< s, from 1 to weight_factor (geometric) and back
+  double tolerance = 0.01;      ///< "at a limit": within this fraction of the DOF's range
+
+  template <class Self, class V>
+  static void fields(Self& s, V& v) {
+    v.boolean("enabled", s.enabled);
+    v.number("weight_factor", s.weight_factor, Range::left_open(0.0, 1.0));
+    v.number("time_constant", s.time_constant, Range::left_open(0.0, 1e4), "s");
+    v.number("enter", s.enter, Range{0.0, 1.0, true, true});
+    v.number("leave", s.leave, Range::closed(0.0, 1.0));
+    v.number("ramp_time", s.ramp_time, Range::closed(0.0, 1e4), "s");
+    v.number("tolerance", s.tolerance, Range::closed(0.0, 0.5));
+  }
+  void validate() const;
+};
+
 struct MpcSettings {
   int Np = 40;            ///< prediction horizon, samples (>= 1)
   int Nc = 5;             ///< control horizon, samples (1 <= Nc <= Np)
@@ -126,6 +162,7 @@ struct MpcSettings {
   /// measurement below it (b is the low-passed innovation, so in steady state y_used = y and the
   /// tracking stays offset-free) -- the measurement noise no longer reaches the thrust directly.
   double output_filter_time = 0.0;
+  SaturationPriority saturation_priority = {};
 
   static constexpr std::array<ChoiceName<QpSolverChoice>, 2> kSolverNames{
       {{"hildreth", QpSolverChoice::kHildreth}, {"active-set", QpSolverChoice::kActiveSet}}};
@@ -156,6 +193,7 @@ struct MpcSettings {
     v.boolean("preview", s.preview);
     v.table("output_limits", s.output_limits);
     v.number("output_filter_time", s.output_filter_time, Range::closed(0.0, 1e4), "s");
+    v.table("saturation_priority", s.saturation_priority);
   }
   /// Throws SettingError naming the field (e.g. "Nc", "observer.process_weight[2]").
   void validate() const;
@@ -181,6 +219,10 @@ class IncrementalMpc {
     Eigen::VectorXd lambda_prev;
     Eigen::VectorXd dU;
     Vec4 output_bias = Vec4::Zero();  ///< b of MpcSettings::output_filter_time
+    Vec4 saturation_level = Vec4::Zero();    ///< SaturationPriority's level per DOF
+    Vec4 priority_weight = Vec4::Ones();     ///< SaturationPriority's w per DOF
+    std::array<bool, 4> saturated = {};      ///< SaturationPriority's state per DOF
+    Vec4 priority_error = Vec4::Zero();      ///< SaturationPriority: the last error per body DOF
   };
 
   /// Validates the settings (SettingError) and allocates every buffer. G starts as the identity
@@ -230,9 +272,21 @@ class IncrementalMpc {
   [[nodiscard]] const Eigen::VectorXd& qp_bounds() const noexcept { return gamma_; }
   [[nodiscard]] const Eigen::VectorXd& augmented_state() const noexcept { return xa_; }
   [[nodiscard]] const Eigen::VectorXd& last_move_sequence() const noexcept { return dU_; }
+  /// SaturationPriority: the DOFs (X Y Z N) taken as saturated after the last step, their
+  /// weights w (1 = the configured Q) and at-limit levels.
+  [[nodiscard]] const std::array<bool, 4>& saturated_dofs() const noexcept { return saturated_; }
+  [[nodiscard]] const Vec4& priority_weights() const noexcept { return priority_weight_; }
+  [[nodiscard]] const Vec4& saturation_levels() const noexcept { return saturation_level_; }
+  /// The output weights of the last QP (Qbar's first block: Q with the priority factors).
+  [[nodiscard]] Vec4 output_weights() const noexcept { return Qbar_.head<4>(); }
 
  private:
   StepStatus solve_qp(StepInfo& info) noexcept;
+  /// SaturationPriority: Qbar from the weights w at heading psi (the configured Q when w = 1).
+  void apply_priority(double psi) noexcept;
+  /// SaturationPriority: the levels, states and weights after the command v (u = G v).
+  /// e_prev: the previous sample's error per body DOF (priority_error_ holds this sample's).
+  void update_priority(const Eigen::VectorXd& v, const Vec4& u, const Vec4& e_prev) noexcept;
   [[nodiscard]] bool verified_optimal(const qp::QpResult& r, bool check_complementarity) const noexcept;
 
   MpcSettings s_;
@@ -253,6 +307,11 @@ class IncrementalMpc {
   Vec4 u_prev_ = Vec4::Zero();  ///< G v_prev
   Vec12 z_prev_ = Vec12::Zero();
   Vec4 output_bias_ = Vec4::Zero();  ///< b of MpcSettings::output_filter_time
+  Vec4 saturation_level_ = Vec4::Zero();
+  Vec4 priority_weight_ = Vec4::Ones();
+  std::array<bool, 4> saturated_ = {};
+  Vec4 priority_error_ = Vec4::Zero();
+  bool qbar_weighted_ = false;  ///< Qbar differs from the configured Q (a weight < 1 applied)
   ActuatedModel model_d_;  ///< discrete model used for this sample's prediction
   ActuatedModel fixed_model_;
 
