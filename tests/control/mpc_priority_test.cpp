@@ -31,11 +31,17 @@ struct Core {
   }
 };
 
+MpcSettings with_priority() {
+  MpcSettings s;
+  s.saturation_priority.enabled = true;
+  return s;
+}
+
 // The sway measurement runs away at 0.2 m/s whatever the thrust (a current the thrusters cannot
 // hold), then comes back to the reference and stays there.
 TEST(MpcSaturationPriority, LowersTheWeightOfASaturatedDofAndRestoresItExactly) {
-  const MpcSettings s;
-  ASSERT_TRUE(s.saturation_priority.enabled);  // on by default
+  EXPECT_FALSE(MpcSettings{}.saturation_priority.enabled);  // off by default (docs/mpc.md)
+  const MpcSettings s = with_priority();
   Core c(s);
   Measurement m;
   const Vec4 r = Vec4::Zero();
@@ -75,7 +81,7 @@ TEST(MpcSaturationPriority, LowersTheWeightOfASaturatedDofAndRestoresItExactly) 
 
 // A weight lowered at heading 0 acts on eta alone (the body sway axis is the earth eta axis).
 TEST(MpcSaturationPriority, BodySwayWeightMapsOntoEtaAtHeadingZero) {
-  const MpcSettings s;
+  const MpcSettings s = with_priority();
   Core c(s);
   Measurement m;
   bool checked = false;
@@ -101,7 +107,7 @@ TEST(MpcSaturationPriority, BodySwayWeightMapsOntoEtaAtHeadingZero) {
 // Nothing saturates for long (a hover-sized step, the measurement following the reference): the
 // priority never acts, and the commands equal those with the priority off, bit for bit.
 TEST(MpcSaturationPriority, NoChangeWhileNothingSaturates) {
-  MpcSettings on, off;
+  MpcSettings on = with_priority(), off;
   off.saturation_priority.enabled = false;
   Core a(on), b(off);
   Measurement m;

@@ -107,8 +107,10 @@ struct OutputLimits {
 /// outputs through the heading psi: Qbar's diagonal of R(psi) diag(w_X, w_Y) R(psi)^T, i.e.
 ///   Q_xi * (c^2 w_X + s^2 w_Y),  Q_eta * (s^2 w_X + c^2 w_Y),  Q_zeta * w_Z,  Q_psi * w_N.
 /// While every w = 1 (nothing saturated) Qbar is the configured one, bit for bit.
+/// Off by default: it also fires on a reachable reference after a thruster fault (the allocated
+/// fault hover settles in 70.8 s with it against 46.2 s without; docs/mpc.md).
 struct SaturationPriority {
-  bool enabled = true;
+  bool enabled = false;
   double weight_factor = 0.01;  ///< output weight of a saturated DOF, fraction of its Q
   double time_constant = 2.0;   ///< s, of the at-limit level filter
   double enter = 0.9;           ///< level at which a DOF counts as saturated (2.3 time constants at the limit)
