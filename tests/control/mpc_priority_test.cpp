@@ -1,6 +1,7 @@
 // [mpc.saturation_priority] (control/mpc.hpp SaturationPriority): a DOF held at its thrust limit
-// while its error grows gets its output weight lowered (and restored when it recovers); nothing
-// changes while no DOF saturates; the step stays allocation-free.
+// while its error grows and the QP's plan does not bring it back gets its output weight lowered
+// (and restored when it recovers); nothing changes while no DOF saturates; the step stays
+// allocation-free.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -40,7 +41,7 @@ MpcSettings with_priority() {
 // The sway measurement runs away at 0.2 m/s whatever the thrust (a current the thrusters cannot
 // hold), then comes back to the reference and stays there.
 TEST(MpcSaturationPriority, LowersTheWeightOfASaturatedDofAndRestoresItExactly) {
-  EXPECT_FALSE(MpcSettings{}.saturation_priority.enabled);  // off by default (docs/mpc.md)
+  EXPECT_TRUE(MpcSettings{}.saturation_priority.enabled);  // on by default (docs/mpc.md)
   const MpcSettings s = with_priority();
   Core c(s);
   Measurement m;

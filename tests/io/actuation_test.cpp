@@ -212,6 +212,15 @@ TEST(ThrusterFault, HoverLosesASternThrusterAndStillReachesItsTarget) {
   const nlohmann::json j = io::experiment_to_json(r);
   EXPECT_EQ(j["actuation"]["faults"][0]["thruster"], "stern_stbd_upper");
   EXPECT_DOUBLE_EQ(j["actuation"]["faults"][0]["detected_at_s"].get<double>(), 6.0);
+  // After the fault the commands sit at the reduced limits while the surge and sway overshoot
+  // grows, but the MPC's plan brings them back: the saturation priority (on by default) must not
+  // take that braking transient for a reference it cannot hold. With it off the run is the same,
+  // sample for sample (an earlier detector without the plan test fired here: xi settled in 70.8 s).
+  ASSERT_TRUE(sc.mpc.saturation_priority.enabled);
+  const ExperimentResult off = run_experiment(load("scenarios/hover-thruster-fault.toml",
+                                                   {"mpc.saturation_priority.enabled=false"}),
+                                              "mpc");
+  EXPECT_EQ(write_trajectory(off), csv);
 }
 
 // The 6-DOF plant takes the whole wrench B f (the stern thrusters' pitch moments and the vertical

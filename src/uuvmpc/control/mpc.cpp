@@ -50,6 +50,10 @@ IncrementalMpc::IncrementalMpc(const VehicleModel& model, double Ts, const MpcSe
   const int np = s_.Np, nc = s_.Nc, n = nu * nc, na = nz_ + kNy;
   nb_ = s_.output_limits.count();
   const int nv = n + nb_, m = 4 * n + nb_ * (np + 1);  // QP unknowns [dU; eps] and rows
+  // SaturationPriority's level filter gain and geometric ramp per sample (a ramp of 0 jumps).
+  const SaturationPriority& sp = s_.saturation_priority;
+  priority_gain_ = Ts_ / (sp.time_constant + Ts_);
+  priority_ratio_ = sp.ramp_time > 0.0 ? std::pow(sp.weight_factor, Ts_ / sp.ramp_time) : 0.0;
   G_ = InputMatrix::Zero(kNy, nu);
   if (nu == kNu) G_.setIdentity();
   identity_input_ = nu == kNu;
@@ -129,6 +133,8 @@ Vec4 IncrementalMpc::reset(const VehicleModel& model, const Vec8& x0, const Eige
   output_bias_.setZero();
   saturation_level_.setZero();
   priority_error_.setZero();
+  plan_error_.setZero();
+  plan_valid_ = false;
   priority_weight_.setOnes();
   saturated_ = {};
   apply_priority(0.0);
@@ -181,9 +187,7 @@ void IncrementalMpc::apply_priority(double psi) noexcept {
 void IncrementalMpc::update_priority(const Eigen::VectorXd& v, const Vec4& u, const Vec4& e_prev) noexcept {
   const SaturationPriority& p = s_.saturation_priority;
   if (!p.enabled) return;
-  const double a = Ts_ / (p.time_constant + Ts_);
-  // Geometric ramp: ramp_time from 1 to weight_factor (a ramp of 0 jumps at once).
-  const double ratio = p.ramp_time > 0.0 ? std::pow(p.weight_factor, Ts_ / p.ramp_time) : 0.0;
+  const double a = priority_gain_, ratio = priority_ratio_;
   for (int i = 0; i < kNy; ++i) {
     // DOF i is at a limit when it is pushed (sign of u_i) and every decision variable that
     // pushes it that way sits at its bound in that direction (G = I: u_i at its own limit).
@@ -208,6 +212,11 @@ void IncrementalMpc::update_priority(const Eigen::VectorXd& v, const Vec4& u, co
     // ... and losing ground: the error it pushes against is not shrinking (a long turn or transit
     // at full thrust, whose error shrinks, is a transient, not a reference the thrust cannot hold).
     at_limit = at_limit && std::abs(priority_error_[i]) > std::abs(e_prev[i]);
+    // ... and the QP's own plan, at these limits, does not bring it back: its error at the end of
+    // the horizon is no closer to zero along the present error (a braking overshoot after a
+    // thruster fault is at its limit with a growing error too, but its plan returns).
+    const double e = priority_error_[i];
+    at_limit = at_limit && plan_valid_ && plan_error_[i] * e >= e * e;
     saturation_level_[i] += a * ((at_limit ? 1.0 : 0.0) - saturation_level_[i]);
     const auto k = static_cast<std::size_t>(i);
     if (!saturated_[k] && saturation_level_[i] >= p.enter) saturated_[k] = true;
@@ -454,6 +463,16 @@ StepResult IncrementalMpc::step(const VehicleModel& model, const Measurement& m,
   }
   z_prev_ = zhat;
   if (moved) v_prev_ = v_;
+  if (s_.saturation_priority.enabled) {
+    // The plan's error at the end of the horizon (r(k+Np) - y(k+Np) = err - Phi dU, last block),
+    // per body DOF at the present heading: what the constrained QP expects to achieve.
+    const int n = nu_ * s_.Nc, last = kNy * (s_.Np - 1);
+    Vec4 ep = err_.segment<4>(last);
+    if (moved) ep.noalias() -= Phi_.middleRows<4>(last).lazyProduct(dU_.head(n));
+    const double c = std::cos(y[3]), sn = std::sin(y[3]);
+    plan_error_ = Vec4(c * ep[0] + sn * ep[1], -sn * ep[0] + c * ep[1], ep[2], ep[3]);
+    plan_valid_ = moved;
+  }
   update_priority(v_prev_, u, e_prev);
   u_prev_ = u;
   out.command = u;

@@ -98,19 +98,25 @@ struct OutputLimits {
 /// for a sustained time is "saturated"; its output weight in Qbar is then lowered (smoothly, by
 /// `weight_factor` over `ramp_time`) so that the QP no longer trades the DOFs it can hold (yaw)
 /// for an error it cannot remove; it is restored (the same ramp) once the DOF has left the limit.
-/// Detection, per DOF i and sample k, with h_i(k) = 1 when u_i(k) is at a limit (every decision
-/// variable pushing DOF i that way at its bound, within `tolerance` of its range) and the DOF's
-/// tracking error (body frame: X Y from xi eta at the heading) grows, |e_i(k)| > |e_i(k-1)|:
+/// Detection, per DOF i and sample k: h_i(k) = 1 when three things hold together:
+///   - u_i(k) is at a limit: every decision variable pushing DOF i that way is at its bound in
+///     that direction, within `tolerance` of its range;
+///   - the DOF's tracking error (body frame: X Y from xi eta at the heading) grows,
+///     |e_i(k)| > |e_i(k-1)|;
+///   - the QP's own plan does not bring it back: its predicted error at the end of the horizon,
+///     e_i(k+Np|k) (the last block of Rs - F x_a - Phi dU, eqs. 10-12, X Y at the heading), is no
+///     closer to zero along the present one, e_i(k+Np|k) e_i(k) >= e_i(k)^2.
+/// The third tells a reference the thrust cannot hold (a beam current: the plan drifts on) from
+/// a braking overshoot at reduced limits (after a thruster fault the plan returns, often past
+/// zero), which meets the first two as well. Then
 ///   level_i(k) = level_i(k-1) + Ts / (time_constant + Ts) (h_i(k) - level_i(k-1))
 /// saturated from level >= enter until level <= leave (hysteresis). Weights per body DOF
 /// w = (w_X, w_Y, w_Z, w_N) in [weight_factor, 1]; the horizontal ones act on the earth-frame
 /// outputs through the heading psi: Qbar's diagonal of R(psi) diag(w_X, w_Y) R(psi)^T, i.e.
 ///   Q_xi * (c^2 w_X + s^2 w_Y),  Q_eta * (s^2 w_X + c^2 w_Y),  Q_zeta * w_Z,  Q_psi * w_N.
 /// While every w = 1 (nothing saturated) Qbar is the configured one, bit for bit.
-/// Off by default: it also fires on a reachable reference after a thruster fault (the allocated
-/// fault hover settles in 70.8 s with it against 46.2 s without; docs/mpc.md).
 struct SaturationPriority {
-  bool enabled = false;
+  bool enabled = true;
   double weight_factor = 0.01;  ///< output weight of a saturated DOF, fraction of its Q
   double time_constant = 2.0;   ///< s, of the at-limit level filter
   double enter = 0.9;           ///< level at which a DOF counts as saturated (2.3 time constants at the limit)
@@ -313,6 +319,10 @@ class IncrementalMpc {
   Vec4 priority_weight_ = Vec4::Ones();
   std::array<bool, 4> saturated_ = {};
   Vec4 priority_error_ = Vec4::Zero();
+  Vec4 plan_error_ = Vec4::Zero();  ///< SaturationPriority: the QP plan's error at k + Np per body DOF
+  bool plan_valid_ = false;         ///< plan_error_ is from a plan applied this sample
+  double priority_gain_ = 0.0;      ///< SaturationPriority: Ts / (time_constant + Ts)
+  double priority_ratio_ = 0.0;     ///< SaturationPriority: weight_factor^(Ts / ramp_time), 0 for no ramp
   bool qbar_weighted_ = false;  ///< Qbar differs from the configured Q (a weight < 1 applied)
   ActuatedModel model_d_;  ///< discrete model used for this sample's prediction
   ActuatedModel fixed_model_;
