@@ -4,12 +4,29 @@
 #
 #   scripts/bench.sh                 # everything
 #   MIN_TIME=0.5 scripts/bench.sh    # longer runs per benchmark (default 0.2 s; shared machines)
+#   scripts/bench.sh --baseline [REV] [--rounds N]
+#                                    # this tree against revision REV (default 93a4b8b), side by side
+#
+# --baseline: builds REV (git archive into ${UUVMPC_BASELINE_DIR:-/tmp/uuvmpc-baseline-REV}, its
+# own build/default, preset default, only the targets uuvmpc, mpc_bench and qp_bench; with ccache
+# when it is installed, so rebuilding an unchanged REV costs seconds) and this tree's same
+# targets; records the QPs once with this tree's `uuvmpc qp-study --qp-files` (both builds then
+# solve the same QPs); then N rounds (default 3), alternating which build goes first (A B, B A,
+# ...) so that load from other processes hits both alike, of: `uuvmpc run scenarios/hover.toml`
+# without figures (each build with its own tree's scenario and vehicle files), mpc_bench and
+# qp_bench. Prints a ratio table (this tree / REV): the hover mean step_time_s and solver_time_s
+# of metrics.json (median over the rounds), and the median of every benchmark that exists in
+# both builds ("n/a" for one that exists in only one). Results in build/bench-compare/.
 #
 # The default preset is RelWithDebInfo (-O2 -g) with assertions on (no NDEBUG): Eigen's allocation
 # guard, which the tests rely on, is an eigen_assert. The times include those checks.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 min_time="${MIN_TIME:-0.2}"
+if [ "${1:-}" = "--baseline" ]; then
+  shift
+  exec scripts/bench-baseline.sh "$@"
+fi
 results=build/bench-results
 
 scripts/bootstrap.sh

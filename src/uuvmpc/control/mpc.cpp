@@ -55,22 +55,21 @@ IncrementalMpc::IncrementalMpc(const VehicleModel& model, double Ts, const MpcSe
   v_ = Eigen::VectorXd::Zero(nu);
   F_ = Eigen::MatrixXd::Zero(kNy * np, na);
   Phi_ = Eigen::MatrixXd::Zero(kNy * np, n);
-  QPhi_ = Eigen::MatrixXd::Zero(kNy * np, n);
+  QM_ = Eigen::MatrixXd::Zero(kNy * np, nu);
+  W_ = Eigen::MatrixXd::Zero(nu, nu);
   E_ = Eigen::MatrixXd::Zero(nv, nv);
   f_ = Eigen::VectorXd::Zero(nv);
   gamma_ = Eigen::VectorXd::Zero(m);
   err_ = Eigen::VectorXd::Zero(kNy * np);
+  qerr_ = Eigen::VectorXd::Zero(kNy * np);
   rs_ = Eigen::VectorXd::Zero(kNy * np);
   xa_ = Eigen::VectorXd::Zero(na);
-  Aa_ = Eigen::MatrixXd::Zero(na, na);
-  Ba_ = Eigen::MatrixXd::Zero(na, kNu);
-  BaG_ = Eigen::MatrixXd::Zero(na, nu);
-  CA_next_ = Eigen::MatrixXd::Zero(kNy, na);
+  BmG_ = Eigen::MatrixXd::Zero(nz_, nu);
   dU_ = Eigen::VectorXd::Zero(nv);
   lambda_prev_ = Eigen::VectorXd::Zero(m);
-  CA_ = Eigen::MatrixXd::Zero(kNy, na);
-  markov_ = Eigen::MatrixXd::Zero(kNy, nu * np);
   Qbar_ = s_.Q.replicate(np, 1);
+  Qbar_used_ = Qbar_;
+  Rv_used_ = Rv_;
   // Eq. 15: M = [-C2; C2; -I; I], C2 block lower-triangular of identities. Constant.
   M_ = Eigen::MatrixXd::Zero(m, nv);
   for (int i = 0; i < nc; ++i) {
@@ -92,6 +91,8 @@ IncrementalMpc::IncrementalMpc(const VehicleModel& model, double Ts, const MpcSe
 void IncrementalMpc::set_input_matrix(const InputMatrix& G) noexcept {
   G_ = G;
   identity_input_ = false;
+  prediction_current_ = false;
+  hessian_current_ = false;
   u_prev_.noalias() = G_.lazyProduct(v_prev_);
 }
 
@@ -120,6 +121,8 @@ Vec4 IncrementalMpc::reset(const VehicleModel& model, const Vec8& x0, const Eige
   lambda_prev_.setZero();
   dU_.setZero();
   output_bias_.setZero();
+  prediction_current_ = false;
+  hessian_current_ = false;
   hildreth_.clear_warm_start();
   active_set_.clear_warm_start();
   return u_prev_;
@@ -141,36 +144,60 @@ bool IncrementalMpc::restore(const State& s) noexcept {
   lambda_prev_ = s.lambda_prev;
   dU_ = s.dU;
   output_bias_ = s.output_bias;
+  prediction_current_ = false;  // the fixed model may be another one
+  hessian_current_ = false;
   return true;
 }
 
+namespace {
+
+/// Eqs. 8-10 by structure, for an n-state model z (NZ = n, fixed so that the 4 x n products
+/// below are unrolled). With Aa = [Am 0; Cm Am I], Ba = [Bm; Cm Bm], Ca = [0 I]:
+///   Aa^i = [Am^i 0; Cm (Am + ... + Am^i) I],  so  Ca Aa^i = [S_i  I],  S_i = sum_{k=1..i} Cm Am^k,
+///   Markov parameter M_i = Ca Aa^i Ba G = (Cm + S_i) Bm G.
+/// One 4 x n by n x n product per sample (P_k = Cm Am^k by P_{k+1} = P_k Am) instead of the
+/// (n + 4)-square powers of Aa. F's block row i is Ca Aa^{i+1} = [S_{i+1}  I]; the first block
+/// column of Phi is [M_0; ...; M_{Np-1}] and Phi(i, j) = M_{i-j} (block Toeplitz).
+template <int NZ>
+void predict_by_structure(const ActuatedModel& md, const Eigen::MatrixXd& BmG, int np, int nu,
+                          Eigen::MatrixXd& F, Eigen::MatrixXd& Phi) noexcept {
+  using Row = Eigen::Matrix<double, 4, NZ>;
+  const Eigen::Matrix<double, NZ, NZ> Am = md.Ad.template topLeftCorner<NZ, NZ>();
+  Row P = Am.template middleRows<4>(4);  // Cm Am (Cm picks z(4..7))
+  Row S = P;                             // S_1
+  auto markov = Phi.leftCols(nu);
+  markov.topRows(4) = BmG.middleRows(4, 4);  // M_0 = Cm Bm G
+  F.block(0, 0, 4, NZ) = S;
+  for (int i = 1; i < np; ++i) {
+    markov.middleRows(4 * i, 4).noalias() = S.lazyProduct(BmG);
+    markov.middleRows(4 * i, 4) += BmG.middleRows(4, 4);  // (Cm + S_i) Bm G
+    P = (P * Am).eval();
+    S += P;  // S_{i+1}
+    F.block(4 * i, 0, 4, NZ) = S;
+  }
+}
+
+}  // namespace
+
 void IncrementalMpc::build_prediction(const ActuatedModel& md) noexcept {
-  // Eq. 6 on z (n states): Aa = [Am 0; Cm Am I], Ba = [Bm; Cm Bm], Cm picking z(4..7) = y.
-  const int nz = nz_, na = nz_ + kNy, nu = nu_;
-  Aa_.setZero();
-  Aa_.topLeftCorner(nz, nz) = md.Ad.topLeftCorner(nz, nz);
-  Aa_.bottomLeftCorner(kNy, nz) = md.Ad.block(4, 0, kNy, nz);
-  Aa_.bottomRightCorner(kNy, kNy).setIdentity();
-  Ba_.topRows(nz) = md.Bd.topRows(nz);
-  Ba_.bottomRows(kNy) = md.Bd.middleRows<4>(4);
-  // The decision variables enter through G: Ba G (skipped for G = I, the wrench MPC).
-  const Eigen::MatrixXd& B = identity_input_ ? Ba_ : BaG_;
-  if (!identity_input_) BaG_.noalias() = Ba_.lazyProduct(G_);
-  // Eq. 10: F stacks Ca Aa^i (i = 1..Np); the Markov blocks Ca Aa^k Ba G (k = 0..Np-1) fill Phi.
-  // (Coefficient-wise products: small, and free of Eigen's GEMM work buffers.)
-  CA_.setZero();
-  CA_.rightCols(kNy).setIdentity();  // Ca = [0 I]
-  for (int i = 0; i < s_.Np; ++i) {
-    markov_.middleCols(nu * i, nu).noalias() = CA_.lazyProduct(B);
-    CA_next_.noalias() = CA_.lazyProduct(Aa_);
-    CA_ = CA_next_;
-    F_.block(kNy * i, 0, kNy, na) = CA_;
+  const int nz = nz_, nu = nu_;
+  // The decision variables enter through G: Bm G (G = I for the wrench MPC: Bm itself).
+  if (identity_input_) {
+    BmG_ = md.Bd.topLeftCorner(nz, kNu);
+  } else {
+    BmG_.noalias() = md.Bd.topRows(nz).lazyProduct(G_);
   }
-  for (int i = 0; i < s_.Np; ++i) {
-    for (int j = 0; j < s_.Nc && j <= i; ++j) {
-      Phi_.block(kNy * i, nu * j, kNy, nu) = markov_.middleCols(nu * (i - j), nu);
-    }
+  if (nz == 12) {
+    predict_by_structure<12>(md, BmG_, s_.Np, nu, F_, Phi_);
+  } else {
+    predict_by_structure<8>(md, BmG_, s_.Np, nu, F_, Phi_);
   }
+  for (int i = 0; i < s_.Np; ++i) F_.block(kNy * i, nz, kNy, kNy).setIdentity();
+  // Phi(i, j) = M_{i-j}: block column j is block column 0 moved down j blocks (zeros above).
+  for (int j = 1; j < s_.Nc; ++j) {
+    Phi_.block(kNy * j, nu * j, kNy * (s_.Np - j), nu) = Phi_.block(0, 0, kNy * (s_.Np - j), nu);
+  }
+  hessian_current_ = false;
 }
 
 void IncrementalMpc::build_qp(const Eigen::Ref<const Eigen::VectorXd>& xa, const Vec4& reference,
@@ -186,12 +213,44 @@ void IncrementalMpc::build_qp_preview(const Eigen::Ref<const Eigen::VectorXd>& x
   // Eqs. 12-13: err = Rs - F x_a;  E = 2 (Phi^T Qbar Phi + Rbar);  f = -2 Phi^T Qbar err.
   err_.noalias() = -F_ * xa;
   err_ += Rs;
-  QPhi_.noalias() = Qbar_.asDiagonal() * Phi_;
-  E_.topLeftCorner(n, n).noalias() = Phi_.transpose() * QPhi_;
-  for (int j = 0; j < s_.Nc; ++j) E_.block(nu * j, nu * j, nu, nu) += Rv_;
-  E_.topLeftCorner(n, n) *= 2.0;
-  f_.head(n).noalias() = QPhi_.transpose() * err_;
-  f_.head(n) *= -2.0;
+  const int np = s_.Np, nc = s_.Nc;
+  if (!hessian_current_ || Qbar_used_ != Qbar_ || Rv_used_ != Rv_) {
+    // Block Toeplitz Phi(i, j) = M_{i-j}: for k >= j, with d = k - j,
+    //   E(j, k)/2 = sum_{i=k..Np-1} M_{i-j}^T Q M_{i-k} + [j = k] Rv = W_d(Np-1-k) + [d = 0] Rv,
+    //   W_d(L) = sum_{l=0..L} M_{l+d}^T Q M_l,
+    // so each diagonal d of blocks is one running sum: W_d(Np - Nc) for the last block column,
+    // then one 4-row term more per block up the diagonal (Nc Np small products in all, instead
+    // of the 4Np x nv x nv product Phi^T Qbar Phi). E is symmetric bit for bit by construction.
+    const auto Mv = Phi_.leftCols(nu);
+    QM_.noalias() = Qbar_.asDiagonal() * Mv;
+    for (int d = 0; d < nc; ++d) {
+      const int len = kNy * (np - nc + 1);
+      W_.noalias() = Mv.middleRows(kNy * d, len).transpose().lazyProduct(QM_.topRows(len));
+      for (int k = nc - 1;; --k) {
+        const int j = k - d;
+        auto block = E_.block(nu * j, nu * k, nu, nu);
+        if (d == 0) {
+          block = W_ + W_.transpose();  // 2 W, symmetric bit for bit (a + b = b + a)
+          block += Rv_ + Rv_.transpose();
+        } else {
+          block = 2.0 * W_;
+          E_.block(nu * k, nu * j, nu, nu) = block.transpose();
+        }
+        if (k == d) break;
+        const int l = np - k;  // the next block up the diagonal sums l = 0..Np-k
+        W_.noalias() += Mv.middleRows(kNy * (l + d), kNy).transpose().lazyProduct(QM_.middleRows(kNy * l, kNy));
+      }
+    }
+    Qbar_used_ = Qbar_;
+    Rv_used_ = Rv_;
+    hessian_current_ = true;
+  }
+  // f_j = -2 sum_{i>=j} M_{i-j}^T Q err_i  (block row j of -2 Phi^T Qbar err).
+  qerr_ = Qbar_.cwiseProduct(err_);
+  for (int j = 0; j < nc; ++j) {
+    const int len = kNy * (np - j);
+    f_.segment(nu * j, nu).noalias() = -2.0 * (Phi_.leftCols(nu).topRows(len).transpose() * qerr_.segment(kNy * j, len));
+  }
   // Soft output limits: the depth rows of Phi and of F x_a (= Rs - err) for every predicted sample.
   const OutputLimits& ol = s_.output_limits;
   int b = 0;
@@ -310,7 +369,14 @@ StepResult IncrementalMpc::step(const VehicleModel& model, const Measurement& m,
     out.info.status = StepStatus::kNumericalError;
     return out;
   }
-  build_prediction(model_d_);
+  if (s_.linearisation == Linearisation::kTimeVariant) {
+    build_prediction(model_d_);
+    prediction_current_ = false;
+  } else if (!prediction_current_) {
+    // The fixed model: F, Phi (and then E, in build_qp) once, kept until reset/restore.
+    build_prediction(model_d_);
+    prediction_current_ = true;
+  }
   xa_.head(nz_) = (zhat - z_prev_).head(nz_);
   Vec4 y = m.y;
   if (s_.output_filter_time > 0.0) {

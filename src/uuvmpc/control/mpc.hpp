@@ -189,7 +189,10 @@ class IncrementalMpc {
 
   // Set-up; no allocation (the sizes are fixed at construction).
   void set_input_matrix(const InputMatrix& G) noexcept;
-  void set_input_weight(const Eigen::MatrixXd& Rv) noexcept { Rv_ = Rv; }
+  void set_input_weight(const Eigen::MatrixXd& Rv) noexcept {
+    Rv_ = Rv;
+    hessian_current_ = false;
+  }
   void set_limits(const Eigen::VectorXd& v_min, const Eigen::VectorXd& v_max, const Eigen::VectorXd& dv_max) noexcept;
 
   /// z^ = [x0; G v0] with v0 clipped to the limits; returns the wrench G v0. Not real-time.
@@ -258,8 +261,9 @@ class IncrementalMpc {
 
   // Prediction and QP buffers, sized once (nv = nu Nc).
   Eigen::MatrixXd F_;      ///< 4Np x (n + 4)
-  Eigen::MatrixXd Phi_;    ///< 4Np x nv
-  Eigen::MatrixXd QPhi_;   ///< Qbar Phi
+  Eigen::MatrixXd Phi_;    ///< 4Np x nv; its first block column is the Markov parameters M_0..M_{Np-1}
+  Eigen::MatrixXd QM_;     ///< 4Np x nu: Qbar [M_0; ...; M_{Np-1}]
+  Eigen::MatrixXd W_;      ///< nu x nu work: a running block-Toeplitz sum of E
   Eigen::MatrixXd E_;      ///< (nv + nb) x (nv + nb)
   Eigen::VectorXd f_;      ///< nv + nb
   Eigen::MatrixXd M_;      ///< (4nv + nb (Np + 1)) x (nv + nb): eq. 15, then the soft output rows
@@ -267,16 +271,19 @@ class IncrementalMpc {
   int nb_ = 0;             ///< soft output bounds in force (0, 1 or 2), one slack each
   Eigen::VectorXd Qbar_;   ///< 4Np
   Eigen::VectorXd err_;    ///< Rs - F x_a, 4Np
+  Eigen::VectorXd qerr_;   ///< Qbar (Rs - F x_a)
   Eigen::VectorXd rs_;     ///< Rs, 4Np (eq. 12, or the previewed reference)
   Eigen::VectorXd xa_;     ///< n + 4
   Eigen::VectorXd dU_;     ///< nv + nb
   Eigen::VectorXd lambda_prev_;  ///< for the warm start
-  Eigen::MatrixXd Aa_;     ///< (n + 4) x (n + 4)
-  Eigen::MatrixXd Ba_;     ///< (n + 4) x 4
-  Eigen::MatrixXd BaG_;    ///< (n + 4) x nu: Ba G
-  Eigen::MatrixXd CA_;     ///< 4 x (n + 4) work: Ca Aa^i
-  Eigen::MatrixXd CA_next_;
-  Eigen::MatrixXd markov_; ///< 4 x nu Np: Ca Aa^k Ba G, k = 0..Np-1
+  Eigen::MatrixXd BmG_;    ///< n x nu: Bm G
+  // Linearisation::kFixed: F, Phi and E stay those of the fixed model while the weights they
+  // were built with (copies below) are unchanged; reset(), restore(), set_input_matrix() and
+  // set_input_weight() drop them.
+  bool prediction_current_ = false;  ///< F and Phi are the fixed model's
+  bool hessian_current_ = false;     ///< E was built from this Phi with Qbar_used_, Rv_used_
+  Eigen::VectorXd Qbar_used_;
+  Eigen::MatrixXd Rv_used_;
 };
 
 class MpcController final : public Controller {

@@ -38,10 +38,9 @@ ActiveSetSolver::ActiveSetSolver(Eigen::Index num_variables, Eigen::Index num_co
       u_(Eigen::VectorXd::Zero(num_variables)),
       work_(Eigen::VectorXd::Zero(num_variables)),
       column_(Eigen::VectorXd::Zero(num_variables)),
-      row_norms_(Eigen::VectorXd::Zero(num_constraints)),
-      scale_(Eigen::VectorXd::Ones(num_constraints)),
-      As_(Eigen::MatrixXd::Zero(num_constraints, num_variables)),
-      bs_(Eigen::VectorXd::Zero(num_constraints)),
+      rows_(num_constraints, num_variables),
+      H_(Eigen::MatrixXd::Zero(num_variables, num_variables)),
+      J0_(Eigen::MatrixXd::Zero(num_variables, num_variables)),
       Ax_(Eigen::VectorXd::Zero(num_constraints)),
       active_(Eigen::VectorXi::Zero(num_variables)),
       in_working_set_(Eigen::VectorXi::Zero(num_constraints)),
@@ -70,10 +69,21 @@ bool ActiveSetSolver::set_warm_start_working_set(
   return true;
 }
 
-void ActiveSetSolver::compute_d(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                                Eigen::Index p) noexcept {
-  work_ = -A.row(p).transpose();  // n_p
-  d_.noalias() = J_.transpose() * work_;
+void ActiveSetSolver::compute_d(Eigen::Index p) noexcept {
+  rows_.minus_transpose_times_row(J_, p, d_);  // J^T n_p, n_p = -a_p (nonzeros only when sparse)
+}
+
+QpDefect ActiveSetSolver::validate(const Eigen::Ref<const Eigen::MatrixXd>& H,
+                                   const Eigen::Ref<const Eigen::VectorXd>& f,
+                                   const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                   const Eigen::Ref<const Eigen::VectorXd>& b) noexcept {
+  bool refactorised = false;
+  const QpDefect defect = validate_problem_cached(H, f, A, b, n_, m_, cholesky_, H_, h_valid_, refactorised);
+  if (defect == QpDefect::kNone && refactorised) {
+    J0_.setIdentity();
+    cholesky_.matrixU().solveInPlace(J0_);  // J = L^{-T} (Q = I)
+  }
+  return defect;
 }
 
 bool ActiveSetSolver::dependent_on_working_set() const noexcept {
@@ -157,8 +167,9 @@ QpStatus ActiveSetSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
                                 const Eigen::Ref<const Eigen::MatrixXd>& A,
                                 const Eigen::Ref<const Eigen::VectorXd>& b) noexcept {
   const double start = budget_start(settings_.max_time_s);
-  const QpDefect defect = validate_problem(H, f, A, b, n_, m_, cholesky_);
+  const QpDefect defect = validate(H, f, A, b);
   if (defect != QpDefect::kNone) {
+    rows_.invalidate();
     previous_valid_ = false;
     has_warm_start_ = false;
     active_count_ = 0;
@@ -178,30 +189,32 @@ QpStatus ActiveSetSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
       settings_.max_iterations > 0 ? settings_.max_iterations : static_cast<int>(10 * (n_ + m_));
 
   // J = L^{-T} (Q = I), empty working set.
-  J_.setIdentity();
-  cholesky_.matrixU().solveInPlace(J_);
+  J_ = J0_;
   R_.setZero();
   u_.setZero();
   in_working_set_.setZero();
   active_count_ = 0;
   result_.lambda.setZero();
   // The iteration works on equilibrated rows (As, bs); u is in their units and lambda_i =
-  // scale_i u_j. For ordinary rows scale = 1 exactly.
-  if (m_ > 0) equilibrate_rows(A, b, scale_, As_, bs_, row_norms_);
-  const bool equilibrated = m_ > 0 && (scale_.array() != 1.0).any();
+  // scale_i u_j. For ordinary rows scale = 1 exactly. Prepared once while A stays the same.
+  if (m_ > 0) rows_.prepare(A, b);
+  const bool equilibrated = m_ > 0 && rows_.equilibrated();
+  const Eigen::VectorXd& scale = rows_.scale();
+  const Eigen::VectorXd& bs = rows_.bs();
+  const Eigen::VectorXd& norms = rows_.norms();
 
   auto finish_with = [&](QpStatus status, int iterations) noexcept {
     result_.lambda.setZero();
     for (Eigen::Index j = 0; j < active_count_; ++j) {
-      result_.lambda(active_(j)) = std::max(0.0, u_(j)) * scale_(active_(j));
+      result_.lambda(active_(j)) = std::max(0.0, u_(j)) * scale(active_(j));
     }
     return finish(status, iterations, H, f, A, b);
   };
 
   // 0^T x <= b_i < 0 cannot hold for any x.
   for (Eigen::Index i = 0; i < m_; ++i) {
-    if (row_norms_(i) == 0.0 && bs_(i) < 0.0) {
-      solve_on_working_set(f, bs_);
+    if (norms(i) == 0.0 && bs(i) < 0.0) {
+      solve_on_working_set(f, bs);
       return finish_with(QpStatus::kInfeasible, 0);
     }
   }
@@ -209,19 +222,19 @@ QpStatus ActiveSetSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
   // Warm start: seed the working set, then make the multipliers non-negative.
   for (Eigen::Index k = 0; k < seed_count_ && active_count_ < n_; ++k) {
     const Eigen::Index i = seed_(k);
-    if (row_norms_(i) == 0.0 || in_working_set_(i) != 0) continue;
-    compute_d(As_, i);
+    if (norms(i) == 0.0 || in_working_set_(i) != 0) continue;
+    compute_d(i);
     if (dependent_on_working_set()) continue;
     add_constraint(i, 0.0);
   }
   int iterations = 0;
-  solve_on_working_set(f, bs_);
+  solve_on_working_set(f, bs);
   while (active_count_ > 0) {
     Eigen::Index k = 0;
     if (u_.head(active_count_).minCoeff(&k) >= 0.0) break;
     drop_constraint(k);
     ++iterations;
-    solve_on_working_set(f, bs_);
+    solve_on_working_set(f, bs);
   }
 
   Eigen::VectorXd& x = result_.x;
@@ -230,13 +243,13 @@ QpStatus ActiveSetSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
     const double x_inf = x.lpNorm<Eigen::Infinity>();
     Eigen::Index p = -1;
     double worst = 0.0;
-    if (m_ > 0) Ax_.noalias() = As_ * x;  // one gemv instead of m strided row products
+    if (m_ > 0) rows_.rows_times(x, Ax_);  // the nonzeros only, when As is sparse
     for (Eigen::Index i = 0; i < m_; ++i) {
-      if (in_working_set_(i) != 0 || row_norms_(i) == 0.0) continue;
-      const double violation = Ax_(i) - bs_(i);
-      if (violation > feasibility_threshold(row_norms_(i), bs_(i), x_inf,
+      if (in_working_set_(i) != 0 || norms(i) == 0.0) continue;
+      const double violation = Ax_(i) - bs(i);
+      if (violation > feasibility_threshold(norms(i), bs(i), x_inf,
                                             settings_.primal_tolerance)) {
-        const double score = violation / row_norms_(i);
+        const double score = violation / norms(i);
         if (score > worst) {
           worst = score;
           p = i;
@@ -247,7 +260,7 @@ QpStatus ActiveSetSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
       // x accumulated by steps loses the digits of tiny b_i of an equilibrated row (x = x0 + t z
       // cancels); recompute it from the working set, x = J R^{-T}(-b_W) - J2 J2^T f, which uses
       // b_W directly. Only then: ordinary QPs keep their bit-identical answers.
-      if (equilibrated) solve_on_working_set(f, bs_);
+      if (equilibrated) solve_on_working_set(f, bs);
       return finish_with(QpStatus::kSolved, iterations);
     }
 
@@ -258,7 +271,7 @@ QpStatus ActiveSetSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
       if (out_of_time(start, settings_.max_time_s)) return finish_with(QpStatus::kTimeLimit, iterations);
       ++iterations;
       const Eigen::Index q = active_count_;
-      compute_d(As_, p);
+      compute_d(p);
       z_.noalias() = J_.rightCols(n_ - q) * d_.tail(n_ - q);
       auto r = r_.head(q);
       r = d_.head(q);
@@ -289,7 +302,7 @@ QpStatus ActiveSetSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
       }
 
       const double zn = d_.tail(n_ - q).squaredNorm();  // z^T n_p = ||d2||^2 > 0
-      const double slack = bs_(p) - As_.row(p).dot(x);     // s_p(x) < 0
+      const double slack = bs(p) - rows_.row_dot(p, x);   // s_p(x) < 0
       const double t_full = std::max(0.0, -slack / zn);
       const double t = std::min(t_partial, t_full);
       x.noalias() += t * z_;

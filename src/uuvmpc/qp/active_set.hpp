@@ -98,8 +98,12 @@ class ActiveSetSolver final : public QpSolver {
   }
 
  private:
-  /// d = J^T n_p with n_p = -a_p^T.
-  void compute_d(const Eigen::Ref<const Eigen::MatrixXd>& A, Eigen::Index p) noexcept;
+  /// d = J^T n_p with n_p = -a_p^T (the prepared row p).
+  void compute_d(Eigen::Index p) noexcept;
+  /// validate_problem, skipping the symmetry check and the factorisation when H is bit for bit
+  /// the last validated one (then cholesky_ and J0_ are reused).
+  QpDefect validate(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& f,
+                    const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b) noexcept;
   /// Appends constraint p (d must be J^T n_p) with multiplier u_p.
   void add_constraint(Eigen::Index p, double u_p) noexcept;
   /// Removes working-set position k.
@@ -119,10 +123,10 @@ class ActiveSetSolver final : public QpSolver {
   Eigen::VectorXd u_;          // n, multipliers of the working set, in working-set order
   Eigen::VectorXd work_;       // n
   Eigen::VectorXd column_;     // n, scratch of the Givens column rotations
-  Eigen::VectorXd row_norms_;  // m, ||As_i||
-  Eigen::VectorXd scale_;      // m, row equilibration (1 for ordinary rows)
-  Eigen::MatrixXd As_;         // m x n, diag(scale) A: the rows the iteration works on
-  Eigen::VectorXd bs_;         // m, diag(scale) b
+  PreparedRows rows_;          // diag(scale) A, its norms and sparse rows: the rows the iteration works on
+  Eigen::MatrixXd H_;          // n x n, the H that cholesky_ and J0_ were computed from
+  Eigen::MatrixXd J0_;         // n x n, L^{-T} of that H
+  bool h_valid_ = false;       // H_, cholesky_ and J0_ are those of a validated H
   Eigen::VectorXd Ax_;         // m
   Eigen::VectorXi active_;     // n, working-set row indices
   Eigen::VectorXi in_working_set_;  // m, 1 when the row is in W

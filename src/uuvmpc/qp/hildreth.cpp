@@ -19,10 +19,11 @@ HildrethSolver::HildrethSolver(Eigen::Index num_variables, Eigen::Index num_cons
       P_(Eigen::MatrixXd::Zero(num_constraints, num_constraints)),
       d_(Eigen::VectorXd::Zero(num_constraints)),
       g_(Eigen::VectorXd::Zero(num_constraints)),
-      row_norms_(Eigen::VectorXd::Zero(num_constraints)),
-      scale_(Eigen::VectorXd::Ones(num_constraints)),
-      As_(Eigen::MatrixXd::Zero(num_constraints, num_variables)),
-      bs_(Eigen::VectorXd::Zero(num_constraints)),
+      rows_(num_constraints, num_variables),
+      H_(Eigen::MatrixXd::Zero(num_variables, num_variables)),
+      V_(Eigen::MatrixXd::Zero(num_variables, num_constraints)),
+      Pu_(Eigen::MatrixXd::Zero(num_constraints, num_constraints)),
+      distinct_(Eigen::VectorXi::Zero(num_constraints)),
       warm_lambda_(Eigen::VectorXd::Zero(num_constraints)),
       Hx_(Eigen::VectorXd::Zero(num_variables)) {
   verify_tolerance_ = std::max(1e-6, 10.0 * settings_.primal_tolerance);
@@ -33,6 +34,35 @@ bool HildrethSolver::set_warm_start(const Eigen::Ref<const Eigen::VectorXd>& lam
   warm_lambda_ = lambda.cwiseMax(0.0);
   has_warm_start_ = true;
   return true;
+}
+
+void HildrethSolver::compute_dual_data() noexcept {
+  const Eigen::MatrixXd& As = rows_.As();
+  Eigen::Index u = 0;
+  for (Eigen::Index i = 0; i < m_; ++i) {
+    const int k = rows_.pair(i);
+    if (k >= 0) {
+      distinct_(i) = distinct_(k);
+    } else {
+      distinct_(i) = static_cast<int>(u);
+      V_.col(u) = As.row(i).transpose();
+      ++u;
+    }
+  }
+  auto V = V_.leftCols(u);
+  cholesky_.matrixL().solveInPlace(V);  // L^{-1} As^T
+  auto Pu = Pu_.topLeftCorner(u, u);
+  Pu.noalias() = V.transpose() * V;     // As H^{-1} As^T of the distinct rows
+  cholesky_.matrixU().solveInPlace(V);  // H^{-1} As^T = L^{-T} L^{-1} As^T
+  for (Eigen::Index j = 0; j < m_; ++j) {
+    const double sj = rows_.pair(j) >= 0 ? -1.0 : 1.0;
+    const Eigen::Index cj = distinct_(j);
+    Hinv_At_.col(j) = sj * V_.col(cj);
+    for (Eigen::Index i = 0; i < m_; ++i) {
+      const double si = rows_.pair(i) >= 0 ? -1.0 : 1.0;
+      P_(i, j) = si * sj * Pu_(distinct_(i), cj);
+    }
+  }
 }
 
 void HildrethSolver::refresh_dual_gradient() noexcept {
@@ -54,7 +84,7 @@ bool HildrethSolver::kkt_satisfied(const Eigen::Ref<const Eigen::MatrixXd>& H,
   double gap = 0.0;
   for (Eigen::Index i = 0; i < m_; ++i) {
     // g_i = b_i - a_i x: a negative g_i is a violation.
-    if (-g_(i) > feasibility_threshold(row_norms_(i), b(i), x_inf, settings_.primal_tolerance)) {
+    if (-g_(i) > feasibility_threshold(rows_.norms()(i), b(i), x_inf, settings_.primal_tolerance)) {
       return false;
     }
     gap += result_.lambda(i) * std::abs(g_(i));
@@ -68,7 +98,7 @@ bool HildrethSolver::equilibrated_rows_feasible(const Eigen::Ref<const Eigen::Ma
                                                 const Eigen::Ref<const Eigen::VectorXd>& b) const noexcept {
   const Eigen::VectorXd& x = result_.x;
   for (Eigen::Index i = 0; i < m_; ++i) {
-    if (scale_(i) == 1.0) continue;  // ordinary rows: decided by the relative check as before
+    if (rows_.scale()(i) == 1.0) continue;  // ordinary rows: decided by the relative check as before
     double r = -b(i), terms = std::abs(b(i));
     for (Eigen::Index j = 0; j < n_; ++j) {
       const double t = A(i, j) * x(j);
@@ -85,8 +115,12 @@ QpStatus HildrethSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
                                const Eigen::Ref<const Eigen::MatrixXd>& A,
                                const Eigen::Ref<const Eigen::VectorXd>& b) noexcept {
   const double start = budget_start(settings_.max_time_s);
-  const QpDefect defect = validate_problem(H, f, A, b, n_, m_, cholesky_);
+  bool refactorised = false;
+  const QpDefect defect = validate_problem_cached(H, f, A, b, n_, m_, cholesky_, H_, h_valid_, refactorised);
+  if (refactorised) dual_current_ = false;
   if (defect != QpDefect::kNone) {
+    rows_.invalidate();
+    dual_current_ = false;
     previous_valid_ = false;
     has_warm_start_ = false;
     return reject(defect);
@@ -103,9 +137,12 @@ QpStatus HildrethSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
   // The sweeps work on equilibrated rows (As, bs) and multipliers lambda_s = lambda / scale;
   // for ordinary rows scale = 1 exactly.
   if (m_ > 0) {
-    equilibrate_rows(A, b, scale_, As_, bs_, row_norms_);
-    result_.lambda.array() /= scale_.array();
+    if (rows_.prepare(A, b)) dual_current_ = false;  // prepared once while A stays the same
+    result_.lambda.array() /= rows_.scale().array();
   }
+  const Eigen::VectorXd& scale = rows_.scale();
+  const Eigen::VectorXd& bs = rows_.bs();
+  const Eigen::VectorXd& norms = rows_.norms();
 
   // 1. Unconstrained optimum.
   x0_ = f;
@@ -115,15 +152,15 @@ QpStatus HildrethSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
   if (m_ == 0) {
     return finish(QpStatus::kSolved, 0, H, f, A, b);
   }
-  d_ = bs_;
-  d_.noalias() -= As_ * x0_;  // d = b - A x0 = slack of x0
+  rows_.rows_times(x0_, d_);
+  d_ = bs - d_;  // d = b - A x0 = slack of x0
 
   // Zero rows: 0 <= b_i is always true or never; either way they take no multiplier.
   bool zero_row_infeasible = false;
   for (Eigen::Index i = 0; i < m_; ++i) {
-    if (row_norms_(i) == 0.0) {
+    if (norms(i) == 0.0) {
       result_.lambda(i) = 0.0;
-      if (bs_(i) < 0.0) zero_row_infeasible = true;
+      if (bs(i) < 0.0) zero_row_infeasible = true;
     }
   }
   if (zero_row_infeasible) {
@@ -134,7 +171,7 @@ QpStatus HildrethSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
   const double x0_inf = x0_.lpNorm<Eigen::Infinity>();
   bool x0_feasible = true;
   for (Eigen::Index i = 0; i < m_ && x0_feasible; ++i) {
-    x0_feasible = -d_(i) <= feasibility_threshold(row_norms_(i), bs_(i), x0_inf,
+    x0_feasible = -d_(i) <= feasibility_threshold(norms(i), bs(i), x0_inf,
                                                   settings_.primal_tolerance);
   }
   if (x0_feasible) {
@@ -142,15 +179,16 @@ QpStatus HildrethSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
     return finish(QpStatus::kSolved, 0, H, f, A, b);
   }
 
-  // 2. Dual data.
-  Hinv_At_ = As_.transpose();
-  cholesky_.solveInPlace(Hinv_At_);
-  P_.noalias() = As_ * Hinv_At_;
+  // 2. Dual data (kept while H and A stay the same).
+  if (!dual_current_) {
+    compute_dual_data();
+    dual_current_ = true;
+  }
   refresh_dual_gradient();
 
   const bool kkt_rule = settings_.stop_rule == HildrethStopRule::kKkt;
-  if (kkt_rule && kkt_satisfied(H, f, bs_)) {  // a warm start may already be optimal
-    result_.lambda.array() *= scale_.array();
+  if (kkt_rule && kkt_satisfied(H, f, bs)) {  // a warm start may already be optimal
+    result_.lambda.array() *= scale.array();
     return finish(equilibrated_rows_feasible(A, b) ? QpStatus::kSolved : QpStatus::kMaxIterations, 0, H, f, A, b);
   }
 
@@ -171,16 +209,16 @@ QpStatus HildrethSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
       if (delta != 0.0) {
         lambda(i) = updated;
         g_.noalias() += delta * P_.col(i);  // P symmetric: column i is row i
-        const double delta_original = delta * scale_(i);  // the rule is in the caller's units
+        const double delta_original = delta * scale(i);  // the rule is in the caller's units
         change_squared += delta_original * delta_original;
       }
     }
     if (kkt_rule) {
       // Cheap test on the running g first; confirm on a freshly computed one.
-      converged = kkt_satisfied(H, f, bs_);
+      converged = kkt_satisfied(H, f, bs);
       if (converged) {
         refresh_dual_gradient();
-        converged = kkt_satisfied(H, f, bs_);
+        converged = kkt_satisfied(H, f, bs);
       }
     } else {
       converged = change_squared < settings_.multiplier_tolerance;
@@ -190,7 +228,7 @@ QpStatus HildrethSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
 
   // 3. Primal answer of the final multipliers.
   update_primal();
-  result_.lambda.array() *= scale_.array();
+  result_.lambda.array() *= scale.array();
   // x = x0 - H^-1 A^T lambda cancels: on an equilibrated (extreme) row the violation it leaves can
   // be far above the round-off of the residual itself (A = [-1e308, 0] leaves 1e292). Such an
   // answer is not called solved: the residual must be within the tolerance of the terms it is

@@ -114,6 +114,10 @@ class HildrethSolver final : public QpSolver {
                      const Eigen::Ref<const Eigen::VectorXd>& f,
                      const Eigen::Ref<const Eigen::VectorXd>& b) noexcept;
   void update_primal() noexcept;
+  /// Hinv_At_ and P_ for the prepared rows: only the distinct rows are solved for (a row that is
+  /// the negative of an earlier one takes its column with the sign flipped), P = V^T V with
+  /// V = L^{-1} As^T.
+  void compute_dual_data() noexcept;
   /// Rows that were equilibrated (scale != 1): is (A x - b)_i within verify_tolerance_ of
   /// sum_j |a_ij x_j| + |b_i|? (x = result_.x, caller's units.)
   bool equilibrated_rows_feasible(const Eigen::Ref<const Eigen::MatrixXd>& A,
@@ -126,10 +130,13 @@ class HildrethSolver final : public QpSolver {
   Eigen::MatrixXd P_;                     // m x m, A H^{-1} A^T
   Eigen::VectorXd d_;                     // m, b - A x0
   Eigen::VectorXd g_;                     // m, d + P lambda = b - A x(lambda)
-  Eigen::VectorXd row_norms_;             // m, ||As_i||_2
-  Eigen::VectorXd scale_;                 // m, row equilibration (1 for ordinary rows)
-  Eigen::MatrixXd As_;                    // m x n, diag(scale) A: the rows the sweeps work on
-  Eigen::VectorXd bs_;                    // m, diag(scale) b
+  PreparedRows rows_;                     // diag(scale) A (the rows the sweeps work on), norms, pairs
+  Eigen::MatrixXd H_;                     // n x n, the H cholesky_ was computed from
+  Eigen::MatrixXd V_;                     // n x m work: the distinct rows' L^{-1} As^T, then H^{-1} As^T
+  Eigen::MatrixXd Pu_;                    // m x m work: P of the distinct rows
+  Eigen::VectorXi distinct_;              // m: row i's column in V_ (its pair's for a paired row)
+  bool h_valid_ = false;                  // H_ and cholesky_ are those of a validated H
+  bool dual_current_ = false;             // Hinv_At_ and P_ are those of H_ and the prepared A
   Eigen::VectorXd warm_lambda_;           // m, pending warm start
   Eigen::VectorXd Hx_;                    // n
   bool has_warm_start_ = false;

@@ -64,6 +64,27 @@ QpDefect validate_problem(const Eigen::Ref<const Eigen::MatrixXd>& H,
   return QpDefect::kNone;
 }
 
+QpDefect validate_problem_cached(const Eigen::Ref<const Eigen::MatrixXd>& H,
+                                 const Eigen::Ref<const Eigen::VectorXd>& f,
+                                 const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                 const Eigen::Ref<const Eigen::VectorXd>& b, Eigen::Index n, Eigen::Index m,
+                                 Eigen::LLT<Eigen::MatrixXd>& cholesky, Eigen::MatrixXd& h_cache, bool& h_valid,
+                                 bool& refactorised) noexcept {
+  refactorised = false;
+  const bool sizes = H.rows() == n && H.cols() == n && f.size() == n && A.rows() == m && A.cols() == n && b.size() == m;
+  if (sizes && h_valid && h_cache.rows() == n && h_cache.cols() == n && (H.array() == h_cache.array()).all()) {
+    if (!f.allFinite() || !A.allFinite() || !b.allFinite()) return QpDefect::kNonFinite;
+    return QpDefect::kNone;
+  }
+  h_valid = false;
+  const QpDefect defect = validate_problem(H, f, A, b, n, m, cholesky);
+  if (defect != QpDefect::kNone) return defect;
+  h_cache = H;
+  h_valid = true;
+  refactorised = true;
+  return QpDefect::kNone;
+}
+
 namespace {
 constexpr double kNormLow = 1e-150;
 constexpr double kNormHigh = 1e150;
@@ -111,6 +132,103 @@ void equilibrate_rows(const Eigen::Ref<const Eigen::MatrixXd>& A,
     As.row(i) *= s;
     bs(i) *= s;
     norms(i) = true_norm * s;
+  }
+}
+
+
+PreparedRows::PreparedRows(Eigen::Index m, Eigen::Index n)
+    : A_(Eigen::MatrixXd::Zero(m, n)),
+      As_(Eigen::MatrixXd::Zero(m, n)),
+      bs_(Eigen::VectorXd::Zero(m)),
+      scale_(Eigen::VectorXd::Ones(m)),
+      norms_(Eigen::VectorXd::Zero(m)),
+      start_(Eigen::VectorXi::Zero(m + 1)),
+      cols_(Eigen::VectorXi::Zero(m * n)),
+      vals_(Eigen::VectorXd::Zero(m * n)),
+      pair_(Eigen::VectorXi::Constant(m, -1)),
+      bound_(Eigen::VectorXi::Constant(m, -1)) {}
+
+bool PreparedRows::prepare(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                           const Eigen::Ref<const Eigen::VectorXd>& b) noexcept {
+  const Eigen::Index m = A_.rows(), n = A_.cols();
+  const bool same = valid_ && (A.array() == A_.array()).all();
+  if (same) {
+    bs_ = b.cwiseProduct(scale_);  // powers of two: bit for bit equilibrate_rows' bs
+    return false;
+  }
+  equilibrate_rows(A, b, scale_, As_, bs_, norms_);
+  A_ = A;
+  equilibrated_ = m > 0 && (scale_.array() != 1.0).any();
+  int nnz = 0;
+  for (Eigen::Index i = 0; i < m; ++i) {
+    start_(i) = nnz;
+    int last = -1, count = 0;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const double v = As_(i, j);
+      if (v != 0.0) {
+        cols_(nnz) = static_cast<int>(j);
+        vals_(nnz) = v;
+        ++nnz;
+        ++count;
+        last = static_cast<int>(j);
+      }
+    }
+    bound_(i) = count == 1 ? last : -1;
+  }
+  start_(m) = nnz;
+  sparse_ = 2 * static_cast<Eigen::Index>(nnz) <= m * n;
+  // Pairs: row i the exact negative of an earlier row k (same pattern, negated values).
+  for (Eigen::Index i = 0; i < m; ++i) {
+    pair_(i) = -1;
+    const int ni = start_(i + 1) - start_(i);
+    if (ni == 0) continue;
+    for (Eigen::Index k = 0; k < i; ++k) {
+      if (pair_(k) >= 0 || start_(k + 1) - start_(k) != ni) continue;
+      bool negative = true;
+      for (int t = 0; t < ni && negative; ++t) {
+        negative = cols_(start_(i) + t) == cols_(start_(k) + t) && vals_(start_(i) + t) == -vals_(start_(k) + t);
+      }
+      if (negative) {
+        pair_(i) = static_cast<int>(k);
+        break;
+      }
+    }
+  }
+  valid_ = true;
+  return true;
+}
+
+void PreparedRows::rows_times(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> out) const noexcept {
+  if (!sparse_) {
+    out.noalias() = As_ * x;
+    return;
+  }
+  const Eigen::Index m = As_.rows();
+  for (Eigen::Index i = 0; i < m; ++i) {
+    double sum = 0.0;
+    for (int t = start_(i); t < start_(i + 1); ++t) sum += vals_(t) * x(cols_(t));
+    out(i) = sum;
+  }
+}
+
+double PreparedRows::row_dot(Eigen::Index i, const Eigen::Ref<const Eigen::VectorXd>& x) const noexcept {
+  if (!sparse_) return As_.row(i).dot(x);
+  double sum = 0.0;
+  for (int t = start_(i); t < start_(i + 1); ++t) sum += vals_(t) * x(cols_(t));
+  return sum;
+}
+
+void PreparedRows::minus_transpose_times_row(const Eigen::MatrixXd& M, Eigen::Index i,
+                                             Eigen::Ref<Eigen::VectorXd> out) const noexcept {
+  if (!sparse_) {
+    for (Eigen::Index j = 0; j < M.cols(); ++j) out(j) = -M.col(j).dot(As_.row(i).transpose());  // no temporary
+    return;
+  }
+  const Eigen::Index cols = M.cols();
+  for (Eigen::Index j = 0; j < cols; ++j) {
+    double sum = 0.0;
+    for (int t = start_(i); t < start_(i + 1); ++t) sum += M(cols_(t), j) * vals_(t);
+    out(j) = -sum;
   }
 }
 

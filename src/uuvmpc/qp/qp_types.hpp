@@ -89,6 +89,17 @@ inline double feasibility_threshold(double row_norm, double b_i, double x_inf_no
   return (tolerance * row_norm) * (1.0 + x_inf_norm) + tolerance * abs_b;
 }
 
+/// validate_problem for a solver that keeps its factor between solves: when `h_valid` and H is
+/// bit for bit `h_cache` (validated before: finite, symmetric, positive definite), only the sizes
+/// and the finiteness of f, A and b are checked and `cholesky` stays; otherwise validate_problem
+/// runs, and on success H is copied to `h_cache`. Sets `refactorised` when it factorised.
+QpDefect validate_problem_cached(const Eigen::Ref<const Eigen::MatrixXd>& H,
+                                 const Eigen::Ref<const Eigen::VectorXd>& f,
+                                 const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                 const Eigen::Ref<const Eigen::VectorXd>& b, Eigen::Index n, Eigen::Index m,
+                                 Eigen::LLT<Eigen::MatrixXd>& cholesky, Eigen::MatrixXd& h_cache, bool& h_valid,
+                                 bool& refactorised) noexcept;
+
 /// ||a_i||_2 of row i of A without overflow or underflow: the plain norm when it lies in
 /// [1e-150, 1e150], else s ||a_i / s|| with s = max_j |a_ij|.
 double stable_row_norm(const Eigen::Ref<const Eigen::MatrixXd>& A, Eigen::Index i) noexcept;
@@ -103,5 +114,53 @@ void equilibrate_rows(const Eigen::Ref<const Eigen::MatrixXd>& A,
                       const Eigen::Ref<const Eigen::VectorXd>& b, Eigen::Ref<Eigen::VectorXd> scale,
                       Eigen::Ref<Eigen::MatrixXd> As, Eigen::Ref<Eigen::VectorXd> bs,
                       Eigen::Ref<Eigen::VectorXd> norms) noexcept;
+
+
+/// The constraint data a solver derives from A, prepared once and reused while A stays the same
+/// (an MPC's constraint matrix is constant from sample to sample; only b changes).
+/// prepare(A, b) compares A with the copy it was prepared from (m n comparisons, bit for bit);
+/// only when it differs does it redo equilibrate_rows (scale, As, norms) and
+///  - the sparse rows of As (CSR: the nonzeros of each row in column order), used by
+///    rows_times() and row_dot() when at most half of As is nonzero;
+///  - the pairs: pair(i) = k when row i is the exact negative of an earlier row k (two-sided
+///    constraints such as [-C2; C2] or [-I; I]), else -1; simple_bound(i) = j when row i has a
+///    single nonzero, in column j, else -1.
+/// bs = diag(scale) b every call. Results are those of the dense forms up to the order of the
+/// summation of the nonzeros (zeros are skipped: 0 x_j adds exactly 0 for finite x). Sizes fixed
+/// at construction; nothing is allocated afterwards.
+class PreparedRows {
+ public:
+  PreparedRows(Eigen::Index m, Eigen::Index n);
+  /// True when A was new (the derived data were recomputed). A must be finite and m x n.
+  bool prepare(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b) noexcept;
+  /// Forget A (e.g. after a rejected problem).
+  void invalidate() noexcept { valid_ = false; }
+  [[nodiscard]] const Eigen::MatrixXd& As() const noexcept { return As_; }
+  [[nodiscard]] const Eigen::VectorXd& bs() const noexcept { return bs_; }
+  [[nodiscard]] const Eigen::VectorXd& scale() const noexcept { return scale_; }
+  [[nodiscard]] const Eigen::VectorXd& norms() const noexcept { return norms_; }
+  [[nodiscard]] bool equilibrated() const noexcept { return equilibrated_; }
+  [[nodiscard]] bool sparse() const noexcept { return sparse_; }
+  [[nodiscard]] int pair(Eigen::Index i) const noexcept { return pair_(i); }
+  [[nodiscard]] int simple_bound(Eigen::Index i) const noexcept { return bound_(i); }
+  /// out = As x.
+  void rows_times(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> out) const noexcept;
+  /// As.row(i) x.
+  [[nodiscard]] double row_dot(Eigen::Index i, const Eigen::Ref<const Eigen::VectorXd>& x) const noexcept;
+  /// out = -M^T As.row(i)^T for a matrix M with n rows (out has M's column count).
+  void minus_transpose_times_row(const Eigen::MatrixXd& M, Eigen::Index i, Eigen::Ref<Eigen::VectorXd> out) const noexcept;
+
+ private:
+  Eigen::MatrixXd A_;       ///< the A prepared from
+  Eigen::MatrixXd As_;
+  Eigen::VectorXd bs_, scale_, norms_;
+  Eigen::VectorXi start_;   ///< m + 1
+  Eigen::VectorXi cols_;    ///< m n capacity
+  Eigen::VectorXd vals_;    ///< m n capacity
+  Eigen::VectorXi pair_, bound_;
+  bool valid_ = false;
+  bool equilibrated_ = false;
+  bool sparse_ = false;
+};
 
 }  // namespace uuvmpc::qp
