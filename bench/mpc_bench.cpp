@@ -217,7 +217,8 @@ BENCHMARK(BM_BuildPrediction)->Unit(benchmark::kMicrosecond);
 void BM_BuildQp(benchmark::State& state) {
   MpcController mpc(jiaolong_model(), kTs);
   mpc.build_prediction(hover_discrete_model(kTs));
-  Eigen::VectorXd xa = Eigen::VectorXd::Zero(12);
+  // x_a = [dz; y] with the controller's model state z (12 states with the lag model: dT = 0).
+  Eigen::VectorXd xa = Eigen::VectorXd::Zero(mpc.F().cols());
   xa.head<8>() = hover_run().states[11] - hover_run().states[10];
   xa.tail<4>() = hover_run().measurements[11].y;
   const Vec4 u_prev(500.0, 200.0, 400.0, 300.0);
