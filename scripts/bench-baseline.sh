@@ -60,19 +60,30 @@ mkdir -p "$out/base" "$out/head"
   echo "load:     $(cut -d' ' -f1-3 /proc/loadavg) (1, 5, 15 min) at the start"
 } | tee "$out/machine.txt"
 
-echo "== record the QPs (this tree's qp-study --qp-files)"
-"$B/build/default/bin/uuvmpc" qp-study --out "$out/qp-study" --qp-files > "$out/qp-study.txt"
-
+# The command line: build/default/bin/uuvmpc (older trees: build/default/src/uuvmpc).
+cli_of() {
+  local c
+  for c in build/default/bin/uuvmpc build/default/src/uuvmpc; do
+    if [ -x "$1/$c" ]; then echo "$1/$c"; return; fi
+  done
+  echo "bench.sh --baseline: no uuvmpc binary in $1/build/default" >&2
+  exit 1
+}
+cli_A=$(cli_of "$A")
+cli_B=$(cli_of "$B")
 # Figures off: --no-figures where the build has it, --no-plots in older ones.
 no_figures_flag() {
-  if "$1/build/default/bin/uuvmpc" run --help 2>&1 | grep -q -- --no-figures; then echo --no-figures; else echo --no-plots; fi
+  if "$1" run --help 2>&1 | grep -q -- --no-figures; then echo --no-figures; else echo --no-plots; fi
 }
-flag_A=$(no_figures_flag "$A")
-flag_B=$(no_figures_flag "$B")
+flag_A=$(no_figures_flag "$cli_A")
+flag_B=$(no_figures_flag "$cli_B")
 
-run_side() {  # side(base|head) tree flag round
-  local side=$1 tree=$2 flag=$3 k=$4
-  (cd "$tree" && build/default/bin/uuvmpc run scenarios/hover.toml "$flag" --out "$root/$out/$side/hover-$k" >/dev/null)
+echo "== record the QPs (this tree's qp-study --qp-files)"
+"$cli_B" qp-study --out "$out/qp-study" --qp-files > "$out/qp-study.txt"
+
+run_side() {  # side(base|head) tree cli flag round
+  local side=$1 tree=$2 cli=$3 flag=$4 k=$5
+  (cd "$tree" && "$cli" run scenarios/hover.toml "$flag" --out "$root/$out/$side/hover-$k" >/dev/null)
   "$tree/build/default/bench/mpc_bench" --benchmark_min_time="$min_time" --benchmark_repetitions=3 \
     --benchmark_out="$out/$side/mpc_bench-$k.json" --benchmark_out_format=json >/dev/null
   UUVMPC_QP_BENCH_DIR="$out/qp-study" "$tree/build/default/bench/qp_bench" \
@@ -87,7 +98,7 @@ for ((k = 1; k <= rounds; ++k)); do
   if ((k % 2)); then order=(base head); else order=(head base); fi
   for side in "${order[@]}"; do
     echo "== round $k/$rounds: $side"
-    if [ "$side" = base ]; then run_side base "$A" "$flag_A" "$k"; else run_side head "$B" "$flag_B" "$k"; fi
+    if [ "$side" = base ]; then run_side base "$A" "$cli_A" "$flag_A" "$k"; else run_side head "$B" "$cli_B" "$flag_B" "$k"; fi
   done
 done
 echo "load:     $(cut -d' ' -f1-3 /proc/loadavg) (1, 5, 15 min) at the end" | tee -a "$out/machine.txt"
