@@ -258,7 +258,7 @@ void predict_by_structure(const ActuatedModel& md, const Eigen::MatrixXd& BmG, i
   for (int i = 1; i < np; ++i) {
     markov.middleRows(4 * i, 4).noalias() = S.lazyProduct(BmG);
     markov.middleRows(4 * i, 4) += BmG.middleRows(4, 4);  // (Cm + S_i) Bm G
-    P = (P * Am).eval();
+    P = P.lazyProduct(Am).eval();  // coefficient-wise: Eigen would send a 4 x 12 x 12 product to its GEMM
     S += P;  // S_{i+1}
     F.block(4 * i, 0, 4, NZ) = S;
   }
