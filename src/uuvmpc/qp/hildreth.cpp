@@ -24,6 +24,10 @@ HildrethSolver::HildrethSolver(Eigen::Index num_variables, Eigen::Index num_cons
       V_(Eigen::MatrixXd::Zero(num_variables, num_constraints)),
       Pu_(Eigen::MatrixXd::Zero(num_constraints, num_constraints)),
       distinct_(Eigen::VectorXi::Zero(num_constraints)),
+      upper_(Eigen::VectorXi::Constant(num_constraints, -1)),
+      lower_(Eigen::VectorXi::Constant(num_constraints, -1)),
+      mu_(Eigen::VectorXd::Zero(num_constraints)),
+      ghat_(Eigen::VectorXd::Zero(num_constraints)),
       warm_lambda_(Eigen::VectorXd::Zero(num_constraints)),
       Hx_(Eigen::VectorXd::Zero(num_variables)) {
   verify_tolerance_ = std::max(1e-6, 10.0 * settings_.primal_tolerance);
@@ -39,21 +43,34 @@ bool HildrethSolver::set_warm_start(const Eigen::Ref<const Eigen::VectorXd>& lam
 void HildrethSolver::compute_dual_data() noexcept {
   const Eigen::MatrixXd& As = rows_.As();
   Eigen::Index u = 0;
+  bool any_pair = false, one_partner_each = true;
   for (Eigen::Index i = 0; i < m_; ++i) {
     const int k = rows_.pair(i);
     if (k >= 0) {
       distinct_(i) = distinct_(k);
+      int& partner = lower_(distinct_(k));
+      if (partner >= 0) one_partner_each = false;  // a row with two negated copies
+      partner = static_cast<int>(i);
+      any_pair = true;
     } else {
       distinct_(i) = static_cast<int>(u);
+      upper_(u) = static_cast<int>(i);
+      lower_(u) = -1;
       V_.col(u) = As.row(i).transpose();
       ++u;
     }
   }
+  num_distinct_ = u;
+  pairs_usable_ = any_pair && one_partner_each;
   auto V = V_.leftCols(u);
   cholesky_.matrixL().solveInPlace(V);  // L^{-1} As^T
   auto Pu = Pu_.topLeftCorner(u, u);
   Pu.noalias() = V.transpose() * V;     // As H^{-1} As^T of the distinct rows
   cholesky_.matrixU().solveInPlace(V);  // H^{-1} As^T = L^{-T} L^{-1} As^T
+  expanded_ = false;
+}
+
+void HildrethSolver::expand_dual_data() noexcept {
   for (Eigen::Index j = 0; j < m_; ++j) {
     const double sj = rows_.pair(j) >= 0 ? -1.0 : 1.0;
     const Eigen::Index cj = distinct_(j);
@@ -63,6 +80,7 @@ void HildrethSolver::compute_dual_data() noexcept {
       P_(i, j) = si * sj * Pu_(distinct_(i), cj);
     }
   }
+  expanded_ = true;
 }
 
 void HildrethSolver::refresh_dual_gradient() noexcept {
@@ -108,6 +126,97 @@ bool HildrethSolver::equilibrated_rows_feasible(const Eigen::Ref<const Eigen::Ma
     if (!(r <= verify_tolerance_ * terms)) return false;  // NaN-aware
   }
   return true;
+}
+
+bool HildrethSolver::pairs_kkt_satisfied(const Eigen::Ref<const Eigen::MatrixXd>& H,
+                                         const Eigen::Ref<const Eigen::VectorXd>& f) noexcept {
+  const Eigen::Index u = num_distinct_;
+  const Eigen::VectorXd& x = result_.x;  // x0 - H^-1 As_distinct^T mu, kept by sweep_pairs
+  const Eigen::VectorXd& bs = rows_.bs();
+  const Eigen::VectorXd& norms = rows_.norms();
+  const double x_inf = x.lpNorm<Eigen::Infinity>();
+  const double tol = settings_.primal_tolerance;
+  double gap = 0.0;
+  for (Eigen::Index c = 0; c < u; ++c) {
+    // g of the upper row is b_u - a x; of the lower row b_l + a x = (b_u + b_l) - g_upper.
+    const int up = upper_(c), lo = lower_(c);
+    const double g_up = ghat_(c);
+    if (-g_up > feasibility_threshold(norms(up), bs(up), x_inf, tol)) return false;
+    const double m = mu_(c);
+    if (lo >= 0) {
+      const double g_lo = bs(up) + bs(lo) - g_up;
+      if (-g_lo > feasibility_threshold(norms(lo), bs(lo), x_inf, tol)) return false;
+      gap += m > 0.0 ? m * std::abs(g_up) : -m * std::abs(g_lo);
+    } else {
+      gap += m * std::abs(g_up);
+    }
+  }
+  Hx_.noalias() = H * x;
+  const double objective = 0.5 * x.dot(Hx_) + f.dot(x);
+  return gap <= settings_.gap_tolerance * (1.0 + std::abs(objective));
+}
+
+int HildrethSolver::sweep_pairs(const Eigen::Ref<const Eigen::MatrixXd>& H,
+                                const Eigen::Ref<const Eigen::VectorXd>& f, double start, bool& converged,
+                                bool& timed_out) noexcept {
+  const Eigen::Index u = num_distinct_;
+  const Eigen::VectorXd& bs = rows_.bs();
+  Eigen::VectorXd& lambda = result_.lambda;
+  const auto Pu = Pu_.topLeftCorner(u, u);
+  for (Eigen::Index c = 0; c < u; ++c) {
+    const int lo = lower_(c);
+    mu_(c) = lambda(upper_(c)) - (lo >= 0 ? lambda(lo) : 0.0);
+    ghat_(c) = d_(upper_(c));
+  }
+  // g of the upper rows: d + P lambda restricted to them is d_upper + Pu mu; x = x0 - V mu.
+  const auto V = V_.leftCols(u);
+  const auto refresh = [&] {
+    ghat_.head(u).noalias() += Pu * mu_.head(u);
+    result_.x = x0_;
+    result_.x.noalias() -= V * mu_.head(u);
+  };
+  refresh();
+  int sweep = 0;
+  converged = pairs_kkt_satisfied(H, f);  // a warm start may already be optimal
+  while (sweep < settings_.max_sweeps && !converged && !timed_out) {
+    ++sweep;
+    for (Eigen::Index c = 0; c < u; ++c) {
+      const double p = Pu(c, c);
+      if (!(p > 0.0)) continue;  // zero row (or one H^{-1} cannot see): its multipliers stay 0
+      // Coordinate maximum of the dual over (lambda_upper, lambda_lower) >= 0 with the others
+      // fixed: off = g_upper without this pair's own term. The upper row alone gives
+      // mu = -off / p, the lower row alone mu = (span - off) / p with span = b_u + b_l >= 0, so
+      // the maximum is 0 clipped into [-off / p, (span - off) / p] (one side active or none).
+      const double off = ghat_(c) - p * mu_(c);
+      double updated = std::max(0.0, -off / p);
+      const int lo = lower_(c);
+      if (lo >= 0) updated = std::min(updated, (bs(upper_(c)) + bs(lo) - off) / p);
+      const double delta = updated - mu_(c);
+      if (delta != 0.0) {
+        mu_(c) = updated;
+        ghat_.head(u).noalias() += delta * Pu.col(c);  // Pu symmetric
+        result_.x.noalias() -= delta * V.col(c);
+      }
+    }
+    // Cheap test on the running g and x first; confirm on freshly computed ones.
+    converged = pairs_kkt_satisfied(H, f);
+    if (converged) {
+      for (Eigen::Index c = 0; c < u; ++c) ghat_(c) = d_(upper_(c));
+      refresh();
+      converged = pairs_kkt_satisfied(H, f);
+    }
+    if (!converged) timed_out = out_of_time(start, settings_.max_time_s);
+  }
+  if (!converged) {  // (a converged x was just computed afresh)
+    result_.x = x0_;
+    result_.x.noalias() -= V * mu_.head(u);
+  }
+  // Back to one multiplier per row (at most one of a pair is nonzero).
+  for (Eigen::Index c = 0; c < u; ++c) {
+    lambda(upper_(c)) = std::max(mu_(c), 0.0);
+    if (lower_(c) >= 0) lambda(lower_(c)) = std::max(-mu_(c), 0.0);
+  }
+  return sweep;
 }
 
 QpStatus HildrethSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
@@ -184,19 +293,30 @@ QpStatus HildrethSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
     compute_dual_data();
     dual_current_ = true;
   }
-  refresh_dual_gradient();
-
   const bool kkt_rule = settings_.stop_rule == HildrethStopRule::kKkt;
-  if (kkt_rule && kkt_satisfied(H, f, bs)) {  // a warm start may already be optimal
-    result_.lambda.array() *= scale.array();
-    return finish(equilibrated_rows_feasible(A, b) ? QpStatus::kSolved : QpStatus::kMaxIterations, 0, H, f, A, b);
+  // Two-sided constraints as one multiplier each (sweep_pairs) with the kKkt rule, when every
+  // pair's span u - l is >= 0 (else the problem is infeasible: the row-by-row sweeps say so).
+  bool by_pairs = pairs_usable_ && kkt_rule;
+  for (Eigen::Index c = 0; c < num_distinct_ && by_pairs; ++c) {
+    const int lo = lower_(c);
+    by_pairs = lo < 0 || bs(upper_(c)) + bs(lo) >= 0.0;  // b is finite: no NaN here
   }
-
-  Eigen::VectorXd& lambda = result_.lambda;
   int sweep = 0;
   bool converged = false;
   bool timed_out = false;
-  while (sweep < settings_.max_sweeps && !converged && !timed_out) {
+  if (by_pairs) {
+    sweep = sweep_pairs(H, f, start, converged, timed_out);  // x and lambda of its mu
+  } else {
+    if (!expanded_) expand_dual_data();
+    refresh_dual_gradient();
+    if (kkt_rule && kkt_satisfied(H, f, bs)) {  // a warm start may already be optimal
+      result_.lambda.array() *= scale.array();
+      return finish(equilibrated_rows_feasible(A, b) ? QpStatus::kSolved : QpStatus::kMaxIterations, 0, H, f, A, b);
+    }
+  }
+
+  Eigen::VectorXd& lambda = result_.lambda;
+  while (!by_pairs && sweep < settings_.max_sweeps && !converged && !timed_out) {
     ++sweep;
     double change_squared = 0.0;
     for (Eigen::Index i = 0; i < m_; ++i) {
@@ -226,8 +346,8 @@ QpStatus HildrethSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
     if (!converged) timed_out = out_of_time(start, settings_.max_time_s);
   }
 
-  // 3. Primal answer of the final multipliers.
-  update_primal();
+  // 3. Primal answer of the final multipliers (sweep_pairs leaves x = x0 - H^-1 As^T mu).
+  if (!by_pairs) update_primal();
   result_.lambda.array() *= scale.array();
   // x = x0 - H^-1 A^T lambda cancels: on an equilibrated (extreme) row the violation it leaves can
   // be far above the round-off of the residual itself (A = [-1e308, 0] leaves 1e292). Such an

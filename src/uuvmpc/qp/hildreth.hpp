@@ -114,10 +114,22 @@ class HildrethSolver final : public QpSolver {
                      const Eigen::Ref<const Eigen::VectorXd>& f,
                      const Eigen::Ref<const Eigen::VectorXd>& b) noexcept;
   void update_primal() noexcept;
-  /// Hinv_At_ and P_ for the prepared rows: only the distinct rows are solved for (a row that is
-  /// the negative of an earlier one takes its column with the sign flipped), P = V^T V with
-  /// V = L^{-1} As^T.
+  /// The dual data of the distinct rows of the prepared A (a row that is the negative of an
+  /// earlier one is its pair's column with the sign flipped): Pu = V^T V with V = L^{-1} As^T,
+  /// then V_ = H^{-1} As^T; and the pairs (upper_, lower_).
   void compute_dual_data() noexcept;
+  /// P_ and Hinv_At_ of every row from the distinct rows' (for the row-by-row sweeps).
+  void expand_dual_data() noexcept;
+  /// The kKkt sweeps with each two-sided constraint (a row and its negative, l <= a x <= u) as
+  /// one multiplier mu = lambda_upper - lambda_lower on the distinct rows: an exact coordinate
+  /// maximisation over the pair, P of the distinct rows (u x u instead of m x m). Used when
+  /// pairs_usable_ and every pair's span bs_upper + bs_lower = u - l is >= 0; writes lambda.
+  /// Returns the sweeps taken; sets converged and timed_out.
+  int sweep_pairs(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& f,
+                  double start, bool& converged, bool& timed_out) noexcept;
+  /// kkt_satisfied on the pair form (x = x0 - H^{-1} As_distinct^T mu).
+  bool pairs_kkt_satisfied(const Eigen::Ref<const Eigen::MatrixXd>& H,
+                           const Eigen::Ref<const Eigen::VectorXd>& f) noexcept;
   /// Rows that were equilibrated (scale != 1): is (A x - b)_i within verify_tolerance_ of
   /// sum_j |a_ij x_j| + |b_i|? (x = result_.x, caller's units.)
   bool equilibrated_rows_feasible(const Eigen::Ref<const Eigen::MatrixXd>& A,
@@ -135,6 +147,11 @@ class HildrethSolver final : public QpSolver {
   Eigen::MatrixXd V_;                     // n x m work: the distinct rows' L^{-1} As^T, then H^{-1} As^T
   Eigen::MatrixXd Pu_;                    // m x m work: P of the distinct rows
   Eigen::VectorXi distinct_;              // m: row i's column in V_ (its pair's for a paired row)
+  Eigen::Index num_distinct_ = 0;         // u: the distinct rows (columns of V_ and Pu_ in use)
+  bool pairs_usable_ = false;             // some pairs, and no row with two negated partners
+  bool expanded_ = false;                 // P_ and Hinv_At_ are those of the present dual data
+  Eigen::VectorXi upper_, lower_;         // u: distinct row c's own row, its negated partner (-1: none)
+  Eigen::VectorXd mu_, ghat_;             // u: lambda_upper - lambda_lower; g of the upper row
   bool h_valid_ = false;                  // H_ and cholesky_ are those of a validated H
   bool dual_current_ = false;             // Hinv_At_ and P_ are those of H_ and the prepared A
   Eigen::VectorXd warm_lambda_;           // m, pending warm start

@@ -177,13 +177,19 @@ bool PreparedRows::prepare(const Eigen::Ref<const Eigen::MatrixXd>& A,
   }
   start_(m) = nnz;
   sparse_ = 2 * static_cast<Eigen::Index>(nnz) <= m * n;
-  // Pairs: row i the exact negative of an earlier row k (same pattern, negated values).
+  // Pairs: row i the exact negative of an earlier row k (same pattern, negated values) that is
+  // not itself paired and has no partner yet, so that each pair is one two-sided constraint (in
+  // the MPC's [-C1; C1; -I; I] the first block rows of -C1 and -I are equal, and each needs its
+  // own partner). Done once per new A; the partner scan makes it O(m^3) at worst.
+  for (Eigen::Index i = 0; i < m; ++i) pair_(i) = -1;
   for (Eigen::Index i = 0; i < m; ++i) {
-    pair_(i) = -1;
     const int ni = start_(i + 1) - start_(i);
     if (ni == 0) continue;
     for (Eigen::Index k = 0; k < i; ++k) {
       if (pair_(k) >= 0 || start_(k + 1) - start_(k) != ni) continue;
+      bool taken = false;
+      for (Eigen::Index j = k + 1; j < i && !taken; ++j) taken = pair_(j) == static_cast<int>(k);
+      if (taken) continue;
       bool negative = true;
       for (int t = 0; t < ni && negative; ++t) {
         negative = cols_(start_(i) + t) == cols_(start_(k) + t) && vals_(start_(i) + t) == -vals_(start_(k) + t);

@@ -122,8 +122,9 @@ void equilibrate_rows(const Eigen::Ref<const Eigen::MatrixXd>& A,
 /// only when it differs does it redo equilibrate_rows (scale, As, norms) and
 ///  - the sparse rows of As (CSR: the nonzeros of each row in column order), used by
 ///    rows_times() and row_dot() when at most half of As is nonzero;
-///  - the pairs: pair(i) = k when row i is the exact negative of an earlier row k (two-sided
-///    constraints such as [-C2; C2] or [-I; I]), else -1; simple_bound(i) = j when row i has a
+///  - the pairs: pair(i) = k when row i is the exact negative of an earlier row k that has no
+///    other partner (two-sided constraints such as [-C2; C2] or [-I; I]; a row and its duplicate
+///    each get their own), else -1; simple_bound(i) = j when row i has a
 ///    single nonzero, in column j, else -1.
 /// bs = diag(scale) b every call. Results are those of the dense forms up to the order of the
 /// summation of the nonzeros (zeros are skipped: 0 x_j adds exactly 0 for finite x). Sizes fixed
