@@ -101,6 +101,18 @@ TEST_P(BothSolvers, EqualityAsPairOfRows) {
   EXPECT_LE(r.kkt_residual, 1e-8);
 }
 
+// A crossed pair, x <= 1 and -x <= -2 (2 <= x <= 1), is infeasible: never `solved`. (Hildreth
+// takes pairs as one multiplier only when u - l >= 0; this one keeps the row-by-row sweeps, whose
+// dual is unbounded: max_iterations. The active set proves it infeasible.)
+TEST_P(BothSolvers, CrossedPairIsNeverSolved) {
+  auto solver = make_solver(GetParam(), 1, 2);
+  MatrixXd A(2, 1);
+  A << 1, -1;
+  const QpStatus st = solver->solve(MatrixXd::Identity(1, 1), vec({0.0}), A, vec({1.0, -2.0}));
+  EXPECT_NE(st, QpStatus::kSolved) << to_string(st);
+  EXPECT_TRUE(st == QpStatus::kInfeasible || st == QpStatus::kMaxIterations) << to_string(st);
+}
+
 // Zero rows: 0 x <= 2 is always true (lambda 0, no division by zero); 0 x <= -1 never is.
 TEST_P(BothSolvers, ZeroRowSatisfiedIsIgnored) {
   auto solver = make_solver(GetParam(), 2, 3);
