@@ -27,6 +27,7 @@
 //    matrix) alone; BM_LinearisePlusDiscretise adds the quasi-LPV A(x), B at the estimate.
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <memory>
 #include <numbers>
 #include <string>
@@ -143,10 +144,14 @@ void mpc_step_benchmark(benchmark::State& state, const HoverRun& run, int nc = 0
   double qp_seconds = 0.0;
   std::vector<double> step_seconds;  // each step by its own clock, for the median
   step_seconds.reserve(static_cast<std::size_t>(state.max_iterations));
+  // The fastest time of each sample of the window over its repetitions: what the step costs
+  // without the machine's interruptions (a preempted step is slow once, not every time).
+  std::vector<double> best(window, std::numeric_limits<double>::infinity());
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
     const StepResult res = mpc.step(run.measurements[first + k], reference);
     step_seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    best[k] = std::min(best[k], step_seconds.back());
     benchmark::DoNotOptimize(res.command.data());
     ++steps;
     active += res.info.active_constraints > 0 ? 1 : 0;
@@ -172,6 +177,14 @@ void mpc_step_benchmark(benchmark::State& state, const HoverRun& run, int nc = 0
     std::nth_element(step_seconds.begin(), mid, step_seconds.end());
     state.counters["step_median_us"] = 1e6 * *mid;
     state.counters["step_max_us"] = 1e6 * *std::max_element(step_seconds.begin(), step_seconds.end());
+  }
+  if (steps >= static_cast<long>(window)) {
+    // Issue 14's "worst step / median step", on the per-sample best times (each sample of the
+    // window stepped from the same state every repetition).
+    std::vector<double> sorted = best;
+    std::sort(sorted.begin(), sorted.end());
+    state.counters["worst_us"] = 1e6 * sorted.back();
+    state.counters["worst_over_median"] = sorted.back() / sorted[sorted.size() / 2];
   }
   const char* phases[] = {"/transient", "/settled", "/whole"};
   state.SetLabel(std::string(solver == 1 ? "active_set" : "hildreth") + phases[phase]);
