@@ -161,7 +161,7 @@ CsvStepStats csv_step_stats(const std::filesystem::path& csv_path, const std::st
 // ([mpc.saturation_priority], on by default): heading and depth are held, sway drifts and is
 // reported saturated, and the QP stays well-conditioned (few fallbacks). Without the priority
 // (enabled = false, the former controller) the heading is lost. Bounds: measured (docs/mpc.md)
-// psi 1.2 % / 0.0021 rad, zeta 0.00 %, 3 fallbacks; without: psi 12.0 %, 218 fallbacks.
+// psi 1.2 % / 0.0021 rad, zeta 0.00 %, 4 fallbacks; without: psi 12.0 %, 219 fallbacks.
 TEST(PlantCli, BeamCurrentMpcKeepsHeadingAndDepthWhileSwaySaturates) {
   const auto dir = fresh_dir();
   const std::string scenario = uuvmpc::test::source_path("scenarios/hover-beam-current.toml");
