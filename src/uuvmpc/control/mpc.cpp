@@ -479,11 +479,12 @@ StepResult IncrementalMpc::step(const VehicleModel& model, const Measurement& m,
   xa_.tail<4>() = y;
   apply_priority(y[3]);  // SaturationPriority: no change while nothing is saturated
   const Vec4 e_prev = priority_error_;
+  // SaturationPriority's errors per body DOF: R(psi)^T (eq. 3's rotation) on the earth-frame ones.
+  const Mat4 to_body = rotation_4dof(y[3]).transpose();
   {
-    // The present tracking error per body DOF (X Y from the earth-frame xi, eta at heading psi).
-    const double c = std::cos(y[3]), sn = std::sin(y[3]);
-    const double ex = reference[0] - y[0], ey = reference[1] - y[1];
-    priority_error_ = Vec4(c * ex + sn * ey, -sn * ex + c * ey, reference[2] - y[2], wrap_angle(reference[3] - y[3]));
+    Vec4 e = reference - y;
+    e[3] = wrap_angle(e[3]);
+    priority_error_.noalias() = to_body * e;
   }
   // Heading: aim at the reference by the short way round.
   Vec4 r = reference;
@@ -536,8 +537,7 @@ StepResult IncrementalMpc::step(const VehicleModel& model, const Measurement& m,
     const int n = nu_ * s_.Nc, last = kNy * (s_.Np - 1);
     Vec4 ep = err_.segment<4>(last);
     if (moved) ep.noalias() -= Phi_.middleRows<4>(last).lazyProduct(dU_.head(n));
-    const double c = std::cos(y[3]), sn = std::sin(y[3]);
-    plan_error_ = Vec4(c * ep[0] + sn * ep[1], -sn * ep[0] + c * ep[1], ep[2], ep[3]);
+    plan_error_.noalias() = to_body * ep;
     plan_valid_ = moved;
   }
   update_priority(v_prev_, u, e_prev);

@@ -8,6 +8,17 @@
 #include <cmath>
 
 namespace uuvmpc::qp {
+namespace {
+
+/// The kKkt rule's gap test: sum lambda_i |g_i| <= gap_tolerance (1 + |J(x)|), J = x'Hx/2 + f'x.
+bool gap_within_tolerance(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& f,
+                          const Eigen::VectorXd& x, double gap, double gap_tolerance, Eigen::VectorXd& Hx) noexcept {
+  Hx.noalias() = H * x;
+  const double objective = 0.5 * x.dot(Hx) + f.dot(x);
+  return gap <= gap_tolerance * (1.0 + std::abs(objective));
+}
+
+}  // namespace
 
 HildrethSolver::HildrethSolver(Eigen::Index num_variables, Eigen::Index num_constraints,
                                const HildrethSettings& settings)
@@ -107,9 +118,7 @@ bool HildrethSolver::kkt_satisfied(const Eigen::Ref<const Eigen::MatrixXd>& H,
     }
     gap += result_.lambda(i) * std::abs(g_(i));
   }
-  Hx_.noalias() = H * x;
-  const double objective = 0.5 * x.dot(Hx_) + f.dot(x);
-  return gap <= settings_.gap_tolerance * (1.0 + std::abs(objective));
+  return gap_within_tolerance(H, f, x, gap, settings_.gap_tolerance, Hx_);
 }
 
 bool HildrethSolver::equilibrated_rows_feasible(const Eigen::Ref<const Eigen::MatrixXd>& A,
@@ -151,9 +160,7 @@ bool HildrethSolver::pairs_kkt_satisfied(const Eigen::Ref<const Eigen::MatrixXd>
       gap += m * std::abs(g_up);
     }
   }
-  Hx_.noalias() = H * x;
-  const double objective = 0.5 * x.dot(Hx_) + f.dot(x);
-  return gap <= settings_.gap_tolerance * (1.0 + std::abs(objective));
+  return gap_within_tolerance(H, f, x, gap, settings_.gap_tolerance, Hx_);
 }
 
 int HildrethSolver::sweep_pairs(const Eigen::Ref<const Eigen::MatrixXd>& H,
@@ -166,11 +173,11 @@ int HildrethSolver::sweep_pairs(const Eigen::Ref<const Eigen::MatrixXd>& H,
   for (Eigen::Index c = 0; c < u; ++c) {
     const int lo = lower_(c);
     mu_(c) = lambda(upper_(c)) - (lo >= 0 ? lambda(lo) : 0.0);
-    ghat_(c) = d_(upper_(c));
   }
-  // g of the upper rows: d + P lambda restricted to them is d_upper + Pu mu; x = x0 - V mu.
+  // Fresh g of the upper rows, d + P lambda restricted to them = d_upper + Pu mu, and x = x0 - V mu.
   const auto V = V_.leftCols(u);
   const auto refresh = [&] {
+    for (Eigen::Index c = 0; c < u; ++c) ghat_(c) = d_(upper_(c));
     ghat_.head(u).noalias() += Pu * mu_.head(u);
     result_.x = x0_;
     result_.x.noalias() -= V * mu_.head(u);
@@ -201,16 +208,12 @@ int HildrethSolver::sweep_pairs(const Eigen::Ref<const Eigen::MatrixXd>& H,
     // Cheap test on the running g and x first; confirm on freshly computed ones.
     converged = pairs_kkt_satisfied(H, f);
     if (converged) {
-      for (Eigen::Index c = 0; c < u; ++c) ghat_(c) = d_(upper_(c));
       refresh();
       converged = pairs_kkt_satisfied(H, f);
     }
     if (!converged) timed_out = out_of_time(start, settings_.max_time_s);
   }
-  if (!converged) {  // (a converged x was just computed afresh)
-    result_.x = x0_;
-    result_.x.noalias() -= V * mu_.head(u);
-  }
+  if (!converged) refresh();  // x afresh (a converged one just was)
   // Back to one multiplier per row (at most one of a pair is nonzero).
   for (Eigen::Index c = 0; c < u; ++c) {
     lambda(upper_(c)) = std::max(mu_(c), 0.0);

@@ -180,25 +180,27 @@ bool PreparedRows::prepare(const Eigen::Ref<const Eigen::MatrixXd>& A,
   // Pairs: row i the exact negative of an earlier row k (same pattern, negated values) that is
   // not itself paired and has no partner yet, so that each pair is one two-sided constraint (in
   // the MPC's [-C1; C1; -I; I] the first block rows of -C1 and -I are equal, and each needs its
-  // own partner). Done once per new A; the partner scan makes it O(m^3) at worst.
+  // own partner). While pairing, a row already taken as a partner is marked pair_ = kTaken.
+  constexpr int kTaken = -2;
   for (Eigen::Index i = 0; i < m; ++i) pair_(i) = -1;
   for (Eigen::Index i = 0; i < m; ++i) {
     const int ni = start_(i + 1) - start_(i);
     if (ni == 0) continue;
     for (Eigen::Index k = 0; k < i; ++k) {
-      if (pair_(k) >= 0 || start_(k + 1) - start_(k) != ni) continue;
-      bool taken = false;
-      for (Eigen::Index j = k + 1; j < i && !taken; ++j) taken = pair_(j) == static_cast<int>(k);
-      if (taken) continue;
+      if (pair_(k) != -1 || start_(k + 1) - start_(k) != ni) continue;  // paired, or taken
       bool negative = true;
       for (int t = 0; t < ni && negative; ++t) {
         negative = cols_(start_(i) + t) == cols_(start_(k) + t) && vals_(start_(i) + t) == -vals_(start_(k) + t);
       }
       if (negative) {
         pair_(i) = static_cast<int>(k);
+        pair_(k) = kTaken;
         break;
       }
     }
+  }
+  for (Eigen::Index i = 0; i < m; ++i) {
+    if (pair_(i) == kTaken) pair_(i) = -1;  // a pair's first row: pair() = -1 as documented
   }
   valid_ = true;
   return true;
