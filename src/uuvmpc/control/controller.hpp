@@ -56,6 +56,7 @@ struct StepInfo {
   double qp_max_violation = 0.0;///< largest constraint violation of the QP answer (>= 0)
   bool qp_verified = false;     ///< the applied QP answer was checked: finite and feasible (MPC)
   std::uint8_t invalid_outputs = 0;  ///< bit i set: measurement channel i was invalid (predicted/held)
+  bool relinearised = false;    ///< the prediction model was re-linearised this sample (MPC)
 };
 
 struct [[nodiscard]] StepResult {

@@ -139,6 +139,7 @@ Vec4 IncrementalMpc::reset(const VehicleModel& model, const Vec8& x0, const Eige
   priority_weight_.setOnes();
   saturated_ = {};
   apply_priority(0.0);
+  linearised_ = false;
   prediction_current_ = false;
   hessian_current_ = false;
   hildreth_.clear_warm_start();
@@ -147,8 +148,9 @@ Vec4 IncrementalMpc::reset(const VehicleModel& model, const Vec8& x0, const Eige
 }
 
 IncrementalMpc::State IncrementalMpc::state() const {
-  return {observer_.state(), v_prev_, z_prev_, fixed_model_, lambda_prev_, dU_, output_bias_,
-          saturation_level_, priority_weight_, saturated_, priority_error_};
+  return {observer_.state(), v_prev_,           z_prev_,           fixed_model_,     model_d_,
+          linearised_A_,     linearised_,       lambda_prev_,      dU_,              output_bias_,
+          saturation_level_, priority_weight_,  saturated_,        priority_error_};
 }
 
 bool IncrementalMpc::restore(const State& s) noexcept {
@@ -160,6 +162,9 @@ bool IncrementalMpc::restore(const State& s) noexcept {
   u_prev_.noalias() = G_.lazyProduct(v_prev_);
   z_prev_ = s.z_prev;
   fixed_model_ = s.fixed_model;
+  model_d_ = s.model;
+  linearised_A_ = s.linearised_A;
+  linearised_ = s.linearised;
   lambda_prev_ = s.lambda_prev;
   dU_ = s.dU;
   output_bias_ = s.output_bias;
@@ -167,7 +172,7 @@ bool IncrementalMpc::restore(const State& s) noexcept {
   priority_weight_ = s.priority_weight;
   saturated_ = s.saturated;
   priority_error_ = s.priority_error;
-  prediction_current_ = false;  // the fixed model may be another one
+  prediction_current_ = false;  // rebuilt from the restored model at the next step
   hessian_current_ = false;
   return true;
 }
@@ -448,19 +453,34 @@ StepResult IncrementalMpc::step(const VehicleModel& model, const Measurement& m,
   out.command = u_prev_;
   const Vec12 zhat = observer_.extended_estimate();
   if (s_.linearisation == Linearisation::kTimeVariant) {
-    model_d_ = discretise_actuated(model, zhat.head<8>(), Ts_, lag_);
+    // Step 1, unless the kept linearisation is within relinearise_tolerance of A(x^) (eq. 5).
+    const double tol = s_.relinearise_tolerance;
+    bool relinearise = !(tol > 0.0 && linearised_ && linearised_vehicle_ == &model);
+    LpvModel lpv;
+    if (tol > 0.0) {
+      model.lpv(zhat.head<8>(), lpv);
+      relinearise = relinearise || !(Ts_ * (lpv.A - linearised_A_).cwiseAbs().maxCoeff() <= tol);  // NaN: re-linearise
+    }
+    if (relinearise) {
+      model_d_ = discretise_actuated(model, zhat.head<8>(), Ts_, lag_);
+      linearised_A_ = lpv.A;
+      linearised_vehicle_ = &model;
+      linearised_ = tol > 0.0;
+      prediction_current_ = false;
+      out.info.relinearised = true;
+    }
   } else {
     model_d_ = fixed_model_;
   }
   if (!model_d_.Ad.allFinite() || !model_d_.Bd.allFinite()) {
+    linearised_ = false;
+    prediction_current_ = false;
     out.info.status = StepStatus::kNumericalError;
     return out;
   }
-  if (s_.linearisation == Linearisation::kTimeVariant) {
-    build_prediction(model_d_);
-    prediction_current_ = false;
-  } else if (!prediction_current_) {
-    // The fixed model: F, Phi (and then E, in build_qp) once, kept until reset/restore.
+  if (!prediction_current_) {
+    // F, Phi (and then E, in build_qp) of model_d_, kept while it is: the fixed model until
+    // reset/restore, a time-variant one until the next re-linearisation.
     build_prediction(model_d_);
     prediction_current_ = true;
   }

@@ -156,6 +156,16 @@ struct MpcSettings {
   qp::ActiveSetSettings active_set = {};
   UnconvergedPolicy on_unconverged = UnconvergedPolicy::kFallbackExact;
   Linearisation linearisation = Linearisation::kTimeVariant;
+  /// With linearisation = "time-variant": re-linearise (step 1) only when the operating point has
+  /// moved. The model, F, Phi, the Hessian E and the QP solvers' factorisations are kept while
+  /// the quasi-LPV matrix at the estimate differs from the one they were built from by at most
+  ///   Ts max_ij |A(x^)_ij - A(x_lin)_ij| <= relinearise_tolerance
+  /// (dimensionless: the change of the one-step transition Ad ~ I + Ts A it would make; B and the
+  /// lag do not depend on the state). 0: every sample, the paper's controller bit for bit. The
+  /// default 1e-4 bounds the kept model's drift over the 40-sample horizon to ~4e-3 of the state,
+  /// far inside the plant mismatch the controller is tested against; on the shipped scenarios it
+  /// moves no trajectory by more than 0.12 mm and no step metric at all (docs/mpc.md).
+  double relinearise_tolerance = 1e-4;
   ActuatorModel actuator_model = ActuatorModel::kLag;
   ExtendedObserverSettings observer = {};
   /// Use the reference over the whole prediction horizon when it is known ahead (the closed
@@ -196,6 +206,7 @@ struct MpcSettings {
     v.table("active_set", s.active_set);
     v.choice("on_unconverged", s.on_unconverged, kUnconvergedNames);
     v.choice("linearisation", s.linearisation, kLinearisationNames);
+    v.number("relinearise_tolerance", s.relinearise_tolerance, Range::closed(0.0, 1.0));
     v.choice("actuator_model", s.actuator_model, kActuatorModelNames);
     v.table("observer", s.observer);
     v.boolean("preview", s.preview);
@@ -224,6 +235,9 @@ class IncrementalMpc {
     Eigen::VectorXd v_prev;
     Vec12 z_prev = Vec12::Zero();
     ActuatedModel fixed_model;
+    ActuatedModel model;      ///< the model in use (time-variant: of the last re-linearisation)
+    Mat8 linearised_A = Mat8::Zero();  ///< A(x_lin) it was built from
+    bool linearised = false;  ///< model and linearised_A are set (time-variant)
     Eigen::VectorXd lambda_prev;
     Eigen::VectorXd dU;
     Vec4 output_bias = Vec4::Zero();  ///< b of MpcSettings::output_filter_time
@@ -329,6 +343,11 @@ class IncrementalMpc {
   bool qbar_weighted_ = false;  ///< Qbar differs from the configured Q (a weight < 1 applied)
   ActuatedModel model_d_;  ///< discrete model used for this sample's prediction
   ActuatedModel fixed_model_;
+  // Linearisation::kTimeVariant: the quasi-LPV A model_d_ was discretised from, and the vehicle
+  // model it came from (relinearise_tolerance). reset() and a numerical error drop them.
+  Mat8 linearised_A_ = Mat8::Zero();
+  const VehicleModel* linearised_vehicle_ = nullptr;
+  bool linearised_ = false;
 
   // Prediction and QP buffers, sized once (nv = nu Nc).
   Eigen::MatrixXd F_;      ///< 4Np x (n + 4)
@@ -348,10 +367,10 @@ class IncrementalMpc {
   Eigen::VectorXd dU_;     ///< nv + nb
   Eigen::VectorXd lambda_prev_;  ///< for the warm start
   Eigen::MatrixXd BmG_;    ///< n x nu: Bm G
-  // Linearisation::kFixed: F, Phi and E stay those of the fixed model while the weights they
-  // were built with (copies below) are unchanged; reset(), restore(), set_input_matrix() and
-  // set_input_weight() drop them.
-  bool prediction_current_ = false;  ///< F and Phi are the fixed model's
+  // F, Phi and E stay those of model_d_ (the fixed model, or a kept linearisation) while the
+  // weights they were built with (copies below) are unchanged; a re-linearisation, reset(),
+  // restore(), set_input_matrix() and set_input_weight() drop them.
+  bool prediction_current_ = false;  ///< F and Phi are model_d_'s
   bool hessian_current_ = false;     ///< E was built from this Phi with Qbar_used_, Rv_used_
   Eigen::VectorXd Qbar_used_;
   Eigen::MatrixXd Rv_used_;

@@ -199,6 +199,7 @@ nlohmann::json experiment_to_json(const ExperimentResult& r) {
   json statuses = json::object();
   for (int s = 0; s < kStepStatusCount; ++s) statuses[to_string(static_cast<StepStatus>(s))] = r.loop.status_counts[s];
   j["step_status"] = statuses;
+  j["relinearisations"] = r.loop.relinearisations;
   json faulted = json::object();
   for (int i = 0; i < 4; ++i) faulted[kOutputNames[i]] = r.loop.sensor_fault_samples_by_output[i];
   j["sensor_faults"] = {{"samples", r.loop.sensor_fault_samples}, {"samples_by_output", faulted}};
@@ -257,6 +258,7 @@ std::string format_metrics_table(const ExperimentResult& r) {
     if (r.loop.status_counts[k] > 0) st += fmt::format(" {}={}", to_string(static_cast<StepStatus>(k)), r.loop.status_counts[k]);
   }
   s += fmt::format("  step status:{}\n", st);
+  if (r.loop.relinearisations > 0) s += fmt::format("  model re-linearised in {} steps\n", r.loop.relinearisations);
   return s;
 }
 

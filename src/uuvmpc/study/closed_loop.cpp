@@ -132,6 +132,7 @@ ClosedLoopResult run_closed_loop(Plant& plant, Controller& controller, const Ref
       }
     }
     out.status_counts[static_cast<int>(res.info.status)]++;
+    out.relinearisations += res.info.relinearised ? 1 : 0;
     solve_sum += res.info.solve_time_s;
     step_sum += wall;
     out.solve_time_max_s = std::max(out.solve_time_max_s, res.info.solve_time_s);

@@ -84,6 +84,7 @@ struct ActuationLog {
 struct ClosedLoopResult {
   std::vector<LoggedSample> samples;   ///< one per controller sample, plus the final state
   int status_counts[kStepStatusCount] = {0, 0, 0, 0, 0, 0, 0};  ///< indexed by StepStatus
+  int relinearisations = 0;                     ///< samples whose step re-linearised its model (MPC)
   int sensor_fault_samples = 0;                 ///< samples with any scripted sensor fault
   int sensor_fault_samples_by_output[4] = {0, 0, 0, 0};  ///< [xi eta zeta psi]
   std::optional<PlantFailure> plant_failure;    ///< set when the plant diverged (run cut short)
