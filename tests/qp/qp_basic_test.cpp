@@ -179,6 +179,30 @@ TEST_P(BothSolvers, RejectsInvalidDataWithoutCrashing) {
   EXPECT_EQ(solver->solve(H, f, A, b), QpStatus::kSolved);
 }
 
+// The solvers keep H's factor and the prepared rows while H and A are bit for bit the last
+// ones; a NaN or infinity in A after a valid solve with the same H is still refused, and the
+// next valid problem is solved from fresh data, not from the rejected one.
+TEST_P(BothSolvers, CachedDataNeverLetsANonFiniteConstraintMatrixThrough) {
+  auto solver = make_solver(GetParam(), 2, 2);
+  const MatrixXd H = MatrixXd::Identity(2, 2);
+  const VectorXd f = vec({-2.0, -2.0});
+  const MatrixXd A = MatrixXd::Identity(2, 2);
+  const VectorXd b = VectorXd::Ones(2);
+  ASSERT_EQ(solver->solve(H, f, A, b), QpStatus::kSolved);
+  ASSERT_EQ(solver->solve(H, f, A, b), QpStatus::kSolved);  // the cached path
+  for (double bad : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+    MatrixXd A_bad = A;
+    A_bad(1, 0) = bad;
+    EXPECT_EQ(solver->solve(H, f, A_bad, b), QpStatus::kInvalid);
+    EXPECT_EQ(solver->result().defect, QpDefect::kNonFinite);
+  }
+  MatrixXd A_new = A;
+  A_new(0, 1) = 1.0;  // x0 + x1 <= 1, x1 <= 1: the answer is (0.5, 0.5)
+  ASSERT_EQ(solver->solve(H, f, A_new, b), QpStatus::kSolved);
+  EXPECT_NEAR(solver->result().x(0), 0.5, 1e-12);
+  EXPECT_NEAR(solver->result().x(1), 0.5, 1e-12);
+}
+
 TEST_P(BothSolvers, NoConstraints) {
   auto solver = make_solver(GetParam(), 3, 0);
   const MatrixXd H = 4.0 * MatrixXd::Identity(3, 3);

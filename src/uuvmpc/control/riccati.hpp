@@ -109,11 +109,19 @@ template <int N, int M>
 void riccati_step(const Matrix<N, N>& A, const Matrix<N, M>& B, const Matrix<N, N>& Q,
                   const Matrix<M, M>& R, const Matrix<N, N>& P, Matrix<N, N>& P_next,
                   Matrix<M, N>& K) noexcept {
-  const Matrix<M, M> S = R + B.transpose() * P * B;
-  const Matrix<M, N> BtPA = B.transpose() * P * A;
+  // Coefficient-wise products (lazyProduct): at these sizes (N <= 12) Eigen would otherwise send
+  // each product to its blocked GEMM kernel, whose packing costs more than the arithmetic.
+  // P is symmetric, so B^T P = (P B)^T and B^T P A = (P B)^T A.
+  const Matrix<N, M> PB = P.lazyProduct(B);
+  const Matrix<N, N> PA = P.lazyProduct(A);
+  Matrix<M, M> S = B.transpose().lazyProduct(PB);
+  S += R;
+  const Matrix<M, N> BtPA = PB.transpose().lazyProduct(A);
   const Eigen::LLT<Matrix<M, M>> ldlt(S);
   K = ldlt.solve(BtPA);
-  const Matrix<N, N> Pn = A.transpose() * P * A - BtPA.transpose() * K + Q;
+  Matrix<N, N> Pn = A.transpose().lazyProduct(PA);
+  Pn.noalias() -= BtPA.transpose().lazyProduct(K);
+  Pn += Q;
   P_next = 0.5 * (Pn + Pn.transpose());
 }
 

@@ -78,7 +78,8 @@ QpDefect ActiveSetSolver::validate(const Eigen::Ref<const Eigen::MatrixXd>& H,
                                    const Eigen::Ref<const Eigen::MatrixXd>& A,
                                    const Eigen::Ref<const Eigen::VectorXd>& b) noexcept {
   bool refactorised = false;
-  const QpDefect defect = validate_problem_cached(H, f, A, b, n_, m_, cholesky_, H_, h_valid_, refactorised);
+  a_held_ = m_ > 0 && rows_.holds(A);  // A as prepared last: validated then
+  const QpDefect defect = validate_problem_cached(H, f, A, b, n_, m_, a_held_, cholesky_, H_, h_valid_, refactorised);
   if (defect == QpDefect::kNone && refactorised) {
     J0_.setIdentity();
     cholesky_.matrixU().solveInPlace(J0_);  // J = L^{-T} (Q = I)
@@ -197,7 +198,7 @@ QpStatus ActiveSetSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
   result_.lambda.setZero();
   // The iteration works on equilibrated rows (As, bs); u is in their units and lambda_i =
   // scale_i u_j. For ordinary rows scale = 1 exactly. Prepared once while A stays the same.
-  if (m_ > 0) rows_.prepare(A, b);
+  if (m_ > 0) rows_.prepare(A, b, a_held_);
   const bool equilibrated = m_ > 0 && rows_.equilibrated();
   const Eigen::VectorXd& scale = rows_.scale();
   const Eigen::VectorXd& bs = rows_.bs();

@@ -101,7 +101,7 @@ class ActiveSetSolver final : public QpSolver {
   /// d = J^T n_p with n_p = -a_p^T (the prepared row p).
   void compute_d(Eigen::Index p) noexcept;
   /// validate_problem, skipping the symmetry check and the factorisation when H is bit for bit
-  /// the last validated one (then cholesky_ and J0_ are reused).
+  /// the last validated one (then cholesky_ and J0_ are reused). Sets a_held_.
   QpDefect validate(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& f,
                     const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b) noexcept;
   /// Appends constraint p (d must be J^T n_p) with multiplier u_p.
@@ -124,6 +124,7 @@ class ActiveSetSolver final : public QpSolver {
   Eigen::VectorXd work_;       // n
   Eigen::VectorXd column_;     // n, scratch of the Givens column rotations
   PreparedRows rows_;          // diag(scale) A, its norms and sparse rows: the rows the iteration works on
+  bool a_held_ = false;        // this solve's A is the one rows_ was prepared from (validated then)
   Eigen::MatrixXd H_;          // n x n, the H that cholesky_ and J0_ were computed from
   Eigen::MatrixXd J0_;         // n x n, L^{-T} of that H
   bool h_valid_ = false;       // H_, cholesky_ and J0_ are those of a validated H

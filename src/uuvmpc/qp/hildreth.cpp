@@ -228,7 +228,8 @@ QpStatus HildrethSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
                                const Eigen::Ref<const Eigen::VectorXd>& b) noexcept {
   const double start = budget_start(settings_.max_time_s);
   bool refactorised = false;
-  const QpDefect defect = validate_problem_cached(H, f, A, b, n_, m_, cholesky_, H_, h_valid_, refactorised);
+  const bool a_held = m_ > 0 && rows_.holds(A);  // A as prepared last: validated then
+  const QpDefect defect = validate_problem_cached(H, f, A, b, n_, m_, a_held, cholesky_, H_, h_valid_, refactorised);
   if (refactorised) dual_current_ = false;
   if (defect != QpDefect::kNone) {
     rows_.invalidate();
@@ -249,7 +250,7 @@ QpStatus HildrethSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
   // The sweeps work on equilibrated rows (As, bs) and multipliers lambda_s = lambda / scale;
   // for ordinary rows scale = 1 exactly.
   if (m_ > 0) {
-    if (rows_.prepare(A, b)) dual_current_ = false;  // prepared once while A stays the same
+    if (rows_.prepare(A, b, a_held)) dual_current_ = false;  // prepared once while A stays the same
     result_.lambda.array() /= rows_.scale().array();
   }
   const Eigen::VectorXd& scale = rows_.scale();

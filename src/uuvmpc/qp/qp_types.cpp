@@ -64,16 +64,30 @@ QpDefect validate_problem(const Eigen::Ref<const Eigen::MatrixXd>& H,
   return QpDefect::kNone;
 }
 
+bool same_entries(const Eigen::Ref<const Eigen::MatrixXd>& X, const Eigen::MatrixXd& cache) noexcept {
+  if (X.rows() != cache.rows() || X.cols() != cache.cols()) return false;
+  const Eigen::Index rows = X.rows();
+  for (Eigen::Index j = 0; j < X.cols(); ++j) {
+    const double* x = X.col(j).data();
+    const double* c = cache.col(j).data();
+    for (Eigen::Index i = 0; i < rows; ++i) {
+      if (!(x[i] == c[i])) return false;
+    }
+  }
+  return true;
+}
+
 QpDefect validate_problem_cached(const Eigen::Ref<const Eigen::MatrixXd>& H,
                                  const Eigen::Ref<const Eigen::VectorXd>& f,
                                  const Eigen::Ref<const Eigen::MatrixXd>& A,
                                  const Eigen::Ref<const Eigen::VectorXd>& b, Eigen::Index n, Eigen::Index m,
+                                 bool a_validated,
                                  Eigen::LLT<Eigen::MatrixXd>& cholesky, Eigen::MatrixXd& h_cache, bool& h_valid,
                                  bool& refactorised) noexcept {
   refactorised = false;
   const bool sizes = H.rows() == n && H.cols() == n && f.size() == n && A.rows() == m && A.cols() == n && b.size() == m;
-  if (sizes && h_valid && h_cache.rows() == n && h_cache.cols() == n && (H.array() == h_cache.array()).all()) {
-    if (!f.allFinite() || !A.allFinite() || !b.allFinite()) return QpDefect::kNonFinite;
+  if (sizes && h_valid && same_entries(H, h_cache)) {
+    if (!f.allFinite() || !(a_validated || A.allFinite()) || !b.allFinite()) return QpDefect::kNonFinite;
     return QpDefect::kNone;
   }
   h_valid = false;
@@ -148,11 +162,10 @@ PreparedRows::PreparedRows(Eigen::Index m, Eigen::Index n)
       pair_(Eigen::VectorXi::Constant(m, -1)),
       bound_(Eigen::VectorXi::Constant(m, -1)) {}
 
-bool PreparedRows::prepare(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                           const Eigen::Ref<const Eigen::VectorXd>& b) noexcept {
+bool PreparedRows::prepare(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b,
+                           bool held) noexcept {
   const Eigen::Index m = A_.rows(), n = A_.cols();
-  const bool same = valid_ && (A.array() == A_.array()).all();
-  if (same) {
+  if (held) {
     bs_ = b.cwiseProduct(scale_);  // powers of two: bit for bit equilibrate_rows' bs
     return false;
   }

@@ -89,14 +89,21 @@ inline double feasibility_threshold(double row_norm, double b_i, double x_inf_no
   return (tolerance * row_norm) * (1.0 + x_inf_norm) + tolerance * abs_b;
 }
 
+/// True when X has the cache's size and every entry compares equal (a NaN never does). Column by
+/// column with an early exit: the solvers' caches are compared every solve.
+[[nodiscard]] bool same_entries(const Eigen::Ref<const Eigen::MatrixXd>& X, const Eigen::MatrixXd& cache) noexcept;
+
 /// validate_problem for a solver that keeps its factor between solves: when `h_valid` and H is
 /// bit for bit `h_cache` (validated before: finite, symmetric, positive definite), only the sizes
 /// and the finiteness of f, A and b are checked and `cholesky` stays; otherwise validate_problem
 /// runs, and on success H is copied to `h_cache`. Sets `refactorised` when it factorised.
+/// `a_validated`: A is bit for bit a matrix that passed before (PreparedRows::holds), so its
+/// finiteness is not checked again.
 QpDefect validate_problem_cached(const Eigen::Ref<const Eigen::MatrixXd>& H,
                                  const Eigen::Ref<const Eigen::VectorXd>& f,
                                  const Eigen::Ref<const Eigen::MatrixXd>& A,
                                  const Eigen::Ref<const Eigen::VectorXd>& b, Eigen::Index n, Eigen::Index m,
+                                 bool a_validated,
                                  Eigen::LLT<Eigen::MatrixXd>& cholesky, Eigen::MatrixXd& h_cache, bool& h_valid,
                                  bool& refactorised) noexcept;
 
@@ -133,7 +140,16 @@ class PreparedRows {
  public:
   PreparedRows(Eigen::Index m, Eigen::Index n);
   /// True when A was new (the derived data were recomputed). A must be finite and m x n.
-  bool prepare(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b) noexcept;
+  /// `held`: holds(A), when the caller has just asked.
+  bool prepare(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b,
+               bool held) noexcept;
+  bool prepare(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b) noexcept {
+    return prepare(A, b, holds(A));
+  }
+  /// A is bit for bit the matrix prepared last (which was finite and m x n).
+  [[nodiscard]] bool holds(const Eigen::Ref<const Eigen::MatrixXd>& A) const noexcept {
+    return valid_ && same_entries(A, A_);
+  }
   /// Forget A (e.g. after a rejected problem).
   void invalidate() noexcept { valid_ = false; }
   [[nodiscard]] const Eigen::MatrixXd& As() const noexcept { return As_; }
