@@ -7,13 +7,13 @@
 #include <filesystem>
 #include <cstdio>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "support/cli.hpp"
+#include "support/csv_columns.hpp"
 #include "support/test_paths.hpp"
 
 namespace {
@@ -123,29 +123,12 @@ struct CsvStepStats {
 };
 
 CsvStepStats csv_step_stats(const std::filesystem::path& csv_path, const std::string& output) {
-  std::ifstream csv(csv_path);
-  std::string header, line;
-  std::getline(csv, header);
-  std::vector<std::string> names;
-  {
-    std::stringstream h(header);
-    for (std::string c; std::getline(h, c, ',');) names.push_back(c);
-  }
-  const auto col = [&](const std::string& n) {
-    return static_cast<std::size_t>(std::find(names.begin(), names.end(), n) - names.begin());
-  };
-  const std::size_t it = col("t"), iy = col(output), ir = col("ref_" + output);
-  EXPECT_LT(iy, names.size()) << output;
-  EXPECT_LT(ir, names.size()) << output;
-  std::vector<double> t, y, r;
-  while (std::getline(csv, line)) {
-    std::vector<double> v;
-    std::stringstream l(line);
-    for (std::string c; std::getline(l, c, ',');) v.push_back(std::stod(c));
-    t.push_back(v.at(it));
-    y.push_back(v.at(iy));
-    r.push_back(v.at(ir));
-  }
+  const auto columns = uuvmpc::test::read_csv_columns(csv_path.string());
+  EXPECT_TRUE(columns.count(output) == 1 && columns.count("ref_" + output) == 1 && columns.count("t") == 1) << output;
+  if (columns.count(output) == 0 || columns.count("ref_" + output) == 0 || columns.count("t") == 0) return {};
+  const std::vector<double>& t = columns.at("t");
+  const std::vector<double>& y = columns.at(output);
+  const std::vector<double>& r = columns.at("ref_" + output);
   CsvStepStats st;
   if (y.empty()) return st;
   const double step = r.back() - y.front();
@@ -217,13 +200,12 @@ TEST(PlantCli, TrajectoryHasRollAndPitchColumns) {
                        " --controller pid --no-plots --out " + (dir / "out").string());
   ASSERT_EQ(r.status, 0) << r.out;
   std::ifstream csv(dir / "out" / "trajectory.csv");
-  std::string header, line;
+  std::string header;
   std::getline(csv, header);
   EXPECT_EQ(header,
             "t,u,v,w,r,xi,eta,zeta,psi,Tx,Ty,Tz,Mz,ref_xi,ref_eta,ref_zeta,ref_psi,sensor_fault,p,q,phi,theta");
   double max_theta = 0.0;
-  while (std::getline(csv, line)) {
-    const double theta = std::stod(line.substr(line.find_last_of(',') + 1));
+  for (double theta : uuvmpc::test::read_csv_columns((dir / "out" / "trajectory.csv").string()).at("theta")) {
     max_theta = std::max(max_theta, std::abs(theta));
   }
   EXPECT_GT(max_theta, 1e-5);

@@ -14,11 +14,11 @@
 #include <cmath>
 #include <filesystem>
 #include <numbers>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "support/cli.hpp"
+#include "support/csv_columns.hpp"
 #include "support/temp_files.hpp"
 #include "support/test_names.hpp"
 #include "support/test_paths.hpp"
@@ -41,25 +41,11 @@ struct Series {
 };
 
 Series read_trajectory(const std::string& path) {
-  std::istringstream in(test::read_file(path));
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> head;
-  {
-    std::stringstream h(line);
-    for (std::string c; std::getline(h, c, ',');) head.push_back(c);
-  }
-  auto col = [&](const std::string& n) { return static_cast<int>(std::find(head.begin(), head.end(), n) - head.begin()); };
-  const std::array<int, 4> idx{col("xi"), col("eta"), col("zeta"), col("psi")};
-  const int it = col("t");
+  const auto columns = test::read_csv_columns(path);
   Series s;
-  while (std::getline(in, line)) {
-    std::vector<double> v;
-    std::stringstream r(line);
-    for (std::string c; std::getline(r, c, ',');) v.push_back(std::stod(c));
-    s.t.push_back(v.at(it));
-    for (int i = 0; i < 4; ++i) s.y[i].push_back(v.at(idx[i]));
-  }
+  s.t = columns.at("t");
+  const std::array<const char*, 4> names{"xi", "eta", "zeta", "psi"};
+  for (int i = 0; i < 4; ++i) s.y[i] = columns.at(names[i]);
   return s;
 }
 

@@ -9,13 +9,13 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "support/cli.hpp"
+#include "support/csv_columns.hpp"
 #include "support/temp_files.hpp"
 #include "support/test_names.hpp"
 #include "support/test_paths.hpp"
@@ -28,28 +28,7 @@
 namespace uuvmpc {
 namespace {
 
-/// trajectory.csv as columns by header name (parsed here, not by the library).
-std::map<std::string, std::vector<double>> read_csv_columns(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> names;
-  {
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) names.push_back(cell);
-  }
-  std::map<std::string, std::vector<double>> cols;
-  while (std::getline(in, line)) {
-    std::stringstream ss(line);
-    std::string cell;
-    std::size_t i = 0;
-    while (std::getline(ss, cell, ',')) cols[names.at(i++)].push_back(std::stod(cell));
-    EXPECT_EQ(i, names.size()) << line;
-  }
-  for (const std::string& n : names) cols[n];  // every header column exists
-  return cols;
-}
+using test::read_csv_columns;  // trajectory.csv by header name, parsed by the tests, not the library
 
 std::string write_trajectory(const ExperimentResult& r) {
   const auto dir = std::filesystem::path(test::write_temp("x", "")).parent_path();
