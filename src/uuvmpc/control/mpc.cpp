@@ -56,6 +56,7 @@ IncrementalMpc::IncrementalMpc(const VehicleModel& model, double Ts, const MpcSe
   priority_ratio_ = sp.ramp_time > 0.0 ? std::pow(sp.weight_factor, Ts_ / sp.ramp_time) : 0.0;
   G_ = InputMatrix::Zero(kNy, nu);
   if (nu == kNu) G_.setIdentity();
+  g_row_max_ = G_.cwiseAbs().rowwise().maxCoeff();
   identity_input_ = nu == kNu;
   Rv_ = Eigen::MatrixXd::Zero(nu, nu);
   const double inf = std::numeric_limits<double>::infinity();
@@ -101,6 +102,7 @@ IncrementalMpc::IncrementalMpc(const VehicleModel& model, double Ts, const MpcSe
 
 void IncrementalMpc::set_input_matrix(const InputMatrix& G) noexcept {
   G_ = G;
+  g_row_max_ = G_.cwiseAbs().rowwise().maxCoeff();  // changes only with the thrusters' health
   identity_input_ = false;
   prediction_current_ = false;
   hessian_current_ = false;
@@ -204,7 +206,7 @@ void IncrementalMpc::update_priority(const Eigen::VectorXd& v, const Vec4& u, co
     const double dir = u[i] > 0.0 ? 1.0 : (u[i] < 0.0 ? -1.0 : 0.0);
     bool at_limit = false;
     if (dir != 0.0) {
-      const double gmax = G_.row(i).cwiseAbs().maxCoeff();
+      const double gmax = g_row_max_[i];
       int contributing = 0;
       bool all = true;
       for (int j = 0; j < nu_ && gmax > 0.0; ++j) {

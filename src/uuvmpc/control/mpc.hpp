@@ -324,6 +324,7 @@ class IncrementalMpc {
   qp::ActiveSetSolver active_set_;
 
   InputMatrix G_;
+  Vec4 g_row_max_ = Vec4::Ones();  ///< max_j |G(i, j)| per DOF (SaturationPriority's at-limit test)
   bool identity_input_ = false;  ///< G = I (nu = 4): Ba G = Ba, skipped
   Eigen::MatrixXd Rv_;     ///< nu x nu
   Eigen::VectorXd v_min_, v_max_, dv_max_;  ///< nu
