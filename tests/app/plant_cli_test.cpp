@@ -124,8 +124,9 @@ struct CsvStepStats {
 
 CsvStepStats csv_step_stats(const std::filesystem::path& csv_path, const std::string& output) {
   const auto columns = uuvmpc::test::read_csv_columns(csv_path.string());
-  EXPECT_TRUE(columns.count(output) == 1 && columns.count("ref_" + output) == 1 && columns.count("t") == 1) << output;
-  if (columns.count(output) == 0 || columns.count("ref_" + output) == 0 || columns.count("t") == 0) return {};
+  const bool present = columns.count("t") == 1 && columns.count(output) == 1 && columns.count("ref_" + output) == 1;
+  EXPECT_TRUE(present) << output;
+  if (!present) return {};
   const std::vector<double>& t = columns.at("t");
   const std::vector<double>& y = columns.at(output);
   const std::vector<double>& r = columns.at("ref_" + output);

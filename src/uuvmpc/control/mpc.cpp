@@ -456,15 +456,13 @@ StepResult IncrementalMpc::step(const VehicleModel& model, const Measurement& m,
   const Vec12 zhat = observer_.extended_estimate();
   if (s_.linearisation == Linearisation::kTimeVariant) {
     // Step 1, unless the kept linearisation is within relinearise_tolerance of A(x^) (eq. 5).
-    const double tol = s_.relinearise_tolerance;
-    bool relinearise = !(tol > 0.0 && linearised_ && linearised_vehicle_ == &model);
     LpvModel lpv;
-    if (tol > 0.0) {
-      model.lpv(zhat.head<8>(), lpv);
-      relinearise = relinearise || !(Ts_ * (lpv.A - linearised_A_).cwiseAbs().maxCoeff() <= tol);  // NaN: re-linearise
-    }
-    if (relinearise) {
-      model_d_ = discretise_actuated(model, zhat.head<8>(), Ts_, lag_);
+    model.lpv(zhat.head<8>(), lpv);
+    const double tol = s_.relinearise_tolerance;
+    const bool keep = tol > 0.0 && linearised_ && linearised_vehicle_ == &model &&
+                      Ts_ * (lpv.A - linearised_A_).cwiseAbs().maxCoeff() <= tol;  // NaN: re-linearise
+    if (!keep) {
+      model_d_ = discretise_actuated(model, lpv, Ts_, lag_);
       linearised_A_ = lpv.A;
       linearised_vehicle_ = &model;
       linearised_ = tol > 0.0;

@@ -8,6 +8,10 @@ namespace uuvmpc {
 DiscreteModel discretise_vehicle(const VehicleModel& model, const Vec8& x, double Ts) noexcept {
   LpvModel lpv;
   model.lpv(x, lpv);
+  return discretise_vehicle(model, lpv, Ts);
+}
+
+DiscreteModel discretise_vehicle(const VehicleModel& model, const LpvModel& lpv, double Ts) noexcept {
   DiscreteModel out;
   discretise_zoh<8, 4>(lpv.A, lpv.B, Ts, out.Ad, out.Bd);
   out.dd.noalias() = out.Bd * model.restoring_forces();
@@ -25,10 +29,14 @@ ActuatedModel actuated_without_lag(const DiscreteModel& m) noexcept {
 }
 
 ActuatedModel discretise_actuated(const VehicleModel& model, const Vec8& x, double Ts, bool lag) noexcept {
-  const double tau = model.vehicle().thrusters.time_constant;
-  if (!lag || !(tau > 0.0)) return actuated_without_lag(discretise_vehicle(model, x, Ts));
   LpvModel lpv;
   model.lpv(x, lpv);
+  return discretise_actuated(model, lpv, Ts, lag);
+}
+
+ActuatedModel discretise_actuated(const VehicleModel& model, const LpvModel& lpv, double Ts, bool lag) noexcept {
+  const double tau = model.vehicle().thrusters.time_constant;
+  if (!lag || !(tau > 0.0)) return actuated_without_lag(discretise_vehicle(model, lpv, Ts));
   Mat12 Ac = Mat12::Zero();
   Ac.topLeftCorner<8, 8>() = lpv.A;
   Ac.topRightCorner<8, 4>() = lpv.B;

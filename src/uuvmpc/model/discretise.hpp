@@ -18,6 +18,8 @@ struct DiscreteModel {
 /// d = B g (net buoyancy through the inverse mass matrix) is constant, so its ZOH is Bd g.
 /// No allocation; the model every controller predicts with.
 DiscreteModel discretise_vehicle(const VehicleModel& model, const Vec8& x, double Ts) noexcept;
+/// The same from the quasi-LPV matrices already taken at x (model.lpv(x, lpv)).
+DiscreteModel discretise_vehicle(const VehicleModel& model, const LpvModel& lpv, double Ts) noexcept;
 
 /// Sizes of the model with the thrusters' lag: z = [x (8); T (4)], T the delivered thrust.
 using Vec12 = Eigen::Matrix<double, 12, 1>;
@@ -53,5 +55,7 @@ ActuatedModel actuated_without_lag(const DiscreteModel& m) noexcept;
 /// The vehicle's model at state x with the thrusters' lag when `lag` and the vehicle's
 /// time constant > 0 (see ActuatedModel). No allocation.
 ActuatedModel discretise_actuated(const VehicleModel& model, const Vec8& x, double Ts, bool lag) noexcept;
+/// The same from the quasi-LPV matrices already taken at x (model.lpv(x, lpv)).
+ActuatedModel discretise_actuated(const VehicleModel& model, const LpvModel& lpv, double Ts, bool lag) noexcept;
 
 }  // namespace uuvmpc

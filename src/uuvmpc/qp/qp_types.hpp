@@ -139,13 +139,10 @@ void equilibrate_rows(const Eigen::Ref<const Eigen::MatrixXd>& A,
 class PreparedRows {
  public:
   PreparedRows(Eigen::Index m, Eigen::Index n);
-  /// True when A was new (the derived data were recomputed). A must be finite and m x n.
-  /// `held`: holds(A), when the caller has just asked.
+  /// True when A was new (the derived data were recomputed). A must be finite and m x n;
+  /// `held` must be holds(A) (the solvers ask once per solve, before validating).
   bool prepare(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b,
                bool held) noexcept;
-  bool prepare(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b) noexcept {
-    return prepare(A, b, holds(A));
-  }
   /// A is bit for bit the matrix prepared last (which was finite and m x n).
   [[nodiscard]] bool holds(const Eigen::Ref<const Eigen::MatrixXd>& A) const noexcept {
     return valid_ && same_entries(A, A_);
