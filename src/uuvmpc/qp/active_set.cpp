@@ -15,12 +15,36 @@ namespace {
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 /// Replaces columns (i, j) of M by (c M_i + s M_j, -s M_i + c M_j): M <- M G^T for the plane
-/// rotation G that acts on coordinates (i, j). `scratch` must have M's row count.
-void rotate_columns(Eigen::MatrixXd& M, Eigen::Index i, Eigen::Index j, double c, double s,
-                    Eigen::VectorXd& scratch) noexcept {
-  scratch = M.col(i);
-  M.col(i) = c * scratch + s * M.col(j);
-  M.col(j) = c * M.col(j) - s * scratch;
+/// rotation G that acts on coordinates (i, j).
+void rotate_columns(Eigen::MatrixXd& M, Eigen::Index i, Eigen::Index j, double c, double s) noexcept {
+  double* mi = M.col(i).data();
+  double* mj = M.col(j).data();
+  const Eigen::Index rows = M.rows();
+  for (Eigen::Index k = 0; k < rows; ++k) {  // one pass over both columns
+    const double a = mi[k];
+    const double b = mj[k];
+    mi[k] = c * a + s * b;
+    mj[k] = c * b - s * a;
+  }
+}
+
+/// X = L^{-1} for the lower triangular Cholesky factor L (only L's lower triangle is read), by
+/// forward substitution on each column of X, which is zero above its diagonal: n^3/6
+/// multiply-adds in all rather than the n^3/2 of a triangular solve against a full identity.
+void lower_inverse(const Eigen::MatrixXd& L, Eigen::MatrixXd& X) noexcept {
+  const Eigen::Index n = L.rows();
+  X.setZero();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double* x = X.col(j).data();  // column-oriented: L is read down its columns
+    x[j] = 1.0;
+    for (Eigen::Index k = j; k < n; ++k) {
+      const double xk = x[k] / L(k, k);
+      x[k] = xk;
+      if (xk == 0.0) continue;
+      const double* l = L.col(k).data();
+      for (Eigen::Index i = k + 1; i < n; ++i) x[i] -= xk * l[i];
+    }
+  }
 }
 
 }  // namespace
@@ -37,7 +61,8 @@ ActiveSetSolver::ActiveSetSolver(Eigen::Index num_variables, Eigen::Index num_co
       r_(Eigen::VectorXd::Zero(num_variables)),
       u_(Eigen::VectorXd::Zero(num_variables)),
       work_(Eigen::VectorXd::Zero(num_variables)),
-      column_(Eigen::VectorXd::Zero(num_variables)),
+      v_(Eigen::VectorXd::Zero(num_variables)),
+      w_(Eigen::VectorXd::Zero(num_variables)),
       rows_(num_constraints, num_variables),
       H_(Eigen::MatrixXd::Zero(num_variables, num_variables)),
       J0_(Eigen::MatrixXd::Zero(num_variables, num_variables)),
@@ -81,8 +106,8 @@ QpDefect ActiveSetSolver::validate(const Eigen::Ref<const Eigen::MatrixXd>& H,
   a_held_ = m_ > 0 && rows_.holds(A);  // A as prepared last: validated then
   const QpDefect defect = validate_problem_cached(H, f, A, b, n_, m_, a_held_, cholesky_, H_, h_valid_, refactorised);
   if (defect == QpDefect::kNone && refactorised) {
-    J0_.setIdentity();
-    cholesky_.matrixU().solveInPlace(J0_);  // J = L^{-T} (Q = I)
+    lower_inverse(cholesky_.matrixLLT(), J0_);
+    J0_.transposeInPlace();  // J0 = L^{-T}: each solve starts from J = J0 (square: no allocation)
   }
   return defect;
 }
@@ -94,19 +119,37 @@ bool ActiveSetSolver::dependent_on_working_set() const noexcept {
 
 void ActiveSetSolver::add_constraint(Eigen::Index p, double u_p) noexcept {
   const Eigen::Index q = active_count_;
-  // Rotate d2 onto its first entry; J follows so that J^T n_p stays equal to d.
-  for (Eigen::Index j = n_ - 1; j > q; --j) {
-    const double lower = d_(j);
-    if (lower == 0.0) continue;
-    const double upper = d_(j - 1);
-    // sqrt rather than std::hypot (much slower); entries are far from overflow at QP scales.
-    const double h = std::sqrt(upper * upper + lower * lower);
-    const double c = upper / h;
-    const double s = lower / h;
-    d_(j - 1) = h;
-    d_(j) = 0.0;
-    rotate_columns(J_, j - 1, j, c, s, column_);
+  // One Householder reflection G = I - beta v v^T maps d2 onto a multiple of e1; J2 <- J2 G keeps
+  // J^T n_p = d (Golub & Van Loan, Matrix Computations, section 5.1.2). It costs 4 n (n - q) multiply-adds as a matrix-vector product and a rank-one
+  // update, against 6 n (n - q) for the n - q - 1 plane rotations it replaces, whose chain of
+  // square roots (each depending on the last) was as slow as the rotations themselves.
+  const Eigen::Index k = n_ - q;  // length of d2
+  if (k > 1) {
+    const double d0 = d_(q);
+    const double sigma = d_.segment(q + 1, k - 1).squaredNorm();
+    if (sigma > 0.0) {
+      const double mu = std::sqrt(d0 * d0 + sigma);
+      // The reflection onto -sign(d0) ||d2|| e1 (v0 = d0 + sign(d0) mu, no cancellation): close
+      // to a sign flip of the first column when d2 is close to d0 e1, so J2 stays close to what
+      // it was. (The reflection straight onto +||d2|| e1 turns J2 by O(1) in that case, along a
+      // direction fixed by the tiny entries of d2, and lost exactness on near-dependent rows.)
+      const double v0 = d0 >= 0.0 ? d0 + mu : d0 - mu;
+      const double beta = 2.0 * v0 * v0 / (sigma + v0 * v0);
+      auto v = v_.head(k);
+      v(0) = 1.0;
+      v.tail(k - 1) = d_.segment(q + 1, k - 1) / v0;
+      w_.noalias() = J_.rightCols(k) * v;
+      w_ *= beta;
+      J_.rightCols(k).noalias() -= w_ * v.transpose();
+      d_(q) = d0 >= 0.0 ? -mu : mu;
+      d_.segment(q + 1, k - 1).setZero();
+      if (d_(q) < 0.0) {  // R's new diagonal entry positive, as with plane rotations
+        J_.col(q) = -J_.col(q);
+        d_(q) = mu;
+      }
+    }
   }
+  // (d2 = d0 e1 already: nothing to reflect, R gets d0 as it is, as with the rotations.)
   R_.col(q).head(q + 1) = d_.head(q + 1);
   active_(q) = static_cast<int>(p);
   u_(q) = u_p;
@@ -129,8 +172,9 @@ void ActiveSetSolver::drop_constraint(Eigen::Index k) noexcept {
     const double upper = R_(j, j);
     // sqrt rather than std::hypot (much slower); entries are far from overflow at QP scales.
     const double h = std::sqrt(upper * upper + lower * lower);
-    const double c = upper / h;
-    const double s = lower / h;
+    const double inv_h = 1.0 / h;  // one division per rotation
+    const double c = upper * inv_h;
+    const double s = lower * inv_h;
     for (Eigen::Index col = j; col + 1 < q; ++col) {
       const double top = R_(j, col);
       const double bottom = R_(j + 1, col);
@@ -138,7 +182,7 @@ void ActiveSetSolver::drop_constraint(Eigen::Index k) noexcept {
       R_(j + 1, col) = c * bottom - s * top;
     }
     R_(j + 1, j) = 0.0;
-    rotate_columns(J_, j, j + 1, c, s, column_);
+    rotate_columns(J_, j, j + 1, c, s);
   }
   R_.col(q - 1).head(q).setZero();
   u_(q - 1) = 0.0;
@@ -209,7 +253,7 @@ QpStatus ActiveSetSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
     for (Eigen::Index j = 0; j < active_count_; ++j) {
       result_.lambda(active_(j)) = std::max(0.0, u_(j)) * scale(active_(j));
     }
-    return finish(status, iterations, H, f, A, b);
+    return finish(status, iterations, H, f, A, b, &rows_);
   };
 
   // 0^T x <= b_i < 0 cannot hold for any x.
@@ -244,18 +288,27 @@ QpStatus ActiveSetSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
     const double x_inf = x.lpNorm<Eigen::Infinity>();
     Eigen::Index p = -1;
     double worst = 0.0;
-    if (m_ > 0) rows_.rows_times(x, Ax_);  // the nonzeros only, when As is sparse
-    for (Eigen::Index i = 0; i < m_; ++i) {
-      if (in_working_set_(i) != 0 || norms(i) == 0.0) continue;
-      const double violation = Ax_(i) - bs(i);
-      if (violation > feasibility_threshold(norms(i), bs(i), x_inf,
-                                            settings_.primal_tolerance)) {
+    // A two-sided constraint (a row and its negative) is one product a x for both sides. Ties
+    // go to the lower row index, as a scan of the rows in order would have it.
+    const auto consider = [&](Eigen::Index i, double a_x) noexcept {
+      const double violation = a_x - bs(i);
+      if (!(violation > 0.0)) return;  // the threshold is >= 0: most rows end here
+      if (in_working_set_(i) != 0 || norms(i) == 0.0) return;
+      if (violation > feasibility_threshold(norms(i), bs(i), x_inf, settings_.primal_tolerance)) {
         const double score = violation / norms(i);
-        if (score > worst) {
+        if (score > worst || (score == worst && i < p)) {
           worst = score;
           p = i;
         }
       }
+    };
+    if (m_ > 0) rows_.distinct_rows_times(x, Ax_);  // the nonzeros only, when As is sparse
+    for (Eigen::Index c = 0; c < rows_.distinct_count(); ++c) {
+      const Eigen::Index i = rows_.distinct_row(c);
+      const double a_x = Ax_(i);
+      consider(i, a_x);
+      const int k = rows_.partner(c);
+      if (k >= 0) consider(k, -a_x);  // exactly the partner row's product (rounding is symmetric)
     }
     if (p < 0) {
       // x accumulated by steps loses the digits of tiny b_i of an equilibrated row (x = x0 + t z

@@ -19,11 +19,11 @@
 //      partial step t1 = min_{j in W, r_j > 0} u_j / r_j   (a multiplier reaches zero)
 //      t = min(t1, t2). If both are infinite the QP is infeasible (no step can reduce the
 //      violation of p while keeping u >= 0) -> kInfeasible. Otherwise x += t z, u += t(-r, 1);
-//      if t == t2 add p to W (Givens rotations zero d2 below its first entry, R grows by the
-//      column d1, d2(0)); else drop the constraint attaining t1 (R loses a column, Givens
+//      if t == t2 add p to W (a Householder reflection maps d2 onto ||d2|| e1, R grows by
+//      the column d1, ||d2||); else drop the constraint attaining t1 (R loses a column, Givens
 //      rotations restore its triangular form) and repeat step 2 with the same p.
-// J and R are updated by plane rotations only: the method never re-factorises and never
-// forms H^{-1} explicitly; each add or drop costs O(n^2).
+// J and R are updated by orthogonal transformations only: the method never re-factorises and
+// never forms H^{-1} explicitly; each add or drop costs O(n^2).
 //
 // Tolerances (ActiveSetSettings): a constraint is violated when a_i x - b_i exceeds
 // feasibility_threshold(||a_i||, b_i, ||x||_inf, primal_tolerance); n_p counts as dependent on
@@ -122,7 +122,8 @@ class ActiveSetSolver final : public QpSolver {
   Eigen::VectorXd r_;          // n
   Eigen::VectorXd u_;          // n, multipliers of the working set, in working-set order
   Eigen::VectorXd work_;       // n
-  Eigen::VectorXd column_;     // n, scratch of the Givens column rotations
+  Eigen::VectorXd v_;          // n, Householder vector of add_constraint
+  Eigen::VectorXd w_;          // n, J2 v
   PreparedRows rows_;          // diag(scale) A, its norms and sparse rows: the rows the iteration works on
   bool a_held_ = false;        // this solve's A is the one rows_ was prepared from (validated then)
   Eigen::MatrixXd H_;          // n x n, the H that cholesky_ and J0_ were computed from

@@ -39,6 +39,7 @@ HildrethSolver::HildrethSolver(Eigen::Index num_variables, Eigen::Index num_cons
       lower_(Eigen::VectorXi::Constant(num_constraints, -1)),
       mu_(Eigen::VectorXd::Zero(num_constraints)),
       ghat_(Eigen::VectorXd::Zero(num_constraints)),
+      span_(Eigen::VectorXd::Zero(num_constraints)),
       warm_lambda_(Eigen::VectorXd::Zero(num_constraints)),
       Hx_(Eigen::VectorXd::Zero(num_variables)) {
   verify_tolerance_ = std::max(1e-6, 10.0 * settings_.primal_tolerance);
@@ -173,6 +174,7 @@ int HildrethSolver::sweep_pairs(const Eigen::Ref<const Eigen::MatrixXd>& H,
   for (Eigen::Index c = 0; c < u; ++c) {
     const int lo = lower_(c);
     mu_(c) = lambda(upper_(c)) - (lo >= 0 ? lambda(lo) : 0.0);
+    span_(c) = lo >= 0 ? bs(upper_(c)) + bs(lo) : 0.0;
   }
   // Fresh g of the upper rows, d + P lambda restricted to them = d_upper + Pu mu, and x = x0 - V mu.
   const auto V = V_.leftCols(u);
@@ -196,8 +198,7 @@ int HildrethSolver::sweep_pairs(const Eigen::Ref<const Eigen::MatrixXd>& H,
       // the maximum is 0 clipped into [-off / p, (span - off) / p] (one side active or none).
       const double off = ghat_(c) - p * mu_(c);
       double updated = std::max(0.0, -off / p);
-      const int lo = lower_(c);
-      if (lo >= 0) updated = std::min(updated, (bs(upper_(c)) + bs(lo) - off) / p);
+      if (lower_(c) >= 0) updated = std::min(updated, (span_(c) - off) / p);
       const double delta = updated - mu_(c);
       if (delta != 0.0) {
         mu_(c) = updated;
@@ -263,7 +264,7 @@ QpStatus HildrethSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
   x0_ = -x0_;
   result_.x = x0_;
   if (m_ == 0) {
-    return finish(QpStatus::kSolved, 0, H, f, A, b);
+    return finish(QpStatus::kSolved, 0, H, f, A, b, &rows_);
   }
   rows_.rows_times(x0_, d_);
   d_ = bs - d_;  // d = b - A x0 = slack of x0
@@ -278,7 +279,7 @@ QpStatus HildrethSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
   }
   if (zero_row_infeasible) {
     result_.lambda.setZero();
-    return finish(QpStatus::kInfeasible, 0, H, f, A, b);
+    return finish(QpStatus::kInfeasible, 0, H, f, A, b, &rows_);
   }
 
   const double x0_inf = x0_.lpNorm<Eigen::Infinity>();
@@ -289,7 +290,7 @@ QpStatus HildrethSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
   }
   if (x0_feasible) {
     result_.lambda.setZero();
-    return finish(QpStatus::kSolved, 0, H, f, A, b);
+    return finish(QpStatus::kSolved, 0, H, f, A, b, &rows_);
   }
 
   // 2. Dual data (kept while H and A stay the same).
@@ -315,7 +316,7 @@ QpStatus HildrethSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
     refresh_dual_gradient();
     if (kkt_rule && kkt_satisfied(H, f, bs)) {  // a warm start may already be optimal
       result_.lambda.array() *= scale.array();
-      return finish(equilibrated_rows_feasible(A, b) ? QpStatus::kSolved : QpStatus::kMaxIterations, 0, H, f, A, b);
+      return finish(equilibrated_rows_feasible(A, b) ? QpStatus::kSolved : QpStatus::kMaxIterations, 0, H, f, A, b, &rows_);
     }
   }
 
@@ -359,7 +360,7 @@ QpStatus HildrethSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
   // made of, sum_j |a_ij x_j| + |b_i| (scale-safe: each term is formed separately).
   if (converged && !equilibrated_rows_feasible(A, b)) converged = false;
   const QpStatus status = converged ? QpStatus::kSolved : timed_out ? QpStatus::kTimeLimit : QpStatus::kMaxIterations;
-  return finish(status, sweep, H, f, A, b);
+  return finish(status, sweep, H, f, A, b, &rows_);
 }
 
 }  // namespace uuvmpc::qp

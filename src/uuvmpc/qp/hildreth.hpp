@@ -152,6 +152,7 @@ class HildrethSolver final : public QpSolver {
   bool expanded_ = false;                 // P_ and Hinv_At_ are those of the present dual data
   Eigen::VectorXi upper_, lower_;         // u: distinct row c's own row, its negated partner (-1: none)
   Eigen::VectorXd mu_, ghat_;             // u: lambda_upper - lambda_lower; g of the upper row
+  Eigen::VectorXd span_;                  // u: b_upper + b_lower of each pair (0 without a partner)
   bool h_valid_ = false;                  // H_ and cholesky_ are those of a validated H
   bool dual_current_ = false;             // Hinv_At_ and P_ are those of H_ and the prepared A
   Eigen::VectorXd warm_lambda_;           // m, pending warm start

@@ -43,14 +43,19 @@ QpStatus QpSolver::finish(QpStatus status, int iterations,
                           const Eigen::Ref<const Eigen::MatrixXd>& H,
                           const Eigen::Ref<const Eigen::VectorXd>& f,
                           const Eigen::Ref<const Eigen::MatrixXd>& A,
-                          const Eigen::Ref<const Eigen::VectorXd>& b) noexcept {
+                          const Eigen::Ref<const Eigen::VectorXd>& b, const PreparedRows* rows) noexcept {
   const Eigen::VectorXd& x = result_.x;
   const Eigen::VectorXd& lambda = result_.lambda;
+  const bool rows_are_a = rows != nullptr && m_ > 0 && !rows->equilibrated();
   Hx_.noalias() = H * x;
   result_.objective = 0.5 * x.dot(Hx_) + f.dot(x);
 
   gradient_ = Hx_ + f;
-  gradient_.noalias() += A.transpose() * lambda;
+  if (rows_are_a) {
+    rows->add_transpose_times(lambda, gradient_);
+  } else {
+    gradient_.noalias() += A.transpose() * lambda;
+  }
   result_.kkt_residual = gradient_.lpNorm<Eigen::Infinity>();
 
   double violation = 0.0;
@@ -60,7 +65,11 @@ QpStatus QpSolver::finish(QpStatus status, int iterations,
   bool feasible = true;
   bool residuals_finite = true;
   if (m_ > 0) {
-    residual_.noalias() = A * x;
+    if (rows_are_a) {
+      rows->rows_times(x, residual_);
+    } else {
+      residual_.noalias() = A * x;
+    }
     residual_ -= b;
     const double x_inf = x.lpNorm<Eigen::Infinity>();
     for (Eigen::Index i = 0; i < m_; ++i) {

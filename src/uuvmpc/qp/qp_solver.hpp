@@ -57,10 +57,12 @@ class QpSolver {
   /// result_.x and result_.lambda, sets status and iterations, and returns the status.
   /// A kSolved is verified first (see qp_types.hpp): a non-finite answer becomes kInvalid /
   /// kNumericalFailure, a violation beyond verify_tolerance_ becomes kMaxIterations.
+  /// `rows`, when given, must be prepared from this A: if it is not equilibrated (As is A bit for
+  /// bit) A x and A^T lambda are formed from its nonzeros (and pairs) instead of the dense A.
   QpStatus finish(QpStatus status, int iterations, const Eigen::Ref<const Eigen::MatrixXd>& H,
                   const Eigen::Ref<const Eigen::VectorXd>& f,
                   const Eigen::Ref<const Eigen::MatrixXd>& A,
-                  const Eigen::Ref<const Eigen::VectorXd>& b) noexcept;
+                  const Eigen::Ref<const Eigen::VectorXd>& b, const PreparedRows* rows = nullptr) noexcept;
 
   Eigen::Index n_;
   Eigen::Index m_;

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace uuvmpc::qp {
 
@@ -34,16 +35,16 @@ const char* to_string(QpDefect defect) noexcept {
   return "none";
 }
 
-QpDefect validate_problem(const Eigen::Ref<const Eigen::MatrixXd>& H,
-                          const Eigen::Ref<const Eigen::VectorXd>& f,
-                          const Eigen::Ref<const Eigen::MatrixXd>& A,
-                          const Eigen::Ref<const Eigen::VectorXd>& b, Eigen::Index n, Eigen::Index m,
-                          Eigen::LLT<Eigen::MatrixXd>& cholesky) noexcept {
+namespace {
+/// validate_problem; `check_a` false skips A's finiteness (A passed before, bit for bit).
+QpDefect validate_checked(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& f,
+                          const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b,
+                          Eigen::Index n, Eigen::Index m, bool check_a, Eigen::LLT<Eigen::MatrixXd>& cholesky) noexcept {
   if (H.rows() != n || H.cols() != n || f.size() != n || A.rows() != m || A.cols() != n ||
       b.size() != m) {
     return QpDefect::kSizeMismatch;
   }
-  if (!H.allFinite() || !f.allFinite() || !A.allFinite() || !b.allFinite()) {
+  if (!H.allFinite() || !f.allFinite() || (check_a && !A.allFinite()) || !b.allFinite()) {
     return QpDefect::kNonFinite;
   }
   const double h_max = H.cwiseAbs().maxCoeff();
@@ -63,10 +64,26 @@ QpDefect validate_problem(const Eigen::Ref<const Eigen::MatrixXd>& H,
   }
   return QpDefect::kNone;
 }
+}  // namespace
+
+QpDefect validate_problem(const Eigen::Ref<const Eigen::MatrixXd>& H,
+                          const Eigen::Ref<const Eigen::VectorXd>& f,
+                          const Eigen::Ref<const Eigen::MatrixXd>& A,
+                          const Eigen::Ref<const Eigen::VectorXd>& b, Eigen::Index n, Eigen::Index m,
+                          Eigen::LLT<Eigen::MatrixXd>& cholesky) noexcept {
+  return validate_checked(H, f, A, b, n, m, true, cholesky);
+}
 
 bool same_entries(const Eigen::Ref<const Eigen::MatrixXd>& X, const Eigen::MatrixXd& cache) noexcept {
   if (X.rows() != cache.rows() || X.cols() != cache.cols()) return false;
   const Eigen::Index rows = X.rows();
+  // Contiguous X: one memcmp (vectorised by the C library; an entry-wise loop with an early exit
+  // is not). Equal bits are equal values because the cache is finite; unequal bits can still be
+  // equal values (+0 and -0), so the entry-wise loop decides those.
+  if (X.outerStride() == rows &&
+      std::memcmp(X.data(), cache.data(), sizeof(double) * static_cast<std::size_t>(X.size())) == 0) {
+    return true;
+  }
   for (Eigen::Index j = 0; j < X.cols(); ++j) {
     const double* x = X.col(j).data();
     const double* c = cache.col(j).data();
@@ -91,7 +108,7 @@ QpDefect validate_problem_cached(const Eigen::Ref<const Eigen::MatrixXd>& H,
     return QpDefect::kNone;
   }
   h_valid = false;
-  const QpDefect defect = validate_problem(H, f, A, b, n, m, cholesky);
+  const QpDefect defect = validate_checked(H, f, A, b, n, m, !a_validated, cholesky);
   if (defect != QpDefect::kNone) return defect;
   h_cache = H;
   h_valid = true;
@@ -160,7 +177,9 @@ PreparedRows::PreparedRows(Eigen::Index m, Eigen::Index n)
       cols_(Eigen::VectorXi::Zero(m * n)),
       vals_(Eigen::VectorXd::Zero(m * n)),
       pair_(Eigen::VectorXi::Constant(m, -1)),
-      bound_(Eigen::VectorXi::Constant(m, -1)) {}
+      bound_(Eigen::VectorXi::Constant(m, -1)),
+      distinct_(Eigen::VectorXi::Zero(m)),
+      partner_(Eigen::VectorXi::Constant(m, -1)) {}
 
 bool PreparedRows::prepare(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b,
                            bool held) noexcept {
@@ -215,6 +234,22 @@ bool PreparedRows::prepare(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eig
   for (Eigen::Index i = 0; i < m; ++i) {
     if (pair_(i) == kTaken) pair_(i) = -1;  // a pair's first row: pair() = -1 as documented
   }
+  distinct_count_ = 0;
+  for (Eigen::Index i = 0; i < m; ++i) {
+    if (pair_(i) >= 0) continue;
+    distinct_(distinct_count_) = static_cast<int>(i);
+    partner_(distinct_count_) = -1;
+    ++distinct_count_;
+  }
+  for (Eigen::Index i = 0; i < m; ++i) {
+    if (pair_(i) < 0) continue;
+    for (Eigen::Index c = 0; c < distinct_count_; ++c) {
+      if (distinct_(c) == pair_(i)) {
+        partner_(c) = static_cast<int>(i);
+        break;
+      }
+    }
+  }
   valid_ = true;
   return true;
 }
@@ -226,9 +261,43 @@ void PreparedRows::rows_times(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen:
   }
   const Eigen::Index m = As_.rows();
   for (Eigen::Index i = 0; i < m; ++i) {
+    // The second row of a pair is the first one negated term by term: its sum is exactly the
+    // negated sum (rounding is symmetric), so it is not formed again.
+    if (pair_(i) >= 0) {
+      out(i) = -out(pair_(i));
+      continue;
+    }
     double sum = 0.0;
     for (int t = start_(i); t < start_(i + 1); ++t) sum += vals_(t) * x(cols_(t));
     out(i) = sum;
+  }
+}
+
+void PreparedRows::distinct_rows_times(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                       Eigen::Ref<Eigen::VectorXd> out) const noexcept {
+  for (Eigen::Index c = 0; c < distinct_count_; ++c) {
+    const int i = distinct_(c);
+    if (sparse_) {
+      double sum = 0.0;
+      for (int t = start_(i); t < start_(i + 1); ++t) sum += vals_(t) * x(cols_(t));
+      out(i) = sum;
+    } else {
+      out(i) = As_.row(i).dot(x);
+    }
+  }
+}
+
+void PreparedRows::add_transpose_times(const Eigen::Ref<const Eigen::VectorXd>& lambda,
+                                       Eigen::Ref<Eigen::VectorXd> out) const noexcept {
+  const Eigen::Index m = As_.rows();
+  for (Eigen::Index i = 0; i < m; ++i) {
+    const double l = lambda(i);
+    if (l == 0.0) continue;  // most multipliers are 0: their rows add exactly nothing
+    if (sparse_) {
+      for (int t = start_(i); t < start_(i + 1); ++t) out(cols_(t)) += l * vals_(t);
+    } else {
+      out += l * As_.row(i).transpose();
+    }
   }
 }
 

@@ -89,8 +89,10 @@ inline double feasibility_threshold(double row_norm, double b_i, double x_inf_no
   return (tolerance * row_norm) * (1.0 + x_inf_norm) + tolerance * abs_b;
 }
 
-/// True when X has the cache's size and every entry compares equal (a NaN never does). Column by
-/// column with an early exit: the solvers' caches are compared every solve.
+/// True when X has the cache's size and every entry compares equal. `cache` must be finite (the
+/// solvers cache only validated data): then a NaN in X never matches. Contiguous X is compared
+/// with one memcmp first, else (and for +0 against -0) column by column with an early exit: the
+/// solvers' caches are compared every solve.
 [[nodiscard]] bool same_entries(const Eigen::Ref<const Eigen::MatrixXd>& X, const Eigen::MatrixXd& cache) noexcept;
 
 /// validate_problem for a solver that keeps its factor between solves: when `h_valid` and H is
@@ -157,8 +159,18 @@ class PreparedRows {
   [[nodiscard]] bool sparse() const noexcept { return sparse_; }
   [[nodiscard]] int pair(Eigen::Index i) const noexcept { return pair_(i); }
   [[nodiscard]] int simple_bound(Eigen::Index i) const noexcept { return bound_(i); }
-  /// out = As x.
+  /// The rows that are not the second row of a pair, in increasing order: distinct_count() of
+  /// them; distinct_row(c) is the c-th, partner(c) the row paired with it (its negative) or -1.
+  [[nodiscard]] Eigen::Index distinct_count() const noexcept { return distinct_count_; }
+  [[nodiscard]] int distinct_row(Eigen::Index c) const noexcept { return distinct_(c); }
+  [[nodiscard]] int partner(Eigen::Index c) const noexcept { return partner_(c); }
+  /// out(i) = As.row(i) x for the distinct rows i only (the other entries of out are left as
+  /// they are; a pair's second row is -out(first)).
+  void distinct_rows_times(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> out) const noexcept;
+  /// out = As x (the second row of each pair as the negated first).
   void rows_times(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> out) const noexcept;
+  /// out += As^T lambda, over the rows with lambda_i != 0 (a NaN lambda_i is added, not skipped).
+  void add_transpose_times(const Eigen::Ref<const Eigen::VectorXd>& lambda, Eigen::Ref<Eigen::VectorXd> out) const noexcept;
   /// As.row(i) x.
   [[nodiscard]] double row_dot(Eigen::Index i, const Eigen::Ref<const Eigen::VectorXd>& x) const noexcept;
   /// out = -M^T As.row(i)^T for a matrix M with n rows (out has M's column count).
@@ -172,6 +184,8 @@ class PreparedRows {
   Eigen::VectorXi cols_;    ///< m n capacity
   Eigen::VectorXd vals_;    ///< m n capacity
   Eigen::VectorXi pair_, bound_;
+  Eigen::VectorXi distinct_, partner_;  ///< m capacity each; distinct_count_ used
+  Eigen::Index distinct_count_ = 0;
   bool valid_ = false;
   bool equilibrated_ = false;
   bool sparse_ = false;

@@ -1,0 +1,129 @@
+// The constraint data the solvers derive once from A (PreparedRows) and the cache comparison
+// (same_entries): the shortcuts they take must give exactly what the dense forms give.
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "uuvmpc/qp/active_set.hpp"
+#include "uuvmpc/qp/qp_types.hpp"
+#include "support/random_qp.hpp"
+
+namespace {
+
+using uuvmpc::qp::ActiveSetSolver;
+using uuvmpc::qp::PreparedRows;
+using uuvmpc::qp::QpStatus;
+
+TEST(PreparedRows, DistinctRowsAndPartnersDescribeEveryPairOfTheMpcRows) {
+  std::mt19937_64 rng(41);
+  const auto qp = uuvmpc::test::make_box_pair_qp(rng, 20, 4, 6, 1e3);  // [-C2; C2; -I; I], m = 80
+  const Eigen::Index m = qp.A.rows(), n = qp.A.cols();
+  PreparedRows rows(m, n);
+  ASSERT_TRUE(rows.prepare(qp.A, qp.b, false));
+  ASSERT_FALSE(rows.equilibrated());
+  EXPECT_EQ(rows.distinct_count(), m / 2);  // 40 two-sided constraints
+
+  Eigen::VectorXi seen = Eigen::VectorXi::Zero(m);
+  for (Eigen::Index c = 0; c < rows.distinct_count(); ++c) {
+    const int i = rows.distinct_row(c);
+    EXPECT_EQ(rows.pair(i), -1);
+    if (c > 0) {
+      EXPECT_GT(i, rows.distinct_row(c - 1));  // increasing
+    }
+    ++seen(i);
+    const int k = rows.partner(c);
+    ASSERT_GE(k, 0) << "row " << i << " has no partner";
+    EXPECT_EQ(rows.pair(k), i);
+    EXPECT_TRUE(qp.A.row(k) == -qp.A.row(i));
+    ++seen(k);
+  }
+  EXPECT_TRUE((seen.array() == 1).all()) << "every row once, as a distinct row or a partner";
+
+  // The products: the distinct rows as the dense product, the partners as its exact negative.
+  const Eigen::VectorXd x = Eigen::VectorXd::Random(n);
+  const Eigen::VectorXd dense = qp.A * x;
+  Eigen::VectorXd distinct = Eigen::VectorXd::Constant(m, 7.0);
+  rows.distinct_rows_times(x, distinct);
+  Eigen::VectorXd all(m);
+  rows.rows_times(x, all);
+  for (Eigen::Index c = 0; c < rows.distinct_count(); ++c) {
+    const int i = rows.distinct_row(c), k = rows.partner(c);
+    EXPECT_NEAR(distinct(i), dense(i), 1e-14 * (1.0 + std::abs(dense(i))));
+    EXPECT_EQ(distinct(k), 7.0) << "partners are left as they were";
+    EXPECT_EQ(all(i), distinct(i));
+    EXPECT_EQ(all(k), -all(i));
+    EXPECT_NEAR(all(k), dense(k), 1e-14 * (1.0 + std::abs(dense(k))));
+  }
+
+  // A^T lambda over the nonzero multipliers only.
+  Eigen::VectorXd lambda = Eigen::VectorXd::Zero(m);
+  lambda(3) = 2.5;
+  lambda(m - 1) = 0.25;
+  lambda(m / 2) = 1e-3;
+  Eigen::VectorXd sum = Eigen::VectorXd::Ones(n);
+  rows.add_transpose_times(lambda, sum);
+  const Eigen::VectorXd expected = Eigen::VectorXd::Ones(n) + qp.A.transpose() * lambda;
+  EXPECT_LE((sum - expected).lpNorm<Eigen::Infinity>(), 1e-14);
+}
+
+TEST(PreparedRows, RowsWithoutPartnersAreAllDistinct) {
+  std::mt19937_64 rng(7);
+  const auto qp = uuvmpc::test::make_random_qp(rng, 6, 9, 3, 10.0);
+  PreparedRows rows(9, 6);
+  rows.prepare(qp.A, qp.b, false);
+  ASSERT_EQ(rows.distinct_count(), 9);
+  for (Eigen::Index c = 0; c < 9; ++c) {
+    EXPECT_EQ(rows.distinct_row(c), c);
+    EXPECT_EQ(rows.partner(c), -1);
+  }
+}
+
+TEST(SameEntries, SignedZerosCompareEqualAndStridedViewsAreCompared) {
+  Eigen::MatrixXd cache(3, 2);
+  cache << 1.0, 0.0, -2.0, 3.0, 0.5, -0.0;
+  Eigen::MatrixXd x = cache;
+  EXPECT_TRUE(uuvmpc::qp::same_entries(x, cache));
+  x(0, 1) = -0.0;  // other bits, same value
+  x(2, 1) = 0.0;
+  EXPECT_TRUE(uuvmpc::qp::same_entries(x, cache));
+  x(1, 1) = std::nextafter(3.0, 4.0);
+  EXPECT_FALSE(uuvmpc::qp::same_entries(x, cache));
+  x(1, 1) = std::nan("");
+  EXPECT_FALSE(uuvmpc::qp::same_entries(x, cache));
+
+  // A block of a larger matrix (outer stride 5): compared entry by entry.
+  Eigen::MatrixXd big = Eigen::MatrixXd::Constant(5, 2, 9.0);
+  big.topRows(3) = cache;
+  const Eigen::Ref<const Eigen::MatrixXd> view = big.topRows(3);
+  EXPECT_TRUE(uuvmpc::qp::same_entries(view, cache));
+  big(2, 0) = 0.75;
+  EXPECT_FALSE(uuvmpc::qp::same_entries(big.topRows(3), cache));
+  EXPECT_FALSE(uuvmpc::qp::same_entries(big, cache)) << "sizes differ";
+}
+
+// The working set's orthogonal factors are built by Householder reflections when a constraint is
+// added: on MPC-shaped QPs with many active bounds the answer must still be the known optimum,
+// with J^T N_W = [R; 0] implied by exact multipliers, cold and warm alike.
+TEST(ActiveSetHouseholder, ManyActiveBoundsGiveTheKnownOptimumColdAndWarm) {
+  std::mt19937_64 rng(2026);
+  for (int trial = 0; trial < 40; ++trial) {
+    const int active = 4 + trial % 14;  // up to 17 of n = 20 directions fixed
+    const auto qp = uuvmpc::test::make_box_pair_qp(rng, 20, 4, active, 1e4);
+    ActiveSetSolver cold(20, 80);
+    ASSERT_EQ(cold.solve(qp.H, qp.f, qp.A, qp.b), QpStatus::kSolved) << "trial " << trial;
+    EXPECT_LE((cold.result().x - qp.x_star).lpNorm<Eigen::Infinity>(),
+              1e-8 * (1.0 + qp.x_star.lpNorm<Eigen::Infinity>()))
+        << "trial " << trial;
+    EXPECT_LE(cold.result().kkt_residual, 1e-8 * (1.0 + qp.f.lpNorm<Eigen::Infinity>()));
+
+    ActiveSetSolver warm(20, 80);
+    ASSERT_TRUE(warm.set_warm_start(cold.result().lambda));
+    ASSERT_EQ(warm.solve(qp.H, qp.f, qp.A, qp.b), QpStatus::kSolved);
+    EXPECT_EQ(warm.result().iterations, 0) << "the optimal working set needs no change";
+    EXPECT_LE((warm.result().x - cold.result().x).lpNorm<Eigen::Infinity>(),
+              1e-10 * (1.0 + qp.x_star.lpNorm<Eigen::Infinity>()));
+  }
+}
+
+}  // namespace
