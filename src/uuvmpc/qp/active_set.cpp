@@ -290,12 +290,16 @@ QpStatus ActiveSetSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
     double worst = 0.0;
     // A two-sided constraint (a row and its negative) is one product a x for both sides. Ties
     // go to the lower row index, as a scan of the rows in order would have it.
+    // Raw pointers: with assertions on, Eigen's index checks cost more than this scan's arithmetic.
+    const double* bsp = bs.data();
+    const double* normp = norms.data();
+    const int* in_w = in_working_set_.data();
     const auto consider = [&](Eigen::Index i, double a_x) noexcept {
-      const double violation = a_x - bs(i);
+      const double violation = a_x - bsp[i];
       if (!(violation > 0.0)) return;  // the threshold is >= 0: most rows end here
-      if (in_working_set_(i) != 0 || norms(i) == 0.0) return;
-      if (violation > feasibility_threshold(norms(i), bs(i), x_inf, settings_.primal_tolerance)) {
-        const double score = violation / norms(i);
+      if (in_w[i] != 0 || normp[i] == 0.0) return;
+      if (violation > feasibility_threshold(normp[i], bsp[i], x_inf, settings_.primal_tolerance)) {
+        const double score = violation / normp[i];
         if (score > worst || (score == worst && i < p)) {
           worst = score;
           p = i;
@@ -303,9 +307,10 @@ QpStatus ActiveSetSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
       }
     };
     if (m_ > 0) rows_.distinct_rows_times(x, Ax_);  // the nonzeros only, when As is sparse
+    const double* ax = Ax_.data();
     for (Eigen::Index c = 0; c < rows_.distinct_count(); ++c) {
       const Eigen::Index i = rows_.distinct_row(c);
-      const double a_x = Ax_(i);
+      const double a_x = ax[i];
       consider(i, a_x);
       const int k = rows_.partner(c);
       if (k >= 0) consider(k, -a_x);  // exactly the partner row's product (rounding is symmetric)

@@ -77,7 +77,11 @@ void HildrethSolver::compute_dual_data() noexcept {
   auto V = V_.leftCols(u);
   cholesky_.matrixL().solveInPlace(V);  // L^{-1} As^T
   auto Pu = Pu_.topLeftCorner(u, u);
-  Pu.noalias() = V.transpose() * V;     // As H^{-1} As^T of the distinct rows
+  // As H^{-1} As^T of the distinct rows: the lower triangle by a symmetric rank-n update (half
+  // the products of V^T V), mirrored so that column c is also row c (exactly symmetric).
+  Pu.setZero();
+  Pu.selfadjointView<Eigen::Lower>().rankUpdate(V.transpose());
+  Pu.triangularView<Eigen::StrictlyUpper>() = Pu.transpose();
   cholesky_.matrixU().solveInPlace(V);  // H^{-1} As^T = L^{-T} L^{-1} As^T
   expanded_ = false;
 }
@@ -146,16 +150,38 @@ bool HildrethSolver::pairs_kkt_satisfied(const Eigen::Ref<const Eigen::MatrixXd>
   const Eigen::VectorXd& norms = rows_.norms();
   const double x_inf = x.lpNorm<Eigen::Infinity>();
   const double tol = settings_.primal_tolerance;
+  // g of the upper row is b_u - a x; of the lower row b_l + a x = (b_u + b_l) - g_upper.
+  // Raw pointers: with assertions on, Eigen's index checks cost more than this test's arithmetic.
+  const int* upper = upper_.data();
+  const int* lower = lower_.data();
+  const double* ghat = ghat_.data();
+  const double* mu = mu_.data();
+  const double* bsp = bs.data();
+  const double* normp = norms.data();
+  const auto violated = [&](Eigen::Index c) noexcept {
+    const int up = upper[c], lo = lower[c];
+    const double g_up = ghat[c];
+    if (-g_up > feasibility_threshold(normp[up], bsp[up], x_inf, tol)) return true;
+    return lo >= 0 && -(bsp[up] + bsp[lo] - g_up) > feasibility_threshold(normp[lo], bsp[lo], x_inf, tol);
+  };
+  // The pair violated at the last test usually still is: asking it first ends most tests of a
+  // slow solve after one pair. The answer is the same in any order (one violation decides).
+  if (last_violated_ >= 0 && last_violated_ < u && violated(last_violated_)) return false;
   double gap = 0.0;
   for (Eigen::Index c = 0; c < u; ++c) {
-    // g of the upper row is b_u - a x; of the lower row b_l + a x = (b_u + b_l) - g_upper.
-    const int up = upper_(c), lo = lower_(c);
-    const double g_up = ghat_(c);
-    if (-g_up > feasibility_threshold(norms(up), bs(up), x_inf, tol)) return false;
-    const double m = mu_(c);
+    const int up = upper[c], lo = lower[c];
+    const double g_up = ghat[c];
+    if (-g_up > feasibility_threshold(normp[up], bsp[up], x_inf, tol)) {
+      last_violated_ = c;
+      return false;
+    }
+    const double m = mu[c];
     if (lo >= 0) {
-      const double g_lo = bs(up) + bs(lo) - g_up;
-      if (-g_lo > feasibility_threshold(norms(lo), bs(lo), x_inf, tol)) return false;
+      const double g_lo = bsp[up] + bsp[lo] - g_up;
+      if (-g_lo > feasibility_threshold(normp[lo], bsp[lo], x_inf, tol)) {
+        last_violated_ = c;
+        return false;
+      }
       gap += m > 0.0 ? m * std::abs(g_up) : -m * std::abs(g_lo);
     } else {
       gap += m * std::abs(g_up);
@@ -189,19 +215,29 @@ int HildrethSolver::sweep_pairs(const Eigen::Ref<const Eigen::MatrixXd>& H,
   converged = pairs_kkt_satisfied(H, f);  // a warm start may already be optimal
   while (sweep < settings_.max_sweeps && !converged && !timed_out) {
     ++sweep;
+    // Scalars through raw pointers: with assertions on, Eigen's index checks cost more than the
+    // arithmetic of a coordinate at rest (most of them). The vector updates stay Eigen's.
+    double* mu = mu_.data();
+    const double* ghat = ghat_.data();
+    const double* span = span_.data();
+    const int* lower = lower_.data();
     for (Eigen::Index c = 0; c < u; ++c) {
-      const double p = Pu(c, c);
+      const double p = Pu.data()[c * (Pu.outerStride() + 1)];  // Pu(c, c)
       if (!(p > 0.0)) continue;  // zero row (or one H^{-1} cannot see): its multipliers stay 0
       // Coordinate maximum of the dual over (lambda_upper, lambda_lower) >= 0 with the others
       // fixed: off = g_upper without this pair's own term. The upper row alone gives
       // mu = -off / p, the lower row alone mu = (span - off) / p with span = b_u + b_l >= 0, so
       // the maximum is 0 clipped into [-off / p, (span - off) / p] (one side active or none).
-      const double off = ghat_(c) - p * mu_(c);
+      const double off = ghat[c] - p * mu[c];
+      const int lo = lower[c];
+      // A pair at rest (mu = 0) that neither side pulls on (off >= 0, and span - off >= 0 when
+      // it has a lower row) stays at 0: exactly what the divisions below would give, without them.
+      if (mu[c] == 0.0 && off >= 0.0 && (lo < 0 || span[c] - off >= 0.0)) continue;
       double updated = std::max(0.0, -off / p);
-      if (lower_(c) >= 0) updated = std::min(updated, (span_(c) - off) / p);
-      const double delta = updated - mu_(c);
+      if (lo >= 0) updated = std::min(updated, (span[c] - off) / p);
+      const double delta = updated - mu[c];
       if (delta != 0.0) {
-        mu_(c) = updated;
+        mu[c] = updated;
         ghat_.head(u).noalias() += delta * Pu.col(c);  // Pu symmetric
         result_.x.noalias() -= delta * V.col(c);
       }

@@ -150,6 +150,7 @@ class HildrethSolver final : public QpSolver {
   Eigen::Index num_distinct_ = 0;         // u: the distinct rows (columns of V_ and Pu_ in use)
   bool pairs_usable_ = false;             // some pairs, and no row with two negated partners
   bool expanded_ = false;                 // P_ and Hinv_At_ are those of the present dual data
+  Eigen::Index last_violated_ = -1;       // the pair pairs_kkt_satisfied found violated last (a hint)
   Eigen::VectorXi upper_, lower_;         // u: distinct row c's own row, its negated partner (-1: none)
   Eigen::VectorXd mu_, ghat_;             // u: lambda_upper - lambda_lower; g of the upper row
   Eigen::VectorXd span_;                  // u: b_upper + b_lower of each pair (0 without a partner)

@@ -179,7 +179,11 @@ PreparedRows::PreparedRows(Eigen::Index m, Eigen::Index n)
       pair_(Eigen::VectorXi::Constant(m, -1)),
       bound_(Eigen::VectorXi::Constant(m, -1)),
       distinct_(Eigen::VectorXi::Zero(m)),
-      partner_(Eigen::VectorXi::Constant(m, -1)) {}
+      partner_(Eigen::VectorXi::Constant(m, -1)),
+      single_row_(Eigen::VectorXi::Zero(m)),
+      single_col_(Eigen::VectorXi::Zero(m)),
+      other_row_(Eigen::VectorXi::Zero(m)),
+      single_val_(Eigen::VectorXd::Zero(m)) {}
 
 bool PreparedRows::prepare(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b,
                            bool held) noexcept {
@@ -241,6 +245,18 @@ bool PreparedRows::prepare(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eig
     partner_(distinct_count_) = -1;
     ++distinct_count_;
   }
+  single_count_ = other_count_ = 0;
+  for (Eigen::Index c = 0; c < distinct_count_; ++c) {
+    const int i = distinct_(c);
+    if (sparse_ && start_(i + 1) - start_(i) == 1) {
+      single_row_(single_count_) = i;
+      single_col_(single_count_) = cols_(start_(i));
+      single_val_(single_count_) = vals_(start_(i));
+      ++single_count_;
+    } else {
+      other_row_(other_count_++) = i;
+    }
+  }
   for (Eigen::Index i = 0; i < m; ++i) {
     if (pair_(i) < 0) continue;
     for (Eigen::Index c = 0; c < distinct_count_; ++c) {
@@ -254,36 +270,53 @@ bool PreparedRows::prepare(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eig
   return true;
 }
 
+// The loops below read through raw pointers: with assertions on (the default preset), every
+// operator() of Eigen checks its index, which cost more than the arithmetic of these short rows.
+// The indices are the CSR's own (built in prepare), so they are in range by construction.
+
+namespace {
+/// sum_t vals[t] x[cols[t]] over one CSR row, in column order.
+inline double csr_row_dot(const int* cols, const double* vals, int begin, int end, const double* x) noexcept {
+  double sum = 0.0;
+  for (int t = begin; t < end; ++t) sum += vals[t] * x[cols[t]];
+  return sum;
+}
+}  // namespace
+
 void PreparedRows::rows_times(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> out) const noexcept {
   if (!sparse_) {
     out.noalias() = As_ * x;
     return;
   }
   const Eigen::Index m = As_.rows();
+  const int* start = start_.data();
+  const int* pair = pair_.data();
+  double* o = out.data();
   for (Eigen::Index i = 0; i < m; ++i) {
     // The second row of a pair is the first one negated term by term: its sum is exactly the
     // negated sum (rounding is symmetric), so it is not formed again.
-    if (pair_(i) >= 0) {
-      out(i) = -out(pair_(i));
+    if (pair[i] >= 0) {
+      o[i] = -o[pair[i]];
       continue;
     }
-    double sum = 0.0;
-    for (int t = start_(i); t < start_(i + 1); ++t) sum += vals_(t) * x(cols_(t));
-    out(i) = sum;
+    o[i] = csr_row_dot(cols_.data(), vals_.data(), start[i], start[i + 1], x.data());
   }
 }
 
 void PreparedRows::distinct_rows_times(const Eigen::Ref<const Eigen::VectorXd>& x,
                                        Eigen::Ref<Eigen::VectorXd> out) const noexcept {
-  for (Eigen::Index c = 0; c < distinct_count_; ++c) {
-    const int i = distinct_(c);
-    if (sparse_) {
-      double sum = 0.0;
-      for (int t = start_(i); t < start_(i + 1); ++t) sum += vals_(t) * x(cols_(t));
-      out(i) = sum;
-    } else {
-      out(i) = As_.row(i).dot(x);
-    }
+  double* o = out.data();
+  const double* xv = x.data();
+  // Simple bounds (one nonzero) first, without an inner loop: the MPC's [-I; I] half.
+  const int* single_row = single_row_.data();
+  const int* single_col = single_col_.data();
+  const double* single_val = single_val_.data();
+  for (Eigen::Index c = 0; c < single_count_; ++c) o[single_row[c]] = single_val[c] * xv[single_col[c]];
+  const int* other_row = other_row_.data();
+  const int* start = start_.data();
+  for (Eigen::Index c = 0; c < other_count_; ++c) {
+    const int i = other_row[c];
+    o[i] = sparse_ ? csr_row_dot(cols_.data(), vals_.data(), start[i], start[i + 1], xv) : As_.row(i).dot(x);
   }
 }
 
@@ -303,9 +336,7 @@ void PreparedRows::add_transpose_times(const Eigen::Ref<const Eigen::VectorXd>& 
 
 double PreparedRows::row_dot(Eigen::Index i, const Eigen::Ref<const Eigen::VectorXd>& x) const noexcept {
   if (!sparse_) return As_.row(i).dot(x);
-  double sum = 0.0;
-  for (int t = start_(i); t < start_(i + 1); ++t) sum += vals_(t) * x(cols_(t));
-  return sum;
+  return csr_row_dot(cols_.data(), vals_.data(), start_(i), start_(i + 1), x.data());
 }
 
 void PreparedRows::minus_transpose_times_row(const Eigen::MatrixXd& M, Eigen::Index i,
@@ -315,10 +346,15 @@ void PreparedRows::minus_transpose_times_row(const Eigen::MatrixXd& M, Eigen::In
     return;
   }
   const Eigen::Index cols = M.cols();
+  const int begin = start_(i), end = start_(i + 1);
+  const int* c = cols_.data();
+  const double* v = vals_.data();
+  double* o = out.data();
   for (Eigen::Index j = 0; j < cols; ++j) {
+    const double* mj = M.col(j).data();
     double sum = 0.0;
-    for (int t = start_(i); t < start_(i + 1); ++t) sum += M(cols_(t), j) * vals_(t);
-    out(j) = -sum;
+    for (int t = begin; t < end; ++t) sum += mj[c[t]] * v[t];
+    o[j] = -sum;
   }
 }
 

@@ -162,8 +162,8 @@ class PreparedRows {
   /// The rows that are not the second row of a pair, in increasing order: distinct_count() of
   /// them; distinct_row(c) is the c-th, partner(c) the row paired with it (its negative) or -1.
   [[nodiscard]] Eigen::Index distinct_count() const noexcept { return distinct_count_; }
-  [[nodiscard]] int distinct_row(Eigen::Index c) const noexcept { return distinct_(c); }
-  [[nodiscard]] int partner(Eigen::Index c) const noexcept { return partner_(c); }
+  [[nodiscard]] int distinct_row(Eigen::Index c) const noexcept { return distinct_.data()[c]; }  // c < distinct_count()
+  [[nodiscard]] int partner(Eigen::Index c) const noexcept { return partner_.data()[c]; }
   /// out(i) = As.row(i) x for the distinct rows i only (the other entries of out are left as
   /// they are; a pair's second row is -out(first)).
   void distinct_rows_times(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> out) const noexcept;
@@ -186,6 +186,11 @@ class PreparedRows {
   Eigen::VectorXi pair_, bound_;
   Eigen::VectorXi distinct_, partner_;  ///< m capacity each; distinct_count_ used
   Eigen::Index distinct_count_ = 0;
+  /// The distinct rows split for distinct_rows_times: single-nonzero rows (row, column, value),
+  /// and the others (row); m capacity each.
+  Eigen::VectorXi single_row_, single_col_, other_row_;
+  Eigen::VectorXd single_val_;
+  Eigen::Index single_count_ = 0, other_count_ = 0;
   bool valid_ = false;
   bool equilibrated_ = false;
   bool sparse_ = false;
