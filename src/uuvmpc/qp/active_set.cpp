@@ -119,10 +119,11 @@ bool ActiveSetSolver::dependent_on_working_set() const noexcept {
 
 void ActiveSetSolver::add_constraint(Eigen::Index p, double u_p) noexcept {
   const Eigen::Index q = active_count_;
-  // One Householder reflection G = I - beta v v^T maps d2 onto a multiple of e1; J2 <- J2 G keeps
-  // J^T n_p = d (Golub & Van Loan, Matrix Computations, section 5.1.2). It costs 4 n (n - q) multiply-adds as a matrix-vector product and a rank-one
-  // update, against 6 n (n - q) for the n - q - 1 plane rotations it replaces, whose chain of
-  // square roots (each depending on the last) was as slow as the rotations themselves.
+  // One Householder reflection G = I - beta v v^T maps d2 onto a multiple of e1; J2 <- J2 G
+  // keeps J^T n_p = d (Golub & Van Loan, Matrix Computations, section 5.1.2). It costs
+  // 4 n (n - q) multiply-adds as a matrix-vector product and a rank-one update, against
+  // 6 n (n - q) for the n - q - 1 plane rotations it replaces, whose chain of square roots (each
+  // depending on the last) was as slow as the rotations themselves.
   const Eigen::Index k = n_ - q;  // length of d2
   if (k > 1) {
     const double d0 = d_(q);
