@@ -35,8 +35,6 @@ HildrethSolver::HildrethSolver(Eigen::Index num_variables, Eigen::Index num_cons
       V_(Eigen::MatrixXd::Zero(num_variables, num_constraints)),
       Pu_(Eigen::MatrixXd::Zero(num_constraints, num_constraints)),
       distinct_(Eigen::VectorXi::Zero(num_constraints)),
-      upper_(Eigen::VectorXi::Constant(num_constraints, -1)),
-      lower_(Eigen::VectorXi::Constant(num_constraints, -1)),
       mu_(Eigen::VectorXd::Zero(num_constraints)),
       ghat_(Eigen::VectorXd::Zero(num_constraints)),
       span_(Eigen::VectorXd::Zero(num_constraints)),
@@ -53,27 +51,21 @@ bool HildrethSolver::set_warm_start(const Eigen::Ref<const Eigen::VectorXd>& lam
 }
 
 void HildrethSolver::compute_dual_data() noexcept {
+  // The distinct rows and their partners are PreparedRows' (each row has at most one partner).
   const Eigen::MatrixXd& As = rows_.As();
-  Eigen::Index u = 0;
-  bool any_pair = false, one_partner_each = true;
-  for (Eigen::Index i = 0; i < m_; ++i) {
-    const int k = rows_.pair(i);
-    if (k >= 0) {
-      distinct_(i) = distinct_(k);
-      int& partner = lower_(distinct_(k));
-      if (partner >= 0) one_partner_each = false;  // a row with two negated copies
-      partner = static_cast<int>(i);
+  const Eigen::Index u = rows_.distinct_count();
+  bool any_pair = false;
+  for (Eigen::Index c = 0; c < u; ++c) {
+    const int up = rows_.distinct_row(c), lo = rows_.partner(c);
+    distinct_(up) = static_cast<int>(c);
+    if (lo >= 0) {
+      distinct_(lo) = static_cast<int>(c);
       any_pair = true;
-    } else {
-      distinct_(i) = static_cast<int>(u);
-      upper_(u) = static_cast<int>(i);
-      lower_(u) = -1;
-      V_.col(u) = As.row(i).transpose();
-      ++u;
     }
+    V_.col(c) = As.row(up).transpose();
   }
   num_distinct_ = u;
-  pairs_usable_ = any_pair && one_partner_each;
+  pairs_usable_ = any_pair;
   auto V = V_.leftCols(u);
   cholesky_.matrixL().solveInPlace(V);  // L^{-1} As^T
   auto Pu = Pu_.topLeftCorner(u, u);
@@ -152,8 +144,8 @@ bool HildrethSolver::pairs_kkt_satisfied(const Eigen::Ref<const Eigen::MatrixXd>
   const double tol = settings_.primal_tolerance;
   // g of the upper row is b_u - a x; of the lower row b_l + a x = (b_u + b_l) - g_upper.
   // Raw pointers: with assertions on, Eigen's index checks cost more than this test's arithmetic.
-  const int* upper = upper_.data();
-  const int* lower = lower_.data();
+  const int* upper = rows_.distinct_rows().data();
+  const int* lower = rows_.partners().data();
   const double* ghat = ghat_.data();
   const double* mu = mu_.data();
   const double* bsp = bs.data();
@@ -198,14 +190,14 @@ int HildrethSolver::sweep_pairs(const Eigen::Ref<const Eigen::MatrixXd>& H,
   Eigen::VectorXd& lambda = result_.lambda;
   const auto Pu = Pu_.topLeftCorner(u, u);
   for (Eigen::Index c = 0; c < u; ++c) {
-    const int lo = lower_(c);
-    mu_(c) = lambda(upper_(c)) - (lo >= 0 ? lambda(lo) : 0.0);
-    span_(c) = lo >= 0 ? bs(upper_(c)) + bs(lo) : 0.0;
+    const int up = rows_.distinct_row(c), lo = rows_.partner(c);
+    mu_(c) = lambda(up) - (lo >= 0 ? lambda(lo) : 0.0);
+    span_(c) = lo >= 0 ? bs(up) + bs(lo) : 0.0;
   }
   // Fresh g of the upper rows, d + P lambda restricted to them = d_upper + Pu mu, and x = x0 - V mu.
   const auto V = V_.leftCols(u);
   const auto refresh = [&] {
-    for (Eigen::Index c = 0; c < u; ++c) ghat_(c) = d_(upper_(c));
+    for (Eigen::Index c = 0; c < u; ++c) ghat_(c) = d_(rows_.distinct_row(c));
     ghat_.head(u).noalias() += Pu * mu_.head(u);
     result_.x = x0_;
     result_.x.noalias() -= V * mu_.head(u);
@@ -220,7 +212,7 @@ int HildrethSolver::sweep_pairs(const Eigen::Ref<const Eigen::MatrixXd>& H,
     double* mu = mu_.data();
     const double* ghat = ghat_.data();
     const double* span = span_.data();
-    const int* lower = lower_.data();
+    const int* lower = rows_.partners().data();
     for (Eigen::Index c = 0; c < u; ++c) {
       const double p = Pu.data()[c * (Pu.outerStride() + 1)];  // Pu(c, c)
       if (!(p > 0.0)) continue;  // zero row (or one H^{-1} cannot see): its multipliers stay 0
@@ -253,8 +245,8 @@ int HildrethSolver::sweep_pairs(const Eigen::Ref<const Eigen::MatrixXd>& H,
   if (!converged) refresh();  // x afresh (a converged one just was)
   // Back to one multiplier per row (at most one of a pair is nonzero).
   for (Eigen::Index c = 0; c < u; ++c) {
-    lambda(upper_(c)) = std::max(mu_(c), 0.0);
-    if (lower_(c) >= 0) lambda(lower_(c)) = std::max(-mu_(c), 0.0);
+    lambda(rows_.distinct_row(c)) = std::max(mu_(c), 0.0);
+    if (rows_.partner(c) >= 0) lambda(rows_.partner(c)) = std::max(-mu_(c), 0.0);
   }
   return sweep;
 }
@@ -339,8 +331,8 @@ QpStatus HildrethSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
   // pair's span u - l is >= 0 (else the problem is infeasible: the row-by-row sweeps say so).
   bool by_pairs = pairs_usable_ && kkt_rule;
   for (Eigen::Index c = 0; c < num_distinct_ && by_pairs; ++c) {
-    const int lo = lower_(c);
-    by_pairs = lo < 0 || bs(upper_(c)) + bs(lo) >= 0.0;  // b is finite: no NaN here
+    const int lo = rows_.partner(c);
+    by_pairs = lo < 0 || bs(rows_.distinct_row(c)) + bs(lo) >= 0.0;  // b is finite: no NaN here
   }
   int sweep = 0;
   bool converged = false;

@@ -116,7 +116,7 @@ class HildrethSolver final : public QpSolver {
   void update_primal() noexcept;
   /// The dual data of the distinct rows of the prepared A (a row that is the negative of an
   /// earlier one is its pair's column with the sign flipped): Pu = V^T V with V = L^{-1} As^T,
-  /// then V_ = H^{-1} As^T; and the pairs (upper_, lower_).
+  /// then V_ = H^{-1} As^T; the pairs are PreparedRows' distinct rows and partners.
   void compute_dual_data() noexcept;
   /// P_ and Hinv_At_ of every row from the distinct rows' (for the row-by-row sweeps).
   void expand_dual_data() noexcept;
@@ -148,10 +148,9 @@ class HildrethSolver final : public QpSolver {
   Eigen::MatrixXd Pu_;                    // m x m work: P of the distinct rows
   Eigen::VectorXi distinct_;              // m: row i's column in V_ (its pair's for a paired row)
   Eigen::Index num_distinct_ = 0;         // u: the distinct rows (columns of V_ and Pu_ in use)
-  bool pairs_usable_ = false;             // some pairs, and no row with two negated partners
+  bool pairs_usable_ = false;             // the prepared rows have some pairs
   bool expanded_ = false;                 // P_ and Hinv_At_ are those of the present dual data
   Eigen::Index last_violated_ = -1;       // the pair pairs_kkt_satisfied found violated last (a hint)
-  Eigen::VectorXi upper_, lower_;         // u: distinct row c's own row, its negated partner (-1: none)
   Eigen::VectorXd mu_, ghat_;             // u: lambda_upper - lambda_lower; g of the upper row
   Eigen::VectorXd span_;                  // u: b_upper + b_lower of each pair (0 without a partner)
   bool h_valid_ = false;                  // H_ and cholesky_ are those of a validated H

@@ -257,14 +257,11 @@ bool PreparedRows::prepare(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eig
       other_row_(other_count_++) = i;
     }
   }
+  // Each second row's first row is in the (increasing) list of distinct rows.
+  const int* first = distinct_.data();
   for (Eigen::Index i = 0; i < m; ++i) {
     if (pair_(i) < 0) continue;
-    for (Eigen::Index c = 0; c < distinct_count_; ++c) {
-      if (distinct_(c) == pair_(i)) {
-        partner_(c) = static_cast<int>(i);
-        break;
-      }
-    }
+    partner_(std::lower_bound(first, first + distinct_count_, pair_(i)) - first) = static_cast<int>(i);
   }
   valid_ = true;
   return true;

@@ -164,6 +164,9 @@ class PreparedRows {
   [[nodiscard]] Eigen::Index distinct_count() const noexcept { return distinct_count_; }
   [[nodiscard]] int distinct_row(Eigen::Index c) const noexcept { return distinct_.data()[c]; }  // c < distinct_count()
   [[nodiscard]] int partner(Eigen::Index c) const noexcept { return partner_.data()[c]; }
+  /// All distinct_row(c) and all partner(c), c < distinct_count().
+  [[nodiscard]] Eigen::Ref<const Eigen::VectorXi> distinct_rows() const noexcept { return distinct_.head(distinct_count_); }
+  [[nodiscard]] Eigen::Ref<const Eigen::VectorXi> partners() const noexcept { return partner_.head(distinct_count_); }
   /// out(i) = As.row(i) x for the distinct rows i only (the other entries of out are left as
   /// they are; a pair's second row is -out(first)).
   void distinct_rows_times(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> out) const noexcept;
