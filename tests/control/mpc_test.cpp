@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -63,6 +64,41 @@ TEST_P(MpcActuator, PredictionMatchesTheAugmentedModelRolledForward) {
     // beyond what the lagged thrust gives, i.e. the first Markov block is Cm Bd = the lag's share.
     const Mat4 first = mpc.Phi().block<4, 4>(0, 0);
     EXPECT_LE((first - Mat4(md.Bd.middleRows<4>(4))).norm(), 1e-15);
+  }
+}
+
+// The vehicle models' Am has exact zero and identity blocks, which build_prediction's recursion
+// uses; a model that couples those blocks must take the general product and still give F and Phi
+// of eqs. 8-10. (Jiao-long's lag model with couplings added by hand in each block the pattern
+// leaves out: nu rows in eta columns, the eta block, T rows in nu and eta columns, T off-diagonal.)
+TEST(Mpc, PredictionOfAModelOutsideTheVehiclePatternMatchesTheRolledForwardModel) {
+  const VehicleModel model(jiaolong());
+  MpcSettings s;
+  s.Np = 12;
+  s.Nc = 3;
+  MpcController mpc(model, kTs, s);
+  ASSERT_EQ(mpc.model_states(), 12);
+  Vec8 x;
+  x << 0.4, 0.1, -0.05, 0.02, 3, -2, 5, 0.6;
+  const ActuatedModel base = discretise_actuated(model, x, kTs, true);
+  const std::vector<std::pair<int, int>> couplings{{0, 5}, {6, 6}, {9, 1}, {10, 7}, {8, 11}};
+  for (const auto& [r, c] : couplings) {
+    ActuatedModel md = base;
+    md.Ad(r, c) += 0.01;
+    mpc.build_prediction(md);
+    Eigen::VectorXd xa(16);
+    xa.head<12>() << 0.01, -0.02, 0.005, 0.001, 0.2, 0.1, -0.03, 0.004, 30.0, -20.0, 15.0, 40.0;
+    xa.tail<4>() << 3, -2, 5, 0.6;
+    const Eigen::VectorXd dU = Eigen::VectorXd::LinSpaced(12, -50, 80);
+    const Eigen::VectorXd Y = mpc.F() * xa + mpc.Phi() * dU;
+    Vec12 dz = xa.head<12>();
+    Vec4 y = xa.tail<4>();
+    for (int i = 0; i < s.Np; ++i) {
+      const Vec4 du = i < s.Nc ? Vec4(dU.segment<4>(4 * i)) : Vec4::Zero();
+      dz = md.Ad * dz + md.Bd * du;
+      y += dz.segment<4>(4);
+      ASSERT_LE((Y.segment<4>(4 * i) - y).norm(), 1e-12 * (1 + y.norm())) << "Ad(" << r << ", " << c << "), sample " << i;
+    }
   }
 }
 

@@ -66,6 +66,7 @@ IncrementalMpc::IncrementalMpc(const VehicleModel& model, double Ts, const MpcSe
   v_prev_ = Eigen::VectorXd::Zero(nu);
   v_ = Eigen::VectorXd::Zero(nu);
   F_ = Eigen::MatrixXd::Zero(kNy * np, na);
+  for (int i = 0; i < np; ++i) F_.block(kNy * i, nz_, kNy, kNy).setIdentity();  // F = [S_{i+1}  I]: the I are constant
   Phi_ = Eigen::MatrixXd::Zero(kNy * np, n);
   QM_ = Eigen::MatrixXd::Zero(kNy * np, nu);
   W_ = Eigen::MatrixXd::Zero(nu, nu);
@@ -245,18 +246,64 @@ void IncrementalMpc::update_priority(const Eigen::VectorXd& v, const Vec4& u, co
 
 namespace {
 
+/// True when Am (the z block of Ad, states ordered nu, eta[, T]) has the block pattern of the
+/// vehicle models:  Am = [Avv 0 AvT; Aev I AeT; 0 0 diag(a)]  (the T rows and block only for
+/// NZ = 12). The body velocities do not depend on the position or the heading (eq. 5's A has no
+/// eta columns in its nu rows), eta integrates the velocities (eta block exactly I), and each
+/// thrust state lags on its own. The matrix exponential keeps these zeros and ones exactly at
+/// every state tried; a model that couples the blocks takes the general product instead.
+template <int NZ>
+bool has_vehicle_pattern(const Eigen::Matrix<double, NZ, NZ>& Am) noexcept {
+  if (!Am.template block<4, 4>(0, 4).isZero(0.0)) return false;
+  if (Am.template block<4, 4>(4, 4) != Eigen::Matrix4d::Identity()) return false;
+  if constexpr (NZ == 12) {
+    if (!Am.template block<4, 8>(8, 0).isZero(0.0)) return false;
+    const Eigen::Matrix4d T = Am.template block<4, 4>(8, 8);
+    if (T != Eigen::Matrix4d(T.diagonal().asDiagonal())) return false;
+  }
+  return true;
+}
+
+/// One step of P_{k+1} = P_k Am on the vehicle pattern (has_vehicle_pattern): P's eta block
+/// stays I (P_1 = Cm Am has it, and I Aee = I), so only
+///   Pv <- Pv Avv + Aev,   PT <- Pv AvT + AeT + PT diag(a),
+/// 2 x 64 multiply-adds and 16 scalings instead of the 4 x 12 x 12 of the general product. The
+/// terms are summed in the general product's order (the dropped ones are exact zeros), so the
+/// result is the same.
+template <int NZ>
+void advance_on_pattern(Eigen::Matrix<double, 4, NZ>& P, const Eigen::Matrix<double, NZ, NZ>& Am) noexcept {
+  Eigen::Matrix<double, 4, NZ> next;
+  for (int c = 0; c < 4; ++c) {
+    Eigen::Vector4d acc = P.col(0) * Am(0, c);
+    for (int k = 1; k < 4; ++k) acc += P.col(k) * Am(k, c);
+    next.col(c) = acc + Am.template block<4, 1>(4, c);
+  }
+  next.template middleCols<4>(4) = P.template middleCols<4>(4);  // I
+  if constexpr (NZ == 12) {
+    for (int c = 8; c < 12; ++c) {
+      Eigen::Vector4d acc = P.col(0) * Am(0, c);
+      for (int k = 1; k < 4; ++k) acc += P.col(k) * Am(k, c);
+      acc += Am.template block<4, 1>(4, c);
+      next.col(c) = acc + P.col(c) * Am(c, c);
+    }
+  }
+  P = next;
+}
+
 /// Eqs. 8-10 by structure, for an n-state model z (NZ = n, fixed so that the 4 x n products
 /// below are unrolled). With Aa = [Am 0; Cm Am I], Ba = [Bm; Cm Bm], Ca = [0 I]:
 ///   Aa^i = [Am^i 0; Cm (Am + ... + Am^i) I],  so  Ca Aa^i = [S_i  I],  S_i = sum_{k=1..i} Cm Am^k,
 ///   Markov parameter M_i = Ca Aa^i Ba G = (Cm + S_i) Bm G.
-/// One 4 x n by n x n product per sample (P_k = Cm Am^k by P_{k+1} = P_k Am) instead of the
-/// (n + 4)-square powers of Aa. F's block row i is Ca Aa^{i+1} = [S_{i+1}  I]; the first block
-/// column of Phi is [M_0; ...; M_{Np-1}] and Phi(i, j) = M_{i-j} (block Toeplitz).
+/// One 4 x n by n x n product per sample (P_k = Cm Am^k by P_{k+1} = P_k Am, on Am's block
+/// pattern where it has it) instead of the (n + 4)-square powers of Aa. F's block row i is
+/// Ca Aa^{i+1} = [S_{i+1}  I] (the I blocks are written once, at construction); the Markov
+/// parameters [M_0; ...; M_{Np-1}] are the first block column of Phi, Phi(i, j) = M_{i-j}.
 template <int NZ>
 void predict_by_structure(const ActuatedModel& md, const Eigen::MatrixXd& BmG, int np, int nu,
                           Eigen::MatrixXd& F, Eigen::MatrixXd& Phi) noexcept {
   using Row = Eigen::Matrix<double, 4, NZ>;
   const Eigen::Matrix<double, NZ, NZ> Am = md.Ad.template topLeftCorner<NZ, NZ>();
+  const bool pattern = has_vehicle_pattern<NZ>(Am);
   Row P = Am.template middleRows<4>(4);  // Cm Am (Cm picks z(4..7))
   Row S = P;                             // S_1
   auto markov = Phi.leftCols(nu);
@@ -265,7 +312,11 @@ void predict_by_structure(const ActuatedModel& md, const Eigen::MatrixXd& BmG, i
   for (int i = 1; i < np; ++i) {
     markov.middleRows(4 * i, 4).noalias() = S.lazyProduct(BmG);
     markov.middleRows(4 * i, 4) += BmG.middleRows(4, 4);  // (Cm + S_i) Bm G
-    P = P.lazyProduct(Am).eval();  // coefficient-wise: Eigen would send a 4 x 12 x 12 product to its GEMM
+    if (pattern) {
+      advance_on_pattern<NZ>(P, Am);
+    } else {
+      P = P.lazyProduct(Am).eval();  // coefficient-wise: Eigen would send a 4 x 12 x 12 product to its GEMM
+    }
     S += P;  // S_{i+1}
     F.block(4 * i, 0, 4, NZ) = S;
   }
@@ -286,12 +337,20 @@ void IncrementalMpc::build_prediction(const ActuatedModel& md) noexcept {
   } else {
     predict_by_structure<8>(md, BmG_, s_.Np, nu, F_, Phi_);
   }
-  for (int i = 0; i < s_.Np; ++i) F_.block(kNy * i, nz, kNy, kNy).setIdentity();
-  // Phi(i, j) = M_{i-j}: block column j is block column 0 moved down j blocks (zeros above).
-  for (int j = 1; j < s_.Nc; ++j) {
-    Phi_.block(kNy * j, nu * j, kNy * (s_.Np - j), nu) = Phi_.block(0, 0, kNy * (s_.Np - j), nu);
-  }
+  phi_filled_ = false;  // Phi's other block columns: on request (Phi()), the step needs only M_i
   hessian_current_ = false;
+}
+
+const Eigen::MatrixXd& IncrementalMpc::Phi() const noexcept {
+  if (!phi_filled_) {
+    // Phi(i, j) = M_{i-j}: block column j is block column 0 moved down j blocks (zeros above).
+    const int nu = nu_;
+    for (int j = 1; j < s_.Nc; ++j) {
+      Phi_.block(kNy * j, nu * j, kNy * (s_.Np - j), nu) = Phi_.block(0, 0, kNy * (s_.Np - j), nu);
+    }
+    phi_filled_ = true;
+  }
+  return Phi_;
 }
 
 void IncrementalMpc::build_qp(const Eigen::Ref<const Eigen::VectorXd>& xa, const Vec4& reference,
@@ -354,7 +413,10 @@ void IncrementalMpc::build_qp_preview(const Eigen::Ref<const Eigen::VectorXd>& x
     const int row0 = 4 * n + b * s_.Np;
     for (int i = 0; i < s_.Np; ++i) {
       const int r = kNy * i + 2;  // zeta
-      M_.row(row0 + i).head(n) = static_cast<double>(sign) * Phi_.row(r);
+      // Row r of Phi: M_{i-j}'s row 2 in block column j <= i (zeros beyond: set at construction).
+      for (int j = 0; j <= std::min(i, nc - 1); ++j) {
+        M_.row(row0 + i).segment(nu * j, nu) = static_cast<double>(sign) * Phi_.row(r - kNy * j).head(nu);
+      }
       gamma_[row0 + i] = sign * (bound - (Rs[r] - err_[r]));
     }
     E_(n + b, n + b) = 2.0 * ol.slack_weight;
@@ -554,9 +616,17 @@ StepResult IncrementalMpc::step(const VehicleModel& model, const Measurement& m,
   if (s_.saturation_priority.enabled) {
     // The plan's error at the end of the horizon (r(k+Np) - y(k+Np) = err - Phi dU, last block),
     // per body DOF at the present heading: what the constrained QP expects to achieve.
-    const int n = nu_ * s_.Nc, last = kNy * (s_.Np - 1);
+    const int last = kNy * (s_.Np - 1);
     Vec4 ep = err_.segment<4>(last);
-    if (moved) ep.noalias() -= Phi_.middleRows<4>(last).lazyProduct(dU_.head(n));
+    if (moved) {
+      // Phi's last block row times dU, sum_j M_{Np-1-j} dU_j, summed column by column in order.
+      Vec4 planned = Vec4::Zero();
+      for (int j = 0; j < s_.Nc; ++j) {
+        const auto Mj = Phi_.middleRows<4>(kNy * (s_.Np - 1 - j));
+        for (int k = 0; k < nu_; ++k) planned += Mj.col(k) * dU_[nu_ * j + k];
+      }
+      ep -= planned;
+    }
     plan_error_.noalias() = to_body * ep;
     plan_valid_ = moved;
   }

@@ -290,7 +290,9 @@ class IncrementalMpc {
   [[nodiscard]] const Eigen::VectorXd& v_max() const noexcept { return v_max_; }
   [[nodiscard]] const Eigen::VectorXd& dv_max() const noexcept { return dv_max_; }
   [[nodiscard]] const Eigen::MatrixXd& F() const noexcept { return F_; }
-  [[nodiscard]] const Eigen::MatrixXd& Phi() const noexcept { return Phi_; }
+  /// Phi of eq. 10 (4Np x nv), block Toeplitz in the Markov parameters. The step uses only its
+  /// first block column; the others are filled here, on the first request after a rebuild.
+  [[nodiscard]] const Eigen::MatrixXd& Phi() const noexcept;
   [[nodiscard]] const Eigen::MatrixXd& qp_hessian() const noexcept { return E_; }
   [[nodiscard]] const Eigen::VectorXd& qp_linear() const noexcept { return f_; }
   [[nodiscard]] const Eigen::MatrixXd& qp_constraints() const noexcept { return M_; }
@@ -352,7 +354,10 @@ class IncrementalMpc {
 
   // Prediction and QP buffers, sized once (nv = nu Nc).
   Eigen::MatrixXd F_;      ///< 4Np x (n + 4)
-  Eigen::MatrixXd Phi_;    ///< 4Np x nv; its first block column is the Markov parameters M_0..M_{Np-1}
+  /// 4Np x nv; its first block column is the Markov parameters M_0..M_{Np-1}, the others are
+  /// filled by Phi() on request (phi_filled_).
+  mutable Eigen::MatrixXd Phi_;
+  mutable bool phi_filled_ = false;
   Eigen::MatrixXd QM_;     ///< 4Np x nu: Qbar [M_0; ...; M_{Np-1}]
   Eigen::MatrixXd W_;      ///< nu x nu work: a running block-Toeplitz sum of E
   Eigen::MatrixXd E_;      ///< (nv + nb) x (nv + nb)
