@@ -3,7 +3,9 @@
 #endif
 #include "uuvmpc/control/riccati.hpp"
 
+#include <array>
 #include <cmath>
+#include <cstdlib>
 
 #include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
@@ -127,6 +129,46 @@ TEST(Riccati, InvalidInputsReportNotConverged) {
   R << 1.0;
   A << std::nan("");
   EXPECT_FALSE((solve_dare<1, 1>(A, B, Q, R, P).converged));
+}
+
+// The observers' B = C^T selects states: riccati_step_selected must give riccati_step's P and K
+// (to round-off) for every pattern of measured channels, zero columns included, and allocate
+// nothing. A random stable A and a random positive definite P, Q, R at the observer's 12 x 8.
+TEST(Riccati, SelectedInputStepMatchesTheGeneralStep) {
+  std::srand(7);
+  for (int channels = 0; channels < 16; ++channels) {
+    Matrix<12, 12> A = 0.1 * Matrix<12, 12>::Random();
+    A.diagonal().array() += 0.9;
+    const Matrix<12, 12> X = Matrix<12, 12>::Random();
+    const Matrix<12, 12> P = X * X.transpose() + Matrix<12, 12>::Identity();
+    const Matrix<12, 12> Y = Matrix<12, 12>::Random();
+    const Matrix<12, 12> Q = 1e-2 * (Y * Y.transpose());
+    Matrix<8, 8> R = Matrix<8, 8>::Zero();
+    R.diagonal() = (Matrix<8, 1>::Random().array().abs() + 0.1).matrix();
+    std::array<int, 8> picked{4, 5, 6, 7, -1, -1, -1, -1};
+    Matrix<12, 8> B = Matrix<12, 8>::Zero();
+    for (int i = 0; i < 4; ++i) B(4 + i, i) = 1.0;
+    for (int i = 0; i < 4; ++i) {
+      if ((channels >> i) & 1) {
+        picked[static_cast<std::size_t>(4 + i)] = i;
+        B(i, 4 + i) = 1.0;
+      }
+    }
+    Matrix<12, 12> P_general, P_selected;
+    Matrix<8, 12> K_general, K_selected;
+    riccati_step<12, 8>(A, B, Q, R, P, P_general, K_general);
+    Eigen::internal::set_is_malloc_allowed(false);
+    riccati_step_selected<12, 8>(A, picked, Q, R, P, P_selected, K_selected);
+    Eigen::internal::set_is_malloc_allowed(true);
+    EXPECT_LT((P_selected - P_general).norm(), 1e-13 * P_general.norm()) << "channels " << channels;
+    EXPECT_LT((K_selected - K_general).norm(), 1e-13 * K_general.norm()) << "channels " << channels;
+    EXPECT_EQ(P_selected, P_selected.transpose());
+    for (int i = 0; i < 4; ++i) {
+      if (((channels >> i) & 1) == 0) {  // an unmeasured velocity has no gain
+        EXPECT_TRUE(K_selected.row(4 + i).isZero(0.0)) << "channels " << channels << " row " << 4 + i;
+      }
+    }
+  }
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #endif
 #include "uuvmpc/control/extended_observer.hpp"
 
+#include <array>
 #include <stdexcept>
 
 #include "uuvmpc/control/riccati.hpp"
@@ -69,10 +70,14 @@ ObserverStatus ExtendedObserver::update(const ActuatedModel& model, const Vec4& 
   Mat12x8 K = K_;
   Mat12 P_next = P_;
   if (settings_.gain_update == GainUpdate::kRiccatiStep) {
+    // Dually, B = C^T: C picks xi eta zeta psi (z 4..7) and the measured velocities (z 0..3).
     const Mat12 At = model.Ad.transpose();
-    const Mat12x8 Ct = output_matrix(channels).transpose();
+    std::array<int, 8> picked{4, 5, 6, 7, -1, -1, -1, -1};
+    for (int i = 0; i < 4; ++i) {
+      if ((channels >> i) & 1U) picked[static_cast<std::size_t>(4 + i)] = i;
+    }
     Mat8x12 K_dual;
-    riccati_step<12, 8>(At, Ct, W_, V_, P_, P_next, K_dual);
+    riccati_step_selected<12, 8>(At, picked, W_, V_, P_, P_next, K_dual);
     K = K_dual.transpose();
   } else {
     if (channels != channels_ && !recompute_steady_state(model, channels)) return ObserverStatus::kNumericalError;

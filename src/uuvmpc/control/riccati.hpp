@@ -16,6 +16,7 @@
 // one-step prediction covariance P of x(k+1) = A x + w, y = C x + v (cov w = W, cov v = V), and
 // the predictor gain is L = A P C^T (C P C^T + V)^-1 = dare_gain(A^T, C^T, V, P)^T.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -119,6 +120,35 @@ void riccati_step(const Matrix<N, N>& A, const Matrix<N, M>& B, const Matrix<N, 
   const Matrix<M, N> BtPA = PB.transpose().lazyProduct(A);
   const Eigen::LLT<Matrix<M, M>> ldlt(S);
   K = ldlt.solve(BtPA);
+  Matrix<N, N> Pn = A.transpose().lazyProduct(PA);
+  Pn.noalias() -= BtPA.transpose().lazyProduct(K);
+  Pn += Q;
+  P_next = 0.5 * (Pn + Pn.transpose());
+}
+
+/// riccati_step for an input matrix that selects states, B = [e_{s_0} ... e_{s_{M-1}}] (s_j < 0:
+/// a zero column), as the observers' dual use has it (B = C^T, C picks the measured states). Then
+/// P B is a choice of P's columns, B^T P B of its entries and B^T P A of the rows of P A, so the
+/// three products with B are copies: about 40 % of riccati_step's multiply-adds at N = 12, M = 8.
+/// Equal to riccati_step(A, B, ...) up to round-off (the products are summed in another order).
+template <int N, int M>
+void riccati_step_selected(const Matrix<N, N>& A, const std::array<int, M>& selected, const Matrix<N, N>& Q,
+                           const Matrix<M, M>& R, const Matrix<N, N>& P, Matrix<N, N>& P_next,
+                           Matrix<M, N>& K) noexcept {
+  const Matrix<N, N> PA = P.lazyProduct(A);
+  Matrix<M, M> S = R;
+  Matrix<M, N> BtPA = Matrix<M, N>::Zero();
+  for (int i = 0; i < M; ++i) {
+    const int si = selected[static_cast<std::size_t>(i)];
+    if (si < 0) continue;
+    BtPA.row(i) = PA.row(si);
+    for (int j = 0; j < M; ++j) {
+      const int sj = selected[static_cast<std::size_t>(j)];
+      if (sj >= 0) S(i, j) += P(si, sj);
+    }
+  }
+  const Eigen::LLT<Matrix<M, M>> llt(S);
+  K = llt.solve(BtPA);
   Matrix<N, N> Pn = A.transpose().lazyProduct(PA);
   Pn.noalias() -= BtPA.transpose().lazyProduct(K);
   Pn += Q;
