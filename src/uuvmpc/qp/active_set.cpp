@@ -28,25 +28,6 @@ void rotate_columns(Eigen::MatrixXd& M, Eigen::Index i, Eigen::Index j, double c
   }
 }
 
-/// X = L^{-1} for the lower triangular Cholesky factor L (only L's lower triangle is read), by
-/// forward substitution on each column of X, which is zero above its diagonal: n^3/6
-/// multiply-adds in all rather than the n^3/2 of a triangular solve against a full identity.
-void lower_inverse(const Eigen::MatrixXd& L, Eigen::MatrixXd& X) noexcept {
-  const Eigen::Index n = L.rows();
-  X.setZero();
-  for (Eigen::Index j = 0; j < n; ++j) {
-    double* x = X.col(j).data();  // column-oriented: L is read down its columns
-    x[j] = 1.0;
-    for (Eigen::Index k = j; k < n; ++k) {
-      const double xk = x[k] / L(k, k);
-      x[k] = xk;
-      if (xk == 0.0) continue;
-      const double* l = L.col(k).data();
-      for (Eigen::Index i = k + 1; i < n; ++i) x[i] -= xk * l[i];
-    }
-  }
-}
-
 }  // namespace
 
 ActiveSetSolver::ActiveSetSolver(Eigen::Index num_variables, Eigen::Index num_constraints,

@@ -34,6 +34,8 @@ HildrethSolver::HildrethSolver(Eigen::Index num_variables, Eigen::Index num_cons
       H_(Eigen::MatrixXd::Zero(num_variables, num_variables)),
       V_(Eigen::MatrixXd::Zero(num_variables, num_constraints)),
       Pu_(Eigen::MatrixXd::Zero(num_constraints, num_constraints)),
+      Linv_(Eigen::MatrixXd::Zero(num_variables, num_variables)),
+      Hinv_(Eigen::MatrixXd::Zero(num_variables, num_variables)),
       distinct_(Eigen::VectorXi::Zero(num_constraints)),
       mu_(Eigen::VectorXd::Zero(num_constraints)),
       ghat_(Eigen::VectorXd::Zero(num_constraints)),
@@ -66,9 +68,43 @@ void HildrethSolver::compute_dual_data() noexcept {
   }
   num_distinct_ = u;
   pairs_usable_ = any_pair;
+  auto Pu = Pu_.topLeftCorner(u, u);
+  if (rows_.sparse()) {
+    // Sparse rows (an MPC's bounds and sums of moves): H^{-1} once, then each column of
+    // H^{-1} As^T is a combination of the columns of H^{-1} its row's nonzeros pick, and each
+    // entry of Pu = As H^{-1} As^T the same combination of one row of H^{-1} As^T. For n = 20 and
+    // the MPC's 40 rows, about 9 000 multiply-adds against 32 000 for the dense products below.
+    lower_inverse(cholesky_.matrixLLT(), Linv_);
+    Hinv_.setZero();
+    Hinv_.selfadjointView<Eigen::Lower>().rankUpdate(Linv_.transpose());  // L^{-T} L^{-1}
+    Hinv_.triangularView<Eigen::StrictlyUpper>() = Hinv_.transpose();
+    const Eigen::Index n = n_;
+    for (Eigen::Index c = 0; c < u; ++c) {
+      const PreparedRows::RowNonzeros a = rows_.row_nonzeros(rows_.distinct_row(c));
+      double* v = V_.col(c).data();
+      for (Eigen::Index i = 0; i < n; ++i) v[i] = 0.0;
+      for (int t = 0; t < a.count; ++t) {
+        const double* h = Hinv_.col(a.cols[t]).data();
+        const double w = a.vals[t];
+        for (Eigen::Index i = 0; i < n; ++i) v[i] += w * h[i];
+      }
+    }
+    // The lower triangle (column c from row c), mirrored: column c is also row c, exactly.
+    for (Eigen::Index c = 0; c < u; ++c) {
+      const double* v = V_.col(c).data();
+      for (Eigen::Index d = c; d < u; ++d) {
+        const PreparedRows::RowNonzeros a = rows_.row_nonzeros(rows_.distinct_row(d));
+        double sum = 0.0;
+        for (int t = 0; t < a.count; ++t) sum += a.vals[t] * v[a.cols[t]];
+        Pu(d, c) = sum;
+      }
+    }
+    Pu.triangularView<Eigen::StrictlyUpper>() = Pu.transpose();
+    expanded_ = false;
+    return;
+  }
   auto V = V_.leftCols(u);
   cholesky_.matrixL().solveInPlace(V);  // L^{-1} As^T
-  auto Pu = Pu_.topLeftCorner(u, u);
   // As H^{-1} As^T of the distinct rows: the lower triangle by a symmetric rank-n update (half
   // the products of V^T V), mirrored so that column c is also row c (exactly symmetric).
   Pu.setZero();

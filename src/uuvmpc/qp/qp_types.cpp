@@ -355,4 +355,20 @@ void PreparedRows::minus_transpose_times_row(const Eigen::MatrixXd& M, Eigen::In
   }
 }
 
+void lower_inverse(const Eigen::MatrixXd& L, Eigen::MatrixXd& X) noexcept {
+  const Eigen::Index n = L.rows();
+  X.setZero();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double* x = X.col(j).data();  // column-oriented: L is read down its columns
+    x[j] = 1.0;
+    for (Eigen::Index k = j; k < n; ++k) {
+      const double xk = x[k] / L(k, k);
+      x[k] = xk;
+      if (xk == 0.0) continue;
+      const double* l = L.col(k).data();
+      for (Eigen::Index i = k + 1; i < n; ++i) x[i] -= xk * l[i];
+    }
+  }
+}
+
 }  // namespace uuvmpc::qp

@@ -89,6 +89,11 @@ inline double feasibility_threshold(double row_norm, double b_i, double x_inf_no
   return (tolerance * row_norm) * (1.0 + x_inf_norm) + tolerance * abs_b;
 }
 
+/// X = L^{-1} for the lower triangular Cholesky factor L (only L's lower triangle is read; X is
+/// n x n), by forward substitution on each column of X, which is zero above its diagonal: n^3/6
+/// multiply-adds in all rather than the n^3/2 of a triangular solve against a full identity.
+void lower_inverse(const Eigen::MatrixXd& L, Eigen::MatrixXd& X) noexcept;
+
 /// True when X has the cache's size and every entry compares equal. `cache` must be finite (the
 /// solvers cache only validated data): then a NaN in X never matches. Contiguous X is compared
 /// with one memcmp first, else (and for +0 against -0) column by column with an early exit: the
@@ -176,6 +181,16 @@ class PreparedRows {
   void add_transpose_times(const Eigen::Ref<const Eigen::VectorXd>& lambda, Eigen::Ref<Eigen::VectorXd> out) const noexcept;
   /// As.row(i) x.
   [[nodiscard]] double row_dot(Eigen::Index i, const Eigen::Ref<const Eigen::VectorXd>& x) const noexcept;
+  /// The nonzeros of As.row(i) in column order (sparse() only): count, their columns, values.
+  struct RowNonzeros {
+    int count;
+    const int* cols;
+    const double* vals;
+  };
+  [[nodiscard]] RowNonzeros row_nonzeros(Eigen::Index i) const noexcept {
+    const int begin = start_.data()[i];
+    return {start_.data()[i + 1] - begin, cols_.data() + begin, vals_.data() + begin};
+  }
   /// out = -M^T As.row(i)^T for a matrix M with n rows (out has M's column count).
   void minus_transpose_times_row(const Eigen::MatrixXd& M, Eigen::Index i, Eigen::Ref<Eigen::VectorXd> out) const noexcept;
 
