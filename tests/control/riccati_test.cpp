@@ -139,6 +139,10 @@ TEST(Riccati, SelectedInputStepMatchesTheGeneralStep) {
   for (int channels = 0; channels < 16; ++channels) {
     Matrix<12, 12> A = 0.1 * Matrix<12, 12>::Random();
     A.diagonal().array() += 0.9;
+    if (channels % 2 == 1) {  // the vehicle models' zeros (in A = Ad^T): skipped, same answer
+      A.block<4, 4>(4, 0).setZero();
+      A.block<8, 4>(0, 8).setZero();
+    }
     const Matrix<12, 12> X = Matrix<12, 12>::Random();
     const Matrix<12, 12> P = X * X.transpose() + Matrix<12, 12>::Identity();
     const Matrix<12, 12> Y = Matrix<12, 12>::Random();

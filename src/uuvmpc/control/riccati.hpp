@@ -126,16 +126,35 @@ void riccati_step(const Matrix<N, N>& A, const Matrix<N, M>& B, const Matrix<N, 
   P_next = 0.5 * (Pn + Pn.transpose());
 }
 
+/// X A, skipping A's exact zeros (for finite X they add exactly 0). Column j of the product is
+/// the combination of X's columns that A's column j picks: the observers' A = Ad^T has about
+/// 40 % zeros (the vehicle models' block pattern), which this skips without knowing it.
+template <int N>
+Matrix<N, N> times_skipping_zeros(const Matrix<N, N>& X, const Matrix<N, N>& A) noexcept {
+  Matrix<N, N> out;
+  for (int j = 0; j < N; ++j) {
+    Matrix<N, 1> acc = Matrix<N, 1>::Zero();
+    for (int k = 0; k < N; ++k) {
+      const double a = A(k, j);
+      if (a != 0.0) acc += a * X.col(k);
+    }
+    out.col(j) = acc;
+  }
+  return out;
+}
+
 /// riccati_step for an input matrix that selects states, B = [e_{s_0} ... e_{s_{M-1}}] (s_j < 0:
 /// a zero column), as the observers' dual use has it (B = C^T, C picks the measured states). Then
 /// P B is a choice of P's columns, B^T P B of its entries and B^T P A of the rows of P A, so the
-/// three products with B are copies: about 40 % of riccati_step's multiply-adds at N = 12, M = 8.
-/// Equal to riccati_step(A, B, ...) up to round-off (the products are summed in another order).
+/// three products with B are copies, and a zero column of B has a zero row of K. P must be
+/// symmetric (as riccati_step leaves it), so that A^T P A = (P A)^T A; A's exact zeros are
+/// skipped. At N = 12, M = 8 with 4 channels selected and Jiao-long's A, about half of
+/// riccati_step's multiply-adds. Equal to riccati_step up to round-off (summation order).
 template <int N, int M>
 void riccati_step_selected(const Matrix<N, N>& A, const std::array<int, M>& selected, const Matrix<N, N>& Q,
                            const Matrix<M, M>& R, const Matrix<N, N>& P, Matrix<N, N>& P_next,
                            Matrix<M, N>& K) noexcept {
-  const Matrix<N, N> PA = P.lazyProduct(A);
+  const Matrix<N, N> PA = times_skipping_zeros<N>(P, A);
   Matrix<M, M> S = R;
   Matrix<M, N> BtPA = Matrix<M, N>::Zero();
   for (int i = 0; i < M; ++i) {
@@ -149,8 +168,12 @@ void riccati_step_selected(const Matrix<N, N>& A, const std::array<int, M>& sele
   }
   const Eigen::LLT<Matrix<M, M>> llt(S);
   K = llt.solve(BtPA);
-  Matrix<N, N> Pn = A.transpose().lazyProduct(PA);
-  Pn.noalias() -= BtPA.transpose().lazyProduct(K);
+  Matrix<N, N> Pn = times_skipping_zeros<N>(Matrix<N, N>(PA.transpose()), A);  // A^T P A
+  Matrix<N, N> gain_term = Matrix<N, N>::Zero();  // (B^T P A)^T K, over the selected rows only
+  for (int i = 0; i < M; ++i) {
+    if (selected[static_cast<std::size_t>(i)] >= 0) gain_term.noalias() += BtPA.row(i).transpose() * K.row(i);
+  }
+  Pn -= gain_term;
   Pn += Q;
   P_next = 0.5 * (Pn + Pn.transpose());
 }
