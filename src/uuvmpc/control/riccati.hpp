@@ -167,7 +167,9 @@ void riccati_step_selected(const Matrix<N, N>& A, const std::array<int, M>& sele
     }
   }
   const Eigen::LLT<Matrix<M, M>> llt(S);
-  K = llt.solve(BtPA);
+  // Column by column: Eigen unrolls the triangular solves of a small fixed-size vector, while a
+  // matrix right-hand side goes to its general blocked kernel (a third of this step at 8 x 12).
+  for (int j = 0; j < N; ++j) K.col(j) = llt.solve(Matrix<M, 1>(BtPA.col(j)));
   Matrix<N, N> Pn = times_skipping_zeros<N>(Matrix<N, N>(PA.transpose()), A);  // A^T P A
   Matrix<N, N> gain_term = Matrix<N, N>::Zero();  // (B^T P A)^T K, over the selected rows only
   for (int i = 0; i < M; ++i) {
