@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <type_traits>
 
 #include <fmt/format.h>
 
@@ -298,27 +299,33 @@ void advance_on_pattern(Eigen::Matrix<double, 4, NZ>& P, const Eigen::Matrix<dou
 /// pattern where it has it) instead of the (n + 4)-square powers of Aa. F's block row i is
 /// Ca Aa^{i+1} = [S_{i+1}  I] (the I blocks are written once, at construction); the Markov
 /// parameters [M_0; ...; M_{Np-1}] are the first block column of Phi, Phi(i, j) = M_{i-j}.
-template <int NZ>
-void predict_by_structure(const ActuatedModel& md, const Eigen::MatrixXd& BmG, int np, int nu,
+/// NU: the number of decision inputs when fixed (4, the wrench MPC), else Eigen::Dynamic; the
+/// 4-row blocks written per sample are fixed-size, so Eigen copies them unrolled (with its
+/// assertions on, the dynamic-size copies cost as much as the products).
+template <int NZ, int NU>
+void predict_by_structure(const ActuatedModel& md, const Eigen::MatrixXd& BmG_dynamic, int np, int nu,
                           Eigen::MatrixXd& F, Eigen::MatrixXd& Phi) noexcept {
   using Row = Eigen::Matrix<double, 4, NZ>;
+  using Input = std::conditional_t<NU == Eigen::Dynamic, const Eigen::MatrixXd&, const Eigen::Matrix<double, NZ, NU>>;
+  const Input BmG = BmG_dynamic;
   const Eigen::Matrix<double, NZ, NZ> Am = md.Ad.template topLeftCorner<NZ, NZ>();
   const bool pattern = has_vehicle_pattern<NZ>(Am);
   Row P = Am.template middleRows<4>(4);  // Cm Am (Cm picks z(4..7))
   Row S = P;                             // S_1
-  auto markov = Phi.leftCols(nu);
-  markov.topRows(4) = BmG.middleRows(4, 4);  // M_0 = Cm Bm G
-  F.block(0, 0, 4, NZ) = S;
+  const auto CmBmG = BmG.template middleRows<4>(4);
+  Phi.template block<4, NU>(0, 0, 4, nu) = CmBmG;  // M_0 = Cm Bm G
+  F.template block<4, NZ>(0, 0) = S;
   for (int i = 1; i < np; ++i) {
-    markov.middleRows(4 * i, 4).noalias() = S.lazyProduct(BmG);
-    markov.middleRows(4 * i, 4) += BmG.middleRows(4, 4);  // (Cm + S_i) Bm G
+    auto markov = Phi.template block<4, NU>(4 * i, 0, 4, nu);
+    markov.noalias() = S.lazyProduct(BmG);
+    markov += CmBmG;  // (Cm + S_i) Bm G
     if (pattern) {
       advance_on_pattern<NZ>(P, Am);
     } else {
       P = P.lazyProduct(Am).eval();  // coefficient-wise: Eigen would send a 4 x 12 x 12 product to its GEMM
     }
     S += P;  // S_{i+1}
-    F.block(4 * i, 0, 4, NZ) = S;
+    F.template block<4, NZ>(4 * i, 0) = S;
   }
 }
 
@@ -333,9 +340,15 @@ void IncrementalMpc::build_prediction(const ActuatedModel& md) noexcept {
     BmG_.noalias() = md.Bd.topRows(nz).lazyProduct(G_);
   }
   if (nz == 12) {
-    predict_by_structure<12>(md, BmG_, s_.Np, nu, F_, Phi_);
+    if (nu == kNu) {
+      predict_by_structure<12, kNu>(md, BmG_, s_.Np, nu, F_, Phi_);
+    } else {
+      predict_by_structure<12, Eigen::Dynamic>(md, BmG_, s_.Np, nu, F_, Phi_);
+    }
+  } else if (nu == kNu) {
+    predict_by_structure<8, kNu>(md, BmG_, s_.Np, nu, F_, Phi_);
   } else {
-    predict_by_structure<8>(md, BmG_, s_.Np, nu, F_, Phi_);
+    predict_by_structure<8, Eigen::Dynamic>(md, BmG_, s_.Np, nu, F_, Phi_);
   }
   phi_filled_ = false;  // Phi's other block columns: on request (Phi()), the step needs only M_i
   hessian_current_ = false;
