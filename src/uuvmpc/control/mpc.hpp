@@ -291,7 +291,8 @@ class IncrementalMpc {
   [[nodiscard]] const Eigen::VectorXd& dv_max() const noexcept { return dv_max_; }
   [[nodiscard]] const Eigen::MatrixXd& F() const noexcept { return F_; }
   /// Phi of eq. 10 (4Np x nv), block Toeplitz in the Markov parameters. The step uses only its
-  /// first block column; the others are filled here, on the first request after a rebuild.
+  /// first block column; the others are filled here, on the first request after a rebuild (so
+  /// two threads must not call it on one controller at once, although it is const).
   [[nodiscard]] const Eigen::MatrixXd& Phi() const noexcept;
   [[nodiscard]] const Eigen::MatrixXd& qp_hessian() const noexcept { return E_; }
   [[nodiscard]] const Eigen::VectorXd& qp_linear() const noexcept { return f_; }

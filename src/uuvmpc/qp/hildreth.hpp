@@ -115,8 +115,9 @@ class HildrethSolver final : public QpSolver {
                      const Eigen::Ref<const Eigen::VectorXd>& b) noexcept;
   void update_primal() noexcept;
   /// The dual data of the distinct rows of the prepared A (a row that is the negative of an
-  /// earlier one is its pair's column with the sign flipped): Pu = V^T V with V = L^{-1} As^T,
-  /// then V_ = H^{-1} As^T; the pairs are PreparedRows' distinct rows and partners.
+  /// earlier one is its pair's column with the sign flipped): V_ = H^{-1} As^T and
+  /// Pu = As H^{-1} As^T, from H^{-1} and the rows' nonzeros when they are sparse, else as V^T V
+  /// with V = L^{-1} As^T; the pairs are PreparedRows' distinct rows and partners.
   void compute_dual_data() noexcept;
   /// P_ and Hinv_At_ of every row from the distinct rows' (for the row-by-row sweeps).
   void expand_dual_data() noexcept;
@@ -144,7 +145,7 @@ class HildrethSolver final : public QpSolver {
   Eigen::VectorXd g_;                     // m, d + P lambda = b - A x(lambda)
   PreparedRows rows_;                     // diag(scale) A (the rows the sweeps work on), norms, pairs
   Eigen::MatrixXd H_;                     // n x n, the H cholesky_ was computed from
-  Eigen::MatrixXd V_;                     // n x m work: the distinct rows' L^{-1} As^T, then H^{-1} As^T
+  Eigen::MatrixXd V_;                     // n x m work: the distinct rows' H^{-1} As^T (dense rows: L^{-1} As^T first)
   Eigen::MatrixXd Pu_;                    // m x m work: P of the distinct rows
   Eigen::MatrixXd Linv_;                  // n x n work: L^{-1} (sparse rows)
   Eigen::MatrixXd Hinv_;                  // n x n work: H^{-1} = L^{-T} L^{-1} (sparse rows)
