@@ -48,9 +48,11 @@ QpDefect validate_checked(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eige
     return QpDefect::kNonFinite;
   }
   const double h_max = H.cwiseAbs().maxCoeff();
+  const double* hp = H.data();  // raw: with assertions on, Eigen's index checks cost more than the test
+  const Eigen::Index hs = H.outerStride();
   for (Eigen::Index j = 0; j < n; ++j) {
     for (Eigen::Index i = j + 1; i < n; ++i) {
-      if (std::abs(H(i, j) - H(j, i)) > 1e-10 * h_max) return QpDefect::kNotSymmetric;
+      if (std::abs(hp[j * hs + i] - hp[i * hs + j]) > 1e-10 * h_max) return QpDefect::kNotSymmetric;
     }
   }
   // LLT reads the lower triangle only; compute() reuses the n x n storage it was built with.
@@ -110,7 +112,11 @@ QpDefect validate_problem_cached(const Eigen::Ref<const Eigen::MatrixXd>& H,
   h_valid = false;
   const QpDefect defect = validate_checked(H, f, A, b, n, m, !a_validated, cholesky);
   if (defect != QpDefect::kNone) return defect;
-  h_cache = H;
+  if (H.outerStride() == H.rows()) {  // contiguous: one copy (Eigen copies a Ref column by column)
+    std::memcpy(h_cache.data(), H.data(), sizeof(double) * static_cast<std::size_t>(H.size()));
+  } else {
+    h_cache = H;
+  }
   h_valid = true;
   refactorised = true;
   return QpDefect::kNone;
@@ -358,16 +364,46 @@ void PreparedRows::minus_transpose_times_row(const Eigen::MatrixXd& M, Eigen::In
 void lower_inverse(const Eigen::MatrixXd& L, Eigen::MatrixXd& X) noexcept {
   const Eigen::Index n = L.rows();
   X.setZero();
-  for (Eigen::Index j = 0; j < n; ++j) {
+  const double* lp = L.data();
+  const Eigen::Index ls = L.outerStride();
+  // One column's substitution is a chain of divisions, each waiting for the updates before it;
+  // two columns are substituted side by side so that their chains overlap. Each column's
+  // arithmetic is the one-column substitution's, in the same order.
+  Eigen::Index j = 0;
+  for (; j + 1 < n; j += 2) {
     double* x = X.col(j).data();  // column-oriented: L is read down its columns
+    double* y = X.col(j + 1).data();
     x[j] = 1.0;
-    for (Eigen::Index k = j; k < n; ++k) {
-      const double xk = x[k] / L(k, k);
-      x[k] = xk;
-      if (xk == 0.0) continue;
-      const double* l = L.col(k).data();
-      for (Eigen::Index i = k + 1; i < n; ++i) x[i] -= xk * l[i];
+    y[j + 1] = 1.0;
+    {
+      const double xk = x[j] / lp[j * ls + j];  // row j: column j + 1 is zero there
+      x[j] = xk;
+      const double* l = lp + j * ls;
+      if (xk != 0.0) {
+        for (Eigen::Index i = j + 1; i < n; ++i) x[i] -= xk * l[i];
+      }
     }
+    for (Eigen::Index k = j + 1; k < n; ++k) {
+      const double lkk = lp[k * ls + k];
+      const double xk = x[k] / lkk;
+      const double yk = y[k] / lkk;
+      x[k] = xk;
+      y[k] = yk;
+      const double* l = lp + k * ls;
+      if (xk != 0.0 && yk != 0.0) {
+        for (Eigen::Index i = k + 1; i < n; ++i) {
+          x[i] -= xk * l[i];
+          y[i] -= yk * l[i];
+        }
+      } else if (xk != 0.0) {
+        for (Eigen::Index i = k + 1; i < n; ++i) x[i] -= xk * l[i];
+      } else if (yk != 0.0) {
+        for (Eigen::Index i = k + 1; i < n; ++i) y[i] -= yk * l[i];
+      }
+    }
+  }
+  if (j < n) {  // the last column of an odd n: its diagonal entry alone
+    X(j, j) = 1.0 / lp[j * ls + j];
   }
 }
 
