@@ -78,27 +78,16 @@ void HildrethSolver::compute_dual_data() noexcept {
     Hinv_.setZero();
     Hinv_.selfadjointView<Eigen::Lower>().rankUpdate(Linv_.transpose());  // L^{-T} L^{-1}
     Hinv_.triangularView<Eigen::StrictlyUpper>() = Hinv_.transpose();
-    const Eigen::Index n = n_;
+    // H^{-1} is mirrored, so column c of H^{-1} As^T is -(-H^{-1}^T a_c): the row's nonzeros in
+    // order, the same sums as a combination of H^{-1}'s columns.
     for (Eigen::Index c = 0; c < u; ++c) {
-      const PreparedRows::RowNonzeros a = rows_.row_nonzeros(rows_.distinct_row(c));
-      double* v = V_.col(c).data();
-      for (Eigen::Index i = 0; i < n; ++i) v[i] = 0.0;
-      for (int t = 0; t < a.count; ++t) {
-        const double* h = Hinv_.col(a.cols[t]).data();
-        const double w = a.vals[t];
-        for (Eigen::Index i = 0; i < n; ++i) v[i] += w * h[i];
-      }
+      auto v = V_.col(c);
+      rows_.minus_transpose_times_row(Hinv_, rows_.distinct_row(c), v);
+      v = -v;
     }
     // The lower triangle (column c from row c), mirrored: column c is also row c, exactly.
-    for (Eigen::Index c = 0; c < u; ++c) {
-      const double* v = V_.col(c).data();
-      for (Eigen::Index d = c; d < u; ++d) {
-        const PreparedRows::RowNonzeros a = rows_.row_nonzeros(rows_.distinct_row(d));
-        double sum = 0.0;
-        for (int t = 0; t < a.count; ++t) sum += a.vals[t] * v[a.cols[t]];
-        Pu(d, c) = sum;
-      }
-    }
+    for (Eigen::Index c = 0; c < u; ++c)
+      for (Eigen::Index d = c; d < u; ++d) Pu(d, c) = rows_.row_dot(rows_.distinct_row(d), V_.col(c));
     Pu.triangularView<Eigen::StrictlyUpper>() = Pu.transpose();
     expanded_ = false;
     return;

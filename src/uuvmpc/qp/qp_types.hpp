@@ -181,16 +181,6 @@ class PreparedRows {
   void add_transpose_times(const Eigen::Ref<const Eigen::VectorXd>& lambda, Eigen::Ref<Eigen::VectorXd> out) const noexcept;
   /// As.row(i) x.
   [[nodiscard]] double row_dot(Eigen::Index i, const Eigen::Ref<const Eigen::VectorXd>& x) const noexcept;
-  /// The nonzeros of As.row(i) in column order (sparse() only): count, their columns, values.
-  struct RowNonzeros {
-    int count;
-    const int* cols;
-    const double* vals;
-  };
-  [[nodiscard]] RowNonzeros row_nonzeros(Eigen::Index i) const noexcept {
-    const int begin = start_.data()[i];
-    return {start_.data()[i + 1] - begin, cols_.data() + begin, vals_.data() + begin};
-  }
   /// out = -M^T As.row(i)^T for a matrix M with n rows (out has M's column count).
   void minus_transpose_times_row(const Eigen::MatrixXd& M, Eigen::Index i, Eigen::Ref<Eigen::VectorXd> out) const noexcept;
 
