@@ -19,6 +19,7 @@
 #include "uuvmpc/model/dynamics.hpp"
 #include "uuvmpc/model/discretise.hpp"
 #include "uuvmpc/model/zoh.hpp"
+#include "uuvmpc/model/zoh_integrating.hpp"
 #include "uuvmpc/model/measurement.hpp"
 #include "uuvmpc/model/six_dof.hpp"
 

@@ -2,6 +2,7 @@
 #include "uuvmpc/model/discretise.hpp"
 
 #include "uuvmpc/model/zoh.hpp"
+#include "uuvmpc/model/zoh_integrating.hpp"
 
 namespace uuvmpc {
 
@@ -11,9 +12,30 @@ DiscreteModel discretise_vehicle(const VehicleModel& model, const Vec8& x, doubl
   return discretise_vehicle(model, lpv, Ts);
 }
 
+// The quasi-LPV model's eta columns are zero (eta' = J(psi) nu, eq. 1, and the kinetics of eq. 3
+// do not depend on eta), so eta is the integrating part q of model/zoh_integrating.hpp and
+// w = nu (or [nu; T] with the lag): its exponential by structure, a quarter of the full one's work.
+// VehicleModel::lpv builds A so; a model that breaks the pattern takes the full exponential.
+namespace {
+bool eta_integrates(const LpvModel& lpv) noexcept { return lpv.A.rightCols<4>().isZero(0.0); }
+}  // namespace
+
 DiscreteModel discretise_vehicle(const VehicleModel& model, const LpvModel& lpv, double Ts) noexcept {
   DiscreteModel out;
-  discretise_zoh<8, 4>(lpv.A, lpv.B, Ts, out.Ad, out.Bd);
+  if (!eta_integrates(lpv)) {
+    discretise_zoh<8, 4>(lpv.A, lpv.B, Ts, out.Ad, out.Bd);
+    out.dd.noalias() = out.Bd * model.restoring_forces();
+    return out;
+  }
+  // Yc = [K G; E H] = [Avv Bv; J Beta] with w = nu, q = eta (the state order is [nu; eta]).
+  Eigen::Matrix<double, 8, 8> Yc;
+  Yc.leftCols<4>() = lpv.A.leftCols<4>();
+  Yc.rightCols<4>() = lpv.B;
+  Eigen::Matrix<double, 8, 8> R;
+  discretise_zoh_integrating<4, 4, 4>(Yc, Ts, R);
+  out.Ad.setIdentity();
+  out.Ad.leftCols<4>() += R.leftCols<4>();
+  out.Bd = R.rightCols<4>();
   out.dd.noalias() = out.Bd * model.restoring_forces();
   return out;
 }
@@ -37,19 +59,44 @@ ActuatedModel discretise_actuated(const VehicleModel& model, const Vec8& x, doub
 ActuatedModel discretise_actuated(const VehicleModel& model, const LpvModel& lpv, double Ts, bool lag) noexcept {
   const double tau = model.vehicle().thrusters.time_constant;
   if (!lag || !(tau > 0.0)) return actuated_without_lag(discretise_vehicle(model, lpv, Ts));
-  Mat12 Ac = Mat12::Zero();
-  Ac.topLeftCorner<8, 8>() = lpv.A;
-  Ac.topRightCorner<8, 4>() = lpv.B;
-  Ac.bottomRightCorner<4, 4>() = -Mat4::Identity() / tau;
-  Eigen::Matrix<double, 12, 5> Bc = Eigen::Matrix<double, 12, 5>::Zero();
-  Bc.bottomLeftCorner<4, 4>() = Mat4::Identity() / tau;
-  Bc.topRightCorner<8, 1>() = lpv.B * model.restoring_forces();
   ActuatedModel out;
-  Eigen::Matrix<double, 12, 5> Bd;
-  discretise_zoh<12, 5>(Ac, Bc, Ts, out.Ad, Bd);
-  out.Bd = Bd.leftCols<4>();
-  out.dd = Bd.col(4);
   out.lag = true;
+  if (!eta_integrates(lpv)) {
+    Mat12 Ac = Mat12::Zero();
+    Ac.topLeftCorner<8, 8>() = lpv.A;
+    Ac.topRightCorner<8, 4>() = lpv.B;
+    Ac.bottomRightCorner<4, 4>() = -Mat4::Identity() / tau;
+    Eigen::Matrix<double, 12, 5> Bc = Eigen::Matrix<double, 12, 5>::Zero();
+    Bc.bottomLeftCorner<4, 4>() = Mat4::Identity() / tau;
+    Bc.topRightCorner<8, 1>() = lpv.B * model.restoring_forces();
+    Eigen::Matrix<double, 12, 5> Bd;
+    discretise_zoh<12, 5>(Ac, Bc, Ts, out.Ad, Bd);
+    out.Bd = Bd.leftCols<4>();
+    out.dd = Bd.col(4);
+    return out;
+  }
+  // w = [nu; T] (z indices 0-3, 8-11), q = eta (4-7), held inputs [u; 1]:
+  //   nu' = Avv nu + Bv T + Bv g,   T' = (u - T) / tau,   eta' = J nu.
+  constexpr int kW[8] = {0, 1, 2, 3, 8, 9, 10, 11};
+  Eigen::Matrix<double, 12, 13> Yc = Eigen::Matrix<double, 12, 13>::Zero();
+  Yc.block<4, 4>(0, 0) = lpv.A.topLeftCorner<4, 4>();
+  Yc.block<4, 4>(0, 4) = lpv.B.topRows<4>();
+  Yc.block<4, 1>(0, 12) = lpv.B.topRows<4>() * model.restoring_forces();
+  Yc.block<4, 4>(4, 4).diagonal().setConstant(-1.0 / tau);
+  Yc.block<4, 4>(4, 8).diagonal().setConstant(1.0 / tau);
+  Yc.block<4, 4>(8, 0) = lpv.A.bottomLeftCorner<4, 4>();
+  Yc.block<4, 4>(8, 4) = lpv.B.bottomRows<4>();
+  Yc.block<4, 1>(8, 12) = lpv.B.bottomRows<4>() * model.restoring_forces();
+  Eigen::Matrix<double, 12, 13> R;
+  discretise_zoh_integrating<8, 4, 5>(Yc, Ts, R);
+  // Back to z's order: row r of R is z index kW[r] (r < 8) or 4 + (r - 8) (eta).
+  out.Ad.setIdentity();
+  for (int r = 0; r < 12; ++r) {
+    const int zr = r < 8 ? kW[r] : r - 4;
+    for (int c = 0; c < 8; ++c) out.Ad(zr, kW[c]) += R(r, c);
+    out.Bd.row(zr) = R.block<1, 4>(r, 8);
+    out.dd(zr) = R(r, 12);
+  }
   return out;
 }
 
