@@ -87,8 +87,8 @@ QpDefect ActiveSetSolver::validate(const Eigen::Ref<const Eigen::MatrixXd>& H,
   a_held_ = m_ > 0 && rows_.holds(A);  // A as prepared last: validated then
   const QpDefect defect = validate_problem_cached(H, f, A, b, n_, m_, a_held_, cholesky_, H_, h_valid_, refactorised);
   if (defect == QpDefect::kNone && refactorised) {
-    lower_inverse(cholesky_.matrixLLT(), J0_);
-    J0_.transposeInPlace();  // J0 = L^{-T}: each solve starts from J = J0 (square: no allocation)
+    lower_inverse(cholesky_.matrixLLT(), J_);  // J is free until the solve starts from J0
+    J0_.noalias() = J_.transpose();             // J0 = L^{-T}: each solve starts from J = J0
   }
   return defect;
 }

@@ -114,7 +114,7 @@ class ActiveSetSolver final : public QpSolver {
   bool dependent_on_working_set() const noexcept;
 
   ActiveSetSettings settings_;
-  Eigen::LLT<Eigen::MatrixXd> cholesky_;
+  CholeskyFactor cholesky_;
   Eigen::MatrixXd J_;          // n x n, L^{-T} Q
   Eigen::MatrixXd R_;          // n x n, upper triangular in its leading q x q block
   Eigen::VectorXd d_;          // n

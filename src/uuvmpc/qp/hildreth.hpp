@@ -137,7 +137,7 @@ class HildrethSolver final : public QpSolver {
                                   const Eigen::Ref<const Eigen::VectorXd>& b) const noexcept;
 
   HildrethSettings settings_;
-  Eigen::LLT<Eigen::MatrixXd> cholesky_;  // H = L L^T
+  CholeskyFactor cholesky_;               // H = L L^T
   Eigen::VectorXd x0_;                    // n, -H^{-1} f
   Eigen::MatrixXd Hinv_At_;               // n x m, H^{-1} A^T
   Eigen::MatrixXd P_;                     // m x m, A H^{-1} A^T

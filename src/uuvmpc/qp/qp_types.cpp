@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 namespace uuvmpc::qp {
 
@@ -39,25 +40,34 @@ namespace {
 /// validate_problem; `check_a` false skips A's finiteness (A passed before, bit for bit).
 QpDefect validate_checked(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& f,
                           const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b,
-                          Eigen::Index n, Eigen::Index m, bool check_a, Eigen::LLT<Eigen::MatrixXd>& cholesky) noexcept {
+                          Eigen::Index n, Eigen::Index m, bool check_a, CholeskyFactor& cholesky) noexcept {
   if (H.rows() != n || H.cols() != n || f.size() != n || A.rows() != m || A.cols() != n ||
       b.size() != m) {
     return QpDefect::kSizeMismatch;
   }
-  if (!H.allFinite() || !f.allFinite() || (check_a && !A.allFinite()) || !b.allFinite()) {
+  // H's finiteness and its largest entry in one pass (raw: with assertions on, Eigen's index
+  // checks cost more than the test). A NaN or infinity fails `<= max`.
+  const double* hp = H.data();
+  const Eigen::Index hs = H.outerStride();
+  double h_max = 0.0;
+  bool h_finite = true;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double a = std::abs(hp[j * hs + i]);
+      h_finite = h_finite && a <= std::numeric_limits<double>::max();
+      h_max = a > h_max ? a : h_max;
+    }
+  }
+  if (!h_finite || !f.allFinite() || (check_a && !A.allFinite()) || !b.allFinite()) {
     return QpDefect::kNonFinite;
   }
-  const double h_max = H.cwiseAbs().maxCoeff();
-  const double* hp = H.data();  // raw: with assertions on, Eigen's index checks cost more than the test
-  const Eigen::Index hs = H.outerStride();
   for (Eigen::Index j = 0; j < n; ++j) {
     for (Eigen::Index i = j + 1; i < n; ++i) {
       if (std::abs(hp[j * hs + i] - hp[i * hs + j]) > 1e-10 * h_max) return QpDefect::kNotSymmetric;
     }
   }
-  // LLT reads the lower triangle only; compute() reuses the n x n storage it was built with.
-  cholesky.compute(H);
-  if (cholesky.info() != Eigen::Success) return QpDefect::kNotPositiveDefinite;
+  // The factor reads the lower triangle only.
+  if (!cholesky.compute(H)) return QpDefect::kNotPositiveDefinite;
   // A tiny pivot means H is singular to working precision: the solvers' H^{-1} would be noise.
   const double min_pivot = cholesky.matrixLLT().diagonal().minCoeff();
   const double max_diag = H.diagonal().maxCoeff();
@@ -72,7 +82,7 @@ QpDefect validate_problem(const Eigen::Ref<const Eigen::MatrixXd>& H,
                           const Eigen::Ref<const Eigen::VectorXd>& f,
                           const Eigen::Ref<const Eigen::MatrixXd>& A,
                           const Eigen::Ref<const Eigen::VectorXd>& b, Eigen::Index n, Eigen::Index m,
-                          Eigen::LLT<Eigen::MatrixXd>& cholesky) noexcept {
+                          CholeskyFactor& cholesky) noexcept {
   return validate_checked(H, f, A, b, n, m, true, cholesky);
 }
 
@@ -101,7 +111,7 @@ QpDefect validate_problem_cached(const Eigen::Ref<const Eigen::MatrixXd>& H,
                                  const Eigen::Ref<const Eigen::MatrixXd>& A,
                                  const Eigen::Ref<const Eigen::VectorXd>& b, Eigen::Index n, Eigen::Index m,
                                  bool a_validated,
-                                 Eigen::LLT<Eigen::MatrixXd>& cholesky, Eigen::MatrixXd& h_cache, bool& h_valid,
+                                 CholeskyFactor& cholesky, Eigen::MatrixXd& h_cache, bool& h_valid,
                                  bool& refactorised) noexcept {
   refactorised = false;
   const bool sizes = H.rows() == n && H.cols() == n && f.size() == n && A.rows() == m && A.cols() == n && b.size() == m;
@@ -359,6 +369,28 @@ void PreparedRows::minus_transpose_times_row(const Eigen::MatrixXd& M, Eigen::In
     for (int t = begin; t < end; ++t) sum += mj[c[t]] * v[t];
     o[j] = -sum;
   }
+}
+
+bool CholeskyFactor::compute(const Eigen::Ref<const Eigen::MatrixXd>& H) noexcept {
+  const Eigen::Index n = L_.rows();
+  const double* h = H.data();
+  const Eigen::Index hs = H.outerStride();
+  double* l = L_.data();  // column-major, n rows
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double* c = l + j * n;  // column j of L, from row j: H(j:n, j) - L(j:n, 0:j) L(j, 0:j)^T
+    for (Eigen::Index i = j; i < n; ++i) c[i] = h[j * hs + i];
+    for (Eigen::Index k = 0; k < j; ++k) {
+      const double* ck = l + k * n;
+      const double ljk = ck[j];
+      if (ljk == 0.0) continue;  // adds exactly nothing (the MPC's H has zero blocks)
+      for (Eigen::Index i = j; i < n; ++i) c[i] -= ck[i] * ljk;
+    }
+    if (!(c[j] > 0.0)) return false;
+    const double d = std::sqrt(c[j]);
+    c[j] = d;
+    for (Eigen::Index i = j + 1; i < n; ++i) c[i] /= d;
+  }
+  return true;
 }
 
 void lower_inverse(const Eigen::MatrixXd& L, Eigen::MatrixXd& X) noexcept {

@@ -67,14 +67,41 @@ struct QpResult {
   double complementarity = 0.0;   ///< max_i lambda_i |(A x - b)_i|
 };
 
+/// H = L L^T for a symmetric positive definite n x n H, of which only the lower triangle is read
+/// (Golub & Van Loan, Matrix Computations, algorithm 4.2.1, by columns: column j of L is column j
+/// of H less the combination of the columns before it that row j of L picks, then scaled by its
+/// pivot). Storage is sized at construction; compute() allocates nothing. It replaces Eigen's LLT
+/// in the solvers because at their sizes (n about 20) that one's general blocks, its copy of the
+/// whole H and its 1-norm cost about twice the arithmetic, on every re-linearised sample.
+class CholeskyFactor {
+ public:
+  explicit CholeskyFactor(Eigen::Index n) : L_(Eigen::MatrixXd::Zero(n, n)) {}
+  /// False when a pivot is not positive (or not a number): H is not positive definite. H must be
+  /// n x n and finite.
+  bool compute(const Eigen::Ref<const Eigen::MatrixXd>& H) noexcept;
+  /// L in the lower triangle (the strict upper one is zero).
+  [[nodiscard]] const Eigen::MatrixXd& matrixLLT() const noexcept { return L_; }
+  [[nodiscard]] auto matrixL() const noexcept { return L_.triangularView<Eigen::Lower>(); }
+  [[nodiscard]] auto matrixU() const noexcept { return L_.transpose().triangularView<Eigen::Upper>(); }
+  /// x <- H^{-1} x.
+  template <typename Vector>
+  void solveInPlace(Vector& x) const noexcept {
+    matrixL().solveInPlace(x);
+    matrixU().solveInPlace(x);
+  }
+
+ private:
+  Eigen::MatrixXd L_;
+};
+
 /// Checks sizes (against n, m), finiteness, symmetry of H and positive definiteness by
-/// factorising H = L L^T into `cholesky` (which must already be sized n x n to stay free of heap
-/// allocation). Returns QpDefect::kNone when the problem is acceptable; never throws.
+/// factorising H = L L^T into `cholesky` (sized n x n). Returns QpDefect::kNone when the problem
+/// is acceptable; never throws, allocates nothing.
 QpDefect validate_problem(const Eigen::Ref<const Eigen::MatrixXd>& H,
                           const Eigen::Ref<const Eigen::VectorXd>& f,
                           const Eigen::Ref<const Eigen::MatrixXd>& A,
                           const Eigen::Ref<const Eigen::VectorXd>& b, Eigen::Index n, Eigen::Index m,
-                          Eigen::LLT<Eigen::MatrixXd>& cholesky) noexcept;
+                          CholeskyFactor& cholesky) noexcept;
 
 /// Threshold under which a residual (A x - b)_i counts as satisfied. It is relative to the size
 /// of the terms that make up the row, so scaling a row (a_i, b_i) by any factor does not change
@@ -111,7 +138,7 @@ QpDefect validate_problem_cached(const Eigen::Ref<const Eigen::MatrixXd>& H,
                                  const Eigen::Ref<const Eigen::MatrixXd>& A,
                                  const Eigen::Ref<const Eigen::VectorXd>& b, Eigen::Index n, Eigen::Index m,
                                  bool a_validated,
-                                 Eigen::LLT<Eigen::MatrixXd>& cholesky, Eigen::MatrixXd& h_cache, bool& h_valid,
+                                 CholeskyFactor& cholesky, Eigen::MatrixXd& h_cache, bool& h_valid,
                                  bool& refactorised) noexcept;
 
 /// ||a_i||_2 of row i of A without overflow or underflow: the plain norm when it lies in
