@@ -110,29 +110,18 @@ TEST(ZohIntegrating, VehicleModelsMatchTheFullExponential) {
     LpvModel lpv;
     model.lpv(x, lpv);
 
-    Mat8 Ad8;
-    Mat84 Bd8;
-    discretise_zoh<8, 4>(lpv.A, lpv.B, Ts, Ad8, Bd8);
+    const DiscreteModel full8 = discretise_vehicle_full(model, lpv, Ts);
     const DiscreteModel d = discretise_vehicle(model, lpv, Ts);
-    EXPECT_LE((d.Ad - Ad8).norm(), 1e-13 * Ad8.norm());
-    EXPECT_LE((d.Bd - Bd8).norm(), 1e-13 * Bd8.norm());
-    EXPECT_LE((d.dd - Bd8 * model.restoring_forces()).norm(), 1e-13 * (1.0 + d.dd.norm()));
+    EXPECT_LE((d.Ad - full8.Ad).norm(), 1e-13 * full8.Ad.norm());
+    EXPECT_LE((d.Bd - full8.Bd).norm(), 1e-13 * full8.Bd.norm());
+    EXPECT_LE((d.dd - full8.dd).norm(), 1e-13 * (1.0 + d.dd.norm()));
 
-    Mat12 Ac = Mat12::Zero();
-    Ac.topLeftCorner<8, 8>() = lpv.A;
-    Ac.topRightCorner<8, 4>() = lpv.B;
-    Ac.bottomRightCorner<4, 4>() = -Mat4::Identity() / tau;
-    Eigen::Matrix<double, 12, 5> Bc = Eigen::Matrix<double, 12, 5>::Zero();
-    Bc.bottomLeftCorner<4, 4>() = Mat4::Identity() / tau;
-    Bc.topRightCorner<8, 1>() = lpv.B * model.restoring_forces();
-    Mat12 Ad;
-    Eigen::Matrix<double, 12, 5> Bd;
-    discretise_zoh<12, 5>(Ac, Bc, Ts, Ad, Bd);
+    const ActuatedModel full = discretise_actuated_full(model, lpv, Ts);
     const ActuatedModel m = discretise_actuated(model, lpv, Ts, true);
     ASSERT_TRUE(m.lag);
-    EXPECT_LE((m.Ad - Ad).norm(), 1e-13 * Ad.norm()) << "trial " << trial;
-    EXPECT_LE((m.Bd - Bd.leftCols<4>()).norm(), 1e-13 * Bd.norm()) << "trial " << trial;
-    EXPECT_LE((m.dd - Bd.col(4)).norm(), 1e-13 * (1.0 + Bd.col(4).norm())) << "trial " << trial;
+    EXPECT_LE((m.Ad - full.Ad).norm(), 1e-13 * full.Ad.norm()) << "trial " << trial;
+    EXPECT_LE((m.Bd - full.Bd).norm(), 1e-13 * full.Bd.norm()) << "trial " << trial;
+    EXPECT_LE((m.dd - full.dd).norm(), 1e-13 * (1.0 + full.dd.norm())) << "trial " << trial;
     // The structure's exact entries: eta's columns are identity, T's rows only their own lag.
     EXPECT_TRUE((m.Ad.block<12, 4>(0, 4) == Mat12::Identity().block<12, 4>(0, 4)));
     EXPECT_TRUE((m.Ad.block<4, 8>(8, 0).isZero(0.0)));

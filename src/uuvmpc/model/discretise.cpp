@@ -20,13 +20,16 @@ namespace {
 bool eta_integrates(const LpvModel& lpv) noexcept { return lpv.A.rightCols<4>().isZero(0.0); }
 }  // namespace
 
-DiscreteModel discretise_vehicle(const VehicleModel& model, const LpvModel& lpv, double Ts) noexcept {
+DiscreteModel discretise_vehicle_full(const VehicleModel& model, const LpvModel& lpv, double Ts) noexcept {
   DiscreteModel out;
-  if (!eta_integrates(lpv)) {
-    discretise_zoh<8, 4>(lpv.A, lpv.B, Ts, out.Ad, out.Bd);
-    out.dd.noalias() = out.Bd * model.restoring_forces();
-    return out;
-  }
+  discretise_zoh<8, 4>(lpv.A, lpv.B, Ts, out.Ad, out.Bd);
+  out.dd.noalias() = out.Bd * model.restoring_forces();
+  return out;
+}
+
+DiscreteModel discretise_vehicle(const VehicleModel& model, const LpvModel& lpv, double Ts) noexcept {
+  if (!eta_integrates(lpv)) return discretise_vehicle_full(model, lpv, Ts);
+  DiscreteModel out;
   // Yc = [K G; E H] = [Avv Bv; J Beta] with w = nu, q = eta (the state order is [nu; eta]).
   Eigen::Matrix<double, 8, 8> Yc;
   Yc.leftCols<4>() = lpv.A.leftCols<4>();
@@ -56,25 +59,30 @@ ActuatedModel discretise_actuated(const VehicleModel& model, const Vec8& x, doub
   return discretise_actuated(model, lpv, Ts, lag);
 }
 
+ActuatedModel discretise_actuated_full(const VehicleModel& model, const LpvModel& lpv, double Ts) noexcept {
+  const double tau = model.vehicle().thrusters.time_constant;
+  Mat12 Ac = Mat12::Zero();
+  Ac.topLeftCorner<8, 8>() = lpv.A;
+  Ac.topRightCorner<8, 4>() = lpv.B;
+  Ac.bottomRightCorner<4, 4>() = -Mat4::Identity() / tau;
+  Eigen::Matrix<double, 12, 5> Bc = Eigen::Matrix<double, 12, 5>::Zero();
+  Bc.bottomLeftCorner<4, 4>() = Mat4::Identity() / tau;
+  Bc.topRightCorner<8, 1>() = lpv.B * model.restoring_forces();
+  ActuatedModel out;
+  Eigen::Matrix<double, 12, 5> Bd;
+  discretise_zoh<12, 5>(Ac, Bc, Ts, out.Ad, Bd);
+  out.Bd = Bd.leftCols<4>();
+  out.dd = Bd.col(4);
+  out.lag = true;
+  return out;
+}
+
 ActuatedModel discretise_actuated(const VehicleModel& model, const LpvModel& lpv, double Ts, bool lag) noexcept {
   const double tau = model.vehicle().thrusters.time_constant;
   if (!lag || !(tau > 0.0)) return actuated_without_lag(discretise_vehicle(model, lpv, Ts));
+  if (!eta_integrates(lpv)) return discretise_actuated_full(model, lpv, Ts);
   ActuatedModel out;
   out.lag = true;
-  if (!eta_integrates(lpv)) {
-    Mat12 Ac = Mat12::Zero();
-    Ac.topLeftCorner<8, 8>() = lpv.A;
-    Ac.topRightCorner<8, 4>() = lpv.B;
-    Ac.bottomRightCorner<4, 4>() = -Mat4::Identity() / tau;
-    Eigen::Matrix<double, 12, 5> Bc = Eigen::Matrix<double, 12, 5>::Zero();
-    Bc.bottomLeftCorner<4, 4>() = Mat4::Identity() / tau;
-    Bc.topRightCorner<8, 1>() = lpv.B * model.restoring_forces();
-    Eigen::Matrix<double, 12, 5> Bd;
-    discretise_zoh<12, 5>(Ac, Bc, Ts, out.Ad, Bd);
-    out.Bd = Bd.leftCols<4>();
-    out.dd = Bd.col(4);
-    return out;
-  }
   // w = [nu; T] (z indices 0-3, 8-11), q = eta (4-7), held inputs [u; 1]:
   //   nu' = Avv nu + Bv T + Bv g,   T' = (u - T) / tau,   eta' = J nu.
   constexpr int kW[8] = {0, 1, 2, 3, 8, 9, 10, 11};

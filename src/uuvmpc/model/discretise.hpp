@@ -18,8 +18,12 @@ struct DiscreteModel {
 /// d = B g (net buoyancy through the inverse mass matrix) is constant, so its ZOH is Bd g.
 /// No allocation; the model every controller predicts with.
 DiscreteModel discretise_vehicle(const VehicleModel& model, const Vec8& x, double Ts) noexcept;
-/// The same from the quasi-LPV matrices already taken at x (model.lpv(x, lpv)).
+/// The same from the quasi-LPV matrices already taken at x (model.lpv(x, lpv)). Taken by
+/// structure (model/zoh_integrating.hpp) when A's eta columns are zero, as VehicleModel::lpv
+/// builds it; otherwise discretise_vehicle_full.
 DiscreteModel discretise_vehicle(const VehicleModel& model, const LpvModel& lpv, double Ts) noexcept;
+/// The same by the full 12 x 12 exponential of [A B; 0 0] Ts, whatever A's pattern.
+DiscreteModel discretise_vehicle_full(const VehicleModel& model, const LpvModel& lpv, double Ts) noexcept;
 
 /// Sizes of the model with the thrusters' lag: z = [x (8); T (4)], T the delivered thrust.
 using Vec12 = Eigen::Matrix<double, 12, 1>;
@@ -55,7 +59,11 @@ ActuatedModel actuated_without_lag(const DiscreteModel& m) noexcept;
 /// The vehicle's model at state x with the thrusters' lag when `lag` and the vehicle's
 /// time constant > 0 (see ActuatedModel). No allocation.
 ActuatedModel discretise_actuated(const VehicleModel& model, const Vec8& x, double Ts, bool lag) noexcept;
-/// The same from the quasi-LPV matrices already taken at x (model.lpv(x, lpv)).
+/// The same from the quasi-LPV matrices already taken at x (model.lpv(x, lpv)); by structure
+/// as discretise_vehicle, else discretise_actuated_full.
 ActuatedModel discretise_actuated(const VehicleModel& model, const LpvModel& lpv, double Ts, bool lag) noexcept;
+/// The model with the lag by the full 17 x 17 exponential, whatever A's pattern. The vehicle's
+/// time constant must be > 0.
+ActuatedModel discretise_actuated_full(const VehicleModel& model, const LpvModel& lpv, double Ts) noexcept;
 
 }  // namespace uuvmpc

@@ -85,21 +85,20 @@ void HildrethSolver::compute_dual_data() noexcept {
       rows_.minus_transpose_times_row(Hinv_, rows_.distinct_row(c), v);
       v = -v;
     }
-    // The lower triangle (column c from row c), mirrored: column c is also row c, exactly.
+    // The lower triangle (column c from row c).
     for (Eigen::Index c = 0; c < u; ++c)
       for (Eigen::Index d = c; d < u; ++d) Pu(d, c) = rows_.row_dot(rows_.distinct_row(d), V_.col(c));
-    Pu.triangularView<Eigen::StrictlyUpper>() = Pu.transpose();
-    expanded_ = false;
-    return;
+  } else {
+    auto V = V_.leftCols(u);
+    cholesky_.matrixL().solveInPlace(V);  // L^{-1} As^T
+    // As H^{-1} As^T of the distinct rows: the lower triangle by a symmetric rank-n update (half
+    // the products of V^T V).
+    Pu.setZero();
+    Pu.selfadjointView<Eigen::Lower>().rankUpdate(V.transpose());
+    cholesky_.matrixU().solveInPlace(V);  // H^{-1} As^T = L^{-T} L^{-1} As^T
   }
-  auto V = V_.leftCols(u);
-  cholesky_.matrixL().solveInPlace(V);  // L^{-1} As^T
-  // As H^{-1} As^T of the distinct rows: the lower triangle by a symmetric rank-n update (half
-  // the products of V^T V), mirrored so that column c is also row c (exactly symmetric).
-  Pu.setZero();
-  Pu.selfadjointView<Eigen::Lower>().rankUpdate(V.transpose());
+  // Mirrored, so that column c of Pu is also row c (exactly symmetric).
   Pu.triangularView<Eigen::StrictlyUpper>() = Pu.transpose();
-  cholesky_.matrixU().solveInPlace(V);  // H^{-1} As^T = L^{-T} L^{-1} As^T
   expanded_ = false;
 }
 

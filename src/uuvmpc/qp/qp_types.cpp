@@ -382,7 +382,7 @@ bool CholeskyFactor::compute(const Eigen::Ref<const Eigen::MatrixXd>& H) noexcep
     for (Eigen::Index k = 0; k < j; ++k) {
       const double* ck = l + k * n;
       const double ljk = ck[j];
-      if (ljk == 0.0) continue;  // adds exactly nothing (the MPC's H has zero blocks)
+      if (ljk == 0.0) continue;  // adds exactly nothing (e.g. the slack rows of soft output limits)
       for (Eigen::Index i = j; i < n; ++i) c[i] -= ck[i] * ljk;
     }
     if (!(c[j] > 0.0)) return false;
