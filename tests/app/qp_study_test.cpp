@@ -93,8 +93,8 @@ TEST(QpStudy, ActiveSetAgreesWithTheReference) {
 
 TEST(QpStudy, HildrethDefaultSolvedMeansOptimal) {
   const Study& s = study();
-  for (const char* name : {"hildreth_default_cold", "hildreth_default_warm", "hildreth_2000_cold",
-                           "hildreth_10000_cold", "hildreth_10000_warm"}) {
+  for (const char* name : {"hildreth_default_cold", "hildreth_default_warm", "hildreth_sweeps_cold",
+                           "hildreth_sweeps_2000_cold", "hildreth_sweeps_10000_cold", "hildreth_sweeps_10000_warm"}) {
     ASSERT_EQ(s.config.count(name), 1u) << name;
     const auto& c = s.config.at(name);
     EXPECT_EQ(c["solved_not_optimal"].get<int>(), 0) << name;
@@ -106,8 +106,21 @@ TEST(QpStudy, HildrethDefaultSolvedMeansOptimal) {
     EXPECT_LE(c["iterations_max"].get<int>(), c["max_sweeps"].get<int>()) << name;
   }
   // More sweeps never hit the cap more often.
-  EXPECT_LE(s.config.at("hildreth_10000_cold")["cap_hit"].get<int>(),
-            s.config.at("hildreth_default_cold")["cap_hit"].get<int>());
+  EXPECT_LE(s.config.at("hildreth_sweeps_10000_cold")["cap_hit"].get<int>(),
+            s.config.at("hildreth_sweeps_cold")["cap_hit"].get<int>());
+  // Polishing only ends the sweeps early: a failed attempt leaves them as they were, so cold it
+  // never takes more sweeps than the sweeps alone, QP by QP (warm, the starts differ with the
+  // answers handed on, so there it is a measured property). Every answer is the exact one.
+  for (const char* mode : {"_cold", "_warm"}) {
+    const auto& polished = s.config.at(std::string("hildreth_default") + mode);
+    const auto& sweeps = s.config.at(std::string("hildreth_sweeps") + mode);
+    EXPECT_TRUE(polished["polish"].get<bool>());
+    EXPECT_FALSE(sweeps["polish"].get<bool>());
+    EXPECT_LE(polished["cap_hit"].get<int>(), sweeps["cap_hit"].get<int>()) << mode;
+    EXPECT_LE(polished["iterations_max"].get<int>(), sweeps["iterations_max"].get<int>()) << mode;
+    EXPECT_EQ(polished["cap_hit"].get<int>(), 0) << mode;
+    EXPECT_LE(polished["move_error_max"].get<double>(), 1e-9) << mode;
+  }
 }
 
 TEST(QpStudy, TextbookRuleIsCountedHonestly) {

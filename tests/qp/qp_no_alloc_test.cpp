@@ -105,6 +105,10 @@ TEST_P(NoAllocationOnSolve, BothSolversCold) {
     EXPECT_NE(ts, QpStatus::kInvalid);
     EXPECT_EQ(as, QpStatus::kSolved);
     EXPECT_GT(active_set.result().iterations, 0);  // the constrained path really ran
+    // The polishing path as well, on the MPC-shaped problem at least (sweeps alone for n = 4).
+    if (p.name.rfind("box_pair", 0) == 0 && n > 4) {
+      EXPECT_TRUE(hildreth.last_polished());
+    }
 
     // Warm starts and the rejection paths do not allocate either.
     const Eigen::VectorXd lambda = active_set.result().lambda;

@@ -273,6 +273,7 @@ nlohmann::json stats_json(const QpSolverConfiguration& c, const QpStudyStats& s)
   if (c.solver == "hildreth") {
     j["max_sweeps"] = c.hildreth.max_sweeps;
     j["stop_rule"] = c.hildreth.stop_rule == qp::HildrethStopRule::kKkt ? "kkt" : "multiplier_change";
+    j["polish"] = c.hildreth.polish;
   }
   j["warm_start"] = c.warm;
   j["qps"] = s.qps;

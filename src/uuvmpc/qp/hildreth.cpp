@@ -37,6 +37,15 @@ HildrethSolver::HildrethSolver(Eigen::Index num_variables, Eigen::Index num_cons
       Linv_(Eigen::MatrixXd::Zero(num_variables, num_variables)),
       Hinv_(Eigen::MatrixXd::Zero(num_variables, num_variables)),
       distinct_(Eigen::VectorXi::Zero(num_constraints)),
+      polish_U_(Eigen::MatrixXd::Zero(num_variables, num_variables)),
+      polish_index_(Eigen::VectorXi::Zero(num_variables)),
+      polish_side_(Eigen::VectorXi::Zero(num_variables)),
+      polish_rest_(Eigen::VectorXi::Zero(num_variables)),
+      polish_rest_side_(Eigen::VectorXi::Zero(num_variables)),
+      polish_mu_(Eigen::VectorXd::Zero(num_variables)),
+      saved_mu_(Eigen::VectorXd::Zero(num_constraints)),
+      saved_ghat_(Eigen::VectorXd::Zero(num_constraints)),
+      saved_x_(Eigen::VectorXd::Zero(num_variables)),
       mu_(Eigen::VectorXd::Zero(num_constraints)),
       ghat_(Eigen::VectorXd::Zero(num_constraints)),
       span_(Eigen::VectorXd::Zero(num_constraints)),
@@ -56,18 +65,13 @@ void HildrethSolver::compute_dual_data() noexcept {
   // The distinct rows and their partners are PreparedRows' (each row has at most one partner).
   const Eigen::MatrixXd& As = rows_.As();
   const Eigen::Index u = rows_.distinct_count();
-  bool any_pair = false;
   for (Eigen::Index c = 0; c < u; ++c) {
     const int up = rows_.distinct_row(c), lo = rows_.partner(c);
     distinct_(up) = static_cast<int>(c);
-    if (lo >= 0) {
-      distinct_(lo) = static_cast<int>(c);
-      any_pair = true;
-    }
+    if (lo >= 0) distinct_(lo) = static_cast<int>(c);
     V_.col(c) = As.row(up).transpose();
   }
   num_distinct_ = u;
-  pairs_usable_ = any_pair;
   auto Pu = Pu_.topLeftCorner(u, u);
   if (rows_.sparse()) {
     // Sparse rows (an MPC's bounds and sums of moves): H^{-1} once, then each column of
@@ -229,8 +233,11 @@ int HildrethSolver::sweep_pairs(const Eigen::Ref<const Eigen::MatrixXd>& H,
   refresh();
   int sweep = 0;
   converged = pairs_kkt_satisfied(H, f);  // a warm start may already be optimal
+  int unchanged_sweeps = 0;       // sweeps since the sign pattern of mu last changed
+  bool pattern_polished = false;  // this pattern had its polishing attempt
   while (sweep < settings_.max_sweeps && !converged && !timed_out) {
     ++sweep;
+    bool pattern_changed = false;
     // Scalars through raw pointers: with assertions on, Eigen's index checks cost more than the
     // arithmetic of a coordinate at rest (most of them). The vector updates stay Eigen's.
     double* mu = mu_.data();
@@ -253,6 +260,7 @@ int HildrethSolver::sweep_pairs(const Eigen::Ref<const Eigen::MatrixXd>& H,
       if (lo >= 0) updated = std::min(updated, (span[c] - off) / p);
       const double delta = updated - mu[c];
       if (delta != 0.0) {
+        if ((updated > 0.0) != (mu[c] > 0.0) || (updated < 0.0) != (mu[c] < 0.0)) pattern_changed = true;
         mu[c] = updated;
         ghat_.head(u).noalias() += delta * Pu.col(c);  // Pu symmetric
         result_.x.noalias() -= delta * V.col(c);
@@ -263,6 +271,16 @@ int HildrethSolver::sweep_pairs(const Eigen::Ref<const Eigen::MatrixXd>& H,
     if (converged) {
       refresh();
       converged = pairs_kkt_satisfied(H, f);
+    }
+    if (pattern_changed) {
+      unchanged_sweeps = 0;
+      pattern_polished = false;
+    } else {
+      ++unchanged_sweeps;
+    }
+    if (!converged && settings_.polish && !pattern_polished && unchanged_sweeps >= settings_.polish_after) {
+      pattern_polished = true;
+      converged = polish_pairs(H, f);
     }
     if (!converged) timed_out = out_of_time(start, settings_.max_time_s);
   }
@@ -275,11 +293,138 @@ int HildrethSolver::sweep_pairs(const Eigen::Ref<const Eigen::MatrixXd>& H,
   return sweep;
 }
 
+bool HildrethSolver::polish_append(int c, int side) noexcept {
+  // Up-looking Cholesky of Pu on the pattern, one pair at a time: with Pu_SS = L L^T so far
+  // (U = L^T, column r of U = row r of L), the new row is l = L^{-1} Pu(S, c) and its pivot
+  // Pu(c, c) - l.l. A pair whose pivot is not above kPolishPivotFloor Pu(c, c) has a row that is
+  // (nearly) a combination of the pattern's rows: it adds nothing and is left out.
+  const Eigen::Index r = polish_size_;
+  if (r == n_) return false;  // n independent rows already
+  double* l = polish_U_.col(r).data();
+  double squared = 0.0;
+  for (Eigen::Index i = 0; i < r; ++i) {
+    const double* ui = polish_U_.col(i).data();
+    double t = Pu_(polish_index_(i), c);
+    for (Eigen::Index j = 0; j < i; ++j) t -= ui[j] * l[j];
+    l[i] = t / ui[i];
+    squared += l[i] * l[i];
+  }
+  const double pivot = Pu_(c, c) - squared;
+  if (!(pivot > kPolishPivotFloor * Pu_(c, c))) return false;
+  l[r] = std::sqrt(pivot);
+  polish_index_(r) = c;
+  polish_side_(r) = side;
+  ++polish_size_;
+  return true;
+}
+
+bool HildrethSolver::polish_pairs(const Eigen::Ref<const Eigen::MatrixXd>& H,
+                                  const Eigen::Ref<const Eigen::VectorXd>& f) noexcept {
+  const Eigen::Index u = num_distinct_;
+  const Eigen::VectorXd& bs = rows_.bs();
+  const Eigen::VectorXd& norms = rows_.norms();
+  // The pattern: each pair with mu != 0, on the side of mu's sign (dependent rows left out).
+  polish_size_ = 0;
+  for (Eigen::Index c = 0; c < u; ++c) {
+    if (mu_(c) != 0.0) polish_append(static_cast<int>(c), mu_(c) > 0.0 ? 1 : -1);
+  }
+  saved_mu_.head(u) = mu_.head(u);  // what the sweeps had, for when no polished point passes
+  saved_ghat_.head(u) = ghat_.head(u);
+  saved_x_ = result_.x;
+  const auto restore = [&] {
+    mu_.head(u) = saved_mu_.head(u);
+    ghat_.head(u) = saved_ghat_.head(u);
+    result_.x = saved_x_;
+    return false;
+  };
+  // A few rounds of a dual active-set correction of that guess: the pairs whose exact multiplier
+  // has the wrong sign leave the pattern; else the most violated pair outside it joins.
+  for (int round = 0; round < kPolishRounds; ++round) {
+    const Eigen::Index k = polish_size_;
+    if (k == 0) return restore();
+    // Pu_SS mu_S = target_S - d_S: an active upper row has g = b_u - a x = 0, an active lower
+    // one b_l + a x = 0, i.e. g = span. Forward with L, back with L^T = U.
+    double* y = polish_mu_.data();
+    for (Eigen::Index i = 0; i < k; ++i) {
+      const int c = polish_index_(i);
+      const double* ui = polish_U_.col(i).data();
+      double t = (polish_side_(i) > 0 ? 0.0 : span_(c)) - d_(rows_.distinct_row(c));
+      for (Eigen::Index j = 0; j < i; ++j) t -= ui[j] * y[j];
+      y[i] = t / ui[i];
+    }
+    for (Eigen::Index i = k - 1; i >= 0; --i) {
+      double t = y[i];
+      for (Eigen::Index j = i + 1; j < k; ++j) t -= polish_U_(i, j) * y[j];
+      y[i] = t / polish_U_(i, i);
+    }
+    Eigen::Index first_wrong = k;
+    for (Eigen::Index i = 0; i < k; ++i) {
+      if (!std::isfinite(y[i])) return restore();
+      if (first_wrong == k && polish_side_(i) * y[i] < 0.0) first_wrong = i;
+    }
+    if (first_wrong < k) {
+      // The rows before the first wrong-signed pair keep their factor; the rest are appended again.
+      Eigen::Index rest = 0;
+      for (Eigen::Index i = first_wrong; i < k; ++i) {
+        if (polish_side_(i) * y[i] < 0.0) continue;
+        polish_rest_(rest) = polish_index_(i);
+        polish_rest_side_(rest) = polish_side_(i);
+        ++rest;
+      }
+      polish_size_ = first_wrong;
+      for (Eigen::Index i = 0; i < rest; ++i) polish_append(polish_rest_(i), polish_rest_side_(i));
+      continue;
+    }
+    // The candidate: mu on the pattern, ghat = d + Pu_S mu_S and x = x0 - V_S mu_S afresh.
+    mu_.head(u).setZero();
+    for (Eigen::Index c = 0; c < u; ++c) ghat_(c) = d_(rows_.distinct_row(c));
+    result_.x = x0_;
+    for (Eigen::Index i = 0; i < k; ++i) {
+      const int c = polish_index_(i);
+      mu_(c) = y[i];
+      ghat_.head(u).noalias() += y[i] * Pu_.col(c).head(u);
+      result_.x.noalias() -= y[i] * V_.col(c);
+    }
+    if (pairs_kkt_satisfied(H, f)) {
+      last_polished_ = true;
+      return true;
+    }
+    // The most violated pair (relative to its row's norm) outside the pattern joins it.
+    Eigen::Index worst = -1;
+    int worst_side = 0;
+    double worst_violation = 0.0;
+    const double x_inf = result_.x.lpNorm<Eigen::Infinity>();
+    const double tol = settings_.primal_tolerance;
+    for (Eigen::Index c = 0; c < u; ++c) {
+      if (mu_(c) != 0.0) continue;
+      const int up = rows_.distinct_row(c), lo = rows_.partner(c);
+      const double g_up = ghat_(c);
+      if (-g_up > feasibility_threshold(norms(up), bs(up), x_inf, tol) && -g_up / norms(up) > worst_violation) {
+        worst = c;
+        worst_side = 1;
+        worst_violation = -g_up / norms(up);
+      }
+      const double g_lo = span_(c) - g_up;
+      if (lo >= 0 && -g_lo > feasibility_threshold(norms(lo), bs(lo), x_inf, tol) &&
+          -g_lo / norms(lo) > worst_violation) {
+        worst = c;
+        worst_side = -1;
+        worst_violation = -g_lo / norms(lo);
+      }
+    }
+    // Feasible but the gap test failed, or the violated row depends on the pattern's: leave it
+    // to the sweeps.
+    if (worst < 0 || !polish_append(static_cast<int>(worst), worst_side)) return restore();
+  }
+  return restore();
+}
+
 QpStatus HildrethSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
                                const Eigen::Ref<const Eigen::VectorXd>& f,
                                const Eigen::Ref<const Eigen::MatrixXd>& A,
                                const Eigen::Ref<const Eigen::VectorXd>& b) noexcept {
   const double start = budget_start(settings_.max_time_s);
+  last_polished_ = false;
   bool refactorised = false;
   const bool a_held = m_ > 0 && rows_.holds(A);  // A as prepared last: validated then
   const QpDefect defect = validate_problem_cached(H, f, A, b, n_, m_, a_held, cholesky_, H_, h_valid_, refactorised);
@@ -351,9 +496,10 @@ QpStatus HildrethSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
     dual_current_ = true;
   }
   const bool kkt_rule = settings_.stop_rule == HildrethStopRule::kKkt;
-  // Two-sided constraints as one multiplier each (sweep_pairs) with the kKkt rule, when every
-  // pair's span u - l is >= 0 (else the problem is infeasible: the row-by-row sweeps say so).
-  bool by_pairs = pairs_usable_ && kkt_rule;
+  // The kKkt rule sweeps the pair form (sweep_pairs: a two-sided constraint is one multiplier, a
+  // one-sided row a pair without partner) when every pair's span u - l is >= 0 (else the problem
+  // is infeasible: the row-by-row sweeps say so). The textbook rule sweeps row by row.
+  bool by_pairs = kkt_rule;
   for (Eigen::Index c = 0; c < num_distinct_ && by_pairs; ++c) {
     const int lo = rows_.partner(c);
     by_pairs = lo < 0 || bs(rows_.distinct_row(c)) + bs(lo) >= 0.0;  // b is finite: no NaN here

@@ -33,6 +33,17 @@
 // lambda_i = 0 (the textbook code would divide by P_ii = 0). Convergence is linear and slows
 // down when H is ill-conditioned or rows are nearly dependent; use ActiveSetSolver for an
 // exact answer.
+//
+// Polishing (HildrethSettings::polish, on by default, off in textbook()): the sweeps find which
+// constraints are active long before their multipliers settle (a multiplier on its way to zero
+// can take thousands of sweeps). Once the sign pattern of the multipliers has held for
+// polish_after sweeps, the dual's equations on that pattern, P_SS lambda_S = -d_S, are solved
+// exactly (an up-looking Cholesky factor of P_SS, dependent rows left out), corrected a few
+// times as in a dual active-set method (a wrong-signed multiplier leaves the pattern, the most
+// violated row joins it), and the point is kept only if it passes the same kKkt test as a
+// sweep. A failed attempt restores the sweeps' point exactly, so polishing never changes what
+// the sweeps would do; it can only end them early, with the exact optimum of the pattern. It
+// works on the pair form of the kKkt rule (every problem with feasible spans).
 #include <array>
 
 #include "uuvmpc/core/settings.hpp"
@@ -54,6 +65,12 @@ struct HildrethSettings {
   /// Start every solve from the previous solve's multipliers (when no explicit
   /// set_warm_start() is pending and the previous solve was not invalid).
   bool warm_start = false;
+  /// Polishing (kKkt rule, two-sided rows as pairs): once the sign pattern of the multipliers
+  /// has held for `polish_after` sweeps, solve the dual's equations on that pattern exactly
+  /// (P restricted to it, by Cholesky) and keep the answer only if it passes the same KKT test
+  /// as a sweep; otherwise the sweeps go on from where they were. Off: the sweeps alone.
+  bool polish = true;
+  int polish_after = 2;  ///< sweeps without a change of sign pattern before a polishing attempt
   /// Wall-time budget of one solve, s (0: none). Checked after every sweep; when it runs out
   /// the solve ends with QpStatus::kTimeLimit.
   double max_time_s = 0.0;
@@ -68,6 +85,8 @@ struct HildrethSettings {
     v.number("gap_tolerance", s.gap_tolerance, Range::left_open(0.0, 1e-2));
     v.number("multiplier_tolerance", s.multiplier_tolerance, Range::positive());
     v.boolean("warm_start", s.warm_start);
+    v.boolean("polish", s.polish);
+    v.integer("polish_after", s.polish_after, 1, 1000000);
     v.number("max_time_s", s.max_time_s, Range::closed(0.0, 3600.0), "s");
   }
   /// Throws SettingError naming the field.
@@ -79,6 +98,7 @@ struct HildrethSettings {
     s.max_sweeps = 38;
     s.stop_rule = HildrethStopRule::kMultiplierChange;
     s.multiplier_tolerance = 1e-7;
+    s.polish = false;
     return s;
   }
 };
@@ -99,6 +119,9 @@ class HildrethSolver final : public QpSolver {
   const char* name() const noexcept override { return "hildreth"; }
 
   const HildrethSettings& settings() const noexcept { return settings_; }
+  /// The last solve ended on a polished point (see HildrethSettings::polish): its multipliers
+  /// are the exact ones of the final pattern, not the sweeps' approximation.
+  bool last_polished() const noexcept { return last_polished_; }
   /// Throws SettingError (and changes nothing) for invalid settings.
   void set_settings(const HildrethSettings& settings) {
     settings.validate();
@@ -123,11 +146,18 @@ class HildrethSolver final : public QpSolver {
   void expand_dual_data() noexcept;
   /// The kKkt sweeps with each two-sided constraint (a row and its negative, l <= a x <= u) as
   /// one multiplier mu = lambda_upper - lambda_lower on the distinct rows: an exact coordinate
-  /// maximisation over the pair, P of the distinct rows (u x u instead of m x m). Used when
-  /// pairs_usable_ and every pair's span bs_upper + bs_lower = u - l is >= 0; writes lambda.
+  /// maximisation over the pair, P of the distinct rows (u x u instead of m x m). Used by the kKkt
+  /// rule when every pair's span bs_upper + bs_lower = u - l is >= 0; writes lambda.
   /// Returns the sweeps taken; sets converged and timed_out.
   int sweep_pairs(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& f,
                   double start, bool& converged, bool& timed_out) noexcept;
+  /// One polishing attempt on the pair form: mu on the pairs where it is nonzero from
+  /// Pu_SS mu_S = target_S - d_S (target 0 for an active upper row, the span for an active
+  /// lower one), kept (with fresh ghat and x) only if the signs hold and pairs_kkt_satisfied.
+  bool polish_pairs(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& f) noexcept;
+  /// Appends pair c (side +1 upper, -1 lower) to the pattern's factor; false (and nothing
+  /// appended) when its row depends on the pattern's or the pattern has n pairs.
+  bool polish_append(int c, int side) noexcept;
   /// kkt_satisfied on the pair form (x = x0 - H^{-1} As_distinct^T mu).
   bool pairs_kkt_satisfied(const Eigen::Ref<const Eigen::MatrixXd>& H,
                            const Eigen::Ref<const Eigen::VectorXd>& f) noexcept;
@@ -151,9 +181,16 @@ class HildrethSolver final : public QpSolver {
   Eigen::MatrixXd Hinv_;                  // n x n work: H^{-1} = L^{-T} L^{-1} (sparse rows)
   Eigen::VectorXi distinct_;              // m: row i's column in V_ (its pair's for a paired row)
   Eigen::Index num_distinct_ = 0;         // u: the distinct rows (columns of V_ and Pu_ in use)
-  bool pairs_usable_ = false;             // the prepared rows have some pairs
   bool expanded_ = false;                 // P_ and Hinv_At_ are those of the present dual data
   Eigen::Index last_violated_ = -1;       // the pair pairs_kkt_satisfied found violated last (a hint)
+  static constexpr int kPolishRounds = 16;  // corrections of the pattern per polishing attempt
+  static constexpr double kPolishPivotFloor = 1e-10;  // relative pivot of a dependent pair's row
+  Eigen::MatrixXd polish_U_;              // n x n: L^T of Pu on the pattern (at most n rows)
+  Eigen::VectorXi polish_index_, polish_side_;  // n: the pattern's pairs; +1 upper, -1 lower active
+  Eigen::VectorXi polish_rest_, polish_rest_side_;  // n: work of a correction
+  Eigen::Index polish_size_ = 0;          // pairs in the pattern
+  Eigen::VectorXd polish_mu_;             // n: the pattern's exact multipliers
+  Eigen::VectorXd saved_mu_, saved_ghat_, saved_x_;  // the sweeps' point during an attempt
   Eigen::VectorXd mu_, ghat_;             // u: lambda_upper - lambda_lower; g of the upper row
   Eigen::VectorXd span_;                  // u: b_upper + b_lower of each pair (0 without a partner)
   bool h_valid_ = false;                  // H_ and cholesky_ are those of a validated H
@@ -162,6 +199,7 @@ class HildrethSolver final : public QpSolver {
   Eigen::VectorXd Hx_;                    // n
   bool has_warm_start_ = false;
   bool previous_valid_ = false;
+  bool last_polished_ = false;
 };
 
 }  // namespace uuvmpc::qp

@@ -104,10 +104,13 @@ std::vector<QpSolverConfiguration> qp_study_configurations() {
   for (const bool warm : {false, true}) {
     const std::string suffix = warm ? "_warm" : "_cold";
     out.push_back({"hildreth_textbook" + suffix, "hildreth", qp::HildrethSettings::textbook(), warm});
+    out.push_back({"hildreth_default" + suffix, "hildreth", qp::HildrethSettings{}, warm});
+    // The sweeps alone (no polishing), as the procedure stands in the paper, at three caps.
     for (const int cap : {500, 2000, 10000}) {
       qp::HildrethSettings hs;
       hs.max_sweeps = cap;
-      out.push_back({(cap == 500 ? std::string("hildreth_default") : fmt::format("hildreth_{}", cap)) + suffix,
+      hs.polish = false;
+      out.push_back({(cap == 500 ? std::string("hildreth_sweeps") : fmt::format("hildreth_sweeps_{}", cap)) + suffix,
                      "hildreth", hs, warm});
     }
     out.push_back({"active_set" + suffix, "active_set", {}, warm});
@@ -116,11 +119,12 @@ std::vector<QpSolverConfiguration> qp_study_configurations() {
   std::stable_sort(out.begin(), out.end(), [](const QpSolverConfiguration& a, const QpSolverConfiguration& b) {
     auto key = [](const QpSolverConfiguration& c) { return c.name.substr(0, c.name.rfind('_')); };
     auto rank = [](const std::string& k) {
-      const char* order[] = {"hildreth_textbook", "hildreth_default", "hildreth_2000", "hildreth_10000", "active_set"};
-      for (int i = 0; i < 5; ++i) {
+      const char* order[] = {"hildreth_textbook", "hildreth_default", "hildreth_sweeps", "hildreth_sweeps_2000",
+                             "hildreth_sweeps_10000", "active_set"};
+      for (int i = 0; i < 6; ++i) {
         if (k == order[i]) return i;
       }
-      return 5;
+      return 6;
     };
     return rank(key(a)) < rank(key(b));
   });
