@@ -296,11 +296,11 @@ nlohmann::json stats_json(const QpSolverConfiguration& c, const QpStudyStats& s)
 
 std::string qp_study_table(const nlohmann::json& results) {
   std::string s;
-  s += fmt::format("{:<24} {:>5} {:>6} {:>7} {:>7} {:>11} {:>10} {:>10} {:>5} {:>9} {:>8} {:>8} {:>8}\n", "configuration",
+  s += fmt::format("{:<26} {:>5} {:>6} {:>7} {:>7} {:>11} {:>10} {:>10} {:>5} {:>9} {:>8} {:>8} {:>8}\n", "configuration",
              "QPs", "active", "cap hit", "solved", "solved!=opt", "1st max", "1st med", ">1%", "max viol", "iter med",
              "iter max", "mean us");
   for (const auto& r : results) {
-    s += fmt::format("{:<24} {:>5} {:>6} {:>7} {:>7} {:>11} {:>10.2e} {:>10.2e} {:>5} {:>9.2e} {:>8} {:>8} {:>8.1f}\n",
+    s += fmt::format("{:<26} {:>5} {:>6} {:>7} {:>7} {:>11} {:>10.2e} {:>10.2e} {:>5} {:>9.2e} {:>8} {:>8} {:>8.1f}\n",
                r["name"].get<std::string>(), r["qps"].get<int>(), r["with_active_constraints"].get<int>(),
                r["cap_hit"].get<int>(), r["solved"].get<int>(), r["solved_not_optimal"].get<int>(),
                r["first_move_error_max"].get<double>(), r["first_move_error_median"].get<double>(),
