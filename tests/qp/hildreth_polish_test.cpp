@@ -19,6 +19,7 @@ namespace {
 
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
+using uuvmpc::test::relative_distance;
 
 HildrethSettings sweeps_only() {
   HildrethSettings s;
@@ -42,10 +43,6 @@ std::vector<QpProblem> problems(std::uint64_t seed) {
     out.push_back(uuvmpc::test::make_random_qp(rng, n, m, active, std::pow(10.0, log_condition(rng))));
   }
   return out;
-}
-
-double relative_distance(const VectorXd& x, const VectorXd& reference) {
-  return (x - reference).lpNorm<Eigen::Infinity>() / (1.0 + reference.lpNorm<Eigen::Infinity>());
 }
 
 TEST(HildrethPolish, OnlyEndsTheSweepsEarlyAndGivesTheExactOptimum) {

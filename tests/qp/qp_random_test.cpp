@@ -19,6 +19,7 @@ namespace {
 
 using uuvmpc::test::make_box_pair_qp;
 using uuvmpc::test::make_random_qp;
+using uuvmpc::test::relative_distance;
 
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
@@ -71,10 +72,6 @@ KktError kkt_error(const QpProblem& p, const VectorXd& x, const VectorXd& lambda
   e.complementarity =
       (lambda.array() * residual.array().abs()).maxCoeff() / ((1.0 + lambda_inf) * primal_scale);
   return e;
-}
-
-double relative_distance(const VectorXd& x, const VectorXd& reference) {
-  return (x - reference).lpNorm<Eigen::Infinity>() / (1.0 + reference.lpNorm<Eigen::Infinity>());
 }
 
 TEST(RandomQp, ActiveSetSatisfiesKktAndFindsTheConstructedOptimum) {

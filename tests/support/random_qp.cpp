@@ -110,4 +110,8 @@ QpProblem make_box_pair_qp(std::mt19937_64& rng, int n, int block, int num_activ
   return p;
 }
 
+double relative_distance(const Eigen::VectorXd& x, const Eigen::VectorXd& reference) {
+  return (x - reference).lpNorm<Eigen::Infinity>() / (1.0 + reference.lpNorm<Eigen::Infinity>());
+}
+
 }  // namespace uuvmpc::test

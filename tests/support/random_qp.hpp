@@ -27,4 +27,7 @@ QpProblem make_random_qp(std::mt19937_64& rng, int n, int m, int num_active, dou
 QpProblem make_box_pair_qp(std::mt19937_64& rng, int n, int block, int num_active,
                            double condition);
 
+/// ||x - reference||_inf / (1 + ||reference||_inf): how far an answer is from a reference one.
+double relative_distance(const Eigen::VectorXd& x, const Eigen::VectorXd& reference);
+
 }  // namespace uuvmpc::test

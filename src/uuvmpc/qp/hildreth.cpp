@@ -162,46 +162,52 @@ bool HildrethSolver::equilibrated_rows_feasible(const Eigen::Ref<const Eigen::Ma
   return true;
 }
 
+void HildrethSolver::refresh_pair_point() noexcept {
+  const Eigen::Index u = num_distinct_;
+  for (Eigen::Index c = 0; c < u; ++c) ghat_(c) = d_(rows_.distinct_row(c));
+  ghat_.head(u).noalias() += Pu_.topLeftCorner(u, u) * mu_.head(u);
+  result_.x = x0_;
+  result_.x.noalias() -= V_.leftCols(u) * mu_.head(u);
+}
+
+// Forced inline: it runs for every pair after every sweep, and as a call it cost 0.4 % of a hover run.
+[[gnu::always_inline]] inline int HildrethSolver::violated_side(Eigen::Index c, double x_inf) const noexcept {
+  // g of the upper row is b_u - a x; of the lower row b_l + a x = (b_u + b_l) - g_upper. With a
+  // span >= 0 at most one of them can be violated. Raw pointers: with assertions on, Eigen's index
+  // checks cost more than this test's arithmetic.
+  const double* bs = rows_.bs().data();
+  const double* norms = rows_.norms().data();
+  const int up = rows_.distinct_rows().data()[c], lo = rows_.partners().data()[c];
+  const double tol = settings_.primal_tolerance;
+  const double g_up = ghat_.data()[c];
+  if (-g_up > feasibility_threshold(norms[up], bs[up], x_inf, tol)) return 1;
+  if (lo >= 0 && -(bs[up] + bs[lo] - g_up) > feasibility_threshold(norms[lo], bs[lo], x_inf, tol)) return -1;
+  return 0;
+}
+
 bool HildrethSolver::pairs_kkt_satisfied(const Eigen::Ref<const Eigen::MatrixXd>& H,
                                          const Eigen::Ref<const Eigen::VectorXd>& f) noexcept {
   const Eigen::Index u = num_distinct_;
   const Eigen::VectorXd& x = result_.x;  // x0 - H^-1 As_distinct^T mu, kept by sweep_pairs
-  const Eigen::VectorXd& bs = rows_.bs();
-  const Eigen::VectorXd& norms = rows_.norms();
   const double x_inf = x.lpNorm<Eigen::Infinity>();
-  const double tol = settings_.primal_tolerance;
-  // g of the upper row is b_u - a x; of the lower row b_l + a x = (b_u + b_l) - g_upper.
-  // Raw pointers: with assertions on, Eigen's index checks cost more than this test's arithmetic.
+  // The pair violated at the last test usually still is: asking it first ends most tests of a
+  // slow solve after one pair. The answer is the same in any order (one violation decides).
+  if (last_violated_ >= 0 && last_violated_ < u && violated_side(last_violated_, x_inf) != 0) return false;
   const int* upper = rows_.distinct_rows().data();
   const int* lower = rows_.partners().data();
   const double* ghat = ghat_.data();
   const double* mu = mu_.data();
-  const double* bsp = bs.data();
-  const double* normp = norms.data();
-  const auto violated = [&](Eigen::Index c) noexcept {
-    const int up = upper[c], lo = lower[c];
-    const double g_up = ghat[c];
-    if (-g_up > feasibility_threshold(normp[up], bsp[up], x_inf, tol)) return true;
-    return lo >= 0 && -(bsp[up] + bsp[lo] - g_up) > feasibility_threshold(normp[lo], bsp[lo], x_inf, tol);
-  };
-  // The pair violated at the last test usually still is: asking it first ends most tests of a
-  // slow solve after one pair. The answer is the same in any order (one violation decides).
-  if (last_violated_ >= 0 && last_violated_ < u && violated(last_violated_)) return false;
+  const double* bs = rows_.bs().data();
   double gap = 0.0;
   for (Eigen::Index c = 0; c < u; ++c) {
-    const int up = upper[c], lo = lower[c];
-    const double g_up = ghat[c];
-    if (-g_up > feasibility_threshold(normp[up], bsp[up], x_inf, tol)) {
+    if (violated_side(c, x_inf) != 0) {
       last_violated_ = c;
       return false;
     }
-    const double m = mu[c];
+    const int up = upper[c], lo = lower[c];
+    const double g_up = ghat[c], m = mu[c];
     if (lo >= 0) {
-      const double g_lo = bsp[up] + bsp[lo] - g_up;
-      if (-g_lo > feasibility_threshold(normp[lo], bsp[lo], x_inf, tol)) {
-        last_violated_ = c;
-        return false;
-      }
+      const double g_lo = bs[up] + bs[lo] - g_up;
       gap += m > 0.0 ? m * std::abs(g_up) : -m * std::abs(g_lo);
     } else {
       gap += m * std::abs(g_up);
@@ -222,19 +228,13 @@ int HildrethSolver::sweep_pairs(const Eigen::Ref<const Eigen::MatrixXd>& H,
     mu_(c) = lambda(up) - (lo >= 0 ? lambda(lo) : 0.0);
     span_(c) = lo >= 0 ? bs(up) + bs(lo) : 0.0;
   }
-  // Fresh g of the upper rows, d + P lambda restricted to them = d_upper + Pu mu, and x = x0 - V mu.
   const auto V = V_.leftCols(u);
-  const auto refresh = [&] {
-    for (Eigen::Index c = 0; c < u; ++c) ghat_(c) = d_(rows_.distinct_row(c));
-    ghat_.head(u).noalias() += Pu * mu_.head(u);
-    result_.x = x0_;
-    result_.x.noalias() -= V * mu_.head(u);
-  };
-  refresh();
+  refresh_pair_point();
   int sweep = 0;
   converged = pairs_kkt_satisfied(H, f);  // a warm start may already be optimal
-  int unchanged_sweeps = 0;       // sweeps since the sign pattern of mu last changed
-  bool pattern_polished = false;  // this pattern had its polishing attempt
+  // Sweeps since the sign pattern of mu last changed: a pattern gets its one polishing attempt
+  // when this reaches polish_after.
+  int unchanged_sweeps = 0;
   while (sweep < settings_.max_sweeps && !converged && !timed_out) {
     ++sweep;
     bool pattern_changed = false;
@@ -269,22 +269,16 @@ int HildrethSolver::sweep_pairs(const Eigen::Ref<const Eigen::MatrixXd>& H,
     // Cheap test on the running g and x first; confirm on freshly computed ones.
     converged = pairs_kkt_satisfied(H, f);
     if (converged) {
-      refresh();
+      refresh_pair_point();
       converged = pairs_kkt_satisfied(H, f);
     }
-    if (pattern_changed) {
-      unchanged_sweeps = 0;
-      pattern_polished = false;
-    } else {
-      ++unchanged_sweeps;
-    }
-    if (!converged && settings_.polish && !pattern_polished && unchanged_sweeps >= settings_.polish_after) {
-      pattern_polished = true;
+    unchanged_sweeps = pattern_changed ? 0 : unchanged_sweeps + 1;
+    if (!converged && settings_.polish && unchanged_sweeps == settings_.polish_after) {
       converged = polish_pairs(H, f);
     }
     if (!converged) timed_out = out_of_time(start, settings_.max_time_s);
   }
-  if (!converged) refresh();  // x afresh (a converged one just was)
+  if (!converged) refresh_pair_point();  // x afresh (a converged one just was)
   // Back to one multiplier per row (at most one of a pair is nonzero).
   for (Eigen::Index c = 0; c < u; ++c) {
     lambda(rows_.distinct_row(c)) = std::max(mu_(c), 0.0);
@@ -321,7 +315,6 @@ bool HildrethSolver::polish_append(int c, int side) noexcept {
 bool HildrethSolver::polish_pairs(const Eigen::Ref<const Eigen::MatrixXd>& H,
                                   const Eigen::Ref<const Eigen::VectorXd>& f) noexcept {
   const Eigen::Index u = num_distinct_;
-  const Eigen::VectorXd& bs = rows_.bs();
   const Eigen::VectorXd& norms = rows_.norms();
   // The pattern: each pair with mu != 0, on the side of mu's sign (dependent rows left out).
   polish_size_ = 0;
@@ -376,6 +369,7 @@ bool HildrethSolver::polish_pairs(const Eigen::Ref<const Eigen::MatrixXd>& H,
       continue;
     }
     // The candidate: mu on the pattern, ghat = d + Pu_S mu_S and x = x0 - V_S mu_S afresh.
+    // (refresh_pair_point() with mu 0 off the pattern, but from the k columns in use only.)
     mu_.head(u).setZero();
     for (Eigen::Index c = 0; c < u; ++c) ghat_(c) = d_(rows_.distinct_row(c));
     result_.x = x0_;
@@ -394,22 +388,16 @@ bool HildrethSolver::polish_pairs(const Eigen::Ref<const Eigen::MatrixXd>& H,
     int worst_side = 0;
     double worst_violation = 0.0;
     const double x_inf = result_.x.lpNorm<Eigen::Infinity>();
-    const double tol = settings_.primal_tolerance;
     for (Eigen::Index c = 0; c < u; ++c) {
       if (mu_(c) != 0.0) continue;
-      const int up = rows_.distinct_row(c), lo = rows_.partner(c);
-      const double g_up = ghat_(c);
-      if (-g_up > feasibility_threshold(norms(up), bs(up), x_inf, tol) && -g_up / norms(up) > worst_violation) {
+      const int side = violated_side(c, x_inf);
+      if (side == 0) continue;
+      const int row = side > 0 ? rows_.distinct_row(c) : rows_.partner(c);
+      const double g = side > 0 ? ghat_(c) : span_(c) - ghat_(c);  // the violated row's b - a x
+      if (-g / norms(row) > worst_violation) {
         worst = c;
-        worst_side = 1;
-        worst_violation = -g_up / norms(up);
-      }
-      const double g_lo = span_(c) - g_up;
-      if (lo >= 0 && -g_lo > feasibility_threshold(norms(lo), bs(lo), x_inf, tol) &&
-          -g_lo / norms(lo) > worst_violation) {
-        worst = c;
-        worst_side = -1;
-        worst_violation = -g_lo / norms(lo);
+        worst_side = side;
+        worst_violation = -g / norms(row);
       }
     }
     // Feasible but the gap test failed, or the violated row depends on the pattern's: leave it

@@ -151,9 +151,16 @@ class HildrethSolver final : public QpSolver {
   /// Returns the sweeps taken; sets converged and timed_out.
   int sweep_pairs(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& f,
                   double start, bool& converged, bool& timed_out) noexcept;
-  /// One polishing attempt on the pair form: mu on the pairs where it is nonzero from
-  /// Pu_SS mu_S = target_S - d_S (target 0 for an active upper row, the span for an active
-  /// lower one), kept (with fresh ghat and x) only if the signs hold and pairs_kkt_satisfied.
+  /// Fresh g of the upper rows, d_upper + Pu mu, and x = x0 - V mu (drops the round-off the
+  /// sweeps' incremental updates accumulate).
+  void refresh_pair_point() noexcept;
+  /// Which row of pair c the present point violates beyond its feasibility threshold: +1 the
+  /// upper row, -1 the lower one, 0 neither (with a span >= 0 at most one can be).
+  int violated_side(Eigen::Index c, double x_inf) const noexcept;
+  /// One polishing attempt on the pair form: the pattern is the pairs with mu != 0, its
+  /// multipliers come from Pu_SS mu_S = target_S - d_S (target 0 for an active upper row, the
+  /// span for an active lower one), corrected for up to kPolishRounds rounds; true (the point
+  /// kept) once one passes pairs_kkt_satisfied, else the sweeps' point is restored bit for bit.
   bool polish_pairs(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& f) noexcept;
   /// Appends pair c (side +1 upper, -1 lower) to the pattern's factor; false (and nothing
   /// appended) when its row depends on the pattern's or the pattern has n pairs.
