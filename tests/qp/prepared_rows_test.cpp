@@ -67,6 +67,46 @@ TEST(PreparedRows, DistinctRowsAndPartnersDescribeEveryPairOfTheMpcRows) {
   EXPECT_LE((sum - expected).lpNorm<Eigen::Infinity>(), 1e-14);
 }
 
+TEST(PreparedRows, SparseKernelsOfTheDualDataMatchTheDenseProducts) {
+  // Hildreth's dual data of sparse rows: W = M As_d^T column by column (columns_times_row) and
+  // the lower triangle of As_d W (lower_rows_times), for a mirrored symmetric M as H^{-1} is.
+  std::mt19937_64 rng(43);
+  const auto qp = uuvmpc::test::make_box_pair_qp(rng, 20, 4, 6, 1e3);
+  const Eigen::Index m = qp.A.rows(), n = qp.A.cols();
+  PreparedRows rows(m, n);
+  ASSERT_TRUE(rows.prepare(qp.A, qp.b, false));
+  ASSERT_TRUE(rows.sparse());
+  const Eigen::Index u = rows.distinct_count();
+  Eigen::MatrixXd M = Eigen::MatrixXd::Random(n, n);
+  M = (M * M.transpose()).eval();
+  M.triangularView<Eigen::StrictlyUpper>() = M.transpose();  // mirrored: M(i, j) == M(j, i) bit for bit
+  Eigen::MatrixXd W(n, u);
+  Eigen::VectorXd minus(n);
+  for (Eigen::Index c = 0; c < u; ++c) {
+    const int i = rows.distinct_row(c);
+    rows.columns_times_row(M, i, W.col(c));
+    const Eigen::VectorXd dense = M * qp.A.row(i).transpose();
+    EXPECT_LE((W.col(c) - dense).lpNorm<Eigen::Infinity>(), 1e-13 * (1.0 + dense.lpNorm<Eigen::Infinity>()));
+    // The same sums in the same order as the gathered dot products: equal bit for bit.
+    rows.minus_transpose_times_row(M, i, minus);
+    for (Eigen::Index j = 0; j < n; ++j) EXPECT_EQ(W(j, c), -minus(j)) << "row " << i << ", entry " << j;
+  }
+  Eigen::MatrixXd G = Eigen::MatrixXd::Constant(m, m, 7.0);
+  auto Gu = G.topLeftCorner(u, u);
+  rows.lower_rows_times(rows.distinct_rows().data(), u, W, Gu);
+  for (Eigen::Index c = 0; c < u; ++c) {
+    for (Eigen::Index d = 0; d < u; ++d) {
+      if (d < c) {
+        EXPECT_EQ(G(d, c), 7.0) << "the strict upper triangle is left as it was";
+        continue;
+      }
+      EXPECT_EQ(G(d, c), rows.row_dot(rows.distinct_row(d), W.col(c)));
+      const double dense = qp.A.row(rows.distinct_row(d)).dot(W.col(c));
+      EXPECT_NEAR(G(d, c), dense, 1e-13 * (1.0 + std::abs(dense)));
+    }
+  }
+}
+
 TEST(PreparedRows, RowsWithoutPartnersAreAllDistinct) {
   std::mt19937_64 rng(7);
   const auto qp = uuvmpc::test::make_random_qp(rng, 6, 9, 3, 10.0);

@@ -69,7 +69,6 @@ void HildrethSolver::compute_dual_data() noexcept {
     const int up = rows_.distinct_row(c), lo = rows_.partner(c);
     distinct_(up) = static_cast<int>(c);
     if (lo >= 0) distinct_(lo) = static_cast<int>(c);
-    V_.col(c) = As.row(up).transpose();
   }
   num_distinct_ = u;
   auto Pu = Pu_.topLeftCorner(u, u);
@@ -82,17 +81,10 @@ void HildrethSolver::compute_dual_data() noexcept {
     Hinv_.setZero();
     Hinv_.selfadjointView<Eigen::Lower>().rankUpdate(Linv_.transpose());  // L^{-T} L^{-1}
     Hinv_.triangularView<Eigen::StrictlyUpper>() = Hinv_.transpose();
-    // H^{-1} is mirrored, so column c of H^{-1} As^T is -(-H^{-1}^T a_c): the row's nonzeros in
-    // order, the same sums as a combination of H^{-1}'s columns.
-    for (Eigen::Index c = 0; c < u; ++c) {
-      auto v = V_.col(c);
-      rows_.minus_transpose_times_row(Hinv_, rows_.distinct_row(c), v);
-      v = -v;
-    }
-    // The lower triangle (column c from row c).
-    for (Eigen::Index c = 0; c < u; ++c)
-      for (Eigen::Index d = c; d < u; ++d) Pu(d, c) = rows_.row_dot(rows_.distinct_row(d), V_.col(c));
+    for (Eigen::Index c = 0; c < u; ++c) rows_.columns_times_row(Hinv_, rows_.distinct_row(c), V_.col(c));
+    rows_.lower_rows_times(rows_.distinct_rows().data(), u, V_, Pu);  // column c from row c
   } else {
+    for (Eigen::Index c = 0; c < u; ++c) V_.col(c) = As.row(rows_.distinct_row(c)).transpose();
     auto V = V_.leftCols(u);
     cholesky_.matrixL().solveInPlace(V);  // L^{-1} As^T
     // As H^{-1} As^T of the distinct rows: the lower triangle by a symmetric rank-n update (half

@@ -70,7 +70,7 @@ struct HildrethSettings {
   /// (P restricted to it, by Cholesky) and keep the answer only if it passes the same KKT test
   /// as a sweep; otherwise the sweeps go on from where they were. Off: the sweeps alone.
   bool polish = true;
-  int polish_after = 2;  ///< sweeps without a change of sign pattern before a polishing attempt
+  int polish_after = 1;  ///< sweeps without a change of sign pattern before a polishing attempt
   /// Wall-time budget of one solve, s (0: none). Checked after every sweep; when it runs out
   /// the solve ends with QpStatus::kTimeLimit.
   double max_time_s = 0.0;
@@ -190,7 +190,7 @@ class HildrethSolver final : public QpSolver {
   Eigen::Index num_distinct_ = 0;         // u: the distinct rows (columns of V_ and Pu_ in use)
   bool expanded_ = false;                 // P_ and Hinv_At_ are those of the present dual data
   Eigen::Index last_violated_ = -1;       // the pair pairs_kkt_satisfied found violated last (a hint)
-  static constexpr int kPolishRounds = 16;  // corrections of the pattern per polishing attempt
+  static constexpr int kPolishRounds = 64;  // corrections of the pattern per polishing attempt
   static constexpr double kPolishPivotFloor = 1e-10;  // relative pivot of a dependent pair's row
   Eigen::MatrixXd polish_U_;              // n x n: L^T of Pu on the pattern (at most n rows)
   Eigen::VectorXi polish_index_, polish_side_;  // n: the pattern's pairs; +1 upper, -1 lower active

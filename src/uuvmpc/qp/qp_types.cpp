@@ -352,6 +352,30 @@ double PreparedRows::row_dot(Eigen::Index i, const Eigen::Ref<const Eigen::Vecto
   return csr_row_dot(cols_.data(), vals_.data(), start_(i), start_(i + 1), x.data());
 }
 
+void PreparedRows::columns_times_row(const Eigen::MatrixXd& M, Eigen::Index i,
+                                     Eigen::Ref<Eigen::VectorXd> out) const noexcept {
+  const int begin = start_(i), end = start_(i + 1);
+  if (begin == end) {
+    out.setZero();
+    return;
+  }
+  // Whole columns (contiguous, vectorised) instead of one gathered dot product per entry.
+  out.noalias() = vals_(begin) * M.col(cols_(begin));
+  for (int t = begin + 1; t < end; ++t) out.noalias() += vals_(t) * M.col(cols_(t));
+}
+
+void PreparedRows::lower_rows_times(const int* rows, Eigen::Index u, const Eigen::MatrixXd& W,
+                                    Eigen::Ref<Eigen::MatrixXd> G) const noexcept {
+  const int* start = start_.data();
+  const int* cols = cols_.data();
+  const double* vals = vals_.data();
+  for (Eigen::Index c = 0; c < u; ++c) {
+    const double* w = W.col(c).data();
+    double* g = G.col(c).data();
+    for (Eigen::Index d = c; d < u; ++d) g[d] = csr_row_dot(cols, vals, start[rows[d]], start[rows[d] + 1], w);
+  }
+}
+
 void PreparedRows::minus_transpose_times_row(const Eigen::MatrixXd& M, Eigen::Index i,
                                              Eigen::Ref<Eigen::VectorXd> out) const noexcept {
   if (!sparse_) {

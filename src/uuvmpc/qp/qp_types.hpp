@@ -210,6 +210,14 @@ class PreparedRows {
   [[nodiscard]] double row_dot(Eigen::Index i, const Eigen::Ref<const Eigen::VectorXd>& x) const noexcept;
   /// out = -M^T As.row(i)^T for a matrix M with n rows (out has M's column count).
   void minus_transpose_times_row(const Eigen::MatrixXd& M, Eigen::Index i, Eigen::Ref<Eigen::VectorXd> out) const noexcept;
+  /// Sparse rows only: out = M As.row(i)^T for a square M, as the combination of the columns of M
+  /// that the row's nonzeros pick (in their order; for a mirrored M, entry for entry the same sums
+  /// as minus_transpose_times_row's, negated).
+  void columns_times_row(const Eigen::MatrixXd& M, Eigen::Index i, Eigen::Ref<Eigen::VectorXd> out) const noexcept;
+  /// Sparse rows only: the lower triangle of the Gram-like matrix of the rows rows[0..u) against
+  /// the columns of W, G(d, c) = As.row(rows[d]) W.col(c) for d >= c (row_dot's sums).
+  void lower_rows_times(const int* rows, Eigen::Index u, const Eigen::MatrixXd& W,
+                        Eigen::Ref<Eigen::MatrixXd> G) const noexcept;
 
  private:
   Eigen::MatrixXd A_;       ///< the A prepared from
