@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -256,6 +257,39 @@ TEST(Mpc, HildrethAndActiveSetGiveTheSameClosedLoop) {
     worst = std::max(worst, (ca.result.samples[k].x - cb.result.samples[k].x).cwiseAbs().maxCoeff());
   }
   EXPECT_LE(worst, 1e-5);
+}
+
+TEST(Mpc, WarmStartsChangeTheWorkNotTheAnswer) {
+  // The exact solver from the previous multipliers (default), from them shifted one move forward
+  // and cold: the same QPs, so the same closed loop to round-off; the work differs. Measured on
+  // this transient (30 s): 78 working-set changes from the previous multipliers, 191 from the
+  // shifted ones and 226 cold (the shift moves every active rate and thrust limit one move
+  // earlier, while the receding plan mostly keeps them where they were).
+  const Vec4 target(2.0, 1.0, 1.0, 10.0 * M_PI / 180.0);
+  std::vector<LoopCheck> runs;
+  std::vector<long> changes;
+  for (const WarmStart w : {WarmStart::kPrevious, WarmStart::kShifted, WarmStart::kNone}) {
+    MpcSettings s;
+    s.solver = QpSolverChoice::kActiveSet;
+    s.warm_start = w;
+    runs.push_back(hover_run(s, Current::Zero(), 30.0, target));
+    long sum = 0;
+    for (const LoggedSample& k : runs.back().result.samples) sum += k.info.qp_iterations;
+    changes.push_back(sum);
+  }
+  EXPECT_EQ(MpcSettings{}.warm_start, WarmStart::kPrevious);
+  for (std::size_t r = 1; r < runs.size(); ++r) {
+    ASSERT_EQ(runs[r].result.samples.size(), runs[0].result.samples.size());
+    double worst = 0.0;
+    for (std::size_t k = 0; k < runs[0].result.samples.size(); ++k) {
+      worst = std::max(worst, (runs[r].result.samples[k].command - runs[0].result.samples[k].command).cwiseAbs().maxCoeff());
+    }
+    EXPECT_LE(worst, 1e-6) << "N, warm start " << r;  // thrusts of hundreds of N
+  }
+  std::printf("[ measured ] working-set changes over 30 s: previous %ld, shifted %ld, cold %ld\n", changes[0],
+              changes[1], changes[2]);
+  EXPECT_LT(2 * changes[0], changes[1]);
+  EXPECT_LT(changes[1], changes[2]);
 }
 
 TEST_P(MpcActuator, StepAllocatesNothing) {

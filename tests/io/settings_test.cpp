@@ -126,13 +126,20 @@ TEST(Settings, SampleTimeBelowThePlantStepNamesTheKeyWritten) {
   EXPECT_NE(with_dt.find("key 'plant.dt': must not exceed sample_time = 0.5 s"), std::string::npos) << with_dt;
 }
 
+TEST(Settings, UnknownWarmStartNamesTheChoices) {
+  const std::string msg = scenario_error("[metrics]", "[mpc]\nwarm_start = \"sideways\"\n[metrics]");
+  EXPECT_NE(msg.find("key 'mpc.warm_start': must be one of previous, shifted, none (got \"sideways\")"), std::string::npos)
+      << msg;
+}
+
 TEST(Settings, ControllerSettingsReadFromTheirTables) {
   const Scenario sc = io::load_scenario(scenario_with(
       "[metrics]",
-      "[mpc]\nNp = 30\nsolver = \"active-set\"\n[mpc.hildreth]\nmax_sweeps = 77\nstop_rule = \"multiplier_change\"\n"
+      "[mpc]\nNp = 30\nsolver = \"active-set\"\nwarm_start = \"shifted\"\n[mpc.hildreth]\nmax_sweeps = 77\nstop_rule = \"multiplier_change\"\n"
       "[lqr]\ninput_weight = [1, 2, 3, 4]\n[pid]\nkp = [1, 2, 3, 4]\n[fuzzy_pid.pid]\nkd = [5, 6, 7, 8]\n[metrics]"));
   EXPECT_EQ(sc.mpc.Np, 30);
   EXPECT_EQ(sc.mpc.solver, QpSolverChoice::kActiveSet);
+  EXPECT_EQ(sc.mpc.warm_start, WarmStart::kShifted);
   EXPECT_EQ(sc.mpc.hildreth.max_sweeps, 77);
   EXPECT_EQ(sc.mpc.hildreth.stop_rule, qp::HildrethStopRule::kMultiplierChange);
   ASSERT_TRUE(sc.lqr.input_weight.has_value());

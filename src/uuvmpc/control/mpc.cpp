@@ -460,15 +460,18 @@ bool IncrementalMpc::verified_optimal(const qp::QpResult& r, bool check_compleme
 
 StepStatus IncrementalMpc::solve_qp(StepInfo& info) noexcept {
   const int nu = nu_, n = nu * s_.Nc;
-  // Warm start: last sample's multipliers shifted one block forward in each of the four groups.
-  for (int g = 0; g < 4; ++g) {
-    auto block = lambda_prev_.segment(g * n, n);
-    for (int j = 0; j + 1 < s_.Nc; ++j) block.segment(nu * j, nu) = block.segment(nu * (j + 1), nu);
-    block.tail(nu).setZero();
+  if (s_.warm_start == WarmStart::kShifted) {
+    // Last sample's multipliers shifted one block forward in each of the four groups.
+    for (int g = 0; g < 4; ++g) {
+      auto block = lambda_prev_.segment(g * n, n);
+      for (int j = 0; j + 1 < s_.Nc; ++j) block.segment(nu * j, nu) = block.segment(nu * (j + 1), nu);
+      block.tail(nu).setZero();
+    }
   }
   qp::QpSolver* primary = s_.solver == QpSolverChoice::kHildreth ? static_cast<qp::QpSolver*>(&hildreth_)
                                                                   : static_cast<qp::QpSolver*>(&active_set_);
-  primary->set_warm_start(lambda_prev_);
+  primary->clear_warm_start();
+  if (s_.warm_start != WarmStart::kNone) primary->set_warm_start(lambda_prev_);
   qp::QpStatus st = primary->solve(E_, f_, M_, gamma_);
   const qp::QpResult* res = &primary->result();
   info.qp_iterations = res->iterations;

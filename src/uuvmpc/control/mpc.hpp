@@ -51,6 +51,11 @@ namespace uuvmpc {
 
 enum class QpSolverChoice { kHildreth, kActiveSet };
 enum class Linearisation { kTimeVariant, kFixed };
+/// What the QP solver of a sample starts from (both solvers answer the same QP; only the work
+/// differs): kPrevious, the last sample's multipliers as they were (the previous optimal working
+/// set, the hot start of parametric active-set methods); kShifted, the same moved one move
+/// forward in each row group (the move j + 1 planned last sample is move j now); kNone, cold.
+enum class WarmStart { kPrevious, kShifted, kNone };
 /// The thrusters in the prediction model: their first-order lag (when the vehicle's time
 /// constant is > 0), or delivered at once (the paper's model).
 enum class ActuatorModel { kLag, kNone };
@@ -155,6 +160,9 @@ struct MpcSettings {
   qp::HildrethSettings hildreth = {};
   qp::ActiveSetSettings active_set = {};
   UnconvergedPolicy on_unconverged = UnconvergedPolicy::kFallbackExact;
+  /// The QP's warm start. "previous" (default): on the hover transient the active set changes by
+  /// 1-8 constraints a sample from it, against 10-16 from the shifted one (docs/mpc.md).
+  WarmStart warm_start = WarmStart::kPrevious;
   Linearisation linearisation = Linearisation::kTimeVariant;
   /// With linearisation = "time-variant": re-linearise (step 1) only when the operating point has
   /// moved. The model, F, Phi, the Hessian E and the QP solvers' factorisations are kept while
@@ -188,6 +196,8 @@ struct MpcSettings {
       {{"fallback", UnconvergedPolicy::kFallbackExact},
        {"apply", UnconvergedPolicy::kApply},
        {"hold", UnconvergedPolicy::kHold}}};
+  static constexpr std::array<ChoiceName<WarmStart>, 3> kWarmStartNames{
+      {{"previous", WarmStart::kPrevious}, {"shifted", WarmStart::kShifted}, {"none", WarmStart::kNone}}};
   static constexpr std::array<ChoiceName<Linearisation>, 2> kLinearisationNames{
       {{"time-variant", Linearisation::kTimeVariant}, {"fixed", Linearisation::kFixed}}};
   static constexpr std::array<ChoiceName<ActuatorModel>, 2> kActuatorModelNames{
@@ -205,6 +215,7 @@ struct MpcSettings {
     v.table("hildreth", s.hildreth);
     v.table("active_set", s.active_set);
     v.choice("on_unconverged", s.on_unconverged, kUnconvergedNames);
+    v.choice("warm_start", s.warm_start, kWarmStartNames);
     v.choice("linearisation", s.linearisation, kLinearisationNames);
     v.number("relinearise_tolerance", s.relinearise_tolerance, Range::closed(0.0, 1.0));
     v.choice("actuator_model", s.actuator_model, kActuatorModelNames);

@@ -276,6 +276,7 @@ nlohmann::json stats_json(const QpSolverConfiguration& c, const QpStudyStats& s)
     j["polish"] = c.hildreth.polish;
   }
   j["warm_start"] = c.warm;
+  j["warm_start_shifted"] = c.shifted;
   j["qps"] = s.qps;
   j["with_active_constraints"] = s.with_active;
   j["cap_hit"] = s.cap_hit;

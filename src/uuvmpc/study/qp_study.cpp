@@ -32,7 +32,7 @@ double scaled_error(const Eigen::VectorXd& a, const Eigen::VectorXd& b, const Ve
 }
 
 /// The previous sample's multipliers moved one block of 4 forward in each of the four row groups
-/// [-C2; C2; -I; I] (the warm start MpcController uses).
+/// [-C2; C2; -I; I] (MpcController's warm_start = "shifted").
 Eigen::VectorXd shifted(const Eigen::VectorXd& lambda, int nc) {
   const Eigen::Index n = 4 * nc;
   Eigen::VectorXd out = Eigen::VectorXd::Zero(lambda.size());
@@ -60,7 +60,7 @@ QpStudyResult::Row evaluate(const QpSolverConfiguration& c, const std::vector<Re
     const RecordedQp& q = qps[i];
     if (i > 0 && q.manoeuvre != qps[i - 1].manoeuvre) have_previous = false;  // a new run starts cold
     solver->clear_warm_start();
-    if (c.warm && have_previous) solver->set_warm_start(shifted(previous_lambda, nc));
+    if (c.warm && have_previous) solver->set_warm_start(c.shifted ? shifted(previous_lambda, nc) : previous_lambda);
     const auto t0 = Clock::now();
     const qp::QpStatus status = solver->solve(q.H, q.f, q.A, q.b);
     const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -115,6 +115,9 @@ std::vector<QpSolverConfiguration> qp_study_configurations() {
     }
     out.push_back({"active_set" + suffix, "active_set", {}, warm});
   }
+  // The MPC's other warm start, from the shifted multipliers.
+  out.push_back({"hildreth_default_shifted", "hildreth", qp::HildrethSettings{}, true, true});
+  out.push_back({"active_set_shifted", "active_set", {}, true, true});
   // Group each solver's cold and warm rows together in the table.
   std::stable_sort(out.begin(), out.end(), [](const QpSolverConfiguration& a, const QpSolverConfiguration& b) {
     auto key = [](const QpSolverConfiguration& c) { return c.name.substr(0, c.name.rfind('_')); };

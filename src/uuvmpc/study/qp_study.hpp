@@ -8,7 +8,8 @@
 // 2. Every recorded QP is solved by an exact reference (active set, cold) and by each solver
 //    configuration: Hildreth textbook (38 sweeps, delta-lambda rule), Hildreth with the KKT rule
 //    and caps 500 / 2000 / 10000, and the active-set solver, each cold and warm-started from its
-//    own answer of the previous sample, shifted one move forward (as MpcController does).
+//    own answer of the previous sample (as MpcController does by default); Hildreth default and
+//    the active set also from that answer shifted one move forward (warm_start = "shifted").
 // 3. Per configuration: cap hits, "solved" answers that are not optimal, the error of the first
 //    move dU[0:4] (what is applied) relative to the dU limit of each DOF, constraint violation,
 //    iterations and solve time.
@@ -60,6 +61,7 @@ struct QpSolverConfiguration {
   std::string solver;  ///< "hildreth" | "active_set"
   qp::HildrethSettings hildreth;
   bool warm = false;
+  bool shifted = false;  ///< warm: the previous multipliers moved one move forward (MpcSettings' kShifted)
 };
 
 struct QpStudyStats {
