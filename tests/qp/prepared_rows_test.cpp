@@ -1,11 +1,13 @@
 // The constraint data the solvers derive once from A (PreparedRows) and the cache comparison
 // (same_entries): the shortcuts they take must give exactly what the dense forms give.
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include <gtest/gtest.h>
 
 #include "uuvmpc/qp/active_set.hpp"
+#include "uuvmpc/qp/hildreth.hpp"
 #include "uuvmpc/qp/qp_types.hpp"
 #include "support/random_qp.hpp"
 
@@ -165,5 +167,35 @@ TEST(ActiveSetHouseholder, ManyActiveBoundsGiveTheKnownOptimumColdAndWarm) {
               1e-10 * (1.0 + qp.x_star.lpNorm<Eigen::Infinity>()));
   }
 }
+
+template <class Solver>
+void expect_prepared_solves_equal_plain_ones() {
+  // prepare_constraints() at setup only moves work out of the first solve: the answers are the
+  // plain solver's bit for bit, and another A is still noticed and prepared afresh.
+  std::mt19937_64 rng(77);
+  const auto first = uuvmpc::test::make_box_pair_qp(rng, 20, 4, 9, 1e3);
+  const auto other = uuvmpc::test::make_random_qp(rng, 20, 80, 7, 1e2);
+  Solver prepared(20, 80), plain(20, 80);
+  ASSERT_TRUE(prepared.prepare_constraints(first.A));
+  for (const auto* qp : {&first, &first, &other, &first}) {
+    const QpStatus a = prepared.solve(qp->H, qp->f, qp->A, qp->b);
+    const QpStatus b = plain.solve(qp->H, qp->f, qp->A, qp->b);
+    ASSERT_EQ(a, QpStatus::kSolved);
+    EXPECT_EQ(a, b);
+    EXPECT_EQ(prepared.result().iterations, plain.result().iterations);
+    EXPECT_TRUE(prepared.result().x == plain.result().x);
+    EXPECT_TRUE(prepared.result().lambda == plain.result().lambda);
+    const Eigen::VectorXd error = prepared.result().x - qp->x_star;
+    EXPECT_LE(error.cwiseAbs().maxCoeff(), 1e-7 * (1.0 + qp->x_star.cwiseAbs().maxCoeff()));
+  }
+  // Refused: a wrong size, a non-finite entry.
+  EXPECT_FALSE(prepared.prepare_constraints(Eigen::MatrixXd::Zero(79, 20)));
+  Eigen::MatrixXd bad = first.A;
+  bad(3, 4) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(prepared.prepare_constraints(bad));
+}
+
+TEST(PrepareConstraints, HildrethAnswersAsWithoutIt) { expect_prepared_solves_equal_plain_ones<uuvmpc::qp::HildrethSolver>(); }
+TEST(PrepareConstraints, ActiveSetAnswersAsWithoutIt) { expect_prepared_solves_equal_plain_ones<ActiveSetSolver>(); }
 
 }  // namespace

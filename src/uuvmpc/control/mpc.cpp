@@ -100,6 +100,12 @@ IncrementalMpc::IncrementalMpc(const VehicleModel& model, double Ts, const MpcSe
     M_.block(4 * n + b * np, n + b, np, 1).setConstant(-1.0);
     M_(4 * n + nb_ * np + b, n + b) = -1.0;
   }
+  // The solvers' constant row data now, not in the first step (without output limits M stays
+  // as it is; with them its Phi rows change at each re-linearisation and are prepared then).
+  if (nb_ == 0) {
+    (void)hildreth_.prepare_constraints(M_);
+    (void)active_set_.prepare_constraints(M_);
+  }
 }
 
 void IncrementalMpc::set_input_matrix(const InputMatrix& G) noexcept {

@@ -54,6 +54,12 @@ ActiveSetSolver::ActiveSetSolver(Eigen::Index num_variables, Eigen::Index num_co
   verify_tolerance_ = std::max(1e-6, 10.0 * settings_.primal_tolerance);
 }
 
+bool ActiveSetSolver::prepare_constraints(const Eigen::Ref<const Eigen::MatrixXd>& A) {
+  if (A.rows() != m_ || A.cols() != n_ || !A.allFinite()) return false;
+  if (m_ > 0) (void)rows_.prepare(A, Eigen::VectorXd::Zero(m_), false);
+  return true;
+}
+
 bool ActiveSetSolver::set_warm_start(const Eigen::Ref<const Eigen::VectorXd>& lambda) noexcept {
   if (lambda.size() != m_ || !lambda.allFinite()) return false;
   seed_count_ = 0;

@@ -77,6 +77,7 @@ class ActiveSetSolver final : public QpSolver {
                  const Eigen::Ref<const Eigen::VectorXd>& b) noexcept override;
 
   bool set_warm_start(const Eigen::Ref<const Eigen::VectorXd>& lambda) noexcept override;
+  bool prepare_constraints(const Eigen::Ref<const Eigen::MatrixXd>& A) override;
   void clear_warm_start() noexcept override { has_warm_start_ = false; }
   const char* name() const noexcept override { return "active_set"; }
 

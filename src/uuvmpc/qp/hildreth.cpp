@@ -54,6 +54,12 @@ HildrethSolver::HildrethSolver(Eigen::Index num_variables, Eigen::Index num_cons
   verify_tolerance_ = std::max(1e-6, 10.0 * settings_.primal_tolerance);
 }
 
+bool HildrethSolver::prepare_constraints(const Eigen::Ref<const Eigen::MatrixXd>& A) {
+  if (A.rows() != m_ || A.cols() != n_ || !A.allFinite()) return false;
+  if (m_ > 0 && rows_.prepare(A, Eigen::VectorXd::Zero(m_), false)) dual_current_ = false;
+  return true;
+}
+
 bool HildrethSolver::set_warm_start(const Eigen::Ref<const Eigen::VectorXd>& lambda) noexcept {
   if (lambda.size() != m_ || !lambda.allFinite()) return false;
   warm_lambda_ = lambda.cwiseMax(0.0);

@@ -35,6 +35,12 @@ class QpSolver {
   /// Forgets a pending warm start (the next solve() starts cold, unless settings say otherwise).
   virtual void clear_warm_start() noexcept = 0;
 
+  /// Setup (allocates): prepares what the solver derives from a constraint matrix A (size m x n,
+  /// finite) once, its equilibration, sparse rows and pairs, so that the first solve() with
+  /// this A costs what the later ones do; solve() still checks that A is the one prepared.
+  /// Returns false (and prepares nothing) for an A of the wrong size or with a non-finite entry.
+  virtual bool prepare_constraints(const Eigen::Ref<const Eigen::MatrixXd>& A) = 0;
+
   virtual const char* name() const noexcept = 0;
 
   const QpResult& result() const noexcept { return result_; }
