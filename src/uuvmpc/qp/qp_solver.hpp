@@ -26,7 +26,7 @@ class QpSolver {
                          const Eigen::Ref<const Eigen::MatrixXd>& A,
                          const Eigen::Ref<const Eigen::VectorXd>& b) noexcept = 0;
 
-  /// Seeds the next solve() with multipliers (size m), e.g. the previous sample's shifted
+  /// Seeds the next solve() with multipliers (size m), e.g. the previous sample's
   /// lambda: Hildreth starts its sweeps from max(lambda, 0); the active-set solver starts from
   /// the working set {i : lambda_i > 0}. Consumed by the next solve(). Returns false (and seeds
   /// nothing) when the size is not m or an entry is not finite.
