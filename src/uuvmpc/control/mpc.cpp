@@ -464,16 +464,17 @@ bool IncrementalMpc::verified_optimal(const qp::QpResult& r, bool check_compleme
          r.complementarity <= 1e-9 * std::max(1.0, std::abs(r.objective));
 }
 
-StepStatus IncrementalMpc::solve_qp(StepInfo& info) noexcept {
-  const int nu = nu_, n = nu * s_.Nc;
-  if (s_.warm_start == WarmStart::kShifted) {
-    // Last sample's multipliers shifted one block forward in each of the four groups.
-    for (int g = 0; g < 4; ++g) {
-      auto block = lambda_prev_.segment(g * n, n);
-      for (int j = 0; j + 1 < s_.Nc; ++j) block.segment(nu * j, nu) = block.segment(nu * (j + 1), nu);
-      block.tail(nu).setZero();
-    }
+void shift_multipliers(Eigen::Ref<Eigen::VectorXd> lambda, int nu, int nc) noexcept {
+  const int n = nu * nc;
+  for (int g = 0; g < 4; ++g) {
+    auto block = lambda.segment(g * n, n);
+    for (int j = 0; j + 1 < nc; ++j) block.segment(nu * j, nu) = block.segment(nu * (j + 1), nu);
+    block.tail(nu).setZero();
   }
+}
+
+StepStatus IncrementalMpc::solve_qp(StepInfo& info) noexcept {
+  if (s_.warm_start == WarmStart::kShifted) shift_multipliers(lambda_prev_, nu_, s_.Nc);
   qp::QpSolver* primary = s_.solver == QpSolverChoice::kHildreth ? static_cast<qp::QpSolver*>(&hildreth_)
                                                                   : static_cast<qp::QpSolver*>(&active_set_);
   primary->clear_warm_start();

@@ -161,7 +161,7 @@ struct MpcSettings {
   qp::ActiveSetSettings active_set = {};
   UnconvergedPolicy on_unconverged = UnconvergedPolicy::kFallbackExact;
   /// The QP's warm start. "previous" (default): on the hover transient the active set changes by
-  /// 1-8 constraints a sample from it, against 10-16 from the shifted one (docs/mpc.md).
+  /// 1-8 constraints a sample from it, against 6-16 from the shifted one (docs/mpc.md).
   WarmStart warm_start = WarmStart::kPrevious;
   Linearisation linearisation = Linearisation::kTimeVariant;
   /// With linearisation = "time-variant": re-linearise (step 1) only when the operating point has
@@ -228,6 +228,11 @@ struct MpcSettings {
   /// Throws SettingError naming the field (e.g. "Nc", "observer.process_weight[2]").
   void validate() const;
 };
+
+/// WarmStart::kShifted: the multipliers of the four row groups [-C2; C2; -I; I] (nu Nc rows each,
+/// the first 4 nu Nc rows of lambda) moved one move forward, the last move's zero; other rows
+/// (soft output limits) are left as they are.
+void shift_multipliers(Eigen::Ref<Eigen::VectorXd> lambda, int nu, int nc) noexcept;
 
 /// Steps 1-6 above for a general input: the QP's decision variables v (nu of them per sample)
 /// enter the model's thrust input through a 4 x nu input matrix G, u = G v (N, N*m). The

@@ -31,14 +31,12 @@ double scaled_error(const Eigen::VectorXd& a, const Eigen::VectorXd& b, const Ve
   return e;
 }
 
-/// The previous sample's multipliers moved one block of 4 forward in each of the four row groups
-/// [-C2; C2; -I; I] (MpcController's warm_start = "shifted").
+/// The previous sample's multipliers as MpcController's warm_start = "shifted" hands them on,
+/// with any rows beyond the four groups zero.
 Eigen::VectorXd shifted(const Eigen::VectorXd& lambda, int nc) {
-  const Eigen::Index n = 4 * nc;
-  Eigen::VectorXd out = Eigen::VectorXd::Zero(lambda.size());
-  for (int g = 0; g < 4; ++g) {
-    for (int j = 0; j + 1 < nc; ++j) out.segment<4>(g * n + 4 * j) = lambda.segment<4>(g * n + 4 * (j + 1));
-  }
+  Eigen::VectorXd out = lambda;
+  shift_multipliers(out, 4, nc);
+  out.tail(out.size() - 16 * nc).setZero();
   return out;
 }
 
