@@ -15,6 +15,7 @@ namespace {
 
 using uuvmpc::qp::ActiveSetSolver;
 using uuvmpc::qp::PreparedRows;
+using uuvmpc::qp::QpDefect;
 using uuvmpc::qp::QpStatus;
 
 TEST(PreparedRows, DistinctRowsAndPartnersDescribeEveryPairOfTheMpcRows) {
@@ -197,5 +198,59 @@ void expect_prepared_solves_equal_plain_ones() {
 
 TEST(PrepareConstraints, HildrethAnswersAsWithoutIt) { expect_prepared_solves_equal_plain_ones<uuvmpc::qp::HildrethSolver>(); }
 TEST(PrepareConstraints, ActiveSetAnswersAsWithoutIt) { expect_prepared_solves_equal_plain_ones<ActiveSetSolver>(); }
+
+template <class Solver>
+void expect_prepared_hessians_change_no_answer() {
+  // prepare_hessian() between the solves factorises H (and, constrained, builds Hildreth's dual
+  // data) as the solve would: the answers are the plain solver's bit for bit, whether the next
+  // H is the prepared one or not, and a defective H is refused there and reported by the solve.
+  std::mt19937_64 rng(78);
+  const auto first = uuvmpc::test::make_box_pair_qp(rng, 20, 4, 9, 1e3);
+  auto second = uuvmpc::test::make_box_pair_qp(rng, 20, 4, 9, 1e3);
+  second.A = first.A;  // the MPC's case: one A, a new H after each re-linearisation
+  Solver prepared(20, 80), plain(20, 80);
+  ASSERT_TRUE(prepared.prepare_constraints(first.A));
+  ASSERT_TRUE(plain.prepare_constraints(first.A));
+  struct Solve {
+    const uuvmpc::qp::QpProblem* qp;
+    const uuvmpc::qp::QpProblem* prepared_for;  // nullptr: no preparation
+    bool constrained;
+  };
+  const Solve solves[] = {{&first, &first, true}, {&second, &second, false}, {&second, &second, true},
+                          {&first, &second, true}, {&first, nullptr, true}, {&second, &second, true}};
+  for (const Solve& s : solves) {
+    if (s.prepared_for != nullptr) {
+      EXPECT_TRUE(prepared.prepare_hessian(s.prepared_for->H, s.constrained));
+    }
+    const QpStatus a = prepared.solve(s.qp->H, s.qp->f, s.qp->A, s.qp->b);
+    const QpStatus b = plain.solve(s.qp->H, s.qp->f, s.qp->A, s.qp->b);
+    ASSERT_EQ(a, QpStatus::kSolved);
+    EXPECT_EQ(a, b);
+    EXPECT_EQ(prepared.result().iterations, plain.result().iterations);
+    EXPECT_TRUE(prepared.result().x == plain.result().x);
+    EXPECT_TRUE(prepared.result().lambda == plain.result().lambda);
+    EXPECT_GT(prepared.result().active_constraints, 0);  // the dual data was used
+  }
+  Eigen::MatrixXd asymmetric = first.H;
+  asymmetric(0, 1) += 1e-3 * first.H.cwiseAbs().maxCoeff();
+  Eigen::MatrixXd indefinite = first.H;
+  indefinite(5, 5) = -1.0;
+  Eigen::MatrixXd not_finite = first.H;
+  not_finite(2, 2) = std::numeric_limits<double>::infinity();
+  for (const Eigen::MatrixXd* H : {&asymmetric, &indefinite, &not_finite}) {
+    EXPECT_FALSE(prepared.prepare_hessian(*H, true));
+    EXPECT_EQ(prepared.solve(*H, first.f, first.A, first.b), plain.solve(*H, first.f, first.A, first.b));
+    EXPECT_EQ(prepared.result().defect, plain.result().defect);
+    EXPECT_NE(prepared.result().defect, QpDefect::kNone);
+  }
+  EXPECT_FALSE(prepared.prepare_hessian(Eigen::MatrixXd::Identity(19, 19), true));  // wrong size
+  // And a valid H after the refusals: back to the plain answers.
+  EXPECT_TRUE(prepared.prepare_hessian(first.H, true));
+  EXPECT_EQ(prepared.solve(first.H, first.f, first.A, first.b), plain.solve(first.H, first.f, first.A, first.b));
+  EXPECT_TRUE(prepared.result().x == plain.result().x);
+}
+
+TEST(PrepareHessian, HildrethAnswersAsWithoutIt) { expect_prepared_hessians_change_no_answer<uuvmpc::qp::HildrethSolver>(); }
+TEST(PrepareHessian, ActiveSetAnswersAsWithoutIt) { expect_prepared_hessians_change_no_answer<ActiveSetSolver>(); }
 
 }  // namespace

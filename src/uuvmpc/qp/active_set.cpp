@@ -92,11 +92,21 @@ QpDefect ActiveSetSolver::validate(const Eigen::Ref<const Eigen::MatrixXd>& H,
   bool refactorised = false;
   a_held_ = m_ > 0 && rows_.holds(A);  // A as prepared last: validated then
   const QpDefect defect = validate_problem_cached(H, f, A, b, n_, m_, a_held_, cholesky_, H_, h_valid_, refactorised);
-  if (defect == QpDefect::kNone && refactorised) {
-    lower_inverse(cholesky_.matrixLLT(), J_);  // J is free until the solve starts from J0
-    J0_.noalias() = J_.transpose();             // J0 = L^{-T}: each solve starts from J = J0
-  }
+  if (defect == QpDefect::kNone && refactorised) refresh_inverse();
   return defect;
+}
+
+void ActiveSetSolver::refresh_inverse() noexcept {
+  lower_inverse(cholesky_.matrixLLT(), J_);  // J is free until the solve starts from J0
+  J0_.noalias() = J_.transpose();             // J0 = L^{-T}: each solve starts from J = J0
+}
+
+bool ActiveSetSolver::prepare_hessian(const Eigen::Ref<const Eigen::MatrixXd>& H, bool /*constrained*/) noexcept {
+  // Every solve starts from J0 = L^{-T}, constrained or not: prepared either way.
+  bool refactorised = false;
+  if (validate_hessian_cached(H, n_, cholesky_, H_, h_valid_, refactorised) != QpDefect::kNone) return false;
+  if (refactorised) refresh_inverse();
+  return true;
 }
 
 bool ActiveSetSolver::dependent_on_working_set() const noexcept {

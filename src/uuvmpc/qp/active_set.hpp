@@ -78,6 +78,7 @@ class ActiveSetSolver final : public QpSolver {
 
   bool set_warm_start(const Eigen::Ref<const Eigen::VectorXd>& lambda) noexcept override;
   bool prepare_constraints(const Eigen::Ref<const Eigen::MatrixXd>& A) override;
+  bool prepare_hessian(const Eigen::Ref<const Eigen::MatrixXd>& H, bool constrained) noexcept override;
   void clear_warm_start() noexcept override { has_warm_start_ = false; }
   const char* name() const noexcept override { return "active_set"; }
 
@@ -112,6 +113,8 @@ class ActiveSetSolver final : public QpSolver {
   /// x and u of the equality-constrained problem on the current working set.
   void solve_on_working_set(const Eigen::Ref<const Eigen::VectorXd>& f,
                             const Eigen::Ref<const Eigen::VectorXd>& b) noexcept;
+  /// J0 = L^{-T} of a new factor.
+  void refresh_inverse() noexcept;
   bool dependent_on_working_set() const noexcept;
 
   ActiveSetSettings settings_;

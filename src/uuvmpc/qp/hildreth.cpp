@@ -60,6 +60,22 @@ bool HildrethSolver::prepare_constraints(const Eigen::Ref<const Eigen::MatrixXd>
   return true;
 }
 
+bool HildrethSolver::prepare_hessian(const Eigen::Ref<const Eigen::MatrixXd>& H, bool constrained) noexcept {
+  bool refactorised = false;
+  if (validate_hessian_cached(H, n_, cholesky_, H_, h_valid_, refactorised) != QpDefect::kNone) {
+    dual_current_ = false;
+    return false;
+  }
+  if (refactorised) dual_current_ = false;
+  // The dual data is what a constrained solve needs (an unconstrained one stops at x0 first);
+  // it needs the rows of prepare_constraints() (or of the last solve).
+  if (constrained && !dual_current_ && m_ > 0 && rows_.valid()) {
+    compute_dual_data();
+    dual_current_ = true;
+  }
+  return true;
+}
+
 bool HildrethSolver::set_warm_start(const Eigen::Ref<const Eigen::VectorXd>& lambda) noexcept {
   if (lambda.size() != m_ || !lambda.allFinite()) return false;
   warm_lambda_ = lambda.cwiseMax(0.0);

@@ -116,6 +116,7 @@ class HildrethSolver final : public QpSolver {
 
   bool set_warm_start(const Eigen::Ref<const Eigen::VectorXd>& lambda) noexcept override;
   bool prepare_constraints(const Eigen::Ref<const Eigen::MatrixXd>& A) override;
+  bool prepare_hessian(const Eigen::Ref<const Eigen::MatrixXd>& H, bool constrained) noexcept override;
   void clear_warm_start() noexcept override { has_warm_start_ = false; }
   const char* name() const noexcept override { return "hildreth"; }
 

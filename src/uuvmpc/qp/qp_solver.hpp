@@ -41,6 +41,16 @@ class QpSolver {
   /// Returns false (and prepares nothing) for an A of the wrong size or with a non-finite entry.
   virtual bool prepare_constraints(const Eigen::Ref<const Eigen::MatrixXd>& A) = 0;
 
+  /// Between samples (no allocation, no exceptions): validates and factorises H (n x n) as the
+  /// next solve() would, so that a solve() with this H, bit for bit, skips that work and answers
+  /// exactly as it would have without. `constrained`: the next problem is expected to have active
+  /// constraints, so what the solver needs only then is prepared too (Hildreth's dual data, from
+  /// the A of prepare_constraints()). Returns false for a defective H (nothing is kept; solve()
+  /// finds and reports the defect). Default: nothing to prepare.
+  virtual bool prepare_hessian(const Eigen::Ref<const Eigen::MatrixXd>& /*H*/, bool /*constrained*/) noexcept {
+    return false;
+  }
+
   virtual const char* name() const noexcept = 0;
 
   const QpResult& result() const noexcept { return result_; }

@@ -37,19 +37,12 @@ const char* to_string(QpDefect defect) noexcept {
 }
 
 namespace {
-/// validate_problem; `check_a` false skips A's finiteness (A passed before, bit for bit).
-QpDefect validate_checked(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& f,
-                          const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b,
-                          Eigen::Index n, Eigen::Index m, bool check_a, CholeskyFactor& cholesky) noexcept {
-  if (H.rows() != n || H.cols() != n || f.size() != n || A.rows() != m || A.cols() != n ||
-      b.size() != m) {
-    return QpDefect::kSizeMismatch;
-  }
-  // H's finiteness and its largest entry in one pass (raw: with assertions on, Eigen's index
-  // checks cost more than the test). A NaN or infinity fails `<= max`.
+/// H's finiteness and its largest entry in one pass (raw: with assertions on, Eigen's index
+/// checks cost more than the test). A NaN or infinity fails `<= max`.
+bool hessian_finite(const Eigen::Ref<const Eigen::MatrixXd>& H, Eigen::Index n, double& h_max) noexcept {
   const double* hp = H.data();
   const Eigen::Index hs = H.outerStride();
-  double h_max = 0.0;
+  h_max = 0.0;
   bool h_finite = true;
   for (Eigen::Index j = 0; j < n; ++j) {
     for (Eigen::Index i = 0; i < n; ++i) {
@@ -58,9 +51,15 @@ QpDefect validate_checked(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eige
       h_max = a > h_max ? a : h_max;
     }
   }
-  if (!h_finite || !f.allFinite() || (check_a && !A.allFinite()) || !b.allFinite()) {
-    return QpDefect::kNonFinite;
-  }
+  return h_finite;
+}
+
+/// The checks of a finite H (largest entry h_max): symmetric to 1e-10 h_max, and a Cholesky
+/// factor without a tiny pivot.
+QpDefect hessian_symmetric_definite(const Eigen::Ref<const Eigen::MatrixXd>& H, Eigen::Index n, double h_max,
+                                    CholeskyFactor& cholesky) noexcept {
+  const double* hp = H.data();
+  const Eigen::Index hs = H.outerStride();
   for (Eigen::Index j = 0; j < n; ++j) {
     for (Eigen::Index i = j + 1; i < n; ++i) {
       if (std::abs(hp[j * hs + i] - hp[i * hs + j]) > 1e-10 * h_max) return QpDefect::kNotSymmetric;
@@ -75,6 +74,31 @@ QpDefect validate_checked(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eige
     return QpDefect::kNotPositiveDefinite;
   }
   return QpDefect::kNone;
+}
+
+/// validate_problem; `check_a` false skips A's finiteness (A passed before, bit for bit).
+QpDefect validate_checked(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& f,
+                          const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b,
+                          Eigen::Index n, Eigen::Index m, bool check_a, CholeskyFactor& cholesky) noexcept {
+  if (H.rows() != n || H.cols() != n || f.size() != n || A.rows() != m || A.cols() != n ||
+      b.size() != m) {
+    return QpDefect::kSizeMismatch;
+  }
+  double h_max = 0.0;
+  const bool h_finite = hessian_finite(H, n, h_max);
+  if (!h_finite || !f.allFinite() || (check_a && !A.allFinite()) || !b.allFinite()) {
+    return QpDefect::kNonFinite;
+  }
+  return hessian_symmetric_definite(H, n, h_max, cholesky);
+}
+
+/// Copies a validated H into the solver's cache.
+void cache_hessian(const Eigen::Ref<const Eigen::MatrixXd>& H, Eigen::MatrixXd& h_cache) noexcept {
+  if (H.outerStride() == H.rows()) {  // contiguous: one copy (Eigen copies a Ref column by column)
+    std::memcpy(h_cache.data(), H.data(), sizeof(double) * static_cast<std::size_t>(H.size()));
+  } else {
+    h_cache = H;
+  }
 }
 }  // namespace
 
@@ -122,11 +146,24 @@ QpDefect validate_problem_cached(const Eigen::Ref<const Eigen::MatrixXd>& H,
   h_valid = false;
   const QpDefect defect = validate_checked(H, f, A, b, n, m, !a_validated, cholesky);
   if (defect != QpDefect::kNone) return defect;
-  if (H.outerStride() == H.rows()) {  // contiguous: one copy (Eigen copies a Ref column by column)
-    std::memcpy(h_cache.data(), H.data(), sizeof(double) * static_cast<std::size_t>(H.size()));
-  } else {
-    h_cache = H;
-  }
+  cache_hessian(H, h_cache);
+  h_valid = true;
+  refactorised = true;
+  return QpDefect::kNone;
+}
+
+QpDefect validate_hessian_cached(const Eigen::Ref<const Eigen::MatrixXd>& H, Eigen::Index n,
+                                 CholeskyFactor& cholesky, Eigen::MatrixXd& h_cache, bool& h_valid,
+                                 bool& refactorised) noexcept {
+  refactorised = false;
+  if (H.rows() != n || H.cols() != n) return QpDefect::kSizeMismatch;
+  if (h_valid && same_entries(H, h_cache)) return QpDefect::kNone;
+  h_valid = false;
+  double h_max = 0.0;
+  if (!hessian_finite(H, n, h_max)) return QpDefect::kNonFinite;
+  const QpDefect defect = hessian_symmetric_definite(H, n, h_max, cholesky);
+  if (defect != QpDefect::kNone) return defect;
+  cache_hessian(H, h_cache);
   h_valid = true;
   refactorised = true;
   return QpDefect::kNone;

@@ -141,6 +141,15 @@ QpDefect validate_problem_cached(const Eigen::Ref<const Eigen::MatrixXd>& H,
                                  CholeskyFactor& cholesky, Eigen::MatrixXd& h_cache, bool& h_valid,
                                  bool& refactorised) noexcept;
 
+/// The H part of validate_problem_cached, for a solver preparing H before its problem is
+/// complete (QpSolver::prepare_hessian): the same checks of H (size, finite, symmetric, positive
+/// definite) and the same factor and cache, so that the solve() that follows with this H finds it
+/// in the cache bit for bit and does not factorise again. On a defect the cache is invalid and
+/// solve() validates (and reports) the whole problem as usual.
+QpDefect validate_hessian_cached(const Eigen::Ref<const Eigen::MatrixXd>& H, Eigen::Index n,
+                                 CholeskyFactor& cholesky, Eigen::MatrixXd& h_cache, bool& h_valid,
+                                 bool& refactorised) noexcept;
+
 /// ||a_i||_2 of row i of A without overflow or underflow: the plain norm when it lies in
 /// [1e-150, 1e150], else s ||a_i / s|| with s = max_j |a_ij|.
 double stable_row_norm(const Eigen::Ref<const Eigen::MatrixXd>& A, Eigen::Index i) noexcept;
@@ -183,6 +192,8 @@ class PreparedRows {
   }
   /// Forget A (e.g. after a rejected problem).
   void invalidate() noexcept { valid_ = false; }
+  /// Rows are prepared (by prepare(), since the last invalidate()).
+  [[nodiscard]] bool valid() const noexcept { return valid_; }
   [[nodiscard]] const Eigen::MatrixXd& As() const noexcept { return As_; }
   [[nodiscard]] const Eigen::VectorXd& bs() const noexcept { return bs_; }
   [[nodiscard]] const Eigen::VectorXd& scale() const noexcept { return scale_; }
