@@ -1,7 +1,8 @@
 // The MPC's real-time path and its parts, on HOV Jiao-long with the default MpcSettings.
 //
-//  - BM_MpcStep/<solver>/<phase>: one whole MpcController::step() (re-linearise at the estimate,
-//    ZOH-discretise, build F and Phi, build E, f, gamma, solve the QP, update the observer).
+//  - BM_MpcStep/<solver>/<phase>: one sample of the MPC: MpcController::prepare() (between the
+//    samples: re-linearise at the estimate, ZOH-discretise, build F and Phi and E, factorise E)
+//    and step() (from the measurement: f, gamma, solve the QP, update the observer).
 //    The measurements are those of an exact-MPC hover manoeuvre (target xi = 2 m, eta = 1 m,
 //    zeta = 1 m, psi = 10 deg from rest at the origin), recorded once; the controller steps
 //    through a window of it, so each iteration is a real sample of the manoeuvre.
@@ -14,7 +15,10 @@
 //    Counters: active = fraction of steps with an active constraint, fallback = fraction of
 //    steps that fell back to the exact solver, qp_iter = mean QP iterations, qp_us = mean time
 //    of the QP solve inside step() (the step's own clock), step_median_us / step_max_us = median
-//    and largest wall time of single steps (timed one by one around step()).
+//    and largest wall time of single steps (timed one by one around step(), without prepare());
+//    worst_us, worst_over_median: the slowest sample's step() and its ratio to the median one,
+//    on each sample's fastest time over the repetitions; sample_worst_us, sample_median_us,
+//    sample_worst_over_median: the same for prepare() + step(), the whole sample.
 //  - BM_ThrusterMpcStep/<solver>/<phase>: the same for the thruster-level MPC
 //    (ThrusterMpcController, 7 thrust inputs of Jiao-long's layout, default settings), on its own
 //    closed-loop hover manoeuvre (same target; rigid-body plant driven by sim/ThrusterPlant's
@@ -136,7 +140,10 @@ void mpc_step_benchmark(benchmark::State& state, const HoverRun& run, int nc = 0
   Settings settings = settings_for<Settings>(solver);
   if (nc > 0) settings.Nc = nc;  // a shorter control horizon (fewer QP unknowns)
   Mpc mpc(jiaolong_model(), kTs, settings);
-  for (std::size_t k = 0; k < first; ++k) benchmark::DoNotOptimize(mpc.step(run.measurements[k], hover_reference()));
+  for (std::size_t k = 0; k < first; ++k) {
+    benchmark::DoNotOptimize(mpc.step(run.measurements[k], hover_reference()));
+    if (k + 1 < first) mpc.prepare();
+  }
   const typename Mpc::State start = mpc.state();
   const Vec4 reference = hover_reference();
   std::size_t k = 0;
@@ -146,12 +153,22 @@ void mpc_step_benchmark(benchmark::State& state, const HoverRun& run, int nc = 0
   step_seconds.reserve(static_cast<std::size_t>(state.max_iterations));
   // The fastest time of each sample of the window over its repetitions: what the step costs
   // without the machine's interruptions (a preempted step is slow once, not every time).
-  std::vector<double> best(window, std::numeric_limits<double>::infinity());
+  // best: step() alone, from measurement to command; best_sample: with the prepare() before it
+  // (Controller::prepare, as the closed loop calls it between the samples), the whole sample.
+  std::vector<double> best(window, std::numeric_limits<double>::infinity()), best_sample = best;
+  const auto timed_prepare = [&mpc] {
+    const auto t0 = std::chrono::steady_clock::now();
+    mpc.prepare();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  double prepared_s = timed_prepare();  // the preparation of the window's first sample
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
     const StepResult res = mpc.step(run.measurements[first + k], reference);
     step_seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     best[k] = std::min(best[k], step_seconds.back());
+    best_sample[k] = std::min(best_sample[k], prepared_s + step_seconds.back());
+    prepared_s = timed_prepare();  // for the next sample (after the window's last: unused)
     benchmark::DoNotOptimize(res.command.data());
     ++steps;
     active += res.info.active_constraints > 0 ? 1 : 0;
@@ -162,6 +179,7 @@ void mpc_step_benchmark(benchmark::State& state, const HoverRun& run, int nc = 0
     if (++k == window) {
       state.PauseTiming();
       if (!mpc.restore(start)) state.SkipWithError("restore failed");
+      prepared_s = timed_prepare();
       k = 0;
       state.ResumeTiming();
     }
@@ -180,11 +198,18 @@ void mpc_step_benchmark(benchmark::State& state, const HoverRun& run, int nc = 0
   }
   if (steps >= static_cast<long>(window)) {
     // Issue 14's "worst step / median step", on the per-sample best times (each sample of the
-    // window stepped from the same state every repetition).
+    // window stepped from the same state every repetition, after the same prepare(): for the
+    // window's first sample, the one after restore()), for step() alone (measurement to
+    // command) and for the whole sample (prepare() + step()).
     std::vector<double> sorted = best;
     std::sort(sorted.begin(), sorted.end());
     state.counters["worst_us"] = 1e6 * sorted.back();
     state.counters["worst_over_median"] = sorted.back() / sorted[sorted.size() / 2];
+    sorted = best_sample;
+    std::sort(sorted.begin(), sorted.end());
+    state.counters["sample_worst_us"] = 1e6 * sorted.back();
+    state.counters["sample_median_us"] = 1e6 * sorted[sorted.size() / 2];
+    state.counters["sample_worst_over_median"] = sorted.back() / sorted[sorted.size() / 2];
   }
   const char* phases[] = {"/transient", "/settled", "/whole"};
   state.SetLabel(std::string(solver == 1 ? "active_set" : "hildreth") + phases[phase]);

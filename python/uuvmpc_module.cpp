@@ -543,6 +543,12 @@ PYBIND11_MODULE(uuvmpc, m) {
              return py::make_tuple(to_numpy(res.command), info_dict(res.info));
            }, py::arg("y"), py::arg("reference"), py::arg("t") = 0.0,
            "one sample: y = [xi eta zeta psi], reference likewise -> (command [Tx Ty Tz Mz], info)")
+      .def("prepare", [](PyController& c) {
+             py::gil_scoped_release release;
+             c.c->prepare();
+           },
+           "between samples: the next step's work that needs no measurement (the MPC's model, "
+           "prediction and QP factor); optional, the next step answers the same either way")
       .def("__repr__", [](const PyController& c) {
         return fmt::format("<uuvmpc.Controller {} Ts={:g}>", c.c->name(), c.c->sample_time());
       });

@@ -59,6 +59,22 @@ def test_builtin_controllers_step(jiaolong):
     assert uuvmpc.Mpc(jiaolong, 0.5).name == "mpc"
 
 
+def test_prepare_between_samples_changes_no_command(jiaolong):
+    # Controller.prepare() moves the MPC's measurement-free work (model, prediction, QP factor)
+    # between the samples; the commands stay the same bit for bit.
+    prepared, plain = uuvmpc.Mpc(jiaolong, 0.5), uuvmpc.Mpc(jiaolong, 0.5)
+    for c in (prepared, plain):
+        c.reset(np.zeros(8))
+    prepared.prepare()
+    for k in range(12):
+        y = [0.02 * k * k, 0.01 * k * k, 0.01 * k * k, 0.002 * k * k]
+        a, _ = prepared.step(y, [2, 1, 1, 0.17], t=0.5 * k)
+        b, _ = plain.step(y, [2, 1, 1, 0.17], t=0.5 * k)
+        assert np.array_equal(a, b), k
+        prepared.prepare()
+    uuvmpc.Pid(jiaolong, 0.5).prepare()  # nothing to prepare: a no-op
+
+
 def read_csv(path):
     with open(path) as f:
         rows = list(csv.reader(f))
@@ -89,7 +105,7 @@ def test_run_gives_the_cli_numbers(root, cli, tmp_path):
         assert rel < 1e-8
         with open(out / "metrics.json") as f:
             metrics = json.load(f)
-        for timing in ("solver_time_s", "step_time_s"):  # wall-clock times differ from run to run
+        for timing in ("solver_time_s", "step_time_s", "feedback_time_s"):  # wall-clock times differ from run to run
             metrics.pop(timing)
             r.metrics.pop(timing)
         assert r.metrics == metrics

@@ -292,6 +292,110 @@ TEST(Mpc, WarmStartsChangeTheWorkNotTheAnswer) {
   EXPECT_LT(changes[1], changes[2]);
 }
 
+/// The closed loop of hover_run with or without Controller::prepare() between the samples.
+ClosedLoopResult hover_loop(const MpcSettings& s, double duration, bool prepare) {
+  static const VehicleModel model(jiaolong());
+  MpcController mpc(model, kTs, s);
+  mpc.reset(Vec8::Zero(), Vec4::Zero());
+  Plant plant(model, PlantSettings{}, Vec8::Zero());
+  ReferenceSchedule ref;
+  ref.initial = Vec4(2.0, 1.0, 1.0, 10.0 * M_PI / 180.0);
+  ClosedLoopOptions o;
+  o.prepare = prepare;
+  return run_closed_loop(plant, mpc, ref, duration, o);
+}
+
+TEST(Mpc, PrepareBetweenSamplesChangesNothingButWhereTheTimeGoes) {
+  // prepare() does, between the samples, the work the next step would do before reading its
+  // measurement (re-linearisation, prediction, Hessian, the QP's factor): the same computations
+  // on the same data, so the run must be the same bit for bit, whatever the settings.
+  std::vector<std::pair<const char*, MpcSettings>> cases;
+  for (const QpSolverChoice solver : {QpSolverChoice::kHildreth, QpSolverChoice::kActiveSet}) {
+    MpcSettings s;
+    s.solver = solver;
+    cases.emplace_back(solver == QpSolverChoice::kHildreth ? "hildreth" : "active set", s);
+    s.relinearise_tolerance = 0.0;
+    cases.emplace_back("every sample re-linearised", s);
+    s.linearisation = Linearisation::kFixed;
+    cases.emplace_back("fixed model", s);
+  }
+  MpcSettings soft;
+  soft.output_limits.zeta_max = 0.9;  // below the 1 m reference: the soft rows and slack are active
+  cases.emplace_back("soft output limit", soft);
+  MpcSettings shifted;
+  shifted.warm_start = WarmStart::kShifted;
+  cases.emplace_back("shifted warm start", shifted);
+  for (const auto& [label, s] : cases) {
+    const ClosedLoopResult with = hover_loop(s, 30.0, true);
+    const ClosedLoopResult without = hover_loop(s, 30.0, false);
+    ASSERT_EQ(with.samples.size(), without.samples.size()) << label;
+    int relinearised = 0, constrained = 0;
+    for (std::size_t k = 0; k < with.samples.size(); ++k) {
+      const StepInfo& a = with.samples[k].info;
+      const StepInfo& b = without.samples[k].info;
+      ASSERT_TRUE((with.samples[k].command.array() == without.samples[k].command.array()).all())
+          << label << ", sample " << k << ": " << with.samples[k].command.transpose() << " against "
+          << without.samples[k].command.transpose();
+      ASSERT_EQ(a.status, b.status) << label << ", sample " << k;
+      ASSERT_EQ(a.relinearised, b.relinearised) << label << ", sample " << k;
+      ASSERT_EQ(a.qp_iterations, b.qp_iterations) << label << ", sample " << k;
+      ASSERT_EQ(a.active_constraints, b.active_constraints) << label << ", sample " << k;
+      relinearised += a.relinearised ? 1 : 0;
+      constrained += a.active_constraints > 0 ? 1 : 0;
+    }
+    EXPECT_GT(constrained, 0) << label;  // the constrained paths were exercised
+    if (s.linearisation == Linearisation::kFixed) {
+      EXPECT_EQ(relinearised, 0) << label;
+    } else {
+      EXPECT_GT(relinearised, 1) << label;
+    }
+    // The time per sample is step() plus the prepare() before it; without prepare() it is step().
+    EXPECT_LE(with.feedback_time_mean_s, with.step_time_mean_s) << label;
+    EXPECT_LE(with.feedback_time_max_s, with.step_time_max_s) << label;
+    EXPECT_EQ(without.feedback_time_mean_s, without.step_time_mean_s) << label;
+    EXPECT_EQ(without.feedback_time_max_s, without.step_time_max_s) << label;
+  }
+}
+
+TEST(Mpc, APreparedStepSurvivesStateAndRestore) {
+  // The run state saved after prepare() restores to the same next step (the re-linearisation
+  // prepare() did is still reported by that step); reset() forgets the preparation.
+  const VehicleModel model(jiaolong());
+  MpcController a(model, kTs), b(model, kTs), c(model, kTs);
+  for (MpcController* mpc : {&a, &b, &c}) mpc->reset(Vec8::Zero(), Vec4::Zero());
+  const Vec4 r(2.0, 1.0, 1.0, 0.2);
+  Measurement m;
+  for (int k = 0; k < 6; ++k) {
+    m.t = kTs * k;
+    m.y = Vec4(0.02, 0.01, 0.01, 0.002) * k * k;  // moving: every step re-linearises
+    const StepResult ra = a.step(m, r);
+    const StepResult rc = c.step(m, r);
+    ASSERT_TRUE((ra.command.array() == rc.command.array()).all()) << "sample " << k;
+    ASSERT_EQ(ra.info.relinearised, rc.info.relinearised) << "sample " << k;
+    a.prepare();
+  }
+  const MpcController::State saved = a.state();
+  ASSERT_TRUE(b.restore(saved));
+  m.t += kTs;
+  m.y += Vec4(0.05, 0.02, 0.02, 0.004);
+  const StepResult ra = a.step(m, r), rb = b.step(m, r), rc = c.step(m, r);
+  EXPECT_TRUE(ra.info.relinearised);
+  for (const StepResult* x : {&rb, &rc}) {
+    EXPECT_TRUE((x->command.array() == ra.command.array()).all()) << x->command.transpose() << " against "
+                                                                   << ra.command.transpose();
+    EXPECT_EQ(x->info.relinearised, ra.info.relinearised);
+    EXPECT_EQ(x->info.qp_iterations, ra.info.qp_iterations);
+  }
+  // Prepared, then reset: the next step is a fresh controller's.
+  a.prepare();
+  a.reset(Vec8::Zero(), Vec4::Zero());
+  MpcController fresh(model, kTs);
+  fresh.reset(Vec8::Zero(), Vec4::Zero());
+  const StepResult after_reset = a.step(m, r), of_fresh = fresh.step(m, r);
+  EXPECT_TRUE((after_reset.command.array() == of_fresh.command.array()).all());
+  EXPECT_EQ(after_reset.info.relinearised, of_fresh.info.relinearised);
+}
+
 TEST_P(MpcActuator, StepAllocatesNothing) {
   const VehicleModel model(jiaolong());
   for (QpSolverChoice solver : {QpSolverChoice::kHildreth, QpSolverChoice::kActiveSet}) {
@@ -313,6 +417,7 @@ TEST_P(MpcActuator, StepAllocatesNothing) {
       const StepResult res = mpc.step(m, r);
       unusable += usable(res.info.status) ? 0 : 1;
       constrained += res.info.active_constraints > 0 ? 1 : 0;
+      if (k % 3 != 0) mpc.prepare();  // steps with and without a preparation before them
     }
     const bool restored = mpc.restore(saved);
     Eigen::internal::set_is_malloc_allowed(true);

@@ -51,7 +51,8 @@ struct ThrusterRun {
 
 using Event = std::function<void(double t, ThrusterMpcController&, ThrusterPlant&)>;
 
-ThrusterRun run_thrusters(ThrusterMpcController& c, const Vec4& target, double duration, const Event& event = {}) {
+ThrusterRun run_thrusters(ThrusterMpcController& c, const Vec4& target, double duration, const Event& event = {},
+                          bool prepare = false) {
   PlantSettings ps;
   ps.saturate = false;      // the thruster plant limits each thruster
   ps.thruster_lag = false;  // and lags it
@@ -79,6 +80,7 @@ ThrusterRun run_thrusters(ThrusterMpcController& c, const Vec4& target, double d
       run.worst_rate_excess = std::max(run.worst_rate_excess, std::abs(f[i] - f_prev[i]) - c.df_max()[i]);
     }
     f_prev = f;
+    if (prepare) c.prepare();  // between the samples, as a real-time loop would
     for (int j = 0; j < static_cast<int>(std::lround(kTs / kDt)); ++j) {
       EXPECT_TRUE(thrusters.step(f, kDt));
       plant.step(thrusters.wrench4(), kDt);
@@ -286,6 +288,34 @@ TEST(ThrusterMpc, HoverReachesItsTargetAfterLosingASternThruster) {
   }
 }
 
+TEST(ThrusterMpc, PrepareBetweenSamplesChangesNoThrust) {
+  // A thruster is lost and the controller told between a prepare() and the step that follows:
+  // the step must still answer exactly as without preparation (the health change drops the
+  // prepared prediction and Hessian, not the model).
+  const Vec4 target(2.0, 1.0, 1.0, 10.0 * kDeg);
+  const Eigen::Index lost = *jiaolong()->vehicle().thruster_layout.index("stern_port_upper");
+  std::vector<ThrusterRun> runs;
+  for (const bool prepare : {false, true}) {
+    ThrusterMpcController c(jiaolong(), kTs);
+    bool told = false;
+    runs.push_back(run_thrusters(c, target, 30.0, [&](double t, ThrusterMpcController& ctrl, ThrusterPlant& tp) {
+      if (t >= 5.0) tp.set_efficiency(lost, 0.0);
+      if (t >= 7.0 && !told) {
+        Eigen::VectorXd health = Eigen::VectorXd::Ones(7);
+        health[lost] = 0.0;
+        ctrl.set_thruster_health({health.data(), 7});
+        told = true;
+      }
+    }, prepare));
+  }
+  ASSERT_EQ(runs[0].f.size(), runs[1].f.size());
+  for (std::size_t k = 0; k < runs[0].f.size(); ++k) {
+    ASSERT_TRUE((runs[0].f[k].array() == runs[1].f[k].array()).all())
+        << "t " << runs[0].t[k] << ": " << runs[1].f[k].transpose() << " against " << runs[0].f[k].transpose();
+    ASSERT_EQ(runs[0].status[k], runs[1].status[k]) << "t " << runs[0].t[k];
+  }
+}
+
 TEST(ThrusterMpc, PartialEfficiencyScalesItsColumnAndBadHealthIsIgnored) {
   ThrusterMpcController c(jiaolong(), kTs);
   const Eigen::MatrixXd B = c.allocation_matrix();
@@ -319,6 +349,7 @@ TEST(ThrusterMpc, StepAndHealthChangesAllocateNothing) {
     m.t = k * kTs;
     if (k == 5) c.set_thruster_health(health);
     const StepResult a = c.step(m, r);
+    c.prepare();
     const StepResult b = c.step(m, r, preview);
     usable_steps += (usable(a.info.status) ? 1 : 0) + (usable(b.info.status) ? 1 : 0);
   }

@@ -85,6 +85,16 @@ class Controller {
   /// No allocation, no exceptions.
   [[nodiscard]] StepResult step(const Measurement& m, const Vec4& reference) noexcept;
 
+  /// Between samples, after step() has returned its command (and after reset()): the work for
+  /// the next sample that needs no measurement, so that the next step(), from measurement to
+  /// command, does not wait for it. The MPC re-linearises at its observer's estimate and builds
+  /// its prediction, Hessian and QP factor here (the preparation phase of a real-time iteration
+  /// scheme: Diehl, Bock and Schloeder, SIAM J. Control Optim. 43(5), 2005). Optional: a step()
+  /// without it does that work itself, and answers bit for bit the same either way. No
+  /// allocation, no exceptions; a failure is reported by the step() that follows. Default:
+  /// nothing to prepare.
+  virtual void prepare() noexcept {}
+
   /// How many future samples of the reference the controller can use (0: none, the default).
   /// When the reference is known ahead, the closed loop passes them to the step() below.
   [[nodiscard]] virtual int preview_samples() const noexcept { return 0; }

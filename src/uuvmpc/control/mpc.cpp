@@ -152,6 +152,9 @@ Vec4 IncrementalMpc::reset(const VehicleModel& model, const Vec8& x0, const Eige
   linearised_ = false;
   prediction_current_ = false;
   hessian_current_ = false;
+  prepared_ = false;
+  relinearised_pending_ = false;
+  last_qp_unconstrained_ = false;
   hildreth_.clear_warm_start();
   active_set_.clear_warm_start();
   return u_prev_;
@@ -160,7 +163,7 @@ Vec4 IncrementalMpc::reset(const VehicleModel& model, const Vec8& x0, const Eige
 IncrementalMpc::State IncrementalMpc::state() const {
   return {observer_.state(), v_prev_,           z_prev_,           fixed_model_,     model_d_,
           linearised_A_,     linearised_,       lambda_prev_,      dU_,              output_bias_,
-          saturation_level_, priority_weight_,  saturated_,        priority_error_};
+          saturation_level_, priority_weight_,  saturated_,        priority_error_,  relinearised_pending_, last_qp_unconstrained_};
 }
 
 bool IncrementalMpc::restore(const State& s) noexcept {
@@ -182,8 +185,11 @@ bool IncrementalMpc::restore(const State& s) noexcept {
   priority_weight_ = s.priority_weight;
   saturated_ = s.saturated;
   priority_error_ = s.priority_error;
+  relinearised_pending_ = s.relinearised_pending;
+  last_qp_unconstrained_ = s.last_qp_unconstrained;
   prediction_current_ = false;  // rebuilt from the restored model at the next step
   hessian_current_ = false;
+  prepared_ = false;
   return true;
 }
 
@@ -372,6 +378,41 @@ const Eigen::MatrixXd& IncrementalMpc::Phi() const noexcept {
   return Phi_;
 }
 
+void IncrementalMpc::update_hessian() noexcept {
+  if (hessian_current_ && Qbar_used_ == Qbar_ && Rv_used_ == Rv_) return;
+  const int nu = nu_;
+  const int np = s_.Np, nc = s_.Nc;
+  // Block Toeplitz Phi(i, j) = M_{i-j}: for k >= j, with d = k - j,
+  //   E(j, k)/2 = sum_{i=k..Np-1} M_{i-j}^T Q M_{i-k} + [j = k] Rv = W_d(Np-1-k) + [d = 0] Rv,
+  //   W_d(L) = sum_{l=0..L} M_{l+d}^T Q M_l,
+  // so each diagonal d of blocks is one running sum: W_d(Np - Nc) for the last block column,
+  // then one 4-row term more per block up the diagonal (Nc Np small products in all, instead
+  // of the 4Np x nv x nv product Phi^T Qbar Phi). E is symmetric bit for bit by construction.
+  const auto Mv = Phi_.leftCols(nu);
+  QM_.noalias() = Qbar_.asDiagonal() * Mv;
+  for (int d = 0; d < nc; ++d) {
+    const int len = kNy * (np - nc + 1);
+    W_.noalias() = Mv.middleRows(kNy * d, len).transpose().lazyProduct(QM_.topRows(len));
+    for (int k = nc - 1;; --k) {
+      const int j = k - d;
+      auto block = E_.block(nu * j, nu * k, nu, nu);
+      if (d == 0) {
+        block = W_ + W_.transpose();  // 2 W, symmetric bit for bit (a + b = b + a)
+        block += Rv_ + Rv_.transpose();
+      } else {
+        block = 2.0 * W_;
+        E_.block(nu * k, nu * j, nu, nu) = block.transpose();
+      }
+      if (k == d) break;
+      const int l = np - k;  // the next block up the diagonal sums l = 0..Np-k
+      W_.noalias() += Mv.middleRows(kNy * (l + d), kNy).transpose().lazyProduct(QM_.middleRows(kNy * l, kNy));
+    }
+  }
+  Qbar_used_ = Qbar_;
+  Rv_used_ = Rv_;
+  hessian_current_ = true;
+}
+
 void IncrementalMpc::build_qp(const Eigen::Ref<const Eigen::VectorXd>& xa, const Vec4& reference,
                               const Eigen::Ref<const Eigen::VectorXd>& v_prev) noexcept {
   for (int i = 0; i < s_.Np; ++i) rs_.segment<4>(kNy * i) = reference;  // eq. 12
@@ -386,37 +427,7 @@ void IncrementalMpc::build_qp_preview(const Eigen::Ref<const Eigen::VectorXd>& x
   err_.noalias() = -F_ * xa;
   err_ += Rs;
   const int np = s_.Np, nc = s_.Nc;
-  if (!hessian_current_ || Qbar_used_ != Qbar_ || Rv_used_ != Rv_) {
-    // Block Toeplitz Phi(i, j) = M_{i-j}: for k >= j, with d = k - j,
-    //   E(j, k)/2 = sum_{i=k..Np-1} M_{i-j}^T Q M_{i-k} + [j = k] Rv = W_d(Np-1-k) + [d = 0] Rv,
-    //   W_d(L) = sum_{l=0..L} M_{l+d}^T Q M_l,
-    // so each diagonal d of blocks is one running sum: W_d(Np - Nc) for the last block column,
-    // then one 4-row term more per block up the diagonal (Nc Np small products in all, instead
-    // of the 4Np x nv x nv product Phi^T Qbar Phi). E is symmetric bit for bit by construction.
-    const auto Mv = Phi_.leftCols(nu);
-    QM_.noalias() = Qbar_.asDiagonal() * Mv;
-    for (int d = 0; d < nc; ++d) {
-      const int len = kNy * (np - nc + 1);
-      W_.noalias() = Mv.middleRows(kNy * d, len).transpose().lazyProduct(QM_.topRows(len));
-      for (int k = nc - 1;; --k) {
-        const int j = k - d;
-        auto block = E_.block(nu * j, nu * k, nu, nu);
-        if (d == 0) {
-          block = W_ + W_.transpose();  // 2 W, symmetric bit for bit (a + b = b + a)
-          block += Rv_ + Rv_.transpose();
-        } else {
-          block = 2.0 * W_;
-          E_.block(nu * k, nu * j, nu, nu) = block.transpose();
-        }
-        if (k == d) break;
-        const int l = np - k;  // the next block up the diagonal sums l = 0..Np-k
-        W_.noalias() += Mv.middleRows(kNy * (l + d), kNy).transpose().lazyProduct(QM_.middleRows(kNy * l, kNy));
-      }
-    }
-    Qbar_used_ = Qbar_;
-    Rv_used_ = Rv_;
-    hessian_current_ = true;
-  }
+  update_hessian();
   // f_j = -2 sum_{i>=j} M_{i-j}^T Q err_i  (block row j of -2 Phi^T Qbar err).
   qerr_ = Qbar_.cwiseProduct(err_);
   for (int j = 0; j < nc; ++j) {
@@ -520,6 +531,7 @@ StepStatus IncrementalMpc::solve_qp(StepInfo& info) noexcept {
     case qp::QpStatus::kSolved:
       dU_ = res->x;
       lambda_prev_ = res->lambda;
+      last_qp_unconstrained_ = res->active_constraints == 0;
       info.qp_verified = status != StepStatus::kQpNotConverged;  // kApply applies unverified x
       return status;
     case qp::QpStatus::kInfeasible:
@@ -534,11 +546,7 @@ StepStatus IncrementalMpc::solve_qp(StepInfo& info) noexcept {
   return StepStatus::kNumericalError;
 }
 
-StepResult IncrementalMpc::step(const VehicleModel& model, const Measurement& m, const Vec4& reference,
-                                const ReferencePreview* preview) noexcept {
-  StepResult out;
-  out.command = u_prev_;
-  const Vec12 zhat = observer_.extended_estimate();
+bool IncrementalMpc::linearise(const VehicleModel& model, const Vec12& zhat) noexcept {
   if (s_.linearisation == Linearisation::kTimeVariant) {
     // Step 1, unless the kept linearisation is within relinearise_tolerance of A(x^) (eq. 5).
     LpvModel lpv;
@@ -552,7 +560,7 @@ StepResult IncrementalMpc::step(const VehicleModel& model, const Measurement& m,
       linearised_vehicle_ = &model;
       linearised_ = tol > 0.0;
       prediction_current_ = false;
-      out.info.relinearised = true;
+      relinearised_pending_ = true;
     }
   } else {
     model_d_ = fixed_model_;
@@ -560,6 +568,49 @@ StepResult IncrementalMpc::step(const VehicleModel& model, const Measurement& m,
   if (!model_d_.Ad.allFinite() || !model_d_.Bd.allFinite()) {
     linearised_ = false;
     prediction_current_ = false;
+    return false;
+  }
+  return true;
+}
+
+bool IncrementalMpc::prepared_for(const VehicleModel& model, const Vec12& zhat) const noexcept {
+  return prepared_ && prepared_vehicle_ == &model && (zhat.array() == prepared_zhat_.array()).all();
+}
+
+void IncrementalMpc::prepare(const VehicleModel& model) noexcept {
+  const Vec12 zhat = observer_.extended_estimate();
+  if (prepared_for(model, zhat)) return;  // once is enough
+  if (!linearise(model, zhat)) return;    // the step does it again and reports it
+  if (!prediction_current_) {
+    build_prediction(model_d_);
+    prediction_current_ = true;
+  }
+  // E with the weights as they stand: the step rebuilds it only if its measurement changes them
+  // (SaturationPriority). The QP solver factorises it, and prepares for active constraints
+  // (Hildreth's dual data) unless the last QP solved had none: near a settled operating point
+  // the next one will not either, while a start (after reset) is usually a transient.
+  update_hessian();
+  qp::QpSolver& primary = s_.solver == QpSolverChoice::kHildreth ? static_cast<qp::QpSolver&>(hildreth_)
+                                                                 : static_cast<qp::QpSolver&>(active_set_);
+  (void)primary.prepare_hessian(E_, !last_qp_unconstrained_);  // a defect: the solve reports it
+  prepared_zhat_ = zhat;
+  prepared_vehicle_ = &model;
+  prepared_ = true;
+}
+
+StepResult IncrementalMpc::step(const VehicleModel& model, const Measurement& m, const Vec4& reference,
+                                const ReferencePreview* preview) noexcept {
+  StepResult out;
+  out.command = u_prev_;
+  const Vec12 zhat = observer_.extended_estimate();
+  // Steps 1-2 (model and prediction at x^(k), which the last observer update fixed): done by
+  // prepare() between the samples when it was called for this estimate, else here.
+  const bool prepared = prepared_for(model, zhat);
+  prepared_ = false;
+  const bool finite = prepared || linearise(model, zhat);
+  out.info.relinearised = relinearised_pending_;
+  relinearised_pending_ = false;
+  if (!finite) {
     out.info.status = StepStatus::kNumericalError;
     return out;
   }

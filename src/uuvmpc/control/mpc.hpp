@@ -261,6 +261,8 @@ class IncrementalMpc {
     Vec4 priority_weight = Vec4::Ones();     ///< SaturationPriority's w per DOF
     std::array<bool, 4> saturated = {};      ///< SaturationPriority's state per DOF
     Vec4 priority_error = Vec4::Zero();      ///< SaturationPriority: the last error per body DOF
+    bool relinearised_pending = false;       ///< prepare() re-linearised for the next step
+    bool last_qp_unconstrained = false;      ///< the last QP solved had no active constraint
   };
 
   /// Validates the settings (SettingError) and allocates every buffer. G starts as the identity
@@ -280,6 +282,12 @@ class IncrementalMpc {
   /// One sample (steps 1-6); the StepResult's command is the wrench G v(k), input() is v(k).
   [[nodiscard]] StepResult step(const VehicleModel& model, const Measurement& m, const Vec4& reference,
                                 const ReferencePreview* preview) noexcept;
+  /// Between samples (Controller::prepare): what the next step() would do before it reads its
+  /// measurement, at the estimate x^(k) the last step left: re-linearise (or keep) and
+  /// discretise, F and Phi, E and the QP solver's factor of it. The next step() finds it done
+  /// (for this estimate and model; reset() and restore() drop it) and answers bit for bit as it
+  /// would have without. No allocation.
+  void prepare(const VehicleModel& model) noexcept;
   [[nodiscard]] State state() const;
   /// False (and no change) for a state of other sizes; allocates nothing otherwise.
   bool restore(const State& s) noexcept;
@@ -326,6 +334,13 @@ class IncrementalMpc {
 
  private:
   StepStatus solve_qp(StepInfo& info) noexcept;
+  /// Step 1: model_d_ at the estimate zhat (re-linearised unless kept; the fixed model); false
+  /// when it is not finite. Sets relinearised_pending_ when it re-linearised.
+  bool linearise(const VehicleModel& model, const Vec12& zhat) noexcept;
+  /// prepare() ran for this estimate and model since the last step, reset() or restore().
+  [[nodiscard]] bool prepared_for(const VehicleModel& model, const Vec12& zhat) const noexcept;
+  /// E (eq. 13) of Phi, Qbar and Rv, unless it is current.
+  void update_hessian() noexcept;
   /// SaturationPriority: Qbar from the weights w at heading psi (the configured Q when w = 1).
   void apply_priority(double psi) noexcept;
   /// SaturationPriority: the levels, states and weights after the command v (u = G v).
@@ -395,6 +410,13 @@ class IncrementalMpc {
   // restore(), set_input_matrix() and set_input_weight() drop them.
   bool prediction_current_ = false;  ///< F and Phi are model_d_'s
   bool hessian_current_ = false;     ///< E was built from this Phi with Qbar_used_, Rv_used_
+  // prepare(): done for the estimate prepared_zhat_ of the vehicle prepared_vehicle_; a
+  // re-linearisation by prepare() is reported by the step that uses it.
+  bool prepared_ = false;
+  Vec12 prepared_zhat_ = Vec12::Zero();
+  const VehicleModel* prepared_vehicle_ = nullptr;
+  bool relinearised_pending_ = false;
+  bool last_qp_unconstrained_ = false;  ///< the last QP solved had no active constraint (prepare())
   Eigen::VectorXd Qbar_used_;
   Eigen::MatrixXd Rv_used_;
 };
@@ -408,6 +430,7 @@ class MpcController final : public Controller {
       : MpcController(std::make_shared<const VehicleModel>(std::move(model)), Ts, settings) {}
 
   [[nodiscard]] std::string_view name() const noexcept override { return "mpc"; }
+  void prepare() noexcept override { core_.prepare(model()); }
   /// The observer's prediction of the outputs: an invalid channel is predicted through.
   [[nodiscard]] Vec4 output_estimate() const noexcept override { return core_.observer().estimate().tail<4>(); }
   /// Np when settings().preview, else 0.

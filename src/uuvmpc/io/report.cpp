@@ -205,6 +205,7 @@ nlohmann::json experiment_to_json(const ExperimentResult& r) {
   j["sensor_faults"] = {{"samples", r.loop.sensor_fault_samples}, {"samples_by_output", faulted}};
   j["solver_time_s"] = {{"mean", r.loop.solve_time_mean_s}, {"max", r.loop.solve_time_max_s}};
   j["step_time_s"] = {{"mean", r.loop.step_time_mean_s}, {"max", r.loop.step_time_max_s}};
+  j["feedback_time_s"] = {{"mean", r.loop.feedback_time_mean_s}, {"max", r.loop.feedback_time_max_s}};
   j["warnings"] = experiment_warnings(r);
   return j;
 }
@@ -251,8 +252,10 @@ std::string format_metrics_table(const ExperimentResult& r) {
                      r.dof[i].peak_thrust, r.dof[i].effort, r.dof[i].total_variation, r.dof[i].max_command_rate,
                      r.dof[i].limit_violations, r.dof[i].time_at_limit_s, r.dof[i].saturated ? " saturated" : "");
   }
-  s += fmt::format("  solver time per step: mean {:.1f} us, max {:.1f} us; controller step: mean {:.1f} us\n",
-                   r.loop.solve_time_mean_s * 1e6, r.loop.solve_time_max_s * 1e6, r.loop.step_time_mean_s * 1e6);
+  s += fmt::format("  solver time per step: mean {:.1f} us, max {:.1f} us; controller per sample: mean {:.1f} us "
+                   "(measurement to command {:.1f} us)\n",
+                   r.loop.solve_time_mean_s * 1e6, r.loop.solve_time_max_s * 1e6, r.loop.step_time_mean_s * 1e6,
+                   r.loop.feedback_time_mean_s * 1e6);
   std::string st;
   for (int k = 0; k < kStepStatusCount; ++k) {
     if (r.loop.status_counts[k] > 0) st += fmt::format(" {}={}", to_string(static_cast<StepStatus>(k)), r.loop.status_counts[k]);

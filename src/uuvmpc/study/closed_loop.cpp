@@ -47,7 +47,15 @@ ClosedLoopResult run_closed_loop(Plant& plant, Controller& controller, const Ref
   if (reference.has_waypoints()) guidance.emplace(reference);
   const int np = reference.known_ahead() ? std::max(0, controller.preview_samples()) : 0;
   ReferencePreview preview(4, np);
-  double solve_sum = 0.0, step_sum = 0.0;
+  double solve_sum = 0.0, step_sum = 0.0, feedback_sum = 0.0;
+  // The preparation for the next sample, timed and counted with the sample it prepares.
+  double prepare_wall = 0.0;
+  const auto prepare_next = [&] {
+    if (!options.prepare) return;
+    const auto t0 = Clock::now();
+    controller.prepare();
+    prepare_wall = std::chrono::duration<double>(Clock::now() - t0).count();
+  };
   long steps_done = n;
   Vec4 guidance_y = plant.state().tail<4>();
 
@@ -89,6 +97,7 @@ ClosedLoopResult run_closed_loop(Plant& plant, Controller& controller, const Ref
     act.delivered.insert(act.delivered.end(), thrusters->delivered().data(), thrusters->delivered().data() + nt);
   };
 
+  if (n > 0) prepare_next();
   for (long k = 0; k < n; ++k) {
     const double t = plant.time();
     Measurement m = plant.measure();
@@ -116,7 +125,9 @@ ClosedLoopResult run_closed_loop(Plant& plant, Controller& controller, const Ref
     }
     const auto t0 = Clock::now();
     const StepResult res = np > 0 ? controller.step(m, r, preview) : controller.step(m, r);
-    const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+    const double feedback = std::chrono::duration<double>(Clock::now() - t0).count();
+    const double wall = feedback + prepare_wall;
+    prepare_wall = 0.0;
     if (options.on_sample) options.on_sample(m, res, controller);
     if (usable(res.info.status) && res.command.allFinite()) command = res.command;
     if (thrusters && usable(res.info.status)) {
@@ -135,6 +146,8 @@ ClosedLoopResult run_closed_loop(Plant& plant, Controller& controller, const Ref
     out.relinearisations += res.info.relinearised ? 1 : 0;
     solve_sum += res.info.solve_time_s;
     step_sum += wall;
+    feedback_sum += feedback;
+    out.feedback_time_max_s = std::max(out.feedback_time_max_s, feedback);
     out.solve_time_max_s = std::max(out.solve_time_max_s, res.info.solve_time_s);
     out.step_time_max_s = std::max(out.step_time_max_s, wall);
     out.samples.push_back({t, plant.state(), plant.delivered_thrust(), command, r, res.info, plant.roll_pitch(), faulted,
@@ -159,6 +172,8 @@ ClosedLoopResult run_closed_loop(Plant& plant, Controller& controller, const Ref
       steps_done = k + 1;
       break;
     }
+    // After everything that looks at this sample's controller (on_sample reads its QP).
+    if (k + 1 < n) prepare_next();
     if (options.progress) options.progress(plant.time(), duration);
   }
   if (!out.plant_failure) {
@@ -173,6 +188,7 @@ ClosedLoopResult run_closed_loop(Plant& plant, Controller& controller, const Ref
   if (steps_done > 0) {
     out.solve_time_mean_s = solve_sum / static_cast<double>(steps_done);
     out.step_time_mean_s = step_sum / static_cast<double>(steps_done);
+    out.feedback_time_mean_s = feedback_sum / static_cast<double>(steps_done);
   }
   return out;
 }

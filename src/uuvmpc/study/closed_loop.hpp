@@ -92,8 +92,13 @@ struct ClosedLoopResult {
   ActuationLog actuation;                       ///< thruster-level actuation: per-thruster log
   double solve_time_mean_s = 0.0;
   double solve_time_max_s = 0.0;
-  double step_time_mean_s = 0.0;   ///< wall time of whole controller steps
+  /// Wall time of the controller per sample: its step() and the prepare() before it
+  /// (Controller::prepare, ClosedLoopOptions::prepare), s.
+  double step_time_mean_s = 0.0;
   double step_time_max_s = 0.0;
+  /// Wall time of step() alone, from measurement to command (the latency), s.
+  double feedback_time_mean_s = 0.0;
+  double feedback_time_max_s = 0.0;
   [[nodiscard]] int count(StepStatus s) const noexcept { return status_counts[static_cast<int>(s)]; }
 };
 
@@ -111,6 +116,10 @@ struct ClosedLoopOptions {
   /// The allocator's layout (the controllers' vehicle's; same thruster names as the plant's);
   /// empty: the plant's.
   ThrusterLayout allocation_layout;
+  /// Call Controller::prepare() between the samples (after each step() but the last, and
+  /// before the first), as a real-time loop would while it waits for the next measurement. The
+  /// run is the same either way; only where the time is spent differs.
+  bool prepare = true;
 };
 
 /// Largest number of samples one closed loop logs (about 0.4 kB each: 2e6 samples ~ 0.9 GB).
