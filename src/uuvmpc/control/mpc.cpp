@@ -587,12 +587,13 @@ void IncrementalMpc::prepare(const VehicleModel& model) noexcept {
   }
   // E with the weights as they stand: the step rebuilds it only if its measurement changes them
   // (SaturationPriority). The QP solver factorises it, and prepares for active constraints
-  // (Hildreth's dual data) unless the last QP solved had none: near a settled operating point
-  // the next one will not either, while a start (after reset) is usually a transient.
+  // (Hildreth's dual data) unless the last QP solved had none (near a settled operating point
+  // the next one will not either, while a start after reset is usually a transient) or soft
+  // output rows are in M (they follow Phi, so the step's M is not yet the one to prepare with).
   update_hessian();
   qp::QpSolver& primary = s_.solver == QpSolverChoice::kHildreth ? static_cast<qp::QpSolver&>(hildreth_)
                                                                  : static_cast<qp::QpSolver&>(active_set_);
-  (void)primary.prepare_hessian(E_, !last_qp_unconstrained_);  // a defect: the solve reports it
+  (void)primary.prepare_hessian(E_, !last_qp_unconstrained_ && nb_ == 0);  // a defect: the solve reports it
   prepared_zhat_ = zhat;
   prepared_vehicle_ = &model;
   prepared_ = true;
