@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <type_traits>
@@ -378,8 +379,19 @@ const Eigen::MatrixXd& IncrementalMpc::Phi() const noexcept {
   return Phi_;
 }
 
+namespace {
+/// a and b hold the same doubles bit for bit. Cheaper than Eigen's ==, which with assertions on
+/// cost about 2 k instructions on Qbar and Rv, twice a sample; a +0 against a -0 counts as a
+/// change, which only rebuilds E as it was.
+template <class A, class B>
+bool same_bits(const A& a, const B& b) noexcept {
+  return a.rows() == b.rows() && a.cols() == b.cols() &&
+         std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())) == 0;
+}
+}  // namespace
+
 void IncrementalMpc::update_hessian() noexcept {
-  if (hessian_current_ && Qbar_used_ == Qbar_ && Rv_used_ == Rv_) return;
+  if (hessian_current_ && same_bits(Qbar_used_, Qbar_) && same_bits(Rv_used_, Rv_)) return;
   const int nu = nu_;
   const int np = s_.Np, nc = s_.Nc;
   // Block Toeplitz Phi(i, j) = M_{i-j}: for k >= j, with d = k - j,
