@@ -140,7 +140,16 @@ TEST(SameEntries, SignedZerosCompareEqualAndStridedViewsAreCompared) {
   big.topRows(3) = cache;
   const Eigen::Ref<const Eigen::MatrixXd> view = big.topRows(3);
   EXPECT_TRUE(uuvmpc::qp::same_entries(view, cache));
+  EXPECT_TRUE(uuvmpc::qp::same_entries(cache, view)) << "a strided cache";
+  // A vector against a vector (the MPC's weights): one column each.
+  Eigen::VectorXd w(4), w_cache(4);
+  w << 1.0, 2.0, 0.0, 4.0;
+  w_cache << 1.0, 2.0, -0.0, 4.0;
+  EXPECT_TRUE(uuvmpc::qp::same_entries(w, w_cache));
+  w_cache[3] = 4.5;
+  EXPECT_FALSE(uuvmpc::qp::same_entries(w, w_cache));
   big(2, 0) = 0.75;
+  EXPECT_FALSE(uuvmpc::qp::same_entries(cache, big.topRows(3))) << "a strided cache that differs";
   EXPECT_FALSE(uuvmpc::qp::same_entries(big.topRows(3), cache));
   EXPECT_FALSE(uuvmpc::qp::same_entries(big, cache)) << "sizes differ";
 }

@@ -2,7 +2,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <type_traits>
@@ -379,19 +378,10 @@ const Eigen::MatrixXd& IncrementalMpc::Phi() const noexcept {
   return Phi_;
 }
 
-namespace {
-/// a and b hold the same doubles bit for bit. Cheaper than Eigen's ==, which with assertions on
-/// cost about 2 k instructions on Qbar and Rv, twice a sample; a +0 against a -0 counts as a
-/// change, which only rebuilds E as it was.
-template <class A, class B>
-bool same_bits(const A& a, const B& b) noexcept {
-  return a.rows() == b.rows() && a.cols() == b.cols() &&
-         std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())) == 0;
-}
-}  // namespace
-
 void IncrementalMpc::update_hessian() noexcept {
-  if (hessian_current_ && same_bits(Qbar_used_, Qbar_) && same_bits(Rv_used_, Rv_)) return;
+  // qp::same_entries, not Eigen's ==: with assertions on that cost about 2 k instructions on Qbar
+  // and Rv, and prepare() and the step each ask.
+  if (hessian_current_ && qp::same_entries(Qbar_, Qbar_used_) && qp::same_entries(Rv_, Rv_used_)) return;
   const int nu = nu_;
   const int np = s_.Np, nc = s_.Nc;
   // Block Toeplitz Phi(i, j) = M_{i-j}: for k >= j, with d = k - j,
@@ -498,8 +488,7 @@ void shift_multipliers(Eigen::Ref<Eigen::VectorXd> lambda, int nu, int nc) noexc
 
 StepStatus IncrementalMpc::solve_qp(StepInfo& info) noexcept {
   if (s_.warm_start == WarmStart::kShifted) shift_multipliers(lambda_prev_, nu_, s_.Nc);
-  qp::QpSolver* primary = s_.solver == QpSolverChoice::kHildreth ? static_cast<qp::QpSolver*>(&hildreth_)
-                                                                  : static_cast<qp::QpSolver*>(&active_set_);
+  qp::QpSolver* primary = &primary_solver();
   primary->clear_warm_start();
   if (s_.warm_start != WarmStart::kNone) primary->set_warm_start(lambda_prev_);
   qp::QpStatus st = primary->solve(E_, f_, M_, gamma_);
@@ -603,9 +592,7 @@ void IncrementalMpc::prepare(const VehicleModel& model) noexcept {
   // the next one will not either, while a start after reset is usually a transient) or soft
   // output rows are in M (they follow Phi, so the step's M is not yet the one to prepare with).
   update_hessian();
-  qp::QpSolver& primary = s_.solver == QpSolverChoice::kHildreth ? static_cast<qp::QpSolver&>(hildreth_)
-                                                                 : static_cast<qp::QpSolver&>(active_set_);
-  (void)primary.prepare_hessian(E_, !last_qp_unconstrained_ && nb_ == 0);  // a defect: the solve reports it
+  (void)primary_solver().prepare_hessian(E_, !last_qp_unconstrained_ && nb_ == 0);  // a defect: the solve reports it
   prepared_zhat_ = zhat;
   prepared_vehicle_ = &model;
   prepared_ = true;

@@ -334,6 +334,11 @@ class IncrementalMpc {
 
  private:
   StepStatus solve_qp(StepInfo& info) noexcept;
+  /// The solver of MpcSettings::solver (Hildreth's fallback is the active set).
+  qp::QpSolver& primary_solver() noexcept {
+    return s_.solver == QpSolverChoice::kHildreth ? static_cast<qp::QpSolver&>(hildreth_)
+                                                  : static_cast<qp::QpSolver&>(active_set_);
+  }
   /// Step 1: model_d_ at the estimate zhat (re-linearised unless kept; the fixed model); false
   /// when it is not finite. Sets relinearised_pending_ when it re-linearised.
   bool linearise(const VehicleModel& model, const Vec12& zhat) noexcept;

@@ -110,13 +110,13 @@ QpDefect validate_problem(const Eigen::Ref<const Eigen::MatrixXd>& H,
   return validate_checked(H, f, A, b, n, m, true, cholesky);
 }
 
-bool same_entries(const Eigen::Ref<const Eigen::MatrixXd>& X, const Eigen::MatrixXd& cache) noexcept {
+bool same_entries(const Eigen::Ref<const Eigen::MatrixXd>& X, const Eigen::Ref<const Eigen::MatrixXd>& cache) noexcept {
   if (X.rows() != cache.rows() || X.cols() != cache.cols()) return false;
   const Eigen::Index rows = X.rows();
-  // Contiguous X: one memcmp (vectorised by the C library; an entry-wise loop with an early exit
-  // is not). Equal bits are equal values because the cache is finite; unequal bits can still be
-  // equal values (+0 and -0), so the entry-wise loop decides those.
-  if (X.outerStride() == rows &&
+  // Contiguous X and cache: one memcmp (vectorised by the C library; an entry-wise loop with an
+  // early exit is not). Equal bits are equal values because the cache is finite; unequal bits can
+  // still be equal values (+0 and -0), so the entry-wise loop decides those.
+  if (X.outerStride() == rows && cache.outerStride() == rows &&
       std::memcmp(X.data(), cache.data(), sizeof(double) * static_cast<std::size_t>(X.size())) == 0) {
     return true;
   }

@@ -121,11 +121,12 @@ inline double feasibility_threshold(double row_norm, double b_i, double x_inf_no
 /// multiply-adds in all rather than the n^3/2 of a triangular solve against a full identity.
 void lower_inverse(const Eigen::MatrixXd& L, Eigen::MatrixXd& X) noexcept;
 
-/// True when X has the cache's size and every entry compares equal. `cache` must be finite (the
-/// solvers cache only validated data): then a NaN in X never matches. Contiguous X is compared
-/// with one memcmp first, else (and for +0 against -0) column by column with an early exit: the
-/// solvers' caches are compared every solve.
-[[nodiscard]] bool same_entries(const Eigen::Ref<const Eigen::MatrixXd>& X, const Eigen::MatrixXd& cache) noexcept;
+/// True when X has the cache's size and every entry compares equal (Eigen's == on the values,
+/// without its cost). `cache` must be finite (the solvers and the MPC cache only validated data):
+/// then a NaN in X never matches. Contiguous data are compared with one memcmp first, else (and
+/// for +0 against -0) column by column with an early exit: caches are compared every solve.
+[[nodiscard]] bool same_entries(const Eigen::Ref<const Eigen::MatrixXd>& X,
+                                const Eigen::Ref<const Eigen::MatrixXd>& cache) noexcept;
 
 /// validate_problem for a solver that keeps its factor between solves: when `h_valid` and H is
 /// bit for bit `h_cache` (validated before: finite, symmetric, positive definite), only the sizes
