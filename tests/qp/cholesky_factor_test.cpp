@@ -1,6 +1,10 @@
 // The QP solvers' Cholesky factor (qp/qp_types.hpp, CholeskyFactor): H = L L^T to round-off,
-// Eigen's LLT to round-off, only the lower triangle read, refusal of matrices that are not
-// positive definite, and no allocation.
+// Eigen's LLT to round-off, the one-column algorithm's factor bit for bit, only the lower
+// triangle read, refusal of matrices that are not positive definite, and no allocation; the
+// inverse factors lower_inverse and lower_inverse_transpose; validate_problem's finiteness test
+// at every entry.
+#include <cmath>
+#include <limits>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -42,6 +46,86 @@ TEST(CholeskyFactor, ReproducesHAndEigensFactor) {
       Eigen::VectorXd x = b;
       f.solveInPlace(x);
       EXPECT_LE((H * x - b).norm(), 1e-14 * condition * b.norm()) << "n " << n;
+    }
+  }
+}
+
+/// Golub & Van Loan's algorithm 4.2.1 by columns, one earlier column at a time: what
+/// CholeskyFactor computes two columns at a time, in the same order of operations.
+Eigen::MatrixXd one_column_factor(const Eigen::MatrixXd& H) {
+  const Eigen::Index n = H.rows();
+  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(n, n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = j; i < n; ++i) L(i, j) = H(i, j);
+    for (Eigen::Index k = 0; k < j; ++k) {
+      for (Eigen::Index i = j; i < n; ++i) L(i, j) -= L(i, k) * L(j, k);
+    }
+    L(j, j) = std::sqrt(L(j, j));
+    for (Eigen::Index i = j + 1; i < n; ++i) L(i, j) /= L(j, j);
+  }
+  return L;
+}
+
+/// A positive definite H whose factor has zeros (the branches that skip a zero multiplier):
+/// every third variable coupled only to itself.
+Eigen::MatrixXd spd_with_zeros(std::mt19937& rng, Eigen::Index n) {
+  Eigen::MatrixXd H = random_spd(rng, n, 1e3);
+  for (Eigen::Index i = 0; i < n; i += 3) {
+    const double d = H(i, i);
+    H.row(i).setZero();
+    H.col(i).setZero();
+    H(i, i) = d;
+  }
+  return H;
+}
+
+TEST(CholeskyFactor, IsTheOneColumnAlgorithmsFactorBitForBit) {
+  std::mt19937 rng(3);
+  for (Eigen::Index n : {1, 2, 3, 4, 5, 20, 41}) {
+    for (const Eigen::MatrixXd& H : {random_spd(rng, n, 1e6), spd_with_zeros(rng, n)}) {
+      CholeskyFactor f(n);
+      ASSERT_TRUE(f.compute(H)) << "n " << n;
+      EXPECT_TRUE(f.matrixLLT() == one_column_factor(H)) << "n " << n;
+    }
+  }
+}
+
+TEST(LowerInverse, BothFormsAreTheInverseAndTransposesOfEachOtherBitForBit) {
+  std::mt19937 rng(17);
+  for (Eigen::Index n : {1, 2, 3, 5, 20, 41}) {
+    for (const Eigen::MatrixXd& H : {random_spd(rng, n, 1e4), spd_with_zeros(rng, n)}) {
+      CholeskyFactor f(n);
+      ASSERT_TRUE(f.compute(H));
+      const Eigen::MatrixXd& L = f.matrixLLT();
+      Eigen::MatrixXd X = Eigen::MatrixXd::Constant(n, n, 7.0), Xt = X;  // overwritten entirely
+      lower_inverse(L, X);
+      lower_inverse_transpose(L, Xt);
+      EXPECT_TRUE(Xt == X.transpose()) << "n " << n;
+      EXPECT_TRUE(X.triangularView<Eigen::StrictlyUpper>().toDenseMatrix().isZero(0.0));
+      // A triangular inverse is accurate to round-off times the factor's condition (<= 1e2 here).
+      EXPECT_LE((L * X - Eigen::MatrixXd::Identity(n, n)).cwiseAbs().maxCoeff(), 1e-12) << "n " << n;
+    }
+  }
+}
+
+TEST(ValidateProblem, RefusesANonFiniteHessianEntryWhereverItIs) {
+  // The finiteness scan runs two rows at a time: odd and even n, every position, NaN and infinity.
+  std::mt19937 rng(23);
+  for (Eigen::Index n : {1, 2, 5, 6}) {
+    const Eigen::MatrixXd H = random_spd(rng, n, 10.0);
+    const Eigen::VectorXd f = Eigen::VectorXd::Ones(n);
+    const Eigen::MatrixXd A = Eigen::MatrixXd::Identity(n, n);
+    const Eigen::VectorXd b = Eigen::VectorXd::Ones(n);
+    CholeskyFactor chol(n);
+    ASSERT_EQ(validate_problem(H, f, A, b, n, n, chol), QpDefect::kNone);
+    for (double bad : {std::nan(""), std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()}) {
+      for (Eigen::Index j = 0; j < n; ++j) {
+        for (Eigen::Index i = 0; i < n; ++i) {
+          Eigen::MatrixXd Hb = H;
+          Hb(i, j) = bad;
+          EXPECT_EQ(validate_problem(Hb, f, A, b, n, n, chol), QpDefect::kNonFinite) << "n " << n << " at " << i << ", " << j;
+        }
+      }
     }
   }
 }

@@ -97,8 +97,7 @@ QpDefect ActiveSetSolver::validate(const Eigen::Ref<const Eigen::MatrixXd>& H,
 }
 
 void ActiveSetSolver::refresh_inverse() noexcept {
-  lower_inverse(cholesky_.matrixLLT(), J_);  // J is free until the solve starts from J0
-  J0_.noalias() = J_.transpose();             // J0 = L^{-T}: each solve starts from J = J0
+  lower_inverse_transpose(cholesky_.matrixLLT(), J0_);  // J0 = L^{-T}: each solve starts from J = J0
 }
 
 bool ActiveSetSolver::prepare_hessian(const Eigen::Ref<const Eigen::MatrixXd>& H, bool /*constrained*/) noexcept {

@@ -38,20 +38,34 @@ const char* to_string(QpDefect defect) noexcept {
 
 namespace {
 /// H's finiteness and its largest entry in one pass (raw: with assertions on, Eigen's index
-/// checks cost more than the test). A NaN or infinity fails `<= max`.
+/// checks cost more than the test). A NaN or infinity fails `<= max`. Two running maxima (even
+/// and odd rows) and local flags: one maximum is a chain of dependent max operations, 400 long
+/// for n = 20, and a result written through a reference is stored on every entry.
 bool hessian_finite(const Eigen::Ref<const Eigen::MatrixXd>& H, Eigen::Index n, double& h_max) noexcept {
   const double* hp = H.data();
   const Eigen::Index hs = H.outerStride();
-  h_max = 0.0;
-  bool h_finite = true;
+  constexpr double kMax = std::numeric_limits<double>::max();
+  double max0 = 0.0, max1 = 0.0;
+  bool finite0 = true, finite1 = true;
   for (Eigen::Index j = 0; j < n; ++j) {
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const double a = std::abs(hp[j * hs + i]);
-      h_finite = h_finite && a <= std::numeric_limits<double>::max();
-      h_max = a > h_max ? a : h_max;
+    const double* col = hp + j * hs;
+    Eigen::Index i = 0;
+    for (; i + 1 < n; i += 2) {
+      const double a = std::abs(col[i]);
+      const double b = std::abs(col[i + 1]);
+      finite0 &= a <= kMax;
+      finite1 &= b <= kMax;
+      max0 = a > max0 ? a : max0;
+      max1 = b > max1 ? b : max1;
+    }
+    if (i < n) {
+      const double a = std::abs(col[i]);
+      finite0 &= a <= kMax;
+      max0 = a > max0 ? a : max0;
     }
   }
-  return h_finite;
+  h_max = max0 > max1 ? max0 : max1;
+  return finite0 && finite1;
 }
 
 /// The checks of a finite H (largest entry h_max): symmetric to 1e-10 h_max, and a Cholesky
@@ -440,11 +454,27 @@ bool CholeskyFactor::compute(const Eigen::Ref<const Eigen::MatrixXd>& H) noexcep
   for (Eigen::Index j = 0; j < n; ++j) {
     double* c = l + j * n;  // column j of L, from row j: H(j:n, j) - L(j:n, 0:j) L(j, 0:j)^T
     for (Eigen::Index i = j; i < n; ++i) c[i] = h[j * hs + i];
-    for (Eigen::Index k = 0; k < j; ++k) {
+    // The earlier columns two at a time, each entry updated by column k and then by k + 1: the
+    // one-column loop's arithmetic in its order, with half the passes over c.
+    Eigen::Index k = 0;
+    for (; k + 1 < j; k += 2) {
+      const double* ck = l + k * n;
+      const double* ck1 = ck + n;
+      const double ljk = ck[j], ljk1 = ck1[j];
+      if (ljk != 0.0 && ljk1 != 0.0) {
+        for (Eigen::Index i = j; i < n; ++i) c[i] = (c[i] - ck[i] * ljk) - ck1[i] * ljk1;
+      } else if (ljk != 0.0) {  // a zero adds exactly nothing (e.g. soft output limits' slack rows)
+        for (Eigen::Index i = j; i < n; ++i) c[i] -= ck[i] * ljk;
+      } else if (ljk1 != 0.0) {
+        for (Eigen::Index i = j; i < n; ++i) c[i] -= ck1[i] * ljk1;
+      }
+    }
+    if (k < j) {
       const double* ck = l + k * n;
       const double ljk = ck[j];
-      if (ljk == 0.0) continue;  // adds exactly nothing (e.g. the slack rows of soft output limits)
-      for (Eigen::Index i = j; i < n; ++i) c[i] -= ck[i] * ljk;
+      if (ljk != 0.0) {
+        for (Eigen::Index i = j; i < n; ++i) c[i] -= ck[i] * ljk;
+      }
     }
     if (!(c[j] > 0.0)) return false;
     const double d = std::sqrt(c[j]);
@@ -453,7 +483,6 @@ bool CholeskyFactor::compute(const Eigen::Ref<const Eigen::MatrixXd>& H) noexcep
   }
   return true;
 }
-
 void lower_inverse(const Eigen::MatrixXd& L, Eigen::MatrixXd& X) noexcept {
   const Eigen::Index n = L.rows();
   X.setZero();
@@ -497,6 +526,29 @@ void lower_inverse(const Eigen::MatrixXd& L, Eigen::MatrixXd& X) noexcept {
   }
   if (j < n) {  // the last column of an odd n: its diagonal entry alone
     X(j, j) = 1.0 / lp[j * ls + j];
+  }
+}
+
+void lower_inverse_transpose(const Eigen::MatrixXd& L, Eigen::MatrixXd& Xt) noexcept {
+  const Eigen::Index n = L.rows();
+  const double* lp = L.data();
+  const Eigen::Index ls = L.outerStride();
+  // Row i of X = L^{-1} is column i of Xt: X(i, j) = (delta_ij - sum_{k=j..i-1} L(i, k) X(k, j))
+  // / L(i, i), the sum taken in increasing k as lower_inverse's substitution takes it, so each
+  // entry is lower_inverse's bit for bit. Column i of Xt is (e_i less the columns k < i of Xt
+  // weighted by L(i, k)) divided by L(i, i), nonzero in rows 0..i only.
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double* x = Xt.col(i).data();
+    for (Eigen::Index r = 0; r < n; ++r) x[r] = 0.0;
+    x[i] = 1.0;
+    for (Eigen::Index k = 0; k < i; ++k) {
+      const double lik = lp[k * ls + i];
+      if (lik == 0.0) continue;
+      const double* xk = Xt.col(k).data();
+      for (Eigen::Index r = 0; r <= k; ++r) x[r] -= xk[r] * lik;
+    }
+    const double lii = lp[i * ls + i];
+    for (Eigen::Index r = 0; r <= i; ++r) x[r] /= lii;
   }
 }
 

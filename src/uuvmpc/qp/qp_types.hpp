@@ -121,6 +121,10 @@ inline double feasibility_threshold(double row_norm, double b_i, double x_inf_no
 /// multiply-adds in all rather than the n^3/2 of a triangular solve against a full identity.
 void lower_inverse(const Eigen::MatrixXd& L, Eigen::MatrixXd& X) noexcept;
 
+/// Xt = L^{-T} (= lower_inverse's X transposed, entry for entry the same values), written
+/// directly: row by row of L^{-1}, each a column of Xt. Xt is n x n.
+void lower_inverse_transpose(const Eigen::MatrixXd& L, Eigen::MatrixXd& Xt) noexcept;
+
 /// True when X has the cache's size and every entry compares equal (Eigen's == on the values,
 /// without its cost). `cache` must be finite (the solvers and the MPC cache only validated data):
 /// then a NaN in X never matches. Contiguous data are compared with one memcmp first, else (and
