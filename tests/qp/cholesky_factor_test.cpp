@@ -1,8 +1,7 @@
 // The QP solvers' Cholesky factor (qp/qp_types.hpp, CholeskyFactor): H = L L^T to round-off,
 // Eigen's LLT to round-off, the one-column algorithm's factor bit for bit, only the lower
 // triangle read, refusal of matrices that are not positive definite, and no allocation; the
-// inverse factors lower_inverse and lower_inverse_transpose; validate_problem's finiteness test
-// at every entry.
+// inverse factor lower_inverse_transpose; validate_problem's finiteness test at every entry.
 #include <cmath>
 #include <limits>
 #include <random>
@@ -90,20 +89,34 @@ TEST(CholeskyFactor, IsTheOneColumnAlgorithmsFactorBitForBit) {
   }
 }
 
-TEST(LowerInverse, BothFormsAreTheInverseAndTransposesOfEachOtherBitForBit) {
+/// L^{-1} by forward substitution on each column of the identity, one earlier row at a time
+/// (the textbook order: X(i, j) = (delta_ij - sum_{k=j..i-1} L(i, k) X(k, j)) / L(i, i)).
+Eigen::MatrixXd substitution_inverse(const Eigen::MatrixXd& L) {
+  const Eigen::Index n = L.rows();
+  Eigen::MatrixXd X = Eigen::MatrixXd::Zero(n, n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = j; i < n; ++i) {
+      double x = i == j ? 1.0 : 0.0;
+      for (Eigen::Index k = j; k < i; ++k) x -= X(k, j) * L(i, k);
+      X(i, j) = x / L(i, i);
+    }
+  }
+  return X;
+}
+
+TEST(LowerInverse, IsTheSubstitutionInverseTransposedBitForBit) {
   std::mt19937 rng(17);
   for (Eigen::Index n : {1, 2, 3, 5, 20, 41}) {
     for (const Eigen::MatrixXd& H : {random_spd(rng, n, 1e4), spd_with_zeros(rng, n)}) {
       CholeskyFactor f(n);
       ASSERT_TRUE(f.compute(H));
       const Eigen::MatrixXd& L = f.matrixLLT();
-      Eigen::MatrixXd X = Eigen::MatrixXd::Constant(n, n, 7.0), Xt = X;  // overwritten entirely
-      lower_inverse(L, X);
+      Eigen::MatrixXd Xt = Eigen::MatrixXd::Constant(n, n, 7.0);  // overwritten entirely
       lower_inverse_transpose(L, Xt);
-      EXPECT_TRUE(Xt == X.transpose()) << "n " << n;
-      EXPECT_TRUE(X.triangularView<Eigen::StrictlyUpper>().toDenseMatrix().isZero(0.0));
+      EXPECT_TRUE(Xt == substitution_inverse(L).transpose()) << "n " << n;
+      EXPECT_TRUE(Xt.triangularView<Eigen::StrictlyLower>().toDenseMatrix().isZero(0.0));
       // A triangular inverse is accurate to round-off times the factor's condition (<= 1e2 here).
-      EXPECT_LE((L * X - Eigen::MatrixXd::Identity(n, n)).cwiseAbs().maxCoeff(), 1e-12) << "n " << n;
+      EXPECT_LE((L * Xt.transpose() - Eigen::MatrixXd::Identity(n, n)).cwiseAbs().maxCoeff(), 1e-12) << "n " << n;
     }
   }
 }

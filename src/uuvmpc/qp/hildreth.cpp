@@ -34,7 +34,7 @@ HildrethSolver::HildrethSolver(Eigen::Index num_variables, Eigen::Index num_cons
       H_(Eigen::MatrixXd::Zero(num_variables, num_variables)),
       V_(Eigen::MatrixXd::Zero(num_variables, num_constraints)),
       Pu_(Eigen::MatrixXd::Zero(num_constraints, num_constraints)),
-      Linv_(Eigen::MatrixXd::Zero(num_variables, num_variables)),
+      Linv_t_(Eigen::MatrixXd::Zero(num_variables, num_variables)),
       Hinv_(Eigen::MatrixXd::Zero(num_variables, num_variables)),
       distinct_(Eigen::VectorXi::Zero(num_constraints)),
       polish_U_(Eigen::MatrixXd::Zero(num_variables, num_variables)),
@@ -99,9 +99,9 @@ void HildrethSolver::compute_dual_data() noexcept {
     // H^{-1} As^T is a combination of the columns of H^{-1} its row's nonzeros pick, and each
     // entry of Pu = As H^{-1} As^T the same combination of one row of H^{-1} As^T. For n = 20 and
     // the MPC's 40 rows, about 9 000 multiply-adds against 32 000 for the dense products below.
-    lower_inverse(cholesky_.matrixLLT(), Linv_);
+    lower_inverse_transpose(cholesky_.matrixLLT(), Linv_t_);
     Hinv_.setZero();
-    Hinv_.selfadjointView<Eigen::Lower>().rankUpdate(Linv_.transpose());  // L^{-T} L^{-1}
+    Hinv_.selfadjointView<Eigen::Lower>().rankUpdate(Linv_t_);  // L^{-T} L^{-1}
     Hinv_.triangularView<Eigen::StrictlyUpper>() = Hinv_.transpose();
     for (Eigen::Index c = 0; c < u; ++c) rows_.columns_times_row(Hinv_, rows_.distinct_row(c), V_.col(c));
     rows_.lower_rows_times(rows_.distinct_rows().data(), u, V_, Pu);  // column c from row c

@@ -186,7 +186,7 @@ class HildrethSolver final : public QpSolver {
   Eigen::MatrixXd H_;                     // n x n, the H cholesky_ was computed from
   Eigen::MatrixXd V_;                     // n x m work: the distinct rows' H^{-1} As^T (dense rows: L^{-1} As^T first)
   Eigen::MatrixXd Pu_;                    // m x m work: P of the distinct rows
-  Eigen::MatrixXd Linv_;                  // n x n work: L^{-1} (sparse rows)
+  Eigen::MatrixXd Linv_t_;                // n x n work: L^{-T} (sparse rows)
   Eigen::MatrixXd Hinv_;                  // n x n work: H^{-1} = L^{-T} L^{-1} (sparse rows)
   Eigen::VectorXi distinct_;              // m: row i's column in V_ (its pair's for a paired row)
   Eigen::Index num_distinct_ = 0;         // u: the distinct rows (columns of V_ and Pu_ in use)

@@ -454,6 +454,13 @@ bool CholeskyFactor::compute(const Eigen::Ref<const Eigen::MatrixXd>& H) noexcep
   for (Eigen::Index j = 0; j < n; ++j) {
     double* c = l + j * n;  // column j of L, from row j: H(j:n, j) - L(j:n, 0:j) L(j, 0:j)^T
     for (Eigen::Index i = j; i < n; ++i) c[i] = h[j * hs + i];
+    // c -= column k of L times L(j, k); a zero multiplier adds exactly nothing (e.g. the slack
+    // rows of soft output limits) and is skipped.
+    const auto subtract = [c, j, n](const double* ck, double ljk) noexcept {
+      if (ljk != 0.0) {
+        for (Eigen::Index i = j; i < n; ++i) c[i] -= ck[i] * ljk;
+      }
+    };
     // The earlier columns two at a time, each entry updated by column k and then by k + 1: the
     // one-column loop's arithmetic in its order, with half the passes over c.
     Eigen::Index k = 0;
@@ -463,19 +470,12 @@ bool CholeskyFactor::compute(const Eigen::Ref<const Eigen::MatrixXd>& H) noexcep
       const double ljk = ck[j], ljk1 = ck1[j];
       if (ljk != 0.0 && ljk1 != 0.0) {
         for (Eigen::Index i = j; i < n; ++i) c[i] = (c[i] - ck[i] * ljk) - ck1[i] * ljk1;
-      } else if (ljk != 0.0) {  // a zero adds exactly nothing (e.g. soft output limits' slack rows)
-        for (Eigen::Index i = j; i < n; ++i) c[i] -= ck[i] * ljk;
-      } else if (ljk1 != 0.0) {
-        for (Eigen::Index i = j; i < n; ++i) c[i] -= ck1[i] * ljk1;
+      } else {
+        subtract(ck, ljk);
+        subtract(ck1, ljk1);
       }
     }
-    if (k < j) {
-      const double* ck = l + k * n;
-      const double ljk = ck[j];
-      if (ljk != 0.0) {
-        for (Eigen::Index i = j; i < n; ++i) c[i] -= ck[i] * ljk;
-      }
-    }
+    if (k < j) subtract(l + k * n, l[k * n + j]);
     if (!(c[j] > 0.0)) return false;
     const double d = std::sqrt(c[j]);
     c[j] = d;
@@ -483,60 +483,15 @@ bool CholeskyFactor::compute(const Eigen::Ref<const Eigen::MatrixXd>& H) noexcep
   }
   return true;
 }
-void lower_inverse(const Eigen::MatrixXd& L, Eigen::MatrixXd& X) noexcept {
-  const Eigen::Index n = L.rows();
-  X.setZero();
-  const double* lp = L.data();
-  const Eigen::Index ls = L.outerStride();
-  // One column's substitution is a chain of divisions, each waiting for the updates before it;
-  // two columns are substituted side by side so that their chains overlap. Each column's
-  // arithmetic is the one-column substitution's, in the same order.
-  Eigen::Index j = 0;
-  for (; j + 1 < n; j += 2) {
-    double* x = X.col(j).data();  // column-oriented: L is read down its columns
-    double* y = X.col(j + 1).data();
-    x[j] = 1.0;
-    y[j + 1] = 1.0;
-    {
-      const double xk = x[j] / lp[j * ls + j];  // row j: column j + 1 is zero there
-      x[j] = xk;
-      const double* l = lp + j * ls;
-      if (xk != 0.0) {
-        for (Eigen::Index i = j + 1; i < n; ++i) x[i] -= xk * l[i];
-      }
-    }
-    for (Eigen::Index k = j + 1; k < n; ++k) {
-      const double lkk = lp[k * ls + k];
-      const double xk = x[k] / lkk;
-      const double yk = y[k] / lkk;
-      x[k] = xk;
-      y[k] = yk;
-      const double* l = lp + k * ls;
-      if (xk != 0.0 && yk != 0.0) {
-        for (Eigen::Index i = k + 1; i < n; ++i) {
-          x[i] -= xk * l[i];
-          y[i] -= yk * l[i];
-        }
-      } else if (xk != 0.0) {
-        for (Eigen::Index i = k + 1; i < n; ++i) x[i] -= xk * l[i];
-      } else if (yk != 0.0) {
-        for (Eigen::Index i = k + 1; i < n; ++i) y[i] -= yk * l[i];
-      }
-    }
-  }
-  if (j < n) {  // the last column of an odd n: its diagonal entry alone
-    X(j, j) = 1.0 / lp[j * ls + j];
-  }
-}
 
 void lower_inverse_transpose(const Eigen::MatrixXd& L, Eigen::MatrixXd& Xt) noexcept {
   const Eigen::Index n = L.rows();
   const double* lp = L.data();
   const Eigen::Index ls = L.outerStride();
   // Row i of X = L^{-1} is column i of Xt: X(i, j) = (delta_ij - sum_{k=j..i-1} L(i, k) X(k, j))
-  // / L(i, i), the sum taken in increasing k as lower_inverse's substitution takes it, so each
-  // entry is lower_inverse's bit for bit. Column i of Xt is (e_i less the columns k < i of Xt
-  // weighted by L(i, k)) divided by L(i, i), nonzero in rows 0..i only.
+  // / L(i, i), the sum taken in increasing k as forward substitution on the columns of X takes
+  // it. Column i of Xt is (e_i less the columns k < i of Xt weighted by L(i, k)) divided by
+  // L(i, i), nonzero in rows 0..i only.
   for (Eigen::Index i = 0; i < n; ++i) {
     double* x = Xt.col(i).data();
     for (Eigen::Index r = 0; r < n; ++r) x[r] = 0.0;

@@ -116,13 +116,10 @@ inline double feasibility_threshold(double row_norm, double b_i, double x_inf_no
   return (tolerance * row_norm) * (1.0 + x_inf_norm) + tolerance * abs_b;
 }
 
-/// X = L^{-1} for the lower triangular Cholesky factor L (only L's lower triangle is read; X is
-/// n x n), by forward substitution on each column of X, which is zero above its diagonal: n^3/6
-/// multiply-adds in all rather than the n^3/2 of a triangular solve against a full identity.
-void lower_inverse(const Eigen::MatrixXd& L, Eigen::MatrixXd& X) noexcept;
-
-/// Xt = L^{-T} (= lower_inverse's X transposed, entry for entry the same values), written
-/// directly: row by row of L^{-1}, each a column of Xt. Xt is n x n.
+/// Xt = L^{-T} for the lower triangular Cholesky factor L (only L's lower triangle is read; Xt is
+/// n x n), by forward substitution, row by row of L^{-1}, each row written as a column of Xt (the
+/// upper triangular form both solvers use: the active set's J0, Hildreth's H^{-1} = Xt Xt^T):
+/// n^3/6 multiply-adds in all rather than the n^3/2 of a triangular solve against a full identity.
 void lower_inverse_transpose(const Eigen::MatrixXd& L, Eigen::MatrixXd& Xt) noexcept;
 
 /// True when X has the cache's size and every entry compares equal (Eigen's == on the values,
