@@ -7,6 +7,7 @@
 //    QPs written by closed-loop runs) is a set of its own, grouped by file.
 // Each benchmark iteration solves the next QP of its set; the counters give the mean
 // iterations per solve and the fraction of solves that ended kSolved.
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -76,6 +77,11 @@ const ProblemSet& generated_set(int n) {
 
 enum class Method { kHildreth, kHildrethTextbook, kActiveSet, kActiveSetWarm, kHildrethWarm };
 
+/// How the constraint matrix reaches the solver: with every problem (solve(H, f, A, b), which
+/// compares it with the prepared copy), or prepared once and held (solve_prepared(H, f, b)), as
+/// the MPC does with its constant M. Only for a set whose problems share A bit for bit.
+enum class Rows { kPassed, kPrepared };
+
 std::unique_ptr<QpSolver> make_solver(Method method, Eigen::Index n, Eigen::Index m) {
   switch (method) {
     case Method::kHildreth:
@@ -88,7 +94,7 @@ std::unique_ptr<QpSolver> make_solver(Method method, Eigen::Index n, Eigen::Inde
   return nullptr;
 }
 
-void run(benchmark::State& state, const ProblemSet& set, Method method) {
+void run(benchmark::State& state, const ProblemSet& set, Method method, Rows rows = Rows::kPassed) {
   if (set.problems.empty()) {
     state.SkipWithError("empty problem set");
     return;
@@ -96,6 +102,11 @@ void run(benchmark::State& state, const ProblemSet& set, Method method) {
   const QpProblem& first = set.problems.front();
   const auto solver = make_solver(method, first.H.rows(), first.A.rows());
   const bool warm = method == Method::kActiveSetWarm || method == Method::kHildrethWarm;
+  const bool prepared = rows == Rows::kPrepared;
+  if (prepared && !solver->prepare_constraints(first.A)) {
+    state.SkipWithError("constraint matrix not preparable");
+    return;
+  }
   std::size_t next = 0;
   long solves = 0;
   long solved = 0;
@@ -103,7 +114,7 @@ void run(benchmark::State& state, const ProblemSet& set, Method method) {
   for (auto _ : state) {
     const QpProblem& p = set.problems[next];
     if (warm) solver->set_warm_start(set.previous_lambda[next]);
-    const QpStatus status = solver->solve(p.H, p.f, p.A, p.b);
+    const QpStatus status = prepared ? solver->solve_prepared(p.H, p.f, p.b) : solver->solve(p.H, p.f, p.A, p.b);
     benchmark::DoNotOptimize(solver->result().x.data());
     ++solves;
     solved += status == QpStatus::kSolved ? 1 : 0;
@@ -170,6 +181,22 @@ const bool kRecordedRegistered = [] {
       benchmark::RegisterBenchmark((prefix + stem).c_str(),
                                    [set, method = method](benchmark::State& state) {
                                      run(state, *set, method);
+                                   })
+          ->Unit(benchmark::kMicrosecond);
+    }
+    // The MPC's own call when its M is constant: the same QPs with A prepared once.
+    const bool one_matrix = std::all_of(set->problems.begin(), set->problems.end(), [&](const QpProblem& q) {
+      return uuvmpc::qp::same_entries(q.A, set->problems.front().A);
+    });
+    if (!one_matrix) continue;
+    const std::pair<const char*, Method> prepared_methods[] = {
+        {"BM_Recorded_HildrethPrepared/", Method::kHildreth},
+        {"BM_Recorded_ActiveSetPrepared/", Method::kActiveSet},
+        {"BM_Recorded_ActiveSetWarmPrepared/", Method::kActiveSetWarm}};
+    for (const auto& [prefix, method] : prepared_methods) {
+      benchmark::RegisterBenchmark((prefix + stem).c_str(),
+                                   [set, method = method](benchmark::State& state) {
+                                     run(state, *set, method, Rows::kPrepared);
                                    })
           ->Unit(benchmark::kMicrosecond);
     }

@@ -3,7 +3,10 @@
 hover-k/metrics.json, mpc_bench-k.json and qp_bench-k.json. Prints markdown: the hover means
 (median over the rounds), then the median over every repetition of every round of each benchmark's
 CPU time and of its step counters, with the ratio this tree / baseline ("n/a" where a benchmark
-exists in one build only)."""
+exists in one build only). A benchmark of this tree named ...Prepared/... (qp_bench: the recorded QPs
+solved with the constraint matrix prepared once, as this tree's MPC solves them) that the baseline
+lacks is compared with the baseline's benchmark of the same name without "Prepared" (the same QPs,
+the matrix passed with every solve, as the baseline's MPC solves them)."""
 import glob
 import json
 import os
@@ -74,6 +77,10 @@ def main():
     print("|---|---|---|---|---|---|---|")
     for name in sorted(set(b) | set(h), key=lambda n: ((b.get(n) or h.get(n))["program"], n)):
         old, new = b.get(name), h.get(name)
+        label = name
+        if old is None and "Prepared" in name and name.replace("Prepared", "") in b:
+            old = b[name.replace("Prepared", "")]
+            label = f"{name} (against {rev}'s {name.replace('Prepared', '')})"
         unit = (old or new)["unit"]
         o = med(old["cpu"]) if old else None
         n = med(new["cpu"]) if new else None
@@ -85,7 +92,7 @@ def main():
             steps = f"{fmt(om)} / {fmt(nm)}"
             if new and new["step_max_us"] and nm:
                 worst = f"{med(new['step_max_us']) / nm:.1f}"
-        print(f"| {name} | {unit} | {fmt(o)} | {fmt(n)} | {ratio(n, o)} | {steps} | {worst} |")
+        print(f"| {label} | {unit} | {fmt(o)} | {fmt(n)} | {ratio(n, o)} | {steps} | {worst} |")
 
 
 if __name__ == "__main__":

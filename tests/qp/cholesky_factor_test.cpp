@@ -1,7 +1,8 @@
 // The QP solvers' Cholesky factor (qp/qp_types.hpp, CholeskyFactor): H = L L^T to round-off,
 // Eigen's LLT to round-off, the one-column algorithm's factor bit for bit, only the lower
 // triangle read, refusal of matrices that are not positive definite, and no allocation; the
-// inverse factor lower_inverse_transpose; validate_problem's finiteness test at every entry.
+// inverse factor lower_inverse_transpose; validate_problem's finiteness and symmetry tests at
+// every entry.
 #include <cmath>
 #include <limits>
 #include <random>
@@ -122,7 +123,8 @@ TEST(LowerInverse, IsTheSubstitutionInverseTransposedBitForBit) {
 }
 
 TEST(ValidateProblem, RefusesANonFiniteHessianEntryWhereverItIs) {
-  // The finiteness scan runs two rows at a time: odd and even n, every position, NaN and infinity.
+  // The scan visits the pairs (i, j), i > j, and the diagonal: odd and even n, every position,
+  // NaN and infinity.
   std::mt19937 rng(23);
   for (Eigen::Index n : {1, 2, 5, 6}) {
     const Eigen::MatrixXd H = random_spd(rng, n, 10.0);
@@ -138,6 +140,30 @@ TEST(ValidateProblem, RefusesANonFiniteHessianEntryWhereverItIs) {
           Hb(i, j) = bad;
           EXPECT_EQ(validate_problem(Hb, f, A, b, n, n, chol), QpDefect::kNonFinite) << "n " << n << " at " << i << ", " << j;
         }
+      }
+    }
+  }
+}
+
+TEST(ValidateProblem, RefusesAnAsymmetryBeyondItsToleranceWhereverItIs) {
+  // |H_ij - H_ji| > 1e-10 max|H| in either triangle, at every pair, is kNotSymmetric; one at
+  // a third of the tolerance is accepted (and the largest entry may be the perturbed one).
+  std::mt19937 rng(24);
+  for (Eigen::Index n : {2, 5, 6}) {
+    const Eigen::MatrixXd H = random_spd(rng, n, 10.0);
+    const double h_max = H.cwiseAbs().maxCoeff();
+    const Eigen::VectorXd f = Eigen::VectorXd::Ones(n);
+    const Eigen::MatrixXd A = Eigen::MatrixXd::Identity(n, n);
+    const Eigen::VectorXd b = Eigen::VectorXd::Ones(n);
+    CholeskyFactor chol(n);
+    for (Eigen::Index j = 0; j < n; ++j) {
+      for (Eigen::Index i = 0; i < n; ++i) {
+        if (i == j) continue;
+        Eigen::MatrixXd Hb = H;
+        Hb(i, j) += 3e-10 * h_max;
+        EXPECT_EQ(validate_problem(Hb, f, A, b, n, n, chol), QpDefect::kNotSymmetric) << "n " << n << " at " << i << ", " << j;
+        Hb(i, j) = H(i, j) + 0.3e-10 * h_max;
+        EXPECT_EQ(validate_problem(Hb, f, A, b, n, n, chol), QpDefect::kNone) << "n " << n << " at " << i << ", " << j;
       }
     }
   }

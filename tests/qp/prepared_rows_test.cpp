@@ -4,6 +4,8 @@
 #include <limits>
 #include <random>
 
+#include <Eigen/Cholesky>
+
 #include <gtest/gtest.h>
 
 #include "uuvmpc/qp/active_set.hpp"
@@ -203,6 +205,85 @@ void expect_prepared_solves_equal_plain_ones() {
   Eigen::MatrixXd bad = first.A;
   bad(3, 4) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_FALSE(prepared.prepare_constraints(bad));
+}
+
+template <class Solver>
+void expect_solve_prepared_to_answer_as_solve() {
+  // solve_prepared(H, f, b) uses the held A: the answers of solve(H, f, A, b) bit for bit, cold
+  // and warm, with a new H at each re-linearisation; the A it holds is the last one prepared.
+  std::mt19937_64 rng(79);
+  const auto first = uuvmpc::test::make_box_pair_qp(rng, 20, 4, 9, 1e3);
+  auto second = uuvmpc::test::make_box_pair_qp(rng, 20, 4, 12, 1e3);
+  second.A = first.A;
+  const auto other = uuvmpc::test::make_random_qp(rng, 20, 80, 7, 1e2);
+  Solver prepared(20, 80), plain(20, 80);
+  EXPECT_EQ(prepared.solve_prepared(first.H, first.f, first.b), QpStatus::kInvalid);
+  EXPECT_EQ(prepared.result().defect, QpDefect::kNotPrepared);
+  ASSERT_TRUE(prepared.prepare_constraints(first.A));
+  const auto expect_same = [&](const uuvmpc::qp::QpProblem& qp, QpStatus a, QpStatus b) {
+    ASSERT_EQ(a, QpStatus::kSolved);
+    EXPECT_EQ(a, b);
+    EXPECT_EQ(prepared.result().iterations, plain.result().iterations);
+    EXPECT_TRUE(prepared.result().x == plain.result().x);
+    EXPECT_TRUE(prepared.result().lambda == plain.result().lambda);
+    EXPECT_EQ(prepared.result().max_violation, plain.result().max_violation);
+    const Eigen::VectorXd error = prepared.result().x - qp.x_star;
+    EXPECT_LE(error.cwiseAbs().maxCoeff(), 1e-7 * (1.0 + qp.x_star.cwiseAbs().maxCoeff()));
+  };
+  const uuvmpc::qp::QpProblem* const sequence[] = {&first, &second, &second, &first};
+  for (const uuvmpc::qp::QpProblem* qp : sequence) {
+    const Eigen::VectorXd seed = plain.result().lambda;  // the last answer, as a warm start
+    ASSERT_TRUE(prepared.set_warm_start(seed));
+    ASSERT_TRUE(plain.set_warm_start(seed));
+    const QpStatus a = prepared.solve_prepared(qp->H, qp->f, qp->b);
+    expect_same(*qp, a, plain.solve(qp->H, qp->f, qp->A, qp->b));
+  }
+  // A defect in the data it is given leaves the held A good for the next solve.
+  Eigen::VectorXd f_bad = first.f;
+  f_bad(7) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(prepared.solve_prepared(first.H, f_bad, first.b), QpStatus::kInvalid);
+  EXPECT_EQ(prepared.result().defect, QpDefect::kNonFinite);
+  EXPECT_EQ(prepared.solve_prepared(first.H, first.f, first.b.head(79)), QpStatus::kInvalid);
+  EXPECT_EQ(prepared.result().defect, QpDefect::kSizeMismatch);
+  (void)plain.solve(first.H, f_bad, first.A, first.b);  // the same history for the warm starts
+  expect_same(first, prepared.solve_prepared(first.H, first.f, first.b), plain.solve(first.H, first.f, first.A, first.b));
+  // A solve() with another A prepares that one; a rejected A leaves nothing held.
+  expect_same(other, prepared.solve(other.H, other.f, other.A, other.b), plain.solve(other.H, other.f, other.A, other.b));
+  expect_same(other, prepared.solve_prepared(other.H, other.f, other.b), plain.solve(other.H, other.f, other.A, other.b));
+  Eigen::MatrixXd A_bad = first.A;
+  A_bad(0, 0) = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(prepared.solve(first.H, first.f, A_bad, first.b), QpStatus::kInvalid);
+  EXPECT_EQ(prepared.solve_prepared(first.H, first.f, first.b), QpStatus::kInvalid);
+  EXPECT_EQ(prepared.result().defect, QpDefect::kNotPrepared);
+  // Without constraints there is nothing to prepare.
+  Solver unconstrained(20, 0);
+  ASSERT_EQ(unconstrained.solve_prepared(first.H, first.f, Eigen::VectorXd::Zero(0)), QpStatus::kSolved);
+  const Eigen::VectorXd x_free = first.H.llt().solve(-first.f);
+  EXPECT_LE((unconstrained.result().x - x_free).cwiseAbs().maxCoeff(), 1e-9 * (1.0 + x_free.cwiseAbs().maxCoeff()));
+}
+
+TEST(SolvePrepared, HildrethAnswersAsSolveBitForBit) { expect_solve_prepared_to_answer_as_solve<uuvmpc::qp::HildrethSolver>(); }
+TEST(SolvePrepared, ActiveSetAnswersAsSolveBitForBit) { expect_solve_prepared_to_answer_as_solve<ActiveSetSolver>(); }
+
+TEST(ActiveSetHistory, AnswersDoNotDependOnTheSolvesBefore) {
+  // Each solve starts from J = L^{-T} and an empty working set (R is not cleared: only what the
+  // solve writes is read): without warm starts, a solver that has solved other QPs before, with
+  // many or few active rows, answers each QP bit for bit as a new solver does.
+  std::mt19937_64 rng(80);
+  uuvmpc::qp::ActiveSetSettings settings;
+  settings.warm_start = false;
+  ActiveSetSolver used(20, 80, settings);
+  for (int k = 0; k < 12; ++k) {
+    const auto qp = uuvmpc::test::make_box_pair_qp(rng, 20, 4, (k * 7) % 19 + 1, 1e3);
+    ActiveSetSolver fresh(20, 80, settings);
+    const QpStatus a = used.solve(qp.H, qp.f, qp.A, qp.b);
+    ASSERT_EQ(a, QpStatus::kSolved) << "QP " << k;
+    EXPECT_EQ(a, fresh.solve(qp.H, qp.f, qp.A, qp.b));
+    EXPECT_EQ(used.result().iterations, fresh.result().iterations) << "QP " << k;
+    EXPECT_TRUE(used.result().x == fresh.result().x) << "QP " << k;
+    EXPECT_TRUE(used.result().lambda == fresh.result().lambda) << "QP " << k;
+    EXPECT_GT(used.result().active_constraints, 0);
+  }
 }
 
 TEST(PrepareConstraints, HildrethAnswersAsWithoutIt) { expect_prepared_solves_equal_plain_ones<uuvmpc::qp::HildrethSolver>(); }

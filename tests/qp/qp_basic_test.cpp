@@ -33,6 +33,7 @@ TEST(QpTypes, StatusNamesAreExact) {
   EXPECT_STREQ(to_string(QpStatus::kInfeasible), "infeasible");
   EXPECT_STREQ(to_string(QpStatus::kInvalid), "invalid");
   EXPECT_STREQ(to_string(QpDefect::kNotPositiveDefinite), "not_positive_definite");
+  EXPECT_STREQ(to_string(QpDefect::kNotPrepared), "not_prepared");
 }
 
 class BothSolvers : public ::testing::TestWithParam<std::string> {};

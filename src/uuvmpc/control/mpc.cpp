@@ -486,12 +486,18 @@ void shift_multipliers(Eigen::Ref<Eigen::VectorXd> lambda, int nu, int nc) noexc
   }
 }
 
+qp::QpStatus IncrementalMpc::solve_on(qp::QpSolver& solver) noexcept {
+  // Without output limits M is constant and was prepared at construction: the solver uses its
+  // copy instead of comparing M with it at every sample (the same answer, bit for bit).
+  return nb_ == 0 ? solver.solve_prepared(E_, f_, gamma_) : solver.solve(E_, f_, M_, gamma_);
+}
+
 StepStatus IncrementalMpc::solve_qp(StepInfo& info) noexcept {
   if (s_.warm_start == WarmStart::kShifted) shift_multipliers(lambda_prev_, nu_, s_.Nc);
   qp::QpSolver* primary = &primary_solver();
   primary->clear_warm_start();
   if (s_.warm_start != WarmStart::kNone) primary->set_warm_start(lambda_prev_);
-  qp::QpStatus st = primary->solve(E_, f_, M_, gamma_);
+  qp::QpStatus st = solve_on(*primary);
   const qp::QpResult* res = &primary->result();
   info.qp_iterations = res->iterations;
   info.qp_verified = false;
@@ -506,7 +512,7 @@ StepStatus IncrementalMpc::solve_qp(StepInfo& info) noexcept {
     switch (s_.on_unconverged) {
       case UnconvergedPolicy::kFallbackExact:
         active_set_.set_warm_start(res->lambda);
-        st = active_set_.solve(E_, f_, M_, gamma_);
+        st = solve_on(active_set_);
         res = &active_set_.result();
         info.qp_iterations += res->iterations;
         status = StepStatus::kQpFallback;

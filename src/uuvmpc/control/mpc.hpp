@@ -334,6 +334,8 @@ class IncrementalMpc {
 
  private:
   StepStatus solve_qp(StepInfo& info) noexcept;
+  /// One solve of the current QP (E, f, M, gamma) by `solver` (M as prepared when constant).
+  qp::QpStatus solve_on(qp::QpSolver& solver) noexcept;
   /// The solver of MpcSettings::solver (Hildreth's fallback is the active set).
   qp::QpSolver& primary_solver() noexcept {
     return s_.solver == QpSolverChoice::kHildreth ? static_cast<qp::QpSolver&>(hildreth_)

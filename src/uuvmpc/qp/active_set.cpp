@@ -88,10 +88,9 @@ void ActiveSetSolver::compute_d(Eigen::Index p) noexcept {
 QpDefect ActiveSetSolver::validate(const Eigen::Ref<const Eigen::MatrixXd>& H,
                                    const Eigen::Ref<const Eigen::VectorXd>& f,
                                    const Eigen::Ref<const Eigen::MatrixXd>& A,
-                                   const Eigen::Ref<const Eigen::VectorXd>& b) noexcept {
+                                   const Eigen::Ref<const Eigen::VectorXd>& b, bool a_held) noexcept {
   bool refactorised = false;
-  a_held_ = m_ > 0 && rows_.holds(A);  // A as prepared last: validated then
-  const QpDefect defect = validate_problem_cached(H, f, A, b, n_, m_, a_held_, cholesky_, H_, h_valid_, refactorised);
+  const QpDefect defect = validate_problem_cached(H, f, A, b, n_, m_, a_held, cholesky_, H_, h_valid_, refactorised);
   if (defect == QpDefect::kNone && refactorised) refresh_inverse();
   return defect;
 }
@@ -208,10 +207,29 @@ QpStatus ActiveSetSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
                                 const Eigen::Ref<const Eigen::VectorXd>& f,
                                 const Eigen::Ref<const Eigen::MatrixXd>& A,
                                 const Eigen::Ref<const Eigen::VectorXd>& b) noexcept {
+  return solve_with(H, f, A, b, m_ > 0 && rows_.holds(A));  // A as prepared last: validated then
+}
+
+QpStatus ActiveSetSolver::solve_prepared(const Eigen::Ref<const Eigen::MatrixXd>& H,
+                                         const Eigen::Ref<const Eigen::VectorXd>& f,
+                                         const Eigen::Ref<const Eigen::VectorXd>& b) noexcept {
+  if (m_ > 0 && !rows_.valid()) {
+    previous_valid_ = false;
+    has_warm_start_ = false;
+    active_count_ = 0;
+    return reject(QpDefect::kNotPrepared);
+  }
+  return solve_with(H, f, rows_.A(), b, m_ > 0);
+}
+
+QpStatus ActiveSetSolver::solve_with(const Eigen::Ref<const Eigen::MatrixXd>& H,
+                                     const Eigen::Ref<const Eigen::VectorXd>& f,
+                                     const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                     const Eigen::Ref<const Eigen::VectorXd>& b, bool a_held) noexcept {
   const double start = budget_start(settings_.max_time_s);
-  const QpDefect defect = validate(H, f, A, b);
+  const QpDefect defect = validate(H, f, A, b, a_held);
   if (defect != QpDefect::kNone) {
-    rows_.invalidate();
+    if (!a_held) rows_.invalidate();  // a held A was validated when prepared: still good
     previous_valid_ = false;
     has_warm_start_ = false;
     active_count_ = 0;
@@ -230,16 +248,17 @@ QpStatus ActiveSetSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
   const int max_iterations =
       settings_.max_iterations > 0 ? settings_.max_iterations : static_cast<int>(10 * (n_ + m_));
 
-  // J = L^{-T} (Q = I), empty working set.
+  // J = L^{-T} (Q = I), empty working set. R is not cleared: only its q x q upper triangle is
+  // read, and add_constraint writes each column's part of it before any read; its strict lower
+  // triangle is zero from construction on (nothing writes a nonzero there).
   J_ = J0_;
-  R_.setZero();
   u_.setZero();
   in_working_set_.setZero();
   active_count_ = 0;
   result_.lambda.setZero();
   // The iteration works on equilibrated rows (As, bs); u is in their units and lambda_i =
   // scale_i u_j. For ordinary rows scale = 1 exactly. Prepared once while A stays the same.
-  if (m_ > 0) rows_.prepare(A, b, a_held_);
+  if (m_ > 0) rows_.prepare(A, b, a_held);
   const bool equilibrated = m_ > 0 && rows_.equilibrated();
   const Eigen::VectorXd& scale = rows_.scale();
   const Eigen::VectorXd& bs = rows_.bs();

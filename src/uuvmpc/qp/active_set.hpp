@@ -75,6 +75,9 @@ class ActiveSetSolver final : public QpSolver {
                  const Eigen::Ref<const Eigen::VectorXd>& f,
                  const Eigen::Ref<const Eigen::MatrixXd>& A,
                  const Eigen::Ref<const Eigen::VectorXd>& b) noexcept override;
+  QpStatus solve_prepared(const Eigen::Ref<const Eigen::MatrixXd>& H,
+                          const Eigen::Ref<const Eigen::VectorXd>& f,
+                          const Eigen::Ref<const Eigen::VectorXd>& b) noexcept override;
 
   bool set_warm_start(const Eigen::Ref<const Eigen::VectorXd>& lambda) noexcept override;
   bool prepare_constraints(const Eigen::Ref<const Eigen::MatrixXd>& A) override;
@@ -103,9 +106,15 @@ class ActiveSetSolver final : public QpSolver {
   /// d = J^T n_p with n_p = -a_p^T (the prepared row p).
   void compute_d(Eigen::Index p) noexcept;
   /// validate_problem, skipping the symmetry check and the factorisation when H is bit for bit
-  /// the last validated one (then cholesky_ and J0_ are reused). Sets a_held_.
+  /// the last validated one (then cholesky_ and J0_ are reused). a_held: A is the one rows_ was
+  /// prepared from (validated then).
   QpDefect validate(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& f,
-                    const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b) noexcept;
+                    const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b,
+                    bool a_held) noexcept;
+  /// solve() and solve_prepared(): a_held as for validate().
+  QpStatus solve_with(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& f,
+                      const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b,
+                      bool a_held) noexcept;
   /// Appends constraint p (d must be J^T n_p) with multiplier u_p.
   void add_constraint(Eigen::Index p, double u_p) noexcept;
   /// Removes working-set position k.
@@ -129,7 +138,6 @@ class ActiveSetSolver final : public QpSolver {
   Eigen::VectorXd v_;          // n, Householder vector of add_constraint
   Eigen::VectorXd w_;          // n, J2 v
   PreparedRows rows_;          // diag(scale) A, its norms and sparse rows: the rows the iteration works on
-  bool a_held_ = false;        // this solve's A is the one rows_ was prepared from (validated then)
   Eigen::MatrixXd H_;          // n x n, the H that cholesky_ and J0_ were computed from
   Eigen::MatrixXd J0_;         // n x n, L^{-T} of that H
   bool h_valid_ = false;       // H_, cholesky_ and J0_ are those of a validated H

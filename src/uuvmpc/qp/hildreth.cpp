@@ -425,14 +425,32 @@ QpStatus HildrethSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
                                const Eigen::Ref<const Eigen::VectorXd>& f,
                                const Eigen::Ref<const Eigen::MatrixXd>& A,
                                const Eigen::Ref<const Eigen::VectorXd>& b) noexcept {
+  return solve_with(H, f, A, b, m_ > 0 && rows_.holds(A));  // A as prepared last: validated then
+}
+
+QpStatus HildrethSolver::solve_prepared(const Eigen::Ref<const Eigen::MatrixXd>& H,
+                                        const Eigen::Ref<const Eigen::VectorXd>& f,
+                                        const Eigen::Ref<const Eigen::VectorXd>& b) noexcept {
+  if (m_ > 0 && !rows_.valid()) {
+    last_polished_ = false;
+    previous_valid_ = false;
+    has_warm_start_ = false;
+    return reject(QpDefect::kNotPrepared);
+  }
+  return solve_with(H, f, rows_.A(), b, m_ > 0);
+}
+
+QpStatus HildrethSolver::solve_with(const Eigen::Ref<const Eigen::MatrixXd>& H,
+                                    const Eigen::Ref<const Eigen::VectorXd>& f,
+                                    const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                    const Eigen::Ref<const Eigen::VectorXd>& b, bool a_held) noexcept {
   const double start = budget_start(settings_.max_time_s);
   last_polished_ = false;
   bool refactorised = false;
-  const bool a_held = m_ > 0 && rows_.holds(A);  // A as prepared last: validated then
   const QpDefect defect = validate_problem_cached(H, f, A, b, n_, m_, a_held, cholesky_, H_, h_valid_, refactorised);
   if (refactorised) dual_current_ = false;
   if (defect != QpDefect::kNone) {
-    rows_.invalidate();
+    if (!a_held) rows_.invalidate();  // a held A was validated when prepared: still good
     dual_current_ = false;
     previous_valid_ = false;
     has_warm_start_ = false;

@@ -113,6 +113,9 @@ class HildrethSolver final : public QpSolver {
                  const Eigen::Ref<const Eigen::VectorXd>& f,
                  const Eigen::Ref<const Eigen::MatrixXd>& A,
                  const Eigen::Ref<const Eigen::VectorXd>& b) noexcept override;
+  QpStatus solve_prepared(const Eigen::Ref<const Eigen::MatrixXd>& H,
+                          const Eigen::Ref<const Eigen::VectorXd>& f,
+                          const Eigen::Ref<const Eigen::VectorXd>& b) noexcept override;
 
   bool set_warm_start(const Eigen::Ref<const Eigen::VectorXd>& lambda) noexcept override;
   bool prepare_constraints(const Eigen::Ref<const Eigen::MatrixXd>& A) override;
@@ -132,6 +135,10 @@ class HildrethSolver final : public QpSolver {
   }
 
  private:
+  /// solve() and solve_prepared(); a_held: A is the one rows_ was prepared from (validated then).
+  QpStatus solve_with(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& f,
+                      const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b,
+                      bool a_held) noexcept;
   /// Fresh g = d + P lambda (drops the round-off the incremental updates accumulate).
   void refresh_dual_gradient() noexcept;
   /// Primal violation and gap test of the kKkt rule, on x = x0 - H^{-1}A^T lambda.

@@ -26,6 +26,16 @@ class QpSolver {
                          const Eigen::Ref<const Eigen::MatrixXd>& A,
                          const Eigen::Ref<const Eigen::VectorXd>& b) noexcept = 0;
 
+  /// solve() with the A of the last prepare_constraints() (or of the last solve() that prepared a
+  /// new A), which the solver holds: for a caller whose constraint matrix is constant, such as
+  /// an MPC's, this skips solve()'s bit-for-bit comparison of A with the prepared copy (m n
+  /// entries, a few per cent of a warm solve) and answers exactly as solve(H, f, A, b) would.
+  /// With m > 0 and no prepared A (none yet, or the last solve() rejected its A) it returns kInvalid
+  /// with QpDefect::kNotPrepared. Size and finiteness of H, f and b are checked as by solve().
+  virtual QpStatus solve_prepared(const Eigen::Ref<const Eigen::MatrixXd>& H,
+                                  const Eigen::Ref<const Eigen::VectorXd>& f,
+                                  const Eigen::Ref<const Eigen::VectorXd>& b) noexcept = 0;
+
   /// Seeds the next solve() with multipliers (size m), e.g. the previous sample's
   /// lambda: Hildreth starts its sweeps from max(lambda, 0); the active-set solver starts from
   /// the working set {i : lambda_i > 0}. Consumed by the next solve(). Returns false (and seeds
@@ -37,7 +47,8 @@ class QpSolver {
 
   /// Setup (allocates): prepares what the solver derives from a constraint matrix A (size m x n,
   /// finite) once, its equilibration, sparse rows and pairs, so that the first solve() with
-  /// this A costs what the later ones do; solve() still checks that A is the one prepared.
+  /// this A costs what the later ones do; solve() still checks that A is the one prepared
+  /// (solve_prepared() does not: it uses the prepared A).
   /// Returns false (and prepares nothing) for an A of the wrong size or with a non-finite entry.
   virtual bool prepare_constraints(const Eigen::Ref<const Eigen::MatrixXd>& A) = 0;
 

@@ -32,53 +32,50 @@ const char* to_string(QpDefect defect) noexcept {
     case QpDefect::kNotSymmetric: return "not_symmetric";
     case QpDefect::kNotPositiveDefinite: return "not_positive_definite";
     case QpDefect::kNumericalFailure: return "numerical_failure";
+    case QpDefect::kNotPrepared: return "not_prepared";
   }
   return "none";
 }
 
 namespace {
-/// H's finiteness and its largest entry in one pass (raw: with assertions on, Eigen's index
-/// checks cost more than the test). A NaN or infinity fails `<= max`. Two running maxima (even
-/// and odd rows) and local flags: one maximum is a chain of dependent max operations, 400 long
-/// for n = 20, and a result written through a reference is stored on every entry.
-bool hessian_finite(const Eigen::Ref<const Eigen::MatrixXd>& H, Eigen::Index n, double& h_max) noexcept {
+/// One pass over H (raw: with assertions on, Eigen's index checks cost more than the tests):
+/// its finiteness, its largest entry |H_ij| and its largest asymmetry |H_ij - H_ji|, visiting each
+/// pair (i, j), i > j, once. A NaN or infinity fails `<= max`. Local maxima and flags (a result
+/// written through a reference is stored on every entry); separate maxima for the two triangles
+/// shorten the chains of dependent max operations.
+bool hessian_scan(const Eigen::Ref<const Eigen::MatrixXd>& H, Eigen::Index n, double& h_max,
+                  double& asymmetry) noexcept {
   const double* hp = H.data();
   const Eigen::Index hs = H.outerStride();
   constexpr double kMax = std::numeric_limits<double>::max();
-  double max0 = 0.0, max1 = 0.0;
-  bool finite0 = true, finite1 = true;
+  double max_lower = 0.0, max_upper = 0.0, asym = 0.0;
+  bool finite_lower = true, finite_upper = true;
   for (Eigen::Index j = 0; j < n; ++j) {
-    const double* col = hp + j * hs;
-    Eigen::Index i = 0;
-    for (; i + 1 < n; i += 2) {
-      const double a = std::abs(col[i]);
-      const double b = std::abs(col[i + 1]);
-      finite0 &= a <= kMax;
-      finite1 &= b <= kMax;
-      max0 = a > max0 ? a : max0;
-      max1 = b > max1 ? b : max1;
-    }
-    if (i < n) {
-      const double a = std::abs(col[i]);
-      finite0 &= a <= kMax;
-      max0 = a > max0 ? a : max0;
+    const double* col = hp + j * hs;  // H(., j): below the diagonal, the lower triangle
+    const double d = std::abs(col[j]);
+    finite_lower &= d <= kMax;
+    max_lower = d > max_lower ? d : max_lower;
+    for (Eigen::Index i = j + 1; i < n; ++i) {
+      const double lo = col[i];         // H(i, j)
+      const double up = hp[i * hs + j];  // H(j, i)
+      const double a = std::abs(lo), b = std::abs(up), g = std::abs(lo - up);
+      finite_lower &= a <= kMax;
+      finite_upper &= b <= kMax;
+      max_lower = a > max_lower ? a : max_lower;
+      max_upper = b > max_upper ? b : max_upper;
+      asym = g > asym ? g : asym;
     }
   }
-  h_max = max0 > max1 ? max0 : max1;
-  return finite0 && finite1;
+  h_max = max_lower > max_upper ? max_lower : max_upper;
+  asymmetry = asym;
+  return finite_lower && finite_upper;
 }
 
-/// The checks of a finite H (largest entry h_max): symmetric to 1e-10 h_max, and a Cholesky
-/// factor without a tiny pivot.
-QpDefect hessian_symmetric_definite(const Eigen::Ref<const Eigen::MatrixXd>& H, Eigen::Index n, double h_max,
+/// The checks of a finite H (largest entry h_max, largest asymmetry from hessian_scan):
+/// symmetric to 1e-10 h_max, and a Cholesky factor without a tiny pivot.
+QpDefect hessian_symmetric_definite(const Eigen::Ref<const Eigen::MatrixXd>& H, double h_max, double asymmetry,
                                     CholeskyFactor& cholesky) noexcept {
-  const double* hp = H.data();
-  const Eigen::Index hs = H.outerStride();
-  for (Eigen::Index j = 0; j < n; ++j) {
-    for (Eigen::Index i = j + 1; i < n; ++i) {
-      if (std::abs(hp[j * hs + i] - hp[i * hs + j]) > 1e-10 * h_max) return QpDefect::kNotSymmetric;
-    }
-  }
+  if (asymmetry > 1e-10 * h_max) return QpDefect::kNotSymmetric;
   // The factor reads the lower triangle only.
   if (!cholesky.compute(H)) return QpDefect::kNotPositiveDefinite;
   // A tiny pivot means H is singular to working precision: the solvers' H^{-1} would be noise.
@@ -98,12 +95,12 @@ QpDefect validate_checked(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eige
       b.size() != m) {
     return QpDefect::kSizeMismatch;
   }
-  double h_max = 0.0;
-  const bool h_finite = hessian_finite(H, n, h_max);
+  double h_max = 0.0, asymmetry = 0.0;
+  const bool h_finite = hessian_scan(H, n, h_max, asymmetry);
   if (!h_finite || !f.allFinite() || (check_a && !A.allFinite()) || !b.allFinite()) {
     return QpDefect::kNonFinite;
   }
-  return hessian_symmetric_definite(H, n, h_max, cholesky);
+  return hessian_symmetric_definite(H, h_max, asymmetry, cholesky);
 }
 
 /// Copies a validated H into the solver's cache.
@@ -173,9 +170,9 @@ QpDefect validate_hessian_cached(const Eigen::Ref<const Eigen::MatrixXd>& H, Eig
   if (H.rows() != n || H.cols() != n) return QpDefect::kSizeMismatch;
   if (h_valid && same_entries(H, h_cache)) return QpDefect::kNone;
   h_valid = false;
-  double h_max = 0.0;
-  if (!hessian_finite(H, n, h_max)) return QpDefect::kNonFinite;
-  const QpDefect defect = hessian_symmetric_definite(H, n, h_max, cholesky);
+  double h_max = 0.0, asymmetry = 0.0;
+  if (!hessian_scan(H, n, h_max, asymmetry)) return QpDefect::kNonFinite;
+  const QpDefect defect = hessian_symmetric_definite(H, h_max, asymmetry, cholesky);
   if (defect != QpDefect::kNone) return defect;
   cache_hessian(H, h_cache);
   h_valid = true;

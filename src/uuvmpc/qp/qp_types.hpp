@@ -47,10 +47,11 @@ enum class QpDefect {
   kNotSymmetric,          ///< |H_ij - H_ji| > 1e-10 max|H|
   kNotPositiveDefinite,   ///< Cholesky failed, or a pivot L_kk^2 < 1e-14 max H_ii (numerically singular)
   kNumericalFailure,      ///< the data were accepted but the answer is not finite (overflow, NaN)
+  kNotPrepared,           ///< solve_prepared() with no constraint matrix prepared (prepare_constraints())
 };
 
 /// "none", "size_mismatch", "non_finite", "not_symmetric", "not_positive_definite",
-/// "numerical_failure".
+/// "numerical_failure", "not_prepared".
 const char* to_string(QpDefect defect) noexcept;
 
 /// The answer of one solve. All vectors are sized at solver construction and never reallocated.
@@ -196,6 +197,8 @@ class PreparedRows {
   void invalidate() noexcept { valid_ = false; }
   /// Rows are prepared (by prepare(), since the last invalidate()).
   [[nodiscard]] bool valid() const noexcept { return valid_; }
+  /// The A prepared from (meaningful while valid()).
+  [[nodiscard]] const Eigen::MatrixXd& A() const noexcept { return A_; }
   [[nodiscard]] const Eigen::MatrixXd& As() const noexcept { return As_; }
   [[nodiscard]] const Eigen::VectorXd& bs() const noexcept { return bs_; }
   [[nodiscard]] const Eigen::VectorXd& scale() const noexcept { return scale_; }
