@@ -170,6 +170,12 @@ TEST(PlantCli, BeamCurrentMpcKeepsHeadingAndDepthWhileSwaySaturates) {
   const int fallbacks = j["step_status"]["qp_fallback"].get<int>();
   EXPECT_LE(fallbacks, 20);
   EXPECT_EQ(j["step_status"]["ok"].get<int>() + fallbacks, 360);
+  // Times per sample: mean, median and max, the median never above the max.
+  for (const char* t : {"step_time_s", "feedback_time_s"}) {
+    ASSERT_TRUE(j[t].contains("median")) << t;
+    EXPECT_GT(j[t]["median"].get<double>(), 0.0) << t;
+    EXPECT_LE(j[t]["median"].get<double>(), j[t]["max"].get<double>()) << t;
+  }
   // The same run without the priority loses the heading (the measurement that motivated it).
   const CliRun off = run("run " + scenario + " --no-plots --set mpc.saturation_priority.enabled=false --out " +
                          (dir / "off").string());

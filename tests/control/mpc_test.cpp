@@ -354,6 +354,13 @@ TEST(Mpc, PrepareBetweenSamplesChangesNothingButWhereTheTimeGoes) {
     EXPECT_LE(with.feedback_time_max_s, with.step_time_max_s) << label;
     EXPECT_EQ(without.feedback_time_mean_s, without.step_time_mean_s) << label;
     EXPECT_EQ(without.feedback_time_max_s, without.step_time_max_s) << label;
+    EXPECT_LE(with.feedback_time_median_s, with.step_time_median_s) << label;
+    EXPECT_EQ(without.feedback_time_median_s, without.step_time_median_s) << label;
+    // The median is one of the samples' times: between the smallest (> 0) and the largest.
+    for (const ClosedLoopResult* r : {&with, &without}) {
+      EXPECT_GT(r->step_time_median_s, 0.0) << label;
+      EXPECT_LE(r->step_time_median_s, r->step_time_max_s) << label;
+    }
   }
 }
 

@@ -102,6 +102,15 @@ class Controller {
   /// k + 1 + j (at least preview_samples() columns; more are ignored). Same guarantees as step().
   [[nodiscard]] StepResult step(const Measurement& m, const Vec4& reference, const ReferencePreview& preview) noexcept;
 
+  /// Setup, before the first sample of a run (allocates; not real-time): a copy of this
+  /// controller runs prepare() and step() twice with `m`, `reference` and, when given, `preview`
+  /// (as the loop will pass them) and is discarded. The code and the tables of the real-time
+  /// path are then loaded and cached when the first sample comes: without it, the first step of
+  /// a process pays for the page faults and cache misses of code never run before (for the MPC
+  /// about 70 us against about 30 us for a re-linearised sample). Changes nothing in this
+  /// controller. Default: nothing.
+  virtual void warm_up(const Measurement& /*m*/, const Vec4& /*reference*/, const ReferencePreview* /*preview*/) const {}
+
   /// The command of the last step (or of reset()).
   [[nodiscard]] const Vec4& last_command() const noexcept { return last_; }
   /// The controller's estimate of the measured outputs [xi eta zeta psi] now, used in place of
@@ -133,6 +142,16 @@ class Controller {
   }
   /// For restoring a saved run state.
   void set_last_command(const Vec4& u) noexcept { last_ = u; }
+  /// warm_up() for a copyable final class: `Self twin(self)`, stepped and discarded.
+  template <class Self>
+  static void warm_up_copy(const Self& self, const Measurement& m, const Vec4& reference,
+                           const ReferencePreview* preview) {
+    Self twin(self);
+    for (int k = 0; k < 2; ++k) {
+      twin.prepare();
+      (void)(preview != nullptr ? twin.step(m, reference, *preview) : twin.step(m, reference));
+    }
+  }
 
  private:
   template <class Compute>

@@ -62,6 +62,9 @@ class FuzzyPidController final : public Controller {
   FuzzyPidController(VehicleModel model, double Ts, const FuzzyPidSettings& settings = {})
       : FuzzyPidController(std::make_shared<const VehicleModel>(std::move(model)), Ts, settings) {}
   [[nodiscard]] std::string_view name() const noexcept override { return "fuzzy-pid"; }
+  void warm_up(const Measurement& m, const Vec4& reference, const ReferencePreview* preview) const override {
+    warm_up_copy(*this, m, reference, preview);
+  }
   /// The base gains K0 (settings completed by the vehicle's defaults).
   [[nodiscard]] const PidGains& base_gains() const noexcept { return base_; }
   /// Gains used in the last step.

@@ -82,6 +82,9 @@ class LqrController final : public Controller {
   LqrController(VehicleModel model, double Ts, const LqrSettings& settings = {})
       : LqrController(std::make_shared<const VehicleModel>(std::move(model)), Ts, settings) {}
   [[nodiscard]] std::string_view name() const noexcept override { return "lqr"; }
+  void warm_up(const Measurement& m, const Vec4& reference, const ReferencePreview* preview) const override {
+    warm_up_copy(*this, m, reference, preview);
+  }
   /// The observer's prediction of the outputs: an invalid channel is predicted through.
   [[nodiscard]] Vec4 output_estimate() const noexcept override { return observer_.estimate().tail<4>(); }
 

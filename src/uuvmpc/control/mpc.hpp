@@ -437,6 +437,9 @@ class MpcController final : public Controller {
       : MpcController(std::make_shared<const VehicleModel>(std::move(model)), Ts, settings) {}
 
   [[nodiscard]] std::string_view name() const noexcept override { return "mpc"; }
+  void warm_up(const Measurement& m, const Vec4& reference, const ReferencePreview* preview) const override {
+    warm_up_copy(*this, m, reference, preview);
+  }
   void prepare() noexcept override { core_.prepare(model()); }
   /// The observer's prediction of the outputs: an invalid channel is predicted through.
   [[nodiscard]] Vec4 output_estimate() const noexcept override { return core_.observer().estimate().tail<4>(); }

@@ -109,6 +109,9 @@ class PidController final : public Controller {
   PidController(VehicleModel model, double Ts, const PidSettings& settings = {})
       : PidController(std::make_shared<const VehicleModel>(std::move(model)), Ts, settings) {}
   [[nodiscard]] std::string_view name() const noexcept override { return "pid"; }
+  void warm_up(const Measurement& m, const Vec4& reference, const ReferencePreview* preview) const override {
+    warm_up_copy(*this, m, reference, preview);
+  }
   /// The settings in use: those given, completed by the vehicle's defaults.
   [[nodiscard]] const PidSettings& settings() const noexcept { return settings_; }
   [[nodiscard]] const PidGains& gains() const noexcept { return gains_; }

@@ -100,6 +100,9 @@ class ThrusterMpcController final : public Controller {
       : ThrusterMpcController(std::make_shared<const VehicleModel>(std::move(model)), Ts, settings) {}
 
   [[nodiscard]] std::string_view name() const noexcept override { return "thruster-mpc"; }
+  void warm_up(const Measurement& m, const Vec4& reference, const ReferencePreview* preview) const override {
+    warm_up_copy(*this, m, reference, preview);
+  }
   void prepare() noexcept override { core_.prepare(model()); }
   [[nodiscard]] Vec4 output_estimate() const noexcept override { return core_.observer().estimate().tail<4>(); }
   [[nodiscard]] int preview_samples() const noexcept override { return s_.preview ? s_.Np : 0; }

@@ -204,8 +204,11 @@ nlohmann::json experiment_to_json(const ExperimentResult& r) {
   for (int i = 0; i < 4; ++i) faulted[kOutputNames[i]] = r.loop.sensor_fault_samples_by_output[i];
   j["sensor_faults"] = {{"samples", r.loop.sensor_fault_samples}, {"samples_by_output", faulted}};
   j["solver_time_s"] = {{"mean", r.loop.solve_time_mean_s}, {"max", r.loop.solve_time_max_s}};
-  j["step_time_s"] = {{"mean", r.loop.step_time_mean_s}, {"max", r.loop.step_time_max_s}};
-  j["feedback_time_s"] = {{"mean", r.loop.feedback_time_mean_s}, {"max", r.loop.feedback_time_max_s}};
+  j["step_time_s"] = {
+      {"mean", r.loop.step_time_mean_s}, {"median", r.loop.step_time_median_s}, {"max", r.loop.step_time_max_s}};
+  j["feedback_time_s"] = {{"mean", r.loop.feedback_time_mean_s},
+                          {"median", r.loop.feedback_time_median_s},
+                          {"max", r.loop.feedback_time_max_s}};
   j["warnings"] = experiment_warnings(r);
   return j;
 }

@@ -48,6 +48,9 @@ ClosedLoopResult run_closed_loop(Plant& plant, Controller& controller, const Ref
   const int np = reference.known_ahead() ? std::max(0, controller.preview_samples()) : 0;
   ReferencePreview preview(4, np);
   double solve_sum = 0.0, step_sum = 0.0, feedback_sum = 0.0;
+  std::vector<double> step_times, feedback_times;  // for the medians
+  step_times.reserve(static_cast<std::size_t>(n));
+  feedback_times.reserve(static_cast<std::size_t>(n));
   // The preparation for the next sample, timed and counted with the sample it prepares.
   double prepare_wall = 0.0;
   const auto prepare_next = [&] {
@@ -97,6 +100,18 @@ ClosedLoopResult run_closed_loop(Plant& plant, Controller& controller, const Ref
     act.delivered.insert(act.delivered.end(), thrusters->delivered().data(), thrusters->delivered().data() + nt);
   };
 
+  if (options.warm_up && n > 0) {
+    // The initial state as a noise-free measurement (plant.measure() would draw the noise),
+    // velocities included so that their path is warm too; the schedule's reference (guidance
+    // would advance its state).
+    Measurement m0;
+    m0.t = plant.time();
+    m0.y = plant.state().tail<4>();
+    m0.nu = plant.state().head<4>();
+    m0.measured_velocities = 0x0F;
+    for (int j = 0; j < np; ++j) preview.col(j) = reference.at(m0.t + (j + 1) * Ts);
+    controller.warm_up(m0, reference.at(m0.t), np > 0 ? &preview : nullptr);
+  }
   if (n > 0) prepare_next();
   for (long k = 0; k < n; ++k) {
     const double t = plant.time();
@@ -147,6 +162,8 @@ ClosedLoopResult run_closed_loop(Plant& plant, Controller& controller, const Ref
     solve_sum += res.info.solve_time_s;
     step_sum += wall;
     feedback_sum += feedback;
+    step_times.push_back(wall);
+    feedback_times.push_back(feedback);
     out.feedback_time_max_s = std::max(out.feedback_time_max_s, feedback);
     out.solve_time_max_s = std::max(out.solve_time_max_s, res.info.solve_time_s);
     out.step_time_max_s = std::max(out.step_time_max_s, wall);
@@ -189,6 +206,13 @@ ClosedLoopResult run_closed_loop(Plant& plant, Controller& controller, const Ref
     out.solve_time_mean_s = solve_sum / static_cast<double>(steps_done);
     out.step_time_mean_s = step_sum / static_cast<double>(steps_done);
     out.feedback_time_mean_s = feedback_sum / static_cast<double>(steps_done);
+    const auto upper_median = [](std::vector<double>& v) {
+      const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+      std::nth_element(v.begin(), mid, v.end());
+      return *mid;
+    };
+    out.step_time_median_s = upper_median(step_times);
+    out.feedback_time_median_s = upper_median(feedback_times);
   }
   return out;
 }

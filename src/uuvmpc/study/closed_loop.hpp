@@ -95,9 +95,11 @@ struct ClosedLoopResult {
   /// Wall time of the controller per sample: its step() and the prepare() before it
   /// (Controller::prepare, ClosedLoopOptions::prepare), s.
   double step_time_mean_s = 0.0;
+  double step_time_median_s = 0.0;  ///< the typical sample (the upper median), against which max is an outlier
   double step_time_max_s = 0.0;
   /// Wall time of step() alone, from measurement to command (the latency), s.
   double feedback_time_mean_s = 0.0;
+  double feedback_time_median_s = 0.0;
   double feedback_time_max_s = 0.0;
   [[nodiscard]] int count(StepStatus s) const noexcept { return status_counts[static_cast<int>(s)]; }
 };
@@ -120,6 +122,11 @@ struct ClosedLoopOptions {
   /// before the first), as a real-time loop would while it waits for the next measurement. The
   /// run is the same either way; only where the time is spent differs.
   bool prepare = true;
+  /// Before the first sample, let the controller warm up (Controller::warm_up: a copy of it runs
+  /// its real-time path on the initial, noise-free measurement and reference), so that the first
+  /// sample's step_time is not that of code run for the first time. The run is the same either
+  /// way: the controller itself is untouched, and the plant's noise is not drawn.
+  bool warm_up = true;
 };
 
 /// Largest number of samples one closed loop logs (about 0.4 kB each: 2e6 samples ~ 0.9 GB).
