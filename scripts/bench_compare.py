@@ -15,14 +15,16 @@ import sys
 
 
 def hover(side_dir):
-    step, solver, step_max = [], [], []
+    step, solver, step_max, step_median = [], [], [], []
     for path in sorted(glob.glob(os.path.join(side_dir, "hover-*", "metrics.json"))):
         with open(path) as f:
             m = json.load(f)
         step.append(m["step_time_s"]["mean"])
         step_max.append(m["step_time_s"]["max"])
+        if "median" in m["step_time_s"]:  # since 68815c9
+            step_median.append(m["step_time_s"]["median"])
         solver.append(m["solver_time_s"]["mean"])
-    return step, solver, step_max
+    return step, solver, step_max, step_median
 
 
 def benchmarks(side_dir):
@@ -60,8 +62,8 @@ def ratio(new, old):
 def main():
     out, rev = sys.argv[1], sys.argv[2]
     base_dir, head_dir = os.path.join(out, "base"), os.path.join(out, "head")
-    bs, bq, bmax = hover(base_dir)
-    hs, hq, hmax = hover(head_dir)
+    bs, bq, bmax, bmed = hover(base_dir)
+    hs, hq, hmax, hmed = hover(head_dir)
     print(f"## This tree against {rev} (ratio = this / {rev}; < 1 is faster)\n")
     print(f"Hover (`uuvmpc run scenarios/hover.toml`, no figures), median over {len(hs)} / {len(bs)} rounds:\n")
     print(f"| metrics.json | {rev} | this tree | ratio |")
@@ -69,7 +71,10 @@ def main():
     to_us = lambda v: None if v is None else 1e6 * v
     print(f"| step_time_s mean (us) | {fmt(to_us(med(bs)))} | {fmt(to_us(med(hs)))} | {ratio(med(hs), med(bs))} |")
     print(f"| solver_time_s mean (us) | {fmt(to_us(med(bq)))} | {fmt(to_us(med(hq)))} | {ratio(med(hq), med(bq))} |")
+    print(f"| step_time_s median (us) | {fmt(to_us(med(bmed)))} | {fmt(to_us(med(hmed)))} | {ratio(med(hmed), med(bmed))} |")
     print(f"| step_time_s max (us) | {fmt(to_us(med(bmax)))} | {fmt(to_us(med(hmax)))} | {ratio(med(hmax), med(bmax))} |")
+    worst = lambda mx, md: [a / b for a, b in zip(mx, md)] if md and len(md) == len(mx) else []
+    print(f"| step_time_s max / median (one run) | {fmt(med(worst(bmax, bmed)))} | {fmt(med(worst(hmax, hmed)))} | |")
     b, h = benchmarks(base_dir), benchmarks(head_dir)
     print("\nBenchmarks, median CPU time over every repetition of every round "
           "(step median / max: the benchmark's own single-step counters, us):\n")
