@@ -5,6 +5,8 @@
 //    increments (4 inputs), m = 4n rows as box pairs, 25 % - 75 % of n bounds active;
 //  - recorded: every file *.qp in $UUVMPC_QP_BENCH_DIR (text format of qp_problem.hpp, e.g.
 //    QPs written by closed-loop runs) is a set of its own, grouped by file.
+//  - hot start (BM_ActiveSetHotStart): one H and A, f moving, each solve warm from the last,
+//    with and without the kept factorisation of the working set.
 // Each benchmark iteration solves the next QP of its set; the counters give the mean
 // iterations per solve and the fraction of solves that ended kSolved.
 #include <algorithm>
@@ -145,11 +147,45 @@ void BM_ActiveSetWarm(benchmark::State& state) {
   run(state, generated_set(static_cast<int>(state.range(0))), Method::kActiveSetWarm);
 }
 
+/// The MPC with a kept model: one H and one A, f moving a little from QP to QP, each solve warm
+/// from the last one's working set (ActiveSetSettings::warm_start). Args: n, and whether the
+/// solver keeps the working set's factorisation (reuse_factorisation).
+void BM_ActiveSetHotStart(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  std::mt19937_64 rng(2000 + static_cast<std::uint64_t>(n));
+  const QpProblem qp = uuvmpc::test::make_box_pair_qp(rng, n, 4, n / 2, 1e3);
+  std::vector<Eigen::VectorXd> fs;
+  for (int k = 0; k < 32; ++k) {  // there and back: the sequence repeats without a jump
+    const double s = 0.01 * (k < 16 ? k : 32 - k);
+    fs.push_back(qp.f + s * qp.f.cwiseAbs().maxCoeff() * Eigen::VectorXd::Ones(n));
+  }
+  uuvmpc::qp::ActiveSetSettings settings;
+  settings.warm_start = true;
+  settings.reuse_factorisation = state.range(1) != 0;
+  ActiveSetSolver solver(n, qp.A.rows(), settings);
+  (void)solver.prepare_constraints(qp.A);
+  std::size_t next = 0;
+  long solves = 0, solved = 0, reused = 0, iterations = 0;
+  for (auto _ : state) {
+    const QpStatus status = solver.solve_prepared(qp.H, fs[next], qp.b);
+    benchmark::DoNotOptimize(solver.result().x.data());
+    ++solves;
+    solved += status == QpStatus::kSolved ? 1 : 0;
+    reused += solver.reused_constraints();
+    iterations += solver.result().iterations;
+    next = (next + 1) % fs.size();
+  }
+  state.counters["solved"] = benchmark::Counter(static_cast<double>(solved) / static_cast<double>(solves));
+  state.counters["reused"] = benchmark::Counter(static_cast<double>(reused) / static_cast<double>(solves));
+  state.counters["iterations"] = benchmark::Counter(static_cast<double>(iterations) / static_cast<double>(solves));
+}
+
 BENCHMARK(BM_Hildreth)->Arg(16)->Arg(40)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_HildrethTextbook)->Arg(16)->Arg(40)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_HildrethWarm)->Arg(16)->Arg(40)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ActiveSet)->Arg(16)->Arg(40)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ActiveSetWarm)->Arg(16)->Arg(40)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ActiveSetHotStart)->ArgsProduct({{20, 40}, {0, 1}})->ArgNames({"n", "reuse"})->Unit(benchmark::kMicrosecond);
 
 /// Recorded QPs: one set per file of $UUVMPC_QP_BENCH_DIR (a file may hold several QPs of one
 /// size, one after the other). Registered before main() runs, like BENCHMARK does.

@@ -286,6 +286,117 @@ TEST(ActiveSetHistory, AnswersDoNotDependOnTheSolvesBefore) {
   }
 }
 
+TEST(ActiveSetReuse, KeepsTheFactorisationOfTheWorkingSetWhileHAndTheRowsStay) {
+  // A warm start whose seeds contain the leading rows of the last working set keeps their
+  // factorisation (reused_constraints()) while H and the rows are the last QP's; the answers are
+  // the optimum to round-off, and anything else (a new H, new rows, seeds without the leading
+  // row, no warm start) starts from L^-T and answers bit for bit as a new solver does.
+  std::mt19937_64 rng(81);
+  const auto qp = uuvmpc::test::make_box_pair_qp(rng, 20, 4, 9, 1e3);
+  auto other_h = uuvmpc::test::make_box_pair_qp(rng, 20, 4, 9, 1e3);
+  other_h.A = qp.A;
+  const double scale = 1.0 + qp.x_star.cwiseAbs().maxCoeff();
+  ActiveSetSolver s(20, 80);
+  ASSERT_EQ(s.solve(qp.H, qp.f, qp.A, qp.b), QpStatus::kSolved);
+  EXPECT_EQ(s.reused_constraints(), 0);
+  const Eigen::VectorXd x_first = s.result().x, lambda_first = s.result().lambda;
+  const Eigen::Index q = s.working_set().size();
+  ASSERT_GE(q, 5);
+  // The same QP, warm: every row kept, no iteration.
+  ASSERT_TRUE(s.set_warm_start(lambda_first));
+  ASSERT_EQ(s.solve(qp.H, qp.f, qp.A, qp.b), QpStatus::kSolved);
+  EXPECT_EQ(s.reused_constraints(), q);
+  EXPECT_EQ(s.result().iterations, 0);
+  EXPECT_LE((s.result().x - x_first).cwiseAbs().maxCoeff(), 1e-12 * scale);
+  EXPECT_LE((s.result().lambda - lambda_first).cwiseAbs().maxCoeff(), 1e-9 * (1.0 + lambda_first.cwiseAbs().maxCoeff()));
+  // A new f and b (the next sample with a kept model): kept rows, and the optimum a cold solve finds.
+  for (int k = 0; k < 6; ++k) {
+    Eigen::VectorXd f = qp.f, b = qp.b;
+    f *= 1.0 + 0.05 * k;
+    b.array() += 0.01 * k;
+    ASSERT_TRUE(s.set_warm_start(s.result().lambda));
+    ASSERT_EQ(s.solve(qp.H, f, qp.A, b), QpStatus::kSolved) << k;
+    EXPECT_GT(s.reused_constraints(), 0) << k;
+    ActiveSetSolver cold(20, 80);
+    ASSERT_EQ(cold.solve(qp.H, f, qp.A, b), QpStatus::kSolved);
+    EXPECT_LE((s.result().x - cold.result().x).cwiseAbs().maxCoeff(), 1e-10 * scale) << k;
+    EXPECT_LE(s.result().kkt_residual, 1e-8 * (1.0 + f.cwiseAbs().maxCoeff())) << k;
+  }
+  // Seeds without the working set's leading row: nothing kept, a new solver's answer bit for bit.
+  const Eigen::VectorXi W = s.working_set();
+  Eigen::VectorXd seeds = s.result().lambda;
+  seeds(W(0)) = 0.0;
+  ActiveSetSolver fresh(20, 80);
+  ASSERT_TRUE(s.set_warm_start(seeds));
+  ASSERT_TRUE(fresh.set_warm_start(seeds));
+  ASSERT_EQ(s.solve(qp.H, qp.f, qp.A, qp.b), fresh.solve(qp.H, qp.f, qp.A, qp.b));
+  EXPECT_EQ(s.reused_constraints(), 0);
+  EXPECT_TRUE(s.result().x == fresh.result().x);
+  // A new H: nothing kept, bit for bit as a new solver with the same seeds.
+  const Eigen::VectorXd seeds2 = s.result().lambda;
+  ActiveSetSolver fresh2(20, 80);
+  ASSERT_TRUE(s.set_warm_start(seeds2));
+  ASSERT_TRUE(fresh2.set_warm_start(seeds2));
+  ASSERT_EQ(s.solve(other_h.H, other_h.f, other_h.A, other_h.b), QpStatus::kSolved);
+  ASSERT_EQ(fresh2.solve(other_h.H, other_h.f, other_h.A, other_h.b), QpStatus::kSolved);
+  EXPECT_EQ(s.reused_constraints(), 0);
+  EXPECT_TRUE(s.result().x == fresh2.result().x);
+  EXPECT_TRUE(s.result().lambda == fresh2.result().lambda);
+  // New rows (prepare_constraints), a rejected problem, no warm start: nothing kept.
+  ASSERT_TRUE(s.set_warm_start(s.result().lambda));
+  ASSERT_TRUE(s.prepare_constraints(other_h.A));
+  ASSERT_EQ(s.solve(other_h.H, other_h.f, other_h.A, other_h.b), QpStatus::kSolved);
+  EXPECT_EQ(s.reused_constraints(), 0);
+  Eigen::VectorXd f_bad = other_h.f;
+  f_bad(0) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(s.solve(other_h.H, f_bad, other_h.A, other_h.b), QpStatus::kInvalid);
+  ASSERT_TRUE(s.set_warm_start(lambda_first));
+  ASSERT_EQ(s.solve(other_h.H, other_h.f, other_h.A, other_h.b), QpStatus::kSolved);
+  EXPECT_EQ(s.reused_constraints(), 0);
+  ASSERT_EQ(s.solve(other_h.H, other_h.f, other_h.A, other_h.b), QpStatus::kSolved);  // no warm start
+  EXPECT_EQ(s.reused_constraints(), 0);
+}
+
+TEST(ActiveSetReuse, ShiftedWarmStartsOfAnMpcKeepTheirLeadingRows) {
+  // The MPC's case: the same H and rows from sample to sample, seeds from the previous answer
+  // (the solver's own working-set warm start). Every answer is the cold solver's to round-off.
+  std::mt19937_64 rng(82);
+  const auto qp = uuvmpc::test::make_box_pair_qp(rng, 20, 4, 12, 1e3);
+  uuvmpc::qp::ActiveSetSettings settings;
+  settings.warm_start = true;
+  ActiveSetSolver warm(20, 80, settings);
+  ASSERT_TRUE(warm.prepare_constraints(qp.A));
+  Eigen::Index reused = 0;
+  for (int k = 0; k < 10; ++k) {
+    Eigen::VectorXd f = qp.f;
+    f.array() += 0.02 * k * qp.f.cwiseAbs().maxCoeff();  // a slowly moving linear term
+    ASSERT_EQ(warm.solve_prepared(qp.H, f, qp.b), QpStatus::kSolved) << k;
+    reused += warm.reused_constraints();
+    ActiveSetSolver cold(20, 80);
+    ASSERT_EQ(cold.solve(qp.H, f, qp.A, qp.b), QpStatus::kSolved);
+    EXPECT_LE((warm.result().x - cold.result().x).cwiseAbs().maxCoeff(),
+              1e-10 * (1.0 + cold.result().x.cwiseAbs().maxCoeff())) << k;
+    EXPECT_EQ(warm.result().active_constraints, cold.result().active_constraints) << k;
+  }
+  EXPECT_GT(reused, 20);  // most of each working set was kept
+  // reuse_factorisation = false: nothing kept, each solve bit for bit a new solver's with the
+  // same seeds (the previous working set).
+  settings.reuse_factorisation = false;
+  ActiveSetSolver plain(20, 80, settings);
+  for (int k = 0; k < 4; ++k) {
+    Eigen::VectorXd f = qp.f;
+    f.array() += 0.02 * k * qp.f.cwiseAbs().maxCoeff();
+    const Eigen::VectorXi seeds = plain.working_set();
+    ASSERT_EQ(plain.solve(qp.H, f, qp.A, qp.b), QpStatus::kSolved) << k;
+    EXPECT_EQ(plain.reused_constraints(), 0) << k;
+    ActiveSetSolver fresh(20, 80);
+    ASSERT_TRUE(fresh.set_warm_start_working_set(seeds));
+    ASSERT_EQ(fresh.solve(qp.H, f, qp.A, qp.b), QpStatus::kSolved) << k;
+    EXPECT_TRUE(plain.result().x == fresh.result().x) << k;
+    EXPECT_TRUE(plain.result().lambda == fresh.result().lambda) << k;
+  }
+}
+
 TEST(PrepareConstraints, HildrethAnswersAsWithoutIt) { expect_prepared_solves_equal_plain_ones<uuvmpc::qp::HildrethSolver>(); }
 TEST(PrepareConstraints, ActiveSetAnswersAsWithoutIt) { expect_prepared_solves_equal_plain_ones<ActiveSetSolver>(); }
 

@@ -50,13 +50,15 @@ ActiveSetSolver::ActiveSetSolver(Eigen::Index num_variables, Eigen::Index num_co
       Ax_(Eigen::VectorXd::Zero(num_constraints)),
       active_(Eigen::VectorXi::Zero(num_variables)),
       in_working_set_(Eigen::VectorXi::Zero(num_constraints)),
-      seed_(Eigen::VectorXi::Zero(num_constraints)) {
+      seed_(Eigen::VectorXi::Zero(num_constraints)),
+      seed_flag_(Eigen::VectorXi::Zero(num_constraints)) {
   verify_tolerance_ = std::max(1e-6, 10.0 * settings_.primal_tolerance);
 }
 
 bool ActiveSetSolver::prepare_constraints(const Eigen::Ref<const Eigen::MatrixXd>& A) {
   if (A.rows() != m_ || A.cols() != n_ || !A.allFinite()) return false;
   if (m_ > 0) (void)rows_.prepare(A, Eigen::VectorXd::Zero(m_), false);
+  factor_reusable_ = false;  // the working set's factorisation is of the rows before
   return true;
 }
 
@@ -97,6 +99,7 @@ QpDefect ActiveSetSolver::validate(const Eigen::Ref<const Eigen::MatrixXd>& H,
 
 void ActiveSetSolver::refresh_inverse() noexcept {
   lower_inverse_transpose(cholesky_.matrixLLT(), J0_);  // J0 = L^{-T}: each solve starts from J = J0
+  factor_reusable_ = false;  // J was of the H before
 }
 
 bool ActiveSetSolver::prepare_hessian(const Eigen::Ref<const Eigen::MatrixXd>& H, bool /*constrained*/) noexcept {
@@ -232,6 +235,8 @@ QpStatus ActiveSetSolver::solve_with(const Eigen::Ref<const Eigen::MatrixXd>& H,
     if (!a_held) rows_.invalidate();  // a held A was validated when prepared: still good
     previous_valid_ = false;
     has_warm_start_ = false;
+    factor_reusable_ = false;
+    reused_ = 0;
     active_count_ = 0;
     return reject(defect);
   }
@@ -248,13 +253,29 @@ QpStatus ActiveSetSolver::solve_with(const Eigen::Ref<const Eigen::MatrixXd>& H,
   const int max_iterations =
       settings_.max_iterations > 0 ? settings_.max_iterations : static_cast<int>(10 * (n_ + m_));
 
-  // J = L^{-T} (Q = I), empty working set. R is not cleared: only its q x q upper triangle is
-  // read, and add_constraint writes each column's part of it before any read; its strict lower
-  // triangle is zero from construction on (nothing writes a nonzero there).
-  J_ = J0_;
+  // Reuse (Goldfarb and Idnani's factorisation J^T N_W = [R; 0], N_W the working set's normals
+  // in order): while H and the rows are those of the last QP solved, its final J and R hold for
+  // every leading part (w_1 .. w_p) of its working set, with R's leading p x p block (J's
+  // columns beyond p span the rest; later additions and drops turned only those, and R is upper
+  // triangular). A warm start whose seeds include w_1 .. w_p keeps them and adds only the other
+  // seeds: one Householder update of J fewer for each kept row. The answer is the same QP's
+  // optimum; its round-off is that of the kept factorisation, not of adding the rows anew.
+  Eigen::Index kept = 0;
+  if (settings_.reuse_factorisation && factor_reusable_ && a_held && seed_count_ > 0) {
+    for (Eigen::Index k = 0; k < seed_count_; ++k) seed_flag_(seed_(k)) = 1;
+    while (kept < active_count_ && seed_flag_(active_(kept)) != 0) ++kept;
+    for (Eigen::Index k = 0; k < seed_count_; ++k) seed_flag_(seed_(k)) = 0;
+  }
+  factor_reusable_ = false;
+  reused_ = kept;
+  // Else J = L^{-T} (Q = I), empty working set. R is not cleared: only its q x q upper triangle
+  // is read, and add_constraint writes each column's part of it before any read; its strict
+  // lower triangle is zero from construction on (nothing writes a nonzero there).
+  if (kept == 0) J_ = J0_;
   u_.setZero();
   in_working_set_.setZero();
-  active_count_ = 0;
+  active_count_ = kept;
+  for (Eigen::Index k = 0; k < kept; ++k) in_working_set_(active_(k)) = 1;
   result_.lambda.setZero();
   // The iteration works on equilibrated rows (As, bs); u is in their units and lambda_i =
   // scale_i u_j. For ordinary rows scale = 1 exactly. Prepared once while A stays the same.
@@ -269,7 +290,9 @@ QpStatus ActiveSetSolver::solve_with(const Eigen::Ref<const Eigen::MatrixXd>& H,
     for (Eigen::Index j = 0; j < active_count_; ++j) {
       result_.lambda(active_(j)) = std::max(0.0, u_(j)) * scale(active_(j));
     }
-    return finish(status, iterations, H, f, A, b, &rows_);
+    const QpStatus st = finish(status, iterations, H, f, A, b, &rows_);
+    factor_reusable_ = st == QpStatus::kSolved;
+    return st;
   };
 
   // 0^T x <= b_i < 0 cannot hold for any x.

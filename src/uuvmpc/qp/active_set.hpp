@@ -37,6 +37,12 @@
 // while some u_j < 0 the most negative is dropped (each drop counts as an iteration). The
 // result is a valid S-pair, so the iteration above proceeds unchanged and the answer is the
 // same as from a cold start.
+// Kept factorisation (reuse_factorisation, default on): while H and the rows are those of the
+// last QP solved (kSolved), a warm start whose seeds contain the leading rows w_1 .. w_p of that
+// QP's final working set keeps them with their part of J and R instead of adding them again
+// (reused_constraints() tells how many): J^T N_W = [R; 0] holds for every leading part of W.
+// The MPC meets this with a kept model and unchanged weights (e.g. linearisation = "fixed");
+// its answers then differ from those of a fresh start by round-off only.
 #include "uuvmpc/core/settings.hpp"
 #include "uuvmpc/qp/qp_solver.hpp"
 
@@ -49,6 +55,10 @@ struct ActiveSetSettings {
   /// Start every solve from the previous solve's working set (when no explicit
   /// set_warm_start() is pending and the previous solve was not invalid).
   bool warm_start = false;
+  /// Keep the factorisation of the leading rows of the last working set when a warm start's
+  /// seeds contain them and H and the rows are unchanged (see solve()); false: every solve
+  /// starts from J = L^-T and adds its seeds anew (answers bit for bit those of before 2026-12-22).
+  bool reuse_factorisation = true;
   /// Wall-time budget of one solve, s (0: none). Checked at every working-set change; when it
   /// runs out the solve ends with QpStatus::kTimeLimit.
   double max_time_s = 0.0;
@@ -59,6 +69,7 @@ struct ActiveSetSettings {
     v.number("primal_tolerance", s.primal_tolerance, Range::left_open(0.0, 1e-2));
     v.number("dependency_tolerance", s.dependency_tolerance, Range::left_open(0.0, 1e-2));
     v.boolean("warm_start", s.warm_start);
+    v.boolean("reuse_factorisation", s.reuse_factorisation);
     v.number("max_time_s", s.max_time_s, Range::closed(0.0, 3600.0), "s");
   }
   /// Throws SettingError naming the field.
@@ -88,6 +99,10 @@ class ActiveSetSolver final : public QpSolver {
   /// Seeds the next solve with an explicit working set (row indices; out-of-range and duplicate
   /// indices are ignored). Returns false if more than m indices are given.
   bool set_warm_start_working_set(const Eigen::Ref<const Eigen::VectorXi>& indices) noexcept;
+
+  /// How many working-set rows the last solve kept from the one before, with their factorisation,
+  /// instead of adding them again (0: it started from J = L^-T; see solve()).
+  [[nodiscard]] Eigen::Index reused_constraints() const noexcept { return reused_; }
 
   /// Row indices of the final working set of the last solve (in the order they were added).
   Eigen::Ref<const Eigen::VectorXi> working_set() const noexcept {
@@ -145,10 +160,15 @@ class ActiveSetSolver final : public QpSolver {
   Eigen::VectorXi active_;     // n, working-set row indices
   Eigen::VectorXi in_working_set_;  // m, 1 when the row is in W
   Eigen::VectorXi seed_;       // m, pending warm-start rows
+  Eigen::VectorXi seed_flag_;  // m, scratch: 1 for the rows of seed_ while the reuse is decided
   Eigen::Index active_count_ = 0;
   Eigen::Index seed_count_ = 0;
   bool has_warm_start_ = false;
   bool previous_valid_ = false;
+  /// J_, R_ and active_ (in order) are the factorisation of the working set a solve ended with
+  /// kSolved, for the H of cholesky_ and the rows of rows_ as they still are.
+  bool factor_reusable_ = false;
+  Eigen::Index reused_ = 0;
 };
 
 }  // namespace uuvmpc::qp
