@@ -208,32 +208,28 @@ const bool kRecordedRegistered = [] {
     if (set->problems.empty()) continue;
     add_sequence_warm_starts(*set);
     const std::string stem = entry.path().stem().string();
-    const std::pair<const char*, Method> methods[] = {
-        {"BM_Recorded_Hildreth/", Method::kHildreth},
-        {"BM_Recorded_HildrethTextbook/", Method::kHildrethTextbook},
-        {"BM_Recorded_ActiveSet/", Method::kActiveSet},
-        {"BM_Recorded_ActiveSetWarm/", Method::kActiveSetWarm}};
-    for (const auto& [prefix, method] : methods) {
-      benchmark::RegisterBenchmark((prefix + stem).c_str(),
-                                   [set, method = method](benchmark::State& state) {
-                                     run(state, *set, method);
-                                   })
-          ->Unit(benchmark::kMicrosecond);
-    }
-    // The MPC's own call when its M is constant: the same QPs with A prepared once.
+    // Rows::kPrepared: the MPC's own call when its M is constant, the same QPs with A prepared
+    // once (only for a set whose problems share A).
     const bool one_matrix = std::all_of(set->problems.begin(), set->problems.end(), [&](const QpProblem& q) {
       return uuvmpc::qp::same_entries(q.A, set->problems.front().A);
     });
-    if (!one_matrix) continue;
-    const std::pair<const char*, Method> prepared_methods[] = {
-        {"BM_Recorded_HildrethPrepared/", Method::kHildreth},
-        {"BM_Recorded_ActiveSetPrepared/", Method::kActiveSet},
-        {"BM_Recorded_ActiveSetWarmPrepared/", Method::kActiveSetWarm}};
-    for (const auto& [prefix, method] : prepared_methods) {
-      benchmark::RegisterBenchmark((prefix + stem).c_str(),
-                                   [set, method = method](benchmark::State& state) {
-                                     run(state, *set, method, Rows::kPrepared);
-                                   })
+    struct Registration {
+      const char* prefix;
+      Method method;
+      Rows rows;
+    };
+    const Registration registrations[] = {
+        {"BM_Recorded_Hildreth/", Method::kHildreth, Rows::kPassed},
+        {"BM_Recorded_HildrethTextbook/", Method::kHildrethTextbook, Rows::kPassed},
+        {"BM_Recorded_ActiveSet/", Method::kActiveSet, Rows::kPassed},
+        {"BM_Recorded_ActiveSetWarm/", Method::kActiveSetWarm, Rows::kPassed},
+        {"BM_Recorded_HildrethPrepared/", Method::kHildreth, Rows::kPrepared},
+        {"BM_Recorded_ActiveSetPrepared/", Method::kActiveSet, Rows::kPrepared},
+        {"BM_Recorded_ActiveSetWarmPrepared/", Method::kActiveSetWarm, Rows::kPrepared}};
+    for (const Registration& r : registrations) {
+      if (r.rows == Rows::kPrepared && !one_matrix) continue;
+      benchmark::RegisterBenchmark((r.prefix + stem).c_str(),
+                                   [set, r](benchmark::State& state) { run(state, *set, r.method, r.rows); })
           ->Unit(benchmark::kMicrosecond);
     }
   }

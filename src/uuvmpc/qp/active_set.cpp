@@ -216,13 +216,18 @@ QpStatus ActiveSetSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
 QpStatus ActiveSetSolver::solve_prepared(const Eigen::Ref<const Eigen::MatrixXd>& H,
                                          const Eigen::Ref<const Eigen::VectorXd>& f,
                                          const Eigen::Ref<const Eigen::VectorXd>& b) noexcept {
-  if (m_ > 0 && !rows_.valid()) {
-    previous_valid_ = false;
-    has_warm_start_ = false;
-    active_count_ = 0;
-    return reject(QpDefect::kNotPrepared);
-  }
+  if (m_ > 0 && !rows_.valid()) return reject_problem(QpDefect::kNotPrepared, true);
   return solve_with(H, f, rows_.A(), b, m_ > 0);
+}
+
+QpStatus ActiveSetSolver::reject_problem(QpDefect defect, bool a_held) noexcept {
+  if (!a_held) rows_.invalidate();  // a held A was validated when prepared: still good
+  previous_valid_ = false;
+  has_warm_start_ = false;
+  factor_reusable_ = false;
+  reused_ = 0;
+  active_count_ = 0;
+  return reject(defect);
 }
 
 QpStatus ActiveSetSolver::solve_with(const Eigen::Ref<const Eigen::MatrixXd>& H,
@@ -231,15 +236,7 @@ QpStatus ActiveSetSolver::solve_with(const Eigen::Ref<const Eigen::MatrixXd>& H,
                                      const Eigen::Ref<const Eigen::VectorXd>& b, bool a_held) noexcept {
   const double start = budget_start(settings_.max_time_s);
   const QpDefect defect = validate(H, f, A, b, a_held);
-  if (defect != QpDefect::kNone) {
-    if (!a_held) rows_.invalidate();  // a held A was validated when prepared: still good
-    previous_valid_ = false;
-    has_warm_start_ = false;
-    factor_reusable_ = false;
-    reused_ = 0;
-    active_count_ = 0;
-    return reject(defect);
-  }
+  if (defect != QpDefect::kNone) return reject_problem(defect, a_held);
   if (!has_warm_start_) {
     if (settings_.warm_start && previous_valid_) {
       seed_.head(active_count_) = active_.head(active_count_);

@@ -130,6 +130,9 @@ class ActiveSetSolver final : public QpSolver {
   QpStatus solve_with(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& f,
                       const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b,
                       bool a_held) noexcept;
+  /// A rejected problem: forgets what depended on it (the rows too, unless they are the held
+  /// ones, a_held) and marks the result invalid with `defect`.
+  QpStatus reject_problem(QpDefect defect, bool a_held) noexcept;
   /// Appends constraint p (d must be J^T n_p) with multiplier u_p.
   void add_constraint(Eigen::Index p, double u_p) noexcept;
   /// Removes working-set position k.

@@ -431,13 +431,17 @@ QpStatus HildrethSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& H,
 QpStatus HildrethSolver::solve_prepared(const Eigen::Ref<const Eigen::MatrixXd>& H,
                                         const Eigen::Ref<const Eigen::VectorXd>& f,
                                         const Eigen::Ref<const Eigen::VectorXd>& b) noexcept {
-  if (m_ > 0 && !rows_.valid()) {
-    last_polished_ = false;
-    previous_valid_ = false;
-    has_warm_start_ = false;
-    return reject(QpDefect::kNotPrepared);
-  }
+  if (m_ > 0 && !rows_.valid()) return reject_problem(QpDefect::kNotPrepared, true);
   return solve_with(H, f, rows_.A(), b, m_ > 0);
+}
+
+QpStatus HildrethSolver::reject_problem(QpDefect defect, bool a_held) noexcept {
+  if (!a_held) rows_.invalidate();  // a held A was validated when prepared: still good
+  last_polished_ = false;
+  dual_current_ = false;
+  previous_valid_ = false;
+  has_warm_start_ = false;
+  return reject(defect);
 }
 
 QpStatus HildrethSolver::solve_with(const Eigen::Ref<const Eigen::MatrixXd>& H,
@@ -449,13 +453,7 @@ QpStatus HildrethSolver::solve_with(const Eigen::Ref<const Eigen::MatrixXd>& H,
   bool refactorised = false;
   const QpDefect defect = validate_problem_cached(H, f, A, b, n_, m_, a_held, cholesky_, H_, h_valid_, refactorised);
   if (refactorised) dual_current_ = false;
-  if (defect != QpDefect::kNone) {
-    if (!a_held) rows_.invalidate();  // a held A was validated when prepared: still good
-    dual_current_ = false;
-    previous_valid_ = false;
-    has_warm_start_ = false;
-    return reject(defect);
-  }
+  if (defect != QpDefect::kNone) return reject_problem(defect, a_held);
 
   // The starting multipliers are chosen before result_ is overwritten.
   if (has_warm_start_) {

@@ -139,6 +139,9 @@ class HildrethSolver final : public QpSolver {
   QpStatus solve_with(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& f,
                       const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b,
                       bool a_held) noexcept;
+  /// A rejected problem: forgets what depended on it (the rows too, unless they are the held
+  /// ones, a_held) and marks the result invalid with `defect`.
+  QpStatus reject_problem(QpDefect defect, bool a_held) noexcept;
   /// Fresh g = d + P lambda (drops the round-off the incremental updates accumulate).
   void refresh_dual_gradient() noexcept;
   /// Primal violation and gap test of the kKkt rule, on x = x0 - H^{-1}A^T lambda.
