@@ -72,9 +72,42 @@ TEST(PreparedRows, DistinctRowsAndPartnersDescribeEveryPairOfTheMpcRows) {
   EXPECT_LE((sum - expected).lpNorm<Eigen::Infinity>(), 1e-14);
 }
 
+TEST(PreparedRows, EachSumOfMovesHasTheSumOneStepShorterAsItsPrefix) {
+  // [-C2; C2; -I; I] with blocks of 4: distinct rows 0..19 are -C2 (row i sums the moves of input
+  // i % 4 up to step i / 4), 20..39 are -I. Row i's nonzeros are row i - 4's and one more.
+  std::mt19937_64 rng(47);
+  const auto qp = uuvmpc::test::make_box_pair_qp(rng, 20, 4, 6, 1e3);
+  PreparedRows rows(qp.A.rows(), qp.A.cols());
+  ASSERT_TRUE(rows.prepare(qp.A, qp.b, false));
+  ASSERT_TRUE(rows.sparse());
+  ASSERT_EQ(rows.distinct_count(), 40);
+  for (Eigen::Index c = 0; c < rows.distinct_count(); ++c) {
+    EXPECT_EQ(rows.prefix(c), c >= 4 && c < 20 ? c - 4 : -1) << "distinct row " << c;
+  }
+
+  // A leading part with other values is no prefix; an earlier duplicate is none either; of two
+  // prefixes the longer one is taken.
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(5, 8);
+  A.row(0).head(2) << 1.0, 2.0;
+  A.row(1).head(3) << 1.0, 2.0, 3.0;  // row 0 and one more
+  A.row(2).head(3) << 1.0, 2.5, 3.0;  // a different second value
+  A.row(3).head(2) << 1.0, 2.0;       // row 0 again
+  A.row(4).head(4) << 1.0, 2.0, 3.0, 4.0;  // rows 0 and 1 lead it: 1, the longer
+  PreparedRows small(5, 8);
+  ASSERT_TRUE(small.prepare(A, Eigen::VectorXd::Ones(5), false));
+  ASSERT_TRUE(small.sparse());
+  ASSERT_EQ(small.distinct_count(), 5);
+  EXPECT_EQ(small.prefix(0), -1);
+  EXPECT_EQ(small.prefix(1), 0);
+  EXPECT_EQ(small.prefix(2), -1);
+  EXPECT_EQ(small.prefix(3), -1);
+  EXPECT_EQ(small.prefix(4), 1);
+}
+
 TEST(PreparedRows, SparseKernelsOfTheDualDataMatchTheDenseProducts) {
-  // Hildreth's dual data of sparse rows: W = M As_d^T column by column (columns_times_row) and
-  // the lower triangle of As_d W (lower_rows_times), for a mirrored symmetric M as H^{-1} is.
+  // Hildreth's dual data of sparse rows: W = M As_d^T column by column (distinct_columns_times)
+  // and the lower triangle of As_d W (distinct_lower_rows_times), for a mirrored symmetric M as
+  // H^{-1} is. Rows built on their prefixes must give the very sums of the row-by-row forms.
   std::mt19937_64 rng(43);
   const auto qp = uuvmpc::test::make_box_pair_qp(rng, 20, 4, 6, 1e3);
   const Eigen::Index m = qp.A.rows(), n = qp.A.cols();
@@ -87,9 +120,9 @@ TEST(PreparedRows, SparseKernelsOfTheDualDataMatchTheDenseProducts) {
   M.triangularView<Eigen::StrictlyUpper>() = M.transpose();  // mirrored: M(i, j) == M(j, i) bit for bit
   Eigen::MatrixXd W(n, u);
   Eigen::VectorXd minus(n);
+  rows.distinct_columns_times(M, W);
   for (Eigen::Index c = 0; c < u; ++c) {
     const int i = rows.distinct_row(c);
-    rows.columns_times_row(M, i, W.col(c));
     const Eigen::VectorXd dense = M * qp.A.row(i).transpose();
     EXPECT_LE((W.col(c) - dense).lpNorm<Eigen::Infinity>(), 1e-13 * (1.0 + dense.lpNorm<Eigen::Infinity>()));
     // The same sums in the same order as the gathered dot products: equal bit for bit.
@@ -98,7 +131,7 @@ TEST(PreparedRows, SparseKernelsOfTheDualDataMatchTheDenseProducts) {
   }
   Eigen::MatrixXd G = Eigen::MatrixXd::Constant(m, m, 7.0);
   auto Gu = G.topLeftCorner(u, u);
-  rows.lower_rows_times(rows.distinct_rows().data(), u, W, Gu);
+  rows.distinct_lower_rows_times(W, Gu);
   for (Eigen::Index c = 0; c < u; ++c) {
     for (Eigen::Index d = 0; d < u; ++d) {
       if (d < c) {

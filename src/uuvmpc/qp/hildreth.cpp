@@ -97,14 +97,16 @@ void HildrethSolver::compute_dual_data() noexcept {
   if (rows_.sparse()) {
     // Sparse rows (an MPC's bounds and sums of moves): H^{-1} once, then each column of
     // H^{-1} As^T is a combination of the columns of H^{-1} its row's nonzeros pick, and each
-    // entry of Pu = As H^{-1} As^T the same combination of one row of H^{-1} As^T. For n = 20 and
-    // the MPC's 40 rows, about 9 000 multiply-adds against 32 000 for the dense products below.
+    // entry of Pu = As H^{-1} As^T the same combination of one row of H^{-1} As^T. A sum of moves
+    // continues the sum one step shorter (PreparedRows' prefixes): one column, or one term, more.
+    // For n = 20 and the MPC's 40 rows, about 7 000 multiply-adds against 32 000 for the dense
+    // products below.
     lower_inverse_transpose(cholesky_.matrixLLT(), Linv_t_);
     Hinv_.setZero();
     Hinv_.selfadjointView<Eigen::Lower>().rankUpdate(Linv_t_);  // L^{-T} L^{-1}
     Hinv_.triangularView<Eigen::StrictlyUpper>() = Hinv_.transpose();
-    for (Eigen::Index c = 0; c < u; ++c) rows_.columns_times_row(Hinv_, rows_.distinct_row(c), V_.col(c));
-    rows_.lower_rows_times(rows_.distinct_rows().data(), u, V_, Pu);  // column c from row c
+    rows_.distinct_columns_times(Hinv_, V_);
+    rows_.distinct_lower_rows_times(V_, Pu);  // column c from row c
   } else {
     for (Eigen::Index c = 0; c < u; ++c) V_.col(c) = As.row(rows_.distinct_row(c)).transpose();
     auto V = V_.leftCols(u);

@@ -247,7 +247,8 @@ PreparedRows::PreparedRows(Eigen::Index m, Eigen::Index n)
       single_row_(Eigen::VectorXi::Zero(m)),
       single_col_(Eigen::VectorXi::Zero(m)),
       other_row_(Eigen::VectorXi::Zero(m)),
-      single_val_(Eigen::VectorXd::Zero(m)) {}
+      single_val_(Eigen::VectorXd::Zero(m)),
+      prefix_(Eigen::VectorXi::Constant(m, -1)) {}
 
 bool PreparedRows::prepare(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b,
                            bool held) noexcept {
@@ -327,6 +328,25 @@ bool PreparedRows::prepare(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eig
     if (pair_(i) < 0) continue;
     partner_(std::lower_bound(first, first + distinct_count_, pair_(i)) - first) = static_cast<int>(i);
   }
+  // Prefixes among the distinct rows: the longest earlier distinct row whose nonzeros are the
+  // first ones of row c (same columns, same values). The MPC's sums of moves C2 are such a chain,
+  // each row its predecessor plus one entry. Only the sparse kernels use them.
+  for (Eigen::Index c = 0; c < distinct_count_; ++c) {
+    prefix_(c) = -1;
+    if (!sparse_) continue;
+    const int i = distinct_(c), bi = start_(i), ni = start_(i + 1) - bi;
+    int longest = 0;
+    for (Eigen::Index e = 0; e < c; ++e) {
+      const int k = distinct_(e), bk = start_(k), nk = start_(k + 1) - bk;
+      if (nk == 0 || nk >= ni || nk <= longest) continue;
+      bool leading = true;
+      for (int t = 0; t < nk && leading; ++t) leading = cols_(bi + t) == cols_(bk + t) && vals_(bi + t) == vals_(bk + t);
+      if (leading) {
+        prefix_(c) = static_cast<int>(e);
+        longest = nk;
+      }
+    }
+  }
   valid_ = true;
   return true;
 }
@@ -400,27 +420,55 @@ double PreparedRows::row_dot(Eigen::Index i, const Eigen::Ref<const Eigen::Vecto
   return csr_row_dot(cols_.data(), vals_.data(), start_(i), start_(i + 1), x.data());
 }
 
-void PreparedRows::columns_times_row(const Eigen::MatrixXd& M, Eigen::Index i,
-                                     Eigen::Ref<Eigen::VectorXd> out) const noexcept {
-  const int begin = start_(i), end = start_(i + 1);
-  if (begin == end) {
-    out.setZero();
-    return;
-  }
-  // Whole columns (contiguous, vectorised) instead of one gathered dot product per entry.
-  out.noalias() = vals_(begin) * M.col(cols_(begin));
-  for (int t = begin + 1; t < end; ++t) out.noalias() += vals_(t) * M.col(cols_(t));
-}
-
-void PreparedRows::lower_rows_times(const int* rows, Eigen::Index u, const Eigen::MatrixXd& W,
-                                    Eigen::Ref<Eigen::MatrixXd> G) const noexcept {
+void PreparedRows::distinct_columns_times(const Eigen::MatrixXd& M, Eigen::Ref<Eigen::MatrixXd> W) const noexcept {
   const int* start = start_.data();
   const int* cols = cols_.data();
   const double* vals = vals_.data();
+  for (Eigen::Index c = 0; c < distinct_count_; ++c) {
+    const int i = distinct_(c);
+    const int end = start[i + 1];
+    auto out = W.col(c);
+    int t = start[i];
+    if (t == end) {
+      out.setZero();
+      continue;
+    }
+    // Whole columns (contiguous, vectorised) instead of one gathered dot product per entry. A
+    // row with a prefix starts from its prefix's column, which holds the same partial sum.
+    const int p = prefix_(c);
+    if (p >= 0) {
+      out = W.col(p);
+      t += start[distinct_(p) + 1] - start[distinct_(p)];
+    } else {
+      out.noalias() = vals[t] * M.col(cols[t]);
+      ++t;
+    }
+    for (; t < end; ++t) out.noalias() += vals[t] * M.col(cols[t]);
+  }
+}
+
+void PreparedRows::distinct_lower_rows_times(const Eigen::MatrixXd& W, Eigen::Ref<Eigen::MatrixXd> G) const noexcept {
+  const int* start = start_.data();
+  const int* cols = cols_.data();
+  const double* vals = vals_.data();
+  const int* rows = distinct_.data();
+  const int* prefix = prefix_.data();
+  const Eigen::Index u = distinct_count_;
   for (Eigen::Index c = 0; c < u; ++c) {
     const double* w = W.col(c).data();
     double* g = G.col(c).data();
-    for (Eigen::Index d = c; d < u; ++d) g[d] = csr_row_dot(cols, vals, start[rows[d]], start[rows[d] + 1], w);
+    for (Eigen::Index d = c; d < u; ++d) {
+      const int i = rows[d], p = prefix[d];
+      if (p >= c) {
+        // The prefix's sum (computed above in this column) continued over the remaining nonzeros:
+        // the very additions row_dot makes, in its order.
+        double sum = g[p];
+        for (int t = start[i] + start[rows[p] + 1] - start[rows[p]]; t < start[i + 1]; ++t) sum += vals[t] * w[cols[t]];
+        g[d] = sum;
+      } else {
+        g[d] = csr_row_dot(cols, vals, start[i], start[i + 1], w);
+      }
+    }
   }
 }
 

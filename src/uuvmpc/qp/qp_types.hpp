@@ -226,14 +226,18 @@ class PreparedRows {
   [[nodiscard]] double row_dot(Eigen::Index i, const Eigen::Ref<const Eigen::VectorXd>& x) const noexcept;
   /// out = -M^T As.row(i)^T for a matrix M with n rows (out has M's column count).
   void minus_transpose_times_row(const Eigen::MatrixXd& M, Eigen::Index i, Eigen::Ref<Eigen::VectorXd> out) const noexcept;
-  /// Sparse rows only: out = M As.row(i)^T for a square M, as the combination of the columns of M
-  /// that the row's nonzeros pick (in their order; for a mirrored M, entry for entry the same sums
-  /// as minus_transpose_times_row's, negated).
-  void columns_times_row(const Eigen::MatrixXd& M, Eigen::Index i, Eigen::Ref<Eigen::VectorXd> out) const noexcept;
-  /// Sparse rows only: the lower triangle of the Gram-like matrix of the rows rows[0..u) against
-  /// the columns of W, G(d, c) = As.row(rows[d]) W.col(c) for d >= c (row_dot's sums).
-  void lower_rows_times(const int* rows, Eigen::Index u, const Eigen::MatrixXd& W,
-                        Eigen::Ref<Eigen::MatrixXd> G) const noexcept;
+  /// Sparse rows only: column c of W = M As.row(distinct_row(c))^T for every distinct row, M
+  /// square, as the combination of the columns of M that the row's nonzeros pick (in their order;
+  /// for a mirrored M, entry for entry the same sums as minus_transpose_times_row's, negated).
+  /// A row with a prefix (prefix()) starts from its prefix's column.
+  void distinct_columns_times(const Eigen::MatrixXd& M, Eigen::Ref<Eigen::MatrixXd> W) const noexcept;
+  /// Sparse rows only: the lower triangle of the distinct rows against the columns of W,
+  /// G(d, c) = As.row(distinct_row(d)) W.col(c) for d >= c, bit for bit row_dot's sums (a row
+  /// with a prefix continues its prefix's sum in the same column).
+  void distinct_lower_rows_times(const Eigen::MatrixXd& W, Eigen::Ref<Eigen::MatrixXd> G) const noexcept;
+  /// Sparse rows only: the distinct index e < c of the longest distinct row whose nonzeros are
+  /// the leading nonzeros of distinct row c (same columns and values, fewer of them), else -1.
+  [[nodiscard]] int prefix(Eigen::Index c) const noexcept { return prefix_.data()[c]; }
 
  private:
   Eigen::MatrixXd A_;       ///< the A prepared from
@@ -250,6 +254,7 @@ class PreparedRows {
   Eigen::VectorXi single_row_, single_col_, other_row_;
   Eigen::VectorXd single_val_;
   Eigen::Index single_count_ = 0, other_count_ = 0;
+  Eigen::VectorXi prefix_;  ///< m capacity; prefix(c) for c < distinct_count_
   bool valid_ = false;
   bool equilibrated_ = false;
   bool sparse_ = false;
