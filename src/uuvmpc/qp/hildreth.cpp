@@ -43,6 +43,7 @@ HildrethSolver::HildrethSolver(Eigen::Index num_variables, Eigen::Index num_cons
       polish_rest_(Eigen::VectorXi::Zero(num_variables)),
       polish_rest_side_(Eigen::VectorXi::Zero(num_variables)),
       polish_mu_(Eigen::VectorXd::Zero(num_variables)),
+      polish_forward_(Eigen::VectorXd::Zero(num_variables)),
       saved_mu_(Eigen::VectorXd::Zero(num_constraints)),
       saved_ghat_(Eigen::VectorXd::Zero(num_constraints)),
       saved_x_(Eigen::VectorXd::Zero(num_variables)),
@@ -334,6 +335,7 @@ bool HildrethSolver::polish_pairs(const Eigen::Ref<const Eigen::MatrixXd>& H,
   const Eigen::VectorXd& norms = rows_.norms();
   // The pattern: each pair with mu != 0, on the side of mu's sign (dependent rows left out).
   polish_size_ = 0;
+  polish_forward_size_ = 0;
   for (Eigen::Index c = 0; c < u; ++c) {
     if (mu_(c) != 0.0) polish_append(static_cast<int>(c), mu_(c) > 0.0 ? 1 : -1);
   }
@@ -352,15 +354,19 @@ bool HildrethSolver::polish_pairs(const Eigen::Ref<const Eigen::MatrixXd>& H,
     const Eigen::Index k = polish_size_;
     if (k == 0) return restore();
     // Pu_SS mu_S = target_S - d_S: an active upper row has g = b_u - a x = 0, an active lower
-    // one b_l + a x = 0, i.e. g = span. Forward with L, back with L^T = U.
-    double* y = polish_mu_.data();
-    for (Eigen::Index i = 0; i < k; ++i) {
+    // one b_l + a x = 0, i.e. g = span. Forward with L, back with L^T = U. The forward part of
+    // the rows whose factor the last round kept is kept too: an appended pair costs one row.
+    double* z = polish_forward_.data();
+    for (Eigen::Index i = polish_forward_size_; i < k; ++i) {
       const int c = polish_index_(i);
       const double* ui = polish_U_.col(i).data();
       double t = (polish_side_(i) > 0 ? 0.0 : span_(c)) - d_(rows_.distinct_row(c));
-      for (Eigen::Index j = 0; j < i; ++j) t -= ui[j] * y[j];
-      y[i] = t / ui[i];
+      for (Eigen::Index j = 0; j < i; ++j) t -= ui[j] * z[j];
+      z[i] = t / ui[i];
     }
+    polish_forward_size_ = k;
+    double* y = polish_mu_.data();
+    for (Eigen::Index i = 0; i < k; ++i) y[i] = z[i];
     for (Eigen::Index i = k - 1; i >= 0; --i) {
       double t = y[i];
       for (Eigen::Index j = i + 1; j < k; ++j) t -= polish_U_(i, j) * y[j];
@@ -381,6 +387,7 @@ bool HildrethSolver::polish_pairs(const Eigen::Ref<const Eigen::MatrixXd>& H,
         ++rest;
       }
       polish_size_ = first_wrong;
+      polish_forward_size_ = first_wrong;  // the rows after it get new factor rows
       for (Eigen::Index i = 0; i < rest; ++i) polish_append(polish_rest_(i), polish_rest_side_(i));
       continue;
     }

@@ -209,6 +209,8 @@ class HildrethSolver final : public QpSolver {
   Eigen::VectorXi polish_rest_, polish_rest_side_;  // n: work of a correction
   Eigen::Index polish_size_ = 0;          // pairs in the pattern
   Eigen::VectorXd polish_mu_;             // n: the pattern's exact multipliers
+  Eigen::VectorXd polish_forward_;        // n: L^{-1} (target - d) of the pattern, first polish_forward_size_ valid
+  Eigen::Index polish_forward_size_ = 0;
   Eigen::VectorXd saved_mu_, saved_ghat_, saved_x_;  // the sweeps' point during an attempt
   Eigen::VectorXd mu_, ghat_;             // u: lambda_upper - lambda_lower; g of the upper row
   Eigen::VectorXd span_;                  // u: b_upper + b_lower of each pair (0 without a partner)
