@@ -100,7 +100,7 @@ void HildrethSolver::compute_dual_data() noexcept {
     // H^{-1} As^T is a combination of the columns of H^{-1} its row's nonzeros pick, and each
     // entry of Pu = As H^{-1} As^T the same combination of one row of H^{-1} As^T. A sum of moves
     // continues the sum one step shorter (PreparedRows' prefixes): one column, or one term, more.
-    // For n = 20 and the MPC's 40 rows, about 7 000 multiply-adds against 32 000 for the dense
+    // For n = 20 and the MPC's 40 rows, about 7 300 multiply-adds against 32 000 for the dense
     // products below.
     lower_inverse_transpose(cholesky_.matrixLLT(), Linv_t_);
     Hinv_.setZero();
