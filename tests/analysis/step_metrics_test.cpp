@@ -216,6 +216,63 @@ TEST(StepMetrics, ConstantOffsetSteadyStateError) {
   EXPECT_NEAR(o.overshoot_pct, 5.0, 1e-6);
 }
 
+// A decaying oscillation sampled once a second, worked by hand: e = y_ref - y is
+// 1, .5, .2, .05, -.1, .08, -.04, .03, 0, 0, 0 at t = 0..10 (step 0 -> 1; final window [9, 10]).
+TEST(StepMetrics, AbsoluteBandReplacesTheRelativeOne) {
+  const std::vector<double> t = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10};
+  const std::vector<double> y = {0.0, 0.5, 0.8, 0.95, 1.1, 0.92, 1.04, 0.97, 1.0, 1.0, 1.0};
+  auto settling = [&](const StepMetricsSettings& s, double scale = 1.0) {
+    std::vector<double> ys = y;
+    for (double& v : ys) v *= scale;
+    const StepMetrics m = compute_step_metrics(t, ys, 0.0, 0.0, scale, s);
+    EXPECT_TRUE(m.settling_time_s.has_value());
+    return std::pair{m.settling_time_s.value_or(-1.0), m.band};
+  };
+  // Default, +-0.02: the last sample outside is t = 7 (e = 0.03); entry at 7 + 0.01/0.03.
+  const auto [t_default, band_default] = settling({});
+  EXPECT_DOUBLE_EQ(t_default, 7.0 + 1.0 / 3.0);
+  EXPECT_DOUBLE_EQ(band_default, 0.02);
+  // +-0.05: the last sample outside is t = 5 (e = 0.08); entry at 5 + 0.03/0.12. The relative
+  // setting no longer matters.
+  StepMetricsSettings abs5;
+  abs5.absolute_band = 0.05;
+  EXPECT_DOUBLE_EQ(settling(abs5).first, 5.25);
+  EXPECT_EQ(settling(abs5).second, 0.05);
+  abs5.settling_band = 0.5;
+  EXPECT_DOUBLE_EQ(settling(abs5).first, 5.25);
+  // +-0.15: the last sample outside is t = 2 (e = 0.2); entry at 2 + 0.05/0.15.
+  StepMetricsSettings abs15;
+  abs15.absolute_band = 0.15;
+  EXPECT_DOUBLE_EQ(settling(abs15).first, 2.0 + 1.0 / 3.0);
+  // The absolute band does not scale with the step: on a step of 10 the error is ten times as
+  // large, so +-0.5 is met where +-0.05 was on the unit step (t = 5.25), and +-0.05 only after
+  // t = 7 (e = 0.3, entry at 7 + 0.25/0.3). The relative band scales: 7 + 1/3 again.
+  StepMetricsSettings abs50;
+  abs50.absolute_band = 0.5;
+  EXPECT_DOUBLE_EQ(settling(abs50, 10.0).first, 5.25);
+  EXPECT_DOUBLE_EQ(settling(abs5, 10.0).first, 7.0 + 0.25 / 0.3);
+  EXPECT_DOUBLE_EQ(settling({}, 10.0).first, 7.0 + 1.0 / 3.0);
+  EXPECT_EQ(settling({}, 10.0).second, 0.02 * 10.0);
+  // A negative step mirrors it.
+  std::vector<double> neg = y;
+  for (double& v : neg) v = -v;
+  const StepMetrics m = compute_step_metrics(t, neg, 0.0, 0.0, -1.0, abs5);
+  EXPECT_DOUBLE_EQ(m.settling_time_s.value_or(-1.0), 5.25);
+  // The other metrics do not depend on the band.
+  const StepMetrics a = compute_step_metrics(t, y, 0.0, 0.0, 1.0, abs5);
+  const StepMetrics d = compute_step_metrics(t, y, 0.0, 0.0, 1.0);
+  EXPECT_EQ(a.overshoot_pct, d.overshoot_pct);
+  EXPECT_EQ(a.rise_time_s, d.rise_time_s);
+  EXPECT_EQ(a.steady_state_error_pct, d.steady_state_error_pct);
+  EXPECT_EQ(a.iae, d.iae);
+  // Outside the band in the final window: not settled, whatever the band's kind.
+  StepMetricsSettings tight;
+  tight.absolute_band = 1e-3;
+  std::vector<double> late = y;
+  late.back() = 1.01;
+  EXPECT_FALSE(compute_step_metrics(t, late, 0.0, 0.0, 1.0, tight).settling_time_s.has_value());
+}
+
 TEST(StepMetrics, FinalWindowIsTimeWeightedAndConfigurable) {
   // Piecewise-constant error on a non-uniform grid: 0.1 on [0, 9] (coarse), 0 after.
   const std::vector<double> t = {0.0, 9.0, 9.5, 10.0};
@@ -274,6 +331,10 @@ TEST(StepMetrics, InvalidArguments) {
   EXPECT_TRUE(with([](auto& s) { s.final_window_fraction = 0.0; }, "final_window_fraction"));
   EXPECT_TRUE(with([](auto& s) { s.final_window_fraction = 1.5; }, "final_window_fraction"));
   EXPECT_TRUE(with([](auto& s) { s.final_window_s = -1.0; }, "final_window_s"));
+  EXPECT_TRUE(with([](auto& s) { s.absolute_band = 0.0; }, "absolute_band"));
+  EXPECT_TRUE(with([](auto& s) { s.absolute_band = -0.1; }, "absolute_band"));
+  EXPECT_TRUE(with([](auto& s) { s.absolute_band = std::nan(""); }, "absolute_band"));
+  EXPECT_TRUE(with([](auto& s) { s.absolute_band = INFINITY; }, "absolute_band"));
   EXPECT_NO_THROW(StepMetricsSettings{}.validate());
 
   StepMetricsSettings long_window;
@@ -317,6 +378,13 @@ TEST(StepMetrics, Definitions) {
   const std::string d5 = joined(step_metric_definitions(s));
   EXPECT_NE(d5.find("+-5 %"), std::string::npos);
   EXPECT_NE(d5.find("last 20 s"), std::string::npos);
+  // An absolute band, and a caller's own description of the band.
+  s.absolute_band = 0.25;
+  const std::string da = joined(step_metric_definitions(s));
+  EXPECT_NE(da.find("within +-0.25 around the reference"), std::string::npos) << da;
+  EXPECT_EQ(da.find("% of |step| around"), std::string::npos) << da;
+  const std::string dt = joined(step_metric_definitions(s, "+-0.03 m (metrics.band)"));
+  EXPECT_NE(dt.find("within +-0.03 m (metrics.band) around the reference"), std::string::npos) << dt;
 }
 
 }  // namespace

@@ -73,6 +73,13 @@ void StepMetricsSettings::validate() const {
   if (final_window_s && !(std::isfinite(*final_window_s) && *final_window_s > 0.0)) {
     detail::invalid("final_window_s must be finite and > 0, got " + num(*final_window_s));
   }
+  if (absolute_band && !(std::isfinite(*absolute_band) && *absolute_band > 0.0)) {
+    detail::invalid("absolute_band must be finite and > 0, got " + num(*absolute_band));
+  }
+}
+
+double StepMetricsSettings::band_for(double step) const noexcept {
+  return absolute_band ? *absolute_band : settling_band * std::abs(step);
 }
 
 StepMetrics compute_step_metrics(std::span<const double> t, std::span<const double> y, double t0,
@@ -129,7 +136,8 @@ StepMetrics compute_step_metrics(std::span<const double> t, std::span<const doub
 
   // Settling: after the last sample outside the band, the interpolated entry into the band;
   // it must come no later than the start of the final window.
-  const double band = settings.settling_band * mag;
+  const double band = settings.band_for(step);
+  m.band = band;
   std::optional<std::size_t> last_out;
   for (std::size_t k = n; k-- > 0;) {
     if (std::abs(e[k]) > band) {
@@ -163,9 +171,13 @@ StepMetrics compute_step_metrics(std::span<const double> t, std::span<const doub
   return m;
 }
 
-std::vector<std::string> step_metric_definitions(const StepMetricsSettings& settings) {
+std::vector<std::string> step_metric_definitions(const StepMetricsSettings& settings, std::string_view band_text) {
   settings.validate();
-  const std::string band = num(100.0 * settings.settling_band);
+  std::string band(band_text);
+  if (band.empty()) {
+    band = settings.absolute_band ? "+-" + num(*settings.absolute_band)
+                                  : "+-" + num(100.0 * settings.settling_band) + " % of |step|";
+  }
   const std::string lo = num(100.0 * settings.rise_low);
   const std::string hi = num(100.0 * settings.rise_high);
   const std::string win = settings.final_window_s ? "the last " + num(*settings.final_window_s) + " s"
@@ -177,8 +189,8 @@ std::vector<std::string> step_metric_definitions(const StepMetricsSettings& sett
       "peak time: time after the step of the sample with that largest excursion",
       "rise time: from the first crossing of " + lo + " % of the step to the first later crossing of " + hi +
           " % (linear interpolation between samples)",
-      "settling time: time after the step from which the response stays within +-" + band +
-          " % of |step| around the reference to the end of the run (entry interpolated; "
+      "settling time: time after the step from which the response stays within " + band +
+          " around the reference to the end of the run (entry interpolated; "
           "'not settled' if it leaves the band during " + win + ")",
       "steady-state error: |time-average of (reference - output)| over " + win + ", % of |step|",
       "final max error: largest |reference - output| over " + win + ", % of |step|",

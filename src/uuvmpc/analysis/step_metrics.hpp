@@ -9,6 +9,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace uuvmpc {
@@ -16,6 +17,9 @@ namespace uuvmpc {
 /// Parameters of the step metrics. validate() throws std::invalid_argument naming the bad field.
 struct StepMetricsSettings {
   double settling_band = 0.02;   ///< half-width of the settling band, fraction of |step|, in (0, 1)
+  /// Half-width of the settling band in the units of y (finite, > 0); overrides settling_band
+  /// when set (a band a noisy response can meet, whatever the step's size).
+  std::optional<double> absolute_band;
   double rise_low = 0.1;         ///< rise starts at this fraction of the step, in [0, rise_high)
   double rise_high = 0.9;        ///< rise ends at this fraction of the step, in (rise_low, 1]
   double final_window_fraction = 0.1;  ///< steady-state window, fraction of (t_end - t0), (0, 1]
@@ -24,6 +28,9 @@ struct StepMetricsSettings {
   std::optional<double> final_window_s;
 
   void validate() const;
+  /// The settling band's half-width for a step of `step` (units of y): absolute_band, else
+  /// settling_band * |step|.
+  [[nodiscard]] double band_for(double step) const noexcept;
 };
 
 /// Metrics of one step response. Percentages are of |step| = |y_ref - y0|; times are s after t0.
@@ -37,7 +44,9 @@ struct StepMetrics {
   /// From the first crossing of rise_low to the first later crossing of rise_high of the step;
   /// nullopt when the response never reaches rise_high (or rise_low).
   std::optional<double> rise_time_s;
-  /// Entry into the +-settling_band band around y_ref after which the response stays inside to
+  /// Half-width of the settling band these metrics used, units of y (StepMetricsSettings::band_for).
+  double band = 0.0;
+  /// Entry into the +-band band around y_ref after which the response stays inside to
   /// the end; nullopt when it is outside the band anywhere in the final window (never settled,
   /// or not shown to stay settled because the run is too short).
   std::optional<double> settling_time_s;
@@ -58,7 +67,10 @@ struct StepMetrics {
                                                const StepMetricsSettings& settings = {});
 
 /// One human-readable line per metric ("overshoot: ..."), with the settings' values filled in,
-/// to print beside a table of results.
-[[nodiscard]] std::vector<std::string> step_metric_definitions(const StepMetricsSettings& settings = {});
+/// to print beside a table of results. `band`, when not empty, says what the settling band is
+/// (e.g. "+-0.03 m (metrics.band)", for callers that know the units or use several bands);
+/// otherwise the settings' band is described ("+-2 % of |step|", or absolute_band's value).
+[[nodiscard]] std::vector<std::string> step_metric_definitions(const StepMetricsSettings& settings = {},
+                                                               std::string_view band = {});
 
 }  // namespace uuvmpc
