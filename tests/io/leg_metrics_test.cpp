@@ -6,44 +6,21 @@
 #include <cmath>
 #include <functional>
 
-#include "support/test_paths.hpp"
+#include "support/synthetic_run.hpp"
 #include "uuvmpc/io/scenario_file.hpp"
 #include "uuvmpc/study/experiment.hpp"
 
 namespace uuvmpc {
 namespace {
 
-Scenario base() {
-  Scenario sc = io::load_scenario(test::source_path("scenarios/depth.toml"));
-  sc.reference = ReferenceSchedule{};
-  sc.evaluated_outputs = {2};
-  sc.final_window_s.reset();
-  sc.duration = 100.0;
-  return sc;
-}
-
-/// Samples every 0.5 s over [0, 100] with y = f(t), reference from the schedule.
-ExperimentResult synthetic(const Scenario& sc, const std::function<Vec4(double)>& y,
-                           const std::function<Vec4(double)>& command = [](double) { return Vec4::Zero(); }) {
-  ExperimentResult r;
-  for (int k = 0; k <= 200; ++k) {
-    LoggedSample s;
-    s.t = 0.5 * k;
-    s.x.tail<4>() = y(s.t);
-    s.reference = sc.reference.at(s.t);
-    s.command = command(s.t);
-    s.thrust = s.command;
-    r.loop.samples.push_back(s);
-  }
-  evaluate_experiment(sc, r);
-  return r;
-}
+using test::synthetic_base;
+using test::synthetic_run;
 
 TEST(LegMetrics, EveryStepIsALegWithItsOwnStepMetrics) {
-  Scenario sc = base();
+  Scenario sc = synthetic_base();
   sc.reference.steps = {{0.0, Vec4(0, 0, 1, 0)}, {50.0, Vec4(0, 0, 3, 0)}};
   // First order responses with time constant 5 s to each step.
-  const ExperimentResult r = synthetic(sc, [](double t) {
+  const ExperimentResult r = synthetic_run(sc, [](double t) {
     const double z = t < 50.0 ? 1.0 - std::exp(-t / 5.0) : 1.0 - std::exp(-50.0 / 5.0) + 2.0 * (1.0 - std::exp(-(t - 50.0) / 5.0));
     return Vec4(0, 0, z, 0);
   });
@@ -69,10 +46,10 @@ TEST(LegMetrics, EveryStepIsALegWithItsOwnStepMetrics) {
 }
 
 TEST(LegMetrics, ViaPointSegmentsCarryRmsAndMaxErrors) {
-  Scenario sc = base();
+  Scenario sc = synthetic_base();
   sc.reference.points = {{40.0, Vec4(0, 0, 4, 0), Interpolation::kLinear}, {80.0, Vec4(0, 0, 4, 0), Interpolation::kLinear}};
   // The vehicle is 0.1 m above the reference everywhere: rms = max = 0.1 on every leg.
-  const ExperimentResult r = synthetic(sc, [&](double t) { return Vec4(0, 0, sc.reference.at(t)[2] - 0.1, 0); });
+  const ExperimentResult r = synthetic_run(sc, [&](double t) { return Vec4(0, 0, sc.reference.at(t)[2] - 0.1, 0); });
   ASSERT_EQ(r.legs.size(), 3u);  // two segments and the hold after the last point
   EXPECT_EQ(r.legs[0].kind, "segment");
   EXPECT_EQ(r.legs[2].kind, "hold");
@@ -85,7 +62,7 @@ TEST(LegMetrics, ViaPointSegmentsCarryRmsAndMaxErrors) {
 }
 
 TEST(LegMetrics, WaypointLegsHaveArrivalAndCrossTrackError) {
-  Scenario sc = base();
+  Scenario sc = synthetic_base();
   sc.reference.initial = Vec4::Zero();
   sc.reference.waypoints = {{Vec3(30, 0, 0), 0.5, 0.0}, {Vec3(30, 30, 0), 0.5, 0.0}};
   ExperimentResult r;
@@ -112,10 +89,10 @@ TEST(LegMetrics, WaypointLegsHaveArrivalAndCrossTrackError) {
 }
 
 TEST(LegMetrics, EffortAndTotalVariationOfTheThrust) {
-  Scenario sc = base();
+  Scenario sc = synthetic_base();
   sc.reference.steps = {{0.0, Vec4(0, 0, 1, 0)}};
   // Tz alternates +-100 N every sample: total variation 200 N per sample change, effort 100 N x 100 s.
-  const ExperimentResult r = synthetic(
+  const ExperimentResult r = synthetic_run(
       sc, [](double) { return Vec4(0, 0, 1, 0); },
       [](double t) { return Vec4(0, 0, (static_cast<int>(std::lround(2 * t)) % 2 == 0) ? 100.0 : -100.0, 0); });
   EXPECT_NEAR(r.dof[2].total_variation, 199 * 200.0, 1e-9);  // the final sample repeats the last command
