@@ -150,7 +150,7 @@ void add_run_command(CLI::App& app) {
     const std::string note = plots_note(!o->no_plots);
     const Written w = write_run(sc, r, dir, note.empty());
     fmt::print("{}", io::format_metrics_table(r));
-    for (const std::string& d : step_metric_definitions(r.metric_settings)) fmt::print("  {}\n", d);
+    for (const std::string& d : io::metric_definitions(r)) fmt::print("  {}\n", d);
     fmt::print("wrote {}/trajectory.csv, {}/metrics.json{}\n", dir, dir,
                w.figures ? fmt::format(", {}/outputs.png, {}/thrust.png", dir, dir) : std::string());
     if (!note.empty()) fmt::print("{}\n", note);
@@ -219,7 +219,7 @@ void add_paper_command(CLI::App& app) {
     const std::string tables = paper.tables_markdown();
     fmt::print("{}", tables);
     fmt::print("Definitions:\n");
-    for (const std::string& d : step_metric_definitions(paper.metric_settings())) fmt::print("- {}\n", d);
+    for (const std::string& d : io::metric_definitions(paper)) fmt::print("- {}\n", d);
     io::write_text_file((fs::path(o->out) / "report.md").string(),
                         io::paper_report_markdown(paper, figures, note.empty() ? "Figures: gnuplot failed." : note));
     io::write_text_file((fs::path(o->out) / "tables.md").string(), tables);

@@ -1,9 +1,11 @@
 #include "uuvmpc/io/report.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <nlohmann/json.hpp>
 
@@ -149,12 +151,71 @@ std::vector<std::string> experiment_warnings(const ExperimentResult& r) {
   return w;
 }
 
+namespace {
+
+/// What the settling band of these runs is, for step_metric_definitions: "" when every scored
+/// output used the relative default (the settings describe it), else the half-widths per output.
+std::string settling_band_text(const std::vector<const ExperimentResult*>& runs, const StepMetricsSettings& common) {
+  std::vector<std::pair<int, std::optional<double>>> used;  // (output, absolute band), distinct
+  auto note = [&](const ExperimentResult& r, const OutputMetrics& o) {
+    const std::pair<int, std::optional<double>> u{o.output, r.settling_band[static_cast<std::size_t>(o.output)]};
+    if (std::find(used.begin(), used.end(), u) == used.end()) used.push_back(u);
+  };
+  for (const ExperimentResult* r : runs) {
+    for (const OutputMetrics& o : r->outputs) note(*r, o);
+    for (const LegMetrics& l : r->legs) {
+      for (const OutputMetrics& o : l.steps) note(*r, o);
+    }
+  }
+  std::sort(used.begin(), used.end());
+  std::vector<std::string> absolute, relative;
+  for (const auto& [o, band] : used) {
+    if (band) absolute.push_back(fmt::format("{} +-{:g} {}", kOutputNames[o], display_value(o, *band), display_unit(o)));
+    else relative.emplace_back(kOutputNames[o]);
+  }
+  if (absolute.empty()) return {};
+  if (relative.empty() && used.size() == 1) {
+    const auto& [o, band] = used.front();
+    return fmt::format("+-{:g} {} (metrics.band)", display_value(o, *band), display_unit(o));
+  }
+  std::string s = fmt::format("its settling band (metrics.band: {}", fmt::join(absolute, ", "));
+  if (!relative.empty()) {
+    s += fmt::format("; {}: +-{:g} % of |step|", fmt::join(relative, ", "), 100.0 * common.settling_band);
+  }
+  return s + ")";
+}
+
+}  // namespace
+
+std::vector<std::string> metric_definitions(const std::vector<const ExperimentResult*>& runs) {
+  const StepMetricsSettings common = runs.empty() ? StepMetricsSettings{} : runs.front()->metric_settings;
+  return step_metric_definitions(common, settling_band_text(runs, common));
+}
+
+std::vector<std::string> metric_definitions(const ExperimentResult& r) { return metric_definitions({&r}); }
+
+std::vector<std::string> metric_definitions(const PaperResults& paper) {
+  std::vector<const ExperimentResult*> runs;
+  for (const auto& experiment : paper.runs) {
+    for (const ExperimentResult& r : experiment) runs.push_back(&r);
+  }
+  return metric_definitions(runs);
+}
+
 nlohmann::json experiment_to_json(const ExperimentResult& r) {
   using nlohmann::json;
   json j;
   j["scenario"] = r.scenario;
   j["controller"] = r.controller;
-  j["definitions"] = step_metric_definitions(r.metric_settings);
+  j["definitions"] = metric_definitions(r);
+  {
+    json absolute = json::object();
+    for (int i = 0; i < kDof; ++i) absolute[kOutputNames[i]] = opt(r.settling_band[static_cast<std::size_t>(i)]);
+    j["settling_band"] = {{"absolute", absolute},
+                          {"relative", r.metric_settings.settling_band},
+                          {"units", "absolute: half-width, m (xi, eta, zeta) and rad (psi), metrics.band; null: the "
+                                    "relative half-width times |step|"}};
+  }
   const VehicleScale& sc = r.plant.scale;
   j["plant"] = {{"vehicle_file", r.plant.vehicle_file},
                 {"vehicle", r.plant.vehicle_name},
@@ -225,6 +286,7 @@ nlohmann::json experiment_to_json(const ExperimentResult& r) {
                     {"overshoot_pct", o.m.overshoot_pct},
                     {"rise_time_s", opt(o.m.rise_time_s)},
                     {"settling_time_s", opt(o.m.settling_time_s)},
+                    {"settling_band", o.m.band},
                     {"steady_state_error_pct", o.m.steady_state_error_pct},
                     {"final_max_error_pct", o.m.final_max_error_pct},
                     {"iae", o.m.iae}});
@@ -242,6 +304,7 @@ nlohmann::json experiment_to_json(const ExperimentResult& r) {
                 {"overshoot_pct", o.m.overshoot_pct},
                 {"rise_time_s", opt(o.m.rise_time_s)},
                 {"settling_time_s", opt(o.m.settling_time_s)},
+                {"settling_band", o.m.band},
                 {"steady_state_error_pct", o.m.steady_state_error_pct},
                 {"iae", o.m.iae}};
   };
@@ -444,7 +507,7 @@ std::string qp_study_table(const nlohmann::json& results) {
 std::string paper_report_markdown(const PaperResults& paper, const std::vector<std::string>& figures,
                                   const std::string& figures_note) {
   std::string defs;
-  for (const std::string& d : step_metric_definitions(paper.metric_settings())) defs += "- " + d + "\n";
+  for (const std::string& d : metric_definitions(paper)) defs += "- " + d + "\n";
   std::string report =
       "# uuvmpc: reproduction of the paper's simulations\n\n"
       "Generated by `uuvmpc paper`. Vehicle: " + paper.scenarios.front().vehicle.name +

@@ -19,6 +19,14 @@ std::vector<TrajectorySample> trajectory_samples(const ClosedLoopResult& loop);
 /// (heading wrapped); NaN for a controller without an estimator.
 Vec8 estimate_rms_error(const ClosedLoopResult& loop);
 
+/// The step-metric definitions (step_metric_definitions) to print beside these runs' tables,
+/// with the settling band every scored output used: its metrics.band half-width (m, deg), or
+/// the relative default. The common settings are the first run's.
+std::vector<std::string> metric_definitions(const std::vector<const ExperimentResult*>& runs);
+std::vector<std::string> metric_definitions(const ExperimentResult& r);
+/// Every run of the paper.
+std::vector<std::string> metric_definitions(const PaperResults& paper);
+
 /// metrics.json; its "warnings" array holds experiment_warnings(r) (empty for a healthy run).
 nlohmann::json experiment_to_json(const ExperimentResult& r);
 

@@ -419,6 +419,16 @@ Scenario load_scenario(const std::string& path, const toml::table& overrides) {
       }
     }
     if (t->has("final_window")) sc.final_window_s = t->number("final_window", {0.0, sc.duration, true, false});
+    // band = {xi = 0.1, eta = 0.1, zeta = 0.03, psi_deg = 0.5}: absolute half-widths (m, deg).
+    if (auto band = t->table_if("band")) {
+      static constexpr const char* kBandKeys[kDof] = {"xi", "eta", "zeta", "psi_deg"};
+      for (int i = 0; i < kDof; ++i) {
+        if (!band->has_declared(kBandKeys[i])) continue;
+        sc.settling_band[static_cast<std::size_t>(i)] =
+            band->number(kBandKeys[i], Range::positive()) * (i == 3 ? kDeg : 1.0);
+      }
+      band->finish();
+    }
     t->finish();
   }
   if (sc.evaluated_outputs.empty()) {

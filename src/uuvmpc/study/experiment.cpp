@@ -22,6 +22,12 @@ double ExperimentResult::total_effort() const noexcept {
   return e;
 }
 
+StepMetricsSettings ExperimentResult::metric_settings_for(int output) const {
+  StepMetricsSettings s = metric_settings;
+  s.absolute_band = settling_band[static_cast<std::size_t>(output)];
+  return s;
+}
+
 namespace {
 
 /// r - y of sample k, heading wrapped to (-pi, pi].
@@ -173,7 +179,7 @@ void evaluate_legs(const Scenario& sc, ExperimentResult& r) {
       // The first leg steps from where the vehicle starts when the reference did not move.
       double y0 = before[out];
       if (i == 0 && y0 == ref.steps[i].value[out]) y0 = sc.initial_state[4 + out];
-      if (auto om = leg_step_metrics(S, out, t0, t1, y0, ref.steps[i].value[out], r.metric_settings)) {
+      if (auto om = leg_step_metrics(S, out, t0, t1, y0, ref.steps[i].value[out], r.metric_settings_for(out))) {
         leg.steps.push_back(*om);
       }
     }
@@ -250,6 +256,7 @@ double figure_end_time(const Scenario& sc, const std::vector<ExperimentResult>& 
       }
       Vec4 band = 0.02 * (hi - lo);
       band = band.cwiseMax(Vec4(0.02, 0.02, 0.02, 0.5 * M_PI / 180.0));
+      for (int i = 0; i < kDof; ++i) band[i] = sc.settling_band[static_cast<std::size_t>(i)].value_or(band[i]);
       for (const LoggedSample& s : S) {
         if (s.t <= te) continue;
         Vec4 e = s.reference - s.x.tail<4>();
@@ -268,6 +275,7 @@ double figure_end_time(const Scenario& sc, const std::vector<ExperimentResult>& 
 void evaluate_experiment(const Scenario& sc, ExperimentResult& r) {
   r.outputs.clear();
   r.metric_settings.final_window_s = sc.final_window_s;
+  r.settling_band = sc.settling_band;
   r.dof_limit = sc.vehicle.thrusters.max.cwiseMin(-sc.vehicle.thrusters.min);
 
   const auto& S = r.loop.samples;
@@ -290,7 +298,7 @@ void evaluate_experiment(const Scenario& sc, ExperimentResult& r) {
     if (om.y_ref == om.y0) om.y0 = sc.initial_state[4 + out];  // a move from the initial pose
     for (std::size_t k = 0; k < S.size(); ++k) y[k] = S[k].x[4 + out];
     if (om.y_ref == om.y0) continue;  // nothing to step to: no step metrics
-    om.m = compute_step_metrics(t, y, om.step_time, om.y0, om.y_ref, r.metric_settings);
+    om.m = compute_step_metrics(t, y, om.step_time, om.y0, om.y_ref, r.metric_settings_for(out));
     r.outputs.push_back(om);
   }
   evaluate_legs(sc, r);

@@ -101,11 +101,15 @@ struct ExperimentResult {
   DofMetrics dof[4];
   Vec4 dof_limit = Vec4::Ones();        ///< u_max = min(max, -min) per DOF of the controllers' vehicle
   ActuationMetrics actuation;           ///< per-thruster figures (thruster-level actuation)
-  StepMetricsSettings metric_settings;
+  StepMetricsSettings metric_settings;  ///< common to every output (no absolute_band)
+  /// The scenario's absolute settling band per output (m, rad; Scenario::settling_band).
+  std::array<std::optional<double>, kDof> settling_band;
   double final_window_s = 0;  ///< the window of DofMetrics::final_window_at_limit, s
   [[nodiscard]] std::size_t total_violations() const noexcept;
   /// Sum over the DOFs of the effort (N s and N m s added, as the tables print it).
   [[nodiscard]] double total_effort() const noexcept;
+  /// metric_settings with the output's absolute band (settling_band[output]), if it has one.
+  [[nodiscard]] StepMetricsSettings metric_settings_for(int output) const;
 };
 
 /// Runs the named controller ("mpc", "pid", "fuzzy-pid", "lqr", see make_controller) on the
@@ -123,7 +127,8 @@ ExperimentResult run_experiment(const Scenario& scenario, Controller& controller
 /// Where the time axis of a figure of these runs should end: a margin (20 %, at least 10 s)
 /// after the last event of the reference (step, via-point, arrival at the last waypoint) has
 /// settled in every run (a step's settling time; else the last time any evaluated output is
-/// outside a band of 2 % of its reference's range, at least 2 cm / 0.5 deg), never after the
+/// outside a band of 2 % of its reference's range, at least 2 cm / 0.5 deg, or the scenario's
+/// settling band of that output where it has one), never after the
 /// run's end; the run's end for a reference without events (station keeping).
 [[nodiscard]] double figure_end_time(const Scenario& scenario, const std::vector<ExperimentResult>& results);
 

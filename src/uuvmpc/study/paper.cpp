@@ -57,12 +57,6 @@ std::size_t PaperResults::total_violations() const {
   return n;
 }
 
-StepMetricsSettings PaperResults::metric_settings() const {
-  StepMetricsSettings s;
-  if (!scenarios.empty()) s.final_window_s = scenarios.front().final_window_s;
-  return s;
-}
-
 PaperResults run_paper(std::vector<Scenario> scenarios, const ProgressFactory& progress) {
   if (scenarios.size() != paper_experiments().size()) {
     throw std::invalid_argument(fmt::format("the paper has {} experiments, got {} scenarios",

@@ -35,8 +35,6 @@ struct PaperResults {
   /// Tables 1-3 in Markdown, each followed by a blank line.
   [[nodiscard]] std::string tables_markdown() const;
   [[nodiscard]] std::size_t total_violations() const;
-  /// The metric settings the tables were scored with (the paper's scenarios share them).
-  [[nodiscard]] StepMetricsSettings metric_settings() const;
 };
 
 /// Gives the progress callback of one run from its label ("depth / mpc"); may return empty.

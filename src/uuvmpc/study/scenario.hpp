@@ -1,6 +1,7 @@
 #pragma once
 // A scenario: one experiment that any controller can run (the in-memory form of a scenario file;
 // io/scenario_file.hpp reads it). Everything SI with radians.
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -37,6 +38,9 @@ struct Scenario {
   ActuationSettings actuation;  ///< [actuation]: wrench box (default), allocated or thruster MPC
   std::vector<int> evaluated_outputs;  ///< indices into [xi eta zeta psi]
   std::optional<double> final_window_s;
+  /// [metrics] band: the settling band's half-width per output [xi eta zeta psi] (m, rad), for
+  /// a band a noisy run can meet; none: the relative default (StepMetricsSettings::settling_band).
+  std::array<std::optional<double>, kDof> settling_band;
   /// [estimator]: the one estimator of the model-based controllers (MPC, LQR, thruster-level
   /// MPC); the sensors it is told of are plant.sensors with the shorthand (estimator_settings()).
   EstimatorSettings estimator;
