@@ -159,6 +159,56 @@ struct BadCampaign {
 const std::string kScenario = "scenario = \"" + test::source_path("scenarios/depth.toml") + "\"\n";
 const std::string kHead = kScenario + "controllers = [\"mpc\"]\nruns = 3\nseed = 1\n";
 
+// Issue 32 item 5: a depth step with 0.05 m depth noise. In +-2 % of the 1 m step no run
+// settles; with metrics.band.zeta = 0.1 m (in [set] or as a grid of [vary]) every run does. An
+// absolute band of 0.02 m is the relative default on this step, to the last bit.
+TEST(CampaignCli, TheScenariosBandDecidesNotSettled) {
+  const std::string head = kScenario +
+                           "controllers = [\"mpc\"]\nruns = 3\nseed = 3\n[set]\nduration = 60.0\n"
+                           "\"disturbance.noise_std\" = [0.2, 0.2, 0.05, 0.5]\n";
+  const std::string seeds = "[vary]\n\"disturbance.seed\" = \"integer(1, 1000)\"\n";
+  auto run = [&](const std::string& name, const std::string& text) {
+    const std::string dir = out_dir(name);
+    campaign(test::write_temp(name + ".toml", text) + " --out " + dir + " --no-plots --jobs 1");
+    return dir;
+  };
+  const std::string relative = run("relative", head + seeds);
+  const std::string set = run("set", head + "\"metrics.band.zeta\" = 0.1\n" + seeds);
+  const std::string grid = run("grid", head + seeds + "\"metrics.band.zeta\" = \"grid(0.02, 0.1)\"\n");
+
+  auto column = [](const std::vector<std::vector<std::string>>& rows, const std::string& name) {
+    return static_cast<std::size_t>(std::find(rows[0].begin(), rows[0].end(), name) - rows[0].begin());
+  };
+  const auto r = read_csv(relative + "/runs.csv"), s = read_csv(set + "/runs.csv"), g = read_csv(grid + "/runs.csv");
+  ASSERT_EQ(r.size(), 1u + 3u);
+  ASSERT_EQ(s.size(), 1u + 3u);
+  ASSERT_EQ(g.size(), 1u + 6u);
+  for (std::size_t i = 1; i < r.size(); ++i) {
+    EXPECT_EQ(r[i][column(r, "reasons")], "not_settled") << i;
+    EXPECT_EQ(r[i][column(r, "zeta.settling_band")], "0.02") << i;
+    EXPECT_EQ(s[i][column(s, "outcome")], "ok") << i;
+    EXPECT_EQ(s[i][column(s, "zeta.settling_band")], "0.1") << i;
+    EXPECT_FALSE(s[i][column(s, "zeta.settling_time_s")].empty()) << i;
+    // The grid: sample i - 1 with 0.02 m (row 2i - 1) and 0.1 m (row 2i).
+    const auto& tight = g[2 * i - 1];
+    const auto& wide = g[2 * i];
+    EXPECT_EQ(tight[column(g, "metrics.band.zeta")], "0.02");
+    EXPECT_EQ(tight[column(g, "reasons")], "not_settled");
+    EXPECT_EQ(wide[column(g, "outcome")], "ok");
+    // The same metrics as the relative band's run and the [set] run, column by column.
+    for (std::size_t c = column(g, "reasons") + 1; c + 1 < g[0].size(); ++c) {
+      EXPECT_EQ(tight[c], r[i][column(r, g[0][c])]) << g[0][c];
+      EXPECT_EQ(wide[c], s[i][column(s, g[0][c])]) << g[0][c];
+    }
+  }
+  const nlohmann::json rj = nlohmann::json::parse(test::read_file(relative + "/summary.json"));
+  const nlohmann::json sj = nlohmann::json::parse(test::read_file(set + "/summary.json"));
+  EXPECT_EQ(rj["controllers"][0]["reasons"]["not_settled"], 3);
+  EXPECT_EQ(sj["controllers"][0]["failed"], 0);
+  EXPECT_EQ(sj["controllers"][0]["metrics"]["zeta.settling_time_s"]["n"], 3);
+  EXPECT_NE(test::read_file(set + "/summary.md").find("`metrics.band`"), std::string::npos);
+}
+
 class CampaignBadFile : public ::testing::TestWithParam<BadCampaign> {};
 
 TEST_P(CampaignBadFile, ExitsTwoNamingFileKeyAndWhatIsAllowed) {
@@ -204,6 +254,12 @@ INSTANTIATE_TEST_SUITE_P(
                     {"'vary.disturbance.current[3]'", "3 elements"}},
         BadCampaign{"missing_scenario_file", "scenario = \"nowhere.toml\"\ncontrollers = [\"mpc\"]\nruns = 3\nseed = 1\n",
                     {"nowhere.toml"}},
+        BadCampaign{"band_not_positive", kHead + "[vary]\n\"metrics.band.zeta\" = \"grid(0.1, -1)\"\n",
+                    {"'vary.metrics.band.zeta'", "must be > 0 (got -1)"}},
+        BadCampaign{"band_zero_in_set", kHead + "[set]\n\"metrics.band.zeta\" = 0.0\n",
+                    {"'set.metrics.band.zeta'", "must be > 0 (got 0)"}},
+        BadCampaign{"band_unknown_output", kHead + "[set]\n\"metrics.band.depth\" = 0.1\n",
+                    {"unknown key 'metrics.band.depth'", "zeta"}},
         BadCampaign{"syntax_error", kHead + "[vary\n", {"TOML syntax error"}}),
     [](const ::testing::TestParamInfo<BadCampaign>& p) { return test::test_name(p.param.name); });
 

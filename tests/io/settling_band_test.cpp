@@ -1,6 +1,7 @@
 // The scenario's absolute settling band ([metrics] band = {xi = .., eta = .., zeta = .., psi_deg = ..}):
-// read strictly, used by every step the run scores (last steps, legs) and by the figures' time
-// axis, and stated in metrics.json and the definitions. Outputs without one keep the relative default.
+// read strictly, used by every step the run scores (last steps, legs), by the campaign's
+// failure criterion and limit-cycle detection, by the figures' time axis, and stated in
+// metrics.json and the definitions. Outputs without one keep the relative default.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,9 +13,11 @@
 #include "support/synthetic_run.hpp"
 #include "support/temp_files.hpp"
 #include "support/test_paths.hpp"
+#include "uuvmpc/analysis/limit_cycle.hpp"
 #include "uuvmpc/io/config_reader.hpp"
 #include "uuvmpc/io/report.hpp"
 #include "uuvmpc/io/scenario_file.hpp"
+#include "uuvmpc/study/campaign.hpp"
 #include "uuvmpc/study/experiment.hpp"
 
 namespace uuvmpc {
@@ -157,6 +160,39 @@ TEST(SettlingBand, MetricsJsonAndDefinitionsStateTheBandEachOutputUsed) {
   EXPECT_NE(both.find("within its settling band (metrics.band: psi +-0.5 deg; zeta: +-2 % of |step|) around"),
             std::string::npos)
       << both;
+}
+
+// The campaign's row: `settled`, `limit_cycle` and the swings count with the output's band.
+TEST(SettlingBand, CampaignFailureCriterionAndLimitCycleUseIt) {
+  Scenario sc = test::synthetic_base();
+  sc.reference.steps = {{0.0, Vec4(0, 0, 1, 0)}};
+  sc.final_window_s = 30.0;  // three periods of the oscillation below
+  // Held at the reference with a 0.05 m, 10 s oscillation: outside +-0.02 m (and +-0.04 m)
+  // at every peak, inside +-0.06 m throughout.
+  auto oscillating = [](double t) { return Vec4(0, 0, 1.0 + 0.05 * std::sin(2 * std::numbers::pi * t / 10.0), 0); };
+  const std::vector<std::string> columns = campaign_metric_columns(sc.evaluated_outputs);
+  auto column = [&](const CampaignRow& row, const std::string& name) {
+    return row.metrics.at(static_cast<std::size_t>(std::find(columns.begin(), columns.end(), name) - columns.begin()));
+  };
+
+  const CampaignRow relative = campaign_row(test::synthetic_run(sc, oscillating), sc.evaluated_outputs);
+  EXPECT_EQ(relative.reasons, (std::vector<std::string>{kReasonNotSettled, kReasonLimitCycle}));
+  EXPECT_EQ(column(relative, "zeta.settling_band"), 0.02);
+  EXPECT_GE(column(relative, "zeta.swings").value_or(0.0), kLimitCycleMinSwings);
+
+  sc.settling_band[2] = 0.04;
+  const CampaignRow narrow = campaign_row(test::synthetic_run(sc, oscillating), sc.evaluated_outputs);
+  EXPECT_EQ(narrow.reasons, relative.reasons);
+  EXPECT_EQ(column(narrow, "zeta.settling_band"), 0.04);
+
+  sc.settling_band[2] = 0.06;
+  const CampaignRow wide = campaign_row(test::synthetic_run(sc, oscillating), sc.evaluated_outputs);
+  EXPECT_TRUE(wide.reasons.empty()) << wide.reasons.front();
+  EXPECT_EQ(column(wide, "settled"), 1.0);
+  EXPECT_EQ(column(wide, "limit_cycle"), 0.0);
+  EXPECT_EQ(column(wide, "zeta.swings"), 0.0);
+  EXPECT_EQ(column(wide, "zeta.settling_time_s"), 0.0);  // never outside
+  EXPECT_EQ(column(wide, "zeta.settling_band"), 0.06);
 }
 
 // The figures end a margin after the response settles: without steps, in the scenario's band.

@@ -163,6 +163,11 @@ std::vector<std::string> campaign_definitions() {
       "the runs that have the metric (a run that never settles has no settling time; n says how many have it).",
       "Metrics as in `uuvmpc run` (docs/metrics.md); `swings` counts the crossings of the settling band in the "
       "final window.",
+      fmt::format("Settling band: per output, the scenario's `metrics.band` where it names the output (an absolute "
+                  "half-width; a campaign can set or vary `metrics.band.<output>`), else +-{:g} % of |step|; column "
+                  "`<output>.settling_band` is the half-width each run used (m, rad), for `not_settled`, "
+                  "`limit_cycle`, `settling_time_s` and `swings` alike.",
+                  100.0 * StepMetricsSettings{}.settling_band),
   };
 }
 

@@ -276,7 +276,7 @@ std::optional<std::size_t> CampaignTable::column(const std::string& name) const 
 
 namespace {
 constexpr const char* kOutputMetricNames[] = {"overshoot_pct", "rise_time_s", "settling_time_s", "steady_state_error_pct",
-                                              "final_max_error_pct", "iae", "swings"};
+                                              "final_max_error_pct", "iae", "swings", "settling_band"};
 constexpr const char* kDofMetricNames[] = {"peak", "effort", "max_command_rate"};
 }  // namespace
 
@@ -308,8 +308,7 @@ CampaignRow campaign_row(const ExperimentResult& r, const std::vector<int>& outp
     if (it != r.outputs.end()) {
       const StepMetrics& sm = it->m;
       for (std::size_t k = 0; k < S.size(); ++k) y[k] = S[k].x[4 + o];
-      const double band = r.metric_settings.settling_band * std::abs(sm.step);
-      const int swings = band_swings(t, y, it->y_ref, band, sm.final_window_start_s);
+      const int swings = band_swings(t, y, it->y_ref, sm.band, sm.final_window_start_s);
       m[c + 0] = sm.overshoot_pct;
       m[c + 1] = sm.rise_time_s;
       m[c + 2] = sm.settling_time_s;
@@ -317,6 +316,7 @@ CampaignRow campaign_row(const ExperimentResult& r, const std::vector<int>& outp
       m[c + 4] = sm.final_max_error_pct;
       m[c + 5] = sm.iae;
       m[c + 6] = swings;
+      m[c + 7] = sm.band;
       settled = settled && sm.settling_time_s.has_value();
       cycle = cycle || swings >= kLimitCycleMinSwings;
     }

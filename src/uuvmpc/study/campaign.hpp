@@ -149,7 +149,8 @@ struct CampaignTable {
 /// The metric columns for runs evaluating `outputs` (indices into [xi eta zeta psi]): settled,
 /// limit_cycle, violations, steps, one count per step status (status.ok, ...), per output
 /// <o>.overshoot_pct, rise_time_s, settling_time_s, steady_state_error_pct, final_max_error_pct,
-/// iae, swings, then per DOF <T>.peak, <T>.effort, <T>.max_command_rate.
+/// iae, swings, settling_band (the half-width the settling time and the swings used, m or rad),
+/// then per DOF <T>.peak, <T>.effort, <T>.max_command_rate.
 std::vector<std::string> campaign_metric_columns(const std::vector<int>& outputs);
 
 /// The row of one finished experiment (metrics, flags and failure reasons).
