@@ -147,6 +147,21 @@ class DepthPd:
         return [0.0, 0.0, self.kp * (reference[2] - z) - self.kd * rate, 0.0]
 
 
+def test_run_metrics_carry_the_scenarios_settling_band(root):
+    # 0.2 m position fixes: xi never settles in +-2 % of its 2 m step, but does in metrics.band.
+    noisy = {"disturbance.noise_std": [0.2, 0.2, 0.015, 0.5], "duration": 200.0}
+    hover = root / "scenarios/hover.toml"
+    relative = {o["output"]: o for o in uuvmpc.run(hover, "lqr", set=noisy).metrics["outputs"]}
+    assert relative["xi"]["settling_time_s"] is None
+    assert relative["xi"]["settling_band"] == pytest.approx(0.04)
+    r = uuvmpc.run(hover, "lqr", set={**noisy, "metrics.band.xi": 0.5})
+    banded = {o["output"]: o for o in r.metrics["outputs"]}
+    assert banded["xi"]["settling_time_s"] is not None and banded["xi"]["settling_band"] == 0.5
+    assert banded["eta"]["settling_band"] == pytest.approx(0.02)  # not named: 2 % of its 1 m step
+    assert r.metrics["settling_band"]["absolute"] == {"xi": 0.5, "eta": None, "zeta": None, "psi": None}
+    assert "metrics.band: xi +-0.5 m; eta, zeta, psi: +-2 % of |step|" in r.metrics["definitions"][3]
+
+
 def test_python_controller_reaches_the_depth(root):
     law = DepthPd()
     r = uuvmpc.run(root / "scenarios/depth.toml", law, set={"duration": 200})

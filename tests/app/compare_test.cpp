@@ -84,6 +84,53 @@ TEST(SetOption, OverridesTheScenarioOnRunAndBadValuesExitWith2) {
   EXPECT_NE(syntax.out.find("--set 'mpc.Q'"), std::string::npos) << syntax.out;
 }
 
+// Issue 32 item 5 on the command line: hover with 0.2 m position fixes. `run` prints "never" in
+// +-2 % of the step and settling times in metrics.band, and says which band it used; `compare`
+// scores with the same band; a bad value exits 2 naming the key.
+TEST(SettlingBand, RunAndCompareUseTheScenariosBandAndSayWhichItIs) {
+  const std::string noisy = source_path("scenarios/hover.toml") +
+                            " --set 'disturbance.noise_std=[0.2, 0.2, 0.015, 0.5]' --set duration=200 --no-plots";
+  const std::string band = " --set 'metrics.band={xi = 0.5, eta = 0.5, zeta = 0.05, psi_deg = 2}'";
+  const fs::path relative = fresh_dir("relative"), banded = fresh_dir("banded");
+  const auto r = run("run " + noisy + " --controller lqr --out " + relative.string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  // The metrics table's row of an output ("  xi  0->2 m ...").
+  auto row = [](const std::string& out, const std::string& output) {
+    const auto at = out.find("\n  " + output + " ");
+    return at == std::string::npos ? std::string() : out.substr(at + 1, out.find('\n', at + 1) - at - 1);
+  };
+  for (const char* o : {"xi", "eta", "psi"}) EXPECT_NE(row(r.out, o).find("never"), std::string::npos) << r.out;
+  EXPECT_EQ(row(r.out, "zeta").find("never"), std::string::npos) << r.out;  // 2 cm of 1 m: met
+  EXPECT_NE(r.out.find("stays within +-2 % of |step| around the reference"), std::string::npos) << r.out;
+  const auto b = run("run " + noisy + band + " --controller lqr --out " + banded.string());
+  ASSERT_EQ(b.status, 0) << b.out;
+  for (const char* o : {"xi", "eta", "zeta", "psi"}) {
+    ASSERT_FALSE(row(b.out, o).empty()) << b.out;
+    EXPECT_EQ(row(b.out, o).find("never"), std::string::npos) << b.out;
+  }
+  EXPECT_NE(b.out.find("stays within its settling band (metrics.band: xi +-0.5 m, eta +-0.5 m, zeta +-0.05 m, "
+                       "psi +-2 deg) around the reference"),
+            std::string::npos)
+      << b.out;
+  const auto j = nlohmann::json::parse(slurp(banded / "metrics.json"));
+  for (const auto& o : j["outputs"]) EXPECT_FALSE(o["settling_time_s"].is_null()) << o["output"];
+  EXPECT_EQ(j["settling_band"]["absolute"]["eta"], 0.5);
+  EXPECT_NEAR(j["settling_band"]["absolute"]["psi"].get<double>(), 2.0 * M_PI / 180.0, 1e-15);
+
+  const fs::path cmp = fresh_dir("compare");
+  const auto c = run("compare " + noisy + band + " --controllers lqr,pid --out " + cmp.string());
+  ASSERT_EQ(c.status, 0) << c.out;
+  const auto lqr = nlohmann::json::parse(slurp(cmp / "lqr" / "metrics.json"));
+  EXPECT_EQ(lqr["outputs"], j["outputs"]);  // the same run, scored the same
+  const auto pid = nlohmann::json::parse(slurp(cmp / "pid" / "metrics.json"));
+  EXPECT_EQ(pid["outputs"][0]["settling_band"], 0.5);
+  EXPECT_EQ(pid["definitions"], j["definitions"]);
+
+  const auto bad = run("run " + noisy + " --set metrics.band.zeta=-1 --out " + fresh_dir("bad").string());
+  EXPECT_EQ(bad.status, 2) << bad.out;
+  EXPECT_NE(bad.out.find("hover.toml: key 'metrics.band.zeta': must be > 0 (got -1)"), std::string::npos) << bad.out;
+}
+
 TEST(ScenarioPaths, ACopiedScenarioFindsItsVehicleAndVehicleOverrides) {
   const fs::path dir = fresh_dir("copy");
   // A scenario copied elsewhere with its vehicle beside it: "vehicle.toml" resolves from the file.
