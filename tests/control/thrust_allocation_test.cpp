@@ -223,7 +223,7 @@ TEST_P(AllocationVehicles, FailedThrustersGetZeroAndTheRestDeliver) {
 
 INSTANTIATE_TEST_SUITE_P(Vehicles, AllocationVehicles,
                          ::testing::Values("vehicles/jiaolong.toml", "vehicles/bluerov2-heavy.toml",
-                                           "vehicles/rexrov.toml"),
+                                           "vehicles/rexrov.toml", "vehicles/small-rov.toml"),
                          test::FileParamName{});
 
 TEST(Allocation, JiaolongLayoutGivesThePerDofBox) {

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -26,6 +28,23 @@ std::string case_name(const ::testing::TestParamInfo<Case>& info) {
   return test::test_name(std::string(info.param.scenario) + "_" + info.param.controller);
 }
 
+// No step status that is not usable, and every sample's thrust finite and within the box of the
+// controllers' vehicle.
+void expect_usable_steps_within_the_box(const Scenario& sc, const ExperimentResult& r) {
+  for (int k = 0; k < 6; ++k) {
+    const auto s = static_cast<StepStatus>(k);
+    if (!usable(s)) {
+      EXPECT_EQ(r.loop.count(s), 0) << to_string(s);
+    }
+  }
+  const ThrusterLimits& lim = sc.vehicle.thrusters;
+  for (const LoggedSample& s : r.loop.samples) {
+    ASSERT_TRUE(s.thrust.allFinite()) << s.t;
+    ASSERT_TRUE(((s.thrust - lim.max).array() <= 1e-9 * lim.max.array()).all()) << s.t;
+    ASSERT_TRUE(((s.thrust - lim.min).array() >= 1e-9 * lim.min.array()).all()) << s.t;
+  }
+}
+
 class EveryScenarioAndController : public ::testing::TestWithParam<Case> {};
 
 TEST_P(EveryScenarioAndController, RespectsEveryLimitAndTracksWithoutOffset) {
@@ -37,17 +56,7 @@ TEST_P(EveryScenarioAndController, RespectsEveryLimitAndTracksWithoutOffset) {
     EXPECT_LT(o.m.steady_state_error_pct, 1.0) << kOutputNames[o.output];
     EXPECT_TRUE(o.m.settling_time_s.has_value()) << kOutputNames[o.output];
   }
-  for (int k = 0; k < 6; ++k) {
-    const auto s = static_cast<StepStatus>(k);
-    if (!usable(s)) {
-      EXPECT_EQ(r.loop.count(s), 0) << to_string(s);
-    }
-  }
-  const ThrusterLimits& lim = sc.vehicle.thrusters;
-  for (const LoggedSample& s : r.loop.samples) {
-    ASSERT_TRUE(((s.thrust - lim.max).array() <= 1e-9 * lim.max.array()).all()) << s.t;
-    ASSERT_TRUE(((s.thrust - lim.min).array() >= 1e-9 * lim.min.array()).all()) << s.t;
-  }
+  expect_usable_steps_within_the_box(sc, r);
 }
 
 INSTANTIATE_TEST_SUITE_P(Paper, EveryScenarioAndController,
@@ -77,7 +86,42 @@ INSTANTIATE_TEST_SUITE_P(BeyondThePaper, ExtraScenario,
                          ::testing::Values(Case{"hover-current", "mpc"}, Case{"hover-current", "lqr"},
                                            Case{"hover-current", "pid"}, Case{"depth-fault", "mpc"},
                                            Case{"depth-fault", "pid"}, Case{"depth-fault", "fuzzy-pid"},
-                                           Case{"depth-fault", "lqr"}, Case{"bluerov2-hover", "mpc"}),
+                                           Case{"depth-fault", "lqr"}, Case{"bluerov2-hover", "mpc"},
+                                           Case{"small-rov-depth", "mpc"}, Case{"small-rov-depth", "lqr"},
+                                           Case{"small-rov-depth", "pid"}, Case{"small-rov-depth", "fuzzy-pid"}),
+                         case_name);
+
+// Another vehicle with the sensors it carries (issue 32, vehicles/small-rov.toml): its scenarios
+// run with every controller at its defaults within the thrust limits, every step usable and
+// without a QP fallback. Overshoot and settling are not asserted here (at the defaults several
+// controllers exceed 5 % on this vehicle; README "Beyond the paper" has the numbers): they are
+// printed. The PID's and LQR's depth step is an acceptance case in default_tuning_test.cpp.
+class VehicleSensorScenario : public ::testing::TestWithParam<Case> {};
+
+TEST_P(VehicleSensorScenario, RunsWithinTheLimitsWithTheVehiclesOwnSensors) {
+  const Scenario sc = io::load_scenario(test::source_path(std::string("scenarios/") + GetParam().scenario + ".toml"));
+  ASSERT_TRUE(sc.plant.sensors.position.enabled && sc.plant.sensors.depth.enabled &&
+              sc.plant.sensors.heading.enabled && sc.plant.sensors.dvl.enabled && sc.plant.sensors.gyro.enabled)
+      << "the scenario should use the vehicle file's sensors";
+  const ExperimentResult r = run_experiment(sc, GetParam().controller);
+  EXPECT_EQ(r.total_violations(), 0u);
+  EXPECT_EQ(r.loop.count(StepStatus::kQpFallback), 0);
+  expect_usable_steps_within_the_box(sc, r);
+  ASSERT_FALSE(r.outputs.empty());
+  for (const OutputMetrics& o : r.outputs) {
+    EXPECT_TRUE(std::isfinite(o.m.steady_state_error_pct)) << kOutputNames[o.output];
+    std::printf("    %s %s %s: overshoot %.2f %%, settling %s, sse %.3f %%\n", GetParam().scenario,
+                GetParam().controller, kOutputNames[o.output], o.m.overshoot_pct,
+                o.m.settling_time_s ? (std::to_string(*o.m.settling_time_s) + " s").c_str() : "never",
+                o.m.steady_state_error_pct);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(SmallRov, VehicleSensorScenario,
+                         ::testing::Values(Case{"small-rov-hover", "mpc"}, Case{"small-rov-hover", "lqr"},
+                                           Case{"small-rov-hover", "pid"}, Case{"small-rov-hover", "fuzzy-pid"},
+                                           Case{"small-rov-depth", "mpc"}, Case{"small-rov-depth", "lqr"},
+                                           Case{"small-rov-depth", "pid"}, Case{"small-rov-depth", "fuzzy-pid"}),
                          case_name);
 
 ExperimentResult mpc_run(const char* name) {

@@ -48,6 +48,7 @@ TEST(ThrusterFile, ShippedLayouts) {
   EXPECT_EQ(io::load_vehicle(test::source_path("vehicles/jiaolong.toml")).thruster_layout.size(), 7);
   EXPECT_EQ(io::load_vehicle(test::source_path("vehicles/bluerov2-heavy.toml")).thruster_layout.size(), 8);
   EXPECT_EQ(io::load_vehicle(test::source_path("vehicles/rexrov.toml")).thruster_layout.size(), 8);
+  EXPECT_EQ(io::load_vehicle(test::source_path("vehicles/small-rov.toml")).thruster_layout.size(), 8);
   for (const char* f : test::kVehicleFiles) {
     const Vehicle v = io::load_vehicle(test::source_path(f));
     for (const Thruster& t : v.thruster_layout.thrusters) {

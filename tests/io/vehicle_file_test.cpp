@@ -2,10 +2,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <random>
 #include <regex>
+#include <sstream>
 
 #include <fmt/format.h>
 
@@ -73,6 +75,42 @@ TEST(VehicleFile, JiaolongCarriesTheDataSheetValues) {
     }
   }
   EXPECT_EQ(tagged, 28);  // body 8, added mass 6, damping 12, thrust limit, lag
+}
+
+// The small ROV (issue 32): its 6-DOF data, asymmetric heave box and declared sensors load in
+// SI (the heading's noise in degrees in the file), and every value line before the [[thruster]]
+// entries carries a provenance tag.
+TEST(VehicleFile, SmallRovCarriesItsSensorsAndEveryValueIsTagged) {
+  const Vehicle v = io::load_vehicle(test::source_path("vehicles/small-rov.toml"));
+  EXPECT_EQ(v.mass, 30.0);
+  EXPECT_LT(v.net_buoyancy, 0.0);  // trimmed slightly buoyant
+  EXPECT_GT(v.Ix, 0.0);
+  EXPECT_GT(v.Iy, 0.0);
+  EXPECT_GT(v.zG, 0.0);
+  EXPECT_EQ(v.thrusters.max, Vec4(110, 110, 160, 48));
+  EXPECT_EQ(v.thrusters.min, Vec4(-110, -110, -200, -48));
+  const SensorSuite& s = v.sensors;
+  for (int k = 0; k < kSensorKinds; ++k) {
+    EXPECT_TRUE(s.declared(static_cast<SensorKind>(k))) << kSensorNames[static_cast<std::size_t>(k)];
+  }
+  EXPECT_EQ(s.position.noise_std[0], 0.2);
+  EXPECT_EQ(s.position.timing.rate, 1.0);
+  EXPECT_EQ(s.position.timing.latency, 1.0);
+  EXPECT_NEAR(s.heading.noise_std[0], 0.5 * M_PI / 180.0, 1e-15);
+  EXPECT_EQ(s.dvl.timing.rate, 5.0);
+  EXPECT_EQ(s.gyro.noise_std[0], 0.001);
+  const std::string text = read_file(test::source_path("vehicles/small-rov.toml"));
+  std::istringstream lines(text.substr(0, text.find("[[thruster]]")));
+  std::string line;
+  const std::regex value_line("^[A-Za-z_]+ = [-0-9\\[]");
+  int tagged = 0;
+  while (std::getline(lines, line)) {
+    if (std::regex_search(line, value_line)) {
+      EXPECT_TRUE(std::regex_search(line, std::regex("\\[(P|D|S)\\]"))) << line;
+      ++tagged;
+    }
+  }
+  EXPECT_EQ(tagged, 44);  // body 8, added mass 6, damping 12, box 2, lag, sensors 15
 }
 
 TEST(VehicleFile, PrimedAndDimensionalFormsGiveIdenticalDynamics) {

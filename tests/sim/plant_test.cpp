@@ -20,6 +20,7 @@ TEST_P(EachVehicle, KineticEnergyNeverIncreasesWithoutThrustOrCurrent) {
   for (bool munk : {false, true}) {
     Vehicle v = load(GetParam());
     v.munk_moment = munk;  // the added-mass Coriolis terms conserve energy: still no increase
+    v.net_buoyancy = 0.0;  // W - B (a trimmed vehicle's few newtons) is an external force that does work
     const VehicleModel model(v);
     std::mt19937 rng(5);
     std::uniform_real_distribution<double> U(-1.0, 1.0);
@@ -59,7 +60,9 @@ TEST_P(EachVehicle, ConstantThrustInOneDofReachesTheTerminalSpeed) {
       tau[dof] = sign * 0.8 * v.thrusters.max[dof];
       Plant plant(model, PlantSettings{}, Vec8::Zero());
       plant.advance(tau, 300.0);
-      const double expected = sign * terminal_speed(quad[dof], lin[dof], 0.8 * v.thrusters.max[dof]);
+      // In heave the net buoyancy W - B (> 0 heavy: +zeta) adds to the thrust.
+      const double force = tau[dof] + (dof == 2 ? v.net_buoyancy : 0.0);
+      const double expected = std::copysign(terminal_speed(quad[dof], lin[dof], std::abs(force)), force);
       EXPECT_NEAR(plant.state()[dof], expected, 0.005 * std::abs(expected)) << GetParam() << " dof " << dof;
     }
   }

@@ -9,6 +9,6 @@ namespace uuvmpc::test {
 std::string source_path(const std::string& relative);
 
 inline const char* const kVehicleFiles[] = {"vehicles/jiaolong.toml", "vehicles/bluerov2-heavy.toml",
-                                            "vehicles/rexrov.toml"};
+                                            "vehicles/rexrov.toml", "vehicles/small-rov.toml"};
 
 }  // namespace uuvmpc::test
