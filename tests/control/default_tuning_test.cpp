@@ -12,6 +12,7 @@
 #include "uuvmpc/control/default_tuning.hpp"
 #include "uuvmpc/control/fuzzy_pid.hpp"
 #include "uuvmpc/control/lqr.hpp"
+#include "uuvmpc/control/mpc.hpp"
 #include "uuvmpc/control/pid.hpp"
 #include "uuvmpc/study/experiment.hpp"
 #include "uuvmpc/io/scenario_file.hpp"
@@ -129,6 +130,82 @@ TEST(DefaultTuningRules, RejectsBadSampleTime) {
   EXPECT_THROW((void)pid_default_bandwidth(jiaolong(), 0.0), std::invalid_argument);
   EXPECT_THROW((void)pid_default_bandwidth(jiaolong(), -0.1), std::invalid_argument);
   EXPECT_THROW((void)pid_default_derivative_filter_time(NAN), std::invalid_argument);
+}
+
+// The MPC's horizon from the braking time with the thrust ramp (default_tuning.hpp).
+const VehicleModel& small_rov() {
+  static const VehicleModel model(io::load_vehicle(test::source_path("vehicles/small-rov.toml")));
+  return model;
+}
+
+Vec4 default_mpc_rate(const VehicleModel& m) {
+  const MpcSettings s;
+  return mpc_thrust_rate(m.vehicle().thrusters, s.rate_limit, s.rate_full_range_s);
+}
+
+TEST(DefaultTuningMpc, JiaolongKeepsItsTunedHorizon) {
+  // 40 samples at Ts = 0.5 s, the horizon the paper's tables were met with.
+  EXPECT_EQ(mpc_default_horizon(jiaolong(), 0.5, default_mpc_rate(jiaolong())), 40);
+  EXPECT_EQ(MpcSettings{}.resolved(jiaolong(), 0.5).Np, 40);
+}
+
+TEST(DefaultTuningMpc, RampedBrakingIsSlowerAndTendsToTheInstantOne) {
+  for (const VehicleModel* m : {&jiaolong(), &small_rov()}) {
+    const Vec4 instant = braking_times(*m);
+    const Vec4 ramped = braking_times(*m, default_mpc_rate(*m));
+    const Vec4 fast = braking_times(*m, default_mpc_rate(*m) * 1e4);
+    for (int i = 0; i < 4; ++i) {
+      EXPECT_GT(ramped(i), instant(i)) << i;
+      EXPECT_GT(ramped(i), braking_times(*m, default_mpc_rate(*m) * 2.0)(i)) << i;  // faster ramp, sooner stop
+      // A near-instant ramp leaves the thruster lag, whose step from +F to -F delivers 2 F tau
+      // less impulse than the jump: against a braking force of at least F, at most 2 tau more.
+      EXPECT_GE(fast(i), instant(i) - 1e-6) << i;
+      EXPECT_LE(fast(i), instant(i) + 2.0 * m->vehicle().thrusters.time_constant + 1e-3) << i;
+    }
+  }
+}
+
+TEST(DefaultTuningMpc, RampDominatesALightVehicle) {
+  // A 30 kg ROV stops in about 0.3 s on full reverse thrust, but reversing the thrust over a 4 s
+  // full-range ramp takes seconds: the ramp must set its horizon (at Ts = 0.1 s, well over 10).
+  const Vec4 instant = braking_times(small_rov());
+  const Vec4 ramped = braking_times(small_rov(), default_mpc_rate(small_rov()));
+  EXPECT_LT(instant.maxCoeff(), 0.5);
+  EXPECT_GT(ramped.maxCoeff(), 2.0);
+  EXPECT_GE(mpc_default_horizon(small_rov(), 0.1, default_mpc_rate(small_rov())), 30);
+}
+
+// PID pole placement where the damping alone exceeds what the triple pole needs (Kd would be < 0):
+// the closed loop m s^3 + d s^2 + Kp s + Ki then has the poles -w, -w, -(d/m - 2w).
+TEST(DefaultTuningRules, OverdampedDofGetsADoublePoleAtOmega) {
+  const Vehicle& v = small_rov().vehicle();
+  const double m = small_rov().mass_matrix()(kSurge, kSurge), d = -v.hydro.Xu;
+  const double w = 0.2 * d / (3.0 * m);  // d = 15 m w > 3 m w
+  const PidGains g = pid_pole_placement(small_rov(), Vec4::Constant(w));
+  EXPECT_EQ(g.kd(kSurge), 0.0);
+  const double c = d / m - 2.0 * w;
+  // (s + w)^2 (s + c) = s^3 + (2w + c) s^2 + (w^2 + 2 w c) s + w^2 c, times m.
+  EXPECT_NEAR(g.kp(kSurge), m * (w * w + 2.0 * w * c), 1e-12 * g.kp(kSurge));
+  EXPECT_NEAR(g.ki(kSurge), m * w * w * c, 1e-12 * g.ki(kSurge));
+  const double p = -w;  // the double root: the polynomial and its derivative vanish there
+  EXPECT_NEAR(m * p * p * p + d * p * p + g.kp(kSurge) * p + g.ki(kSurge), 0.0, 1e-9 * g.ki(kSurge));
+  EXPECT_NEAR(3.0 * m * p * p + 2.0 * d * p + g.kp(kSurge), 0.0, 1e-9 * g.kp(kSurge));
+}
+
+TEST(DefaultTuningRules, OldMeasurementsLowerTheBandwidth) {
+  // A position fix 1 s old at 1 Hz is on average 1.5 s old: the delay rule allows for it.
+  const Vec4 delay(1.5, 1.5, 0.0, 0.0);
+  const PidBandwidthLimits fresh = pid_bandwidth_limits(small_rov(), 0.1);
+  const PidBandwidthLimits old = pid_bandwidth_limits(small_rov(), 0.1, delay);
+  const double tau = small_rov().vehicle().thrusters.time_constant;
+  EXPECT_NEAR(old.delay(kSurge), DefaultTuning::kDelayPhase / (0.05 + tau + 1.5), 1e-12);
+  EXPECT_EQ(old.delay(kHeave), fresh.delay(kHeave));
+  EXPECT_LT(old.omega(kSurge), fresh.omega(kSurge));
+  // The sensors' ages as the scenario declares them (vehicles/small-rov.toml: 1 s, 1 Hz fixes).
+  const Vec4 age = small_rov().vehicle().sensors.output_delay(0.1);
+  EXPECT_NEAR(age(0), 1.5, 1e-12);
+  EXPECT_NEAR(age(2), 0.05, 1e-12);  // 10 Hz pressure sensor, no latency
+  EXPECT_EQ(SensorSuite{}.output_delay(0.1), Vec4::Zero());  // the shorthand: fresh every sample
 }
 
 // (b) Acceptance: with the default rules, PID, fuzzy PID and LQR meet <= 5 % overshoot and reach

@@ -510,7 +510,13 @@ TEST(Mpc, RestoredStateRepeatsTheSameSteps) {
   for (int k = 0; k < 5; ++k) first.push_back(mpc.step(m, r).command);
   ASSERT_TRUE(mpc.restore(saved));
   for (int k = 0; k < 5; ++k) second.push_back(mpc.step(m, r).command);
-  EXPECT_EQ(first, second);
+  // Equal to round-off, not bit for bit: the active-set fallback reuses the previous solve's
+  // factorisation when its warm start begins with that solve's working set (qp/active_set.hpp),
+  // a cache the state does not carry; refactorising gives the same solution to ~1e-12.
+  ASSERT_EQ(first.size(), second.size());
+  for (std::size_t k = 0; k < first.size(); ++k) {
+    for (int i = 0; i < 4; ++i) EXPECT_NEAR(first[k][i], second[k][i], 1e-9 * (1.0 + std::abs(first[k][i]))) << k << " " << i;
+  }
   MpcSettings other;
   other.Nc = 3;
   MpcController smaller(VehicleModel(jiaolong()), kTs, other);

@@ -142,14 +142,14 @@ INSTANTIATE_TEST_SUITE_P(Jiaolong, AllocatedManoeuvres,
                          // inside the attainable set) and match the box run; hover saturates (surge
                          // with yaw) and settles xi 1.8 s later with the same overshoot;
                          // hover-current, where the 5 mm noise lowers the weights on eta and zeta
-                         // (noise_budget), overshoots xi by 4.2 % and eta by 9.6 % (box 0.6 % and
-                         // 6.4 %): the surge-yaw diamond of the stern thrusters against a current on
+                         // (noise_budget), overshoots eta by 11.4 % (box 7.0 %; estimator
+                         // model_error 0.1): the surge-yaw diamond of the stern thrusters against a current on
                          // the beam. thruster-mpc (Nc = 3) tracks like the box run within the
                          // margins given.
                          ::testing::Values(AllocatedCase{"depth", "scenarios/depth.toml", "allocated", 0.5, 1.0},
                                            AllocatedCase{"heading", "scenarios/heading.toml", "allocated", 0.5, 1.0},
                                            AllocatedCase{"hover", "scenarios/hover.toml", "allocated", 0.5, 3.0},
-                                           AllocatedCase{"hover_current", "scenarios/hover-current.toml", "allocated", 4.0, 10.0},
+                                           AllocatedCase{"hover_current", "scenarios/hover-current.toml", "allocated", 5.0, 10.0},
                                            AllocatedCase{"depth_thruster_mpc", "scenarios/depth.toml", "thruster-mpc", 0.5, 2.0},
                                            AllocatedCase{"heading_thruster_mpc", "scenarios/heading.toml", "thruster-mpc", 0.5, 1.0},
                                            AllocatedCase{"hover_thruster_mpc", "scenarios/hover.toml", "thruster-mpc", 3.0, 3.0},

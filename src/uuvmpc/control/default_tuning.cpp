@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 #include <stdexcept>
 
 namespace uuvmpc {
@@ -19,7 +20,7 @@ Vec4 smaller_limit(const ThrusterLimits& t) { return t.max.cwiseMin(-t.min); }
 
 }  // namespace
 
-PidBandwidthLimits pid_bandwidth_limits(const VehicleModel& model, double Ts) {
+PidBandwidthLimits pid_bandwidth_limits(const VehicleModel& model, double Ts, const Vec4& measurement_delay) {
   check_sample_time(Ts);
   const Vehicle& v = model.vehicle();
   const Mat4& M = model.mass_matrix();
@@ -42,19 +43,25 @@ PidBandwidthLimits pid_bandwidth_limits(const VehicleModel& model, double Ts) {
   const double horizontal = std::min(out.thrust(kSurge), out.thrust(kSway));
   out.thrust(kSurge) = horizontal;
   out.thrust(kSway) = horizontal;
-  out.delay.setConstant(DefaultTuning::kDelayPhase / (0.5 * Ts + v.thrusters.time_constant));
+  for (int i = 0; i < 4; ++i) {
+    out.delay(i) = DefaultTuning::kDelayPhase / (0.5 * Ts + v.thrusters.time_constant + std::max(measurement_delay(i), 0.0));
+  }
   out.omega = out.thrust.cwiseMin(out.delay);
   return out;
 }
 
-Vec4 pid_default_bandwidth(const VehicleModel& model, double Ts) { return pid_bandwidth_limits(model, Ts).omega; }
-
-PidGains pid_default_gains(const VehicleModel& model, double Ts) {
-  return pid_pole_placement(model, pid_default_bandwidth(model, Ts));
+Vec4 pid_default_bandwidth(const VehicleModel& model, double Ts, const Vec4& measurement_delay) {
+  return pid_bandwidth_limits(model, Ts, measurement_delay).omega;
 }
 
-Vec4 pid_default_reference_filter_time(const VehicleModel& model, double Ts) {
-  return (3.0 / pid_default_bandwidth(model, Ts).array()).matrix();
+PidGains pid_default_gains(const VehicleModel& model, double Ts, const Vec4& measurement_delay) {
+  return pid_pole_placement(model, pid_default_bandwidth(model, Ts, measurement_delay));
+}
+
+Vec4 pid_default_reference_filter_time(const VehicleModel& model, double Ts, const Vec4& measurement_delay) {
+  // Kp/Ki: the prefilter cancels the set-point zero (3/omega at the triple pole).
+  const PidGains g = pid_default_gains(model, Ts, measurement_delay);
+  return (g.kp.array() / g.ki.array()).matrix();
 }
 
 Vec4 pid_default_derivative_filter_time(double Ts) {
@@ -90,7 +97,48 @@ Vec4 mpc_default_input_weight(const VehicleModel& model) {
   return R;
 }
 
-Vec4 braking_times(const VehicleModel& model) {
+namespace {
+
+// t such that v(t) = 0 for m v' = T_d - b v - a v|v|, T_d the lagged (tau) delivery of the
+// command ramping from +F to -F at rate r, starting at the steady speed v1 with T_d = F.
+double ramped_braking_time(double m, double F, double b, double a, double v1, double r, double tau, double t_guess) {
+  const double horizon = t_guess + 2.0 * F / r + 5.0 * tau;
+  const int n = 2000;
+  const double h = horizon / n;
+  const auto command = [&](double t) { return std::max(F - r * t, -F); };
+  const auto f = [&](double t, double v, double Td) {
+    const double dv = (Td - b * v - a * v * std::abs(v)) / m;
+    const double dT = tau > 0.0 ? (command(t) - Td) / tau : 0.0;
+    return std::pair{dv, dT};
+  };
+  double t = 0.0, v = v1, Td = F;
+  for (int k = 0; k < 4 * n; ++k) {  // 4 x the estimate at most: a hard stop
+    const double Tin = tau > 0.0 ? Td : command(t);
+    const auto [k1v, k1T] = f(t, v, Tin);
+    const double T2 = tau > 0.0 ? Td + 0.5 * h * k1T : command(t + 0.5 * h);
+    const auto [k2v, k2T] = f(t + 0.5 * h, v + 0.5 * h * k1v, T2);
+    const double T3 = tau > 0.0 ? Td + 0.5 * h * k2T : command(t + 0.5 * h);
+    const auto [k3v, k3T] = f(t + 0.5 * h, v + 0.5 * h * k2v, T3);
+    const double T4 = tau > 0.0 ? Td + h * k3T : command(t + h);
+    const auto [k4v, k4T] = f(t + h, v + h * k3v, T4);
+    const double v_next = v + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+    if (tau > 0.0) Td += h / 6.0 * (k1T + 2.0 * k2T + 2.0 * k3T + k4T);
+    if (v_next <= 0.0) return t + h * v / (v - v_next);  // linear interpolation of the crossing
+    v = v_next;
+    t += h;
+  }
+  return std::numeric_limits<double>::infinity();
+}
+
+}  // namespace
+
+Vec4 mpc_thrust_rate(const ThrusterLimits& limits, const Vec4& rate_limit, double rate_full_range_s) {
+  Vec4 r;
+  for (int i = 0; i < 4; ++i) r[i] = rate_limit[i] > 0.0 ? rate_limit[i] : (limits.max[i] - limits.min[i]) / rate_full_range_s;
+  return r;
+}
+
+Vec4 braking_times(const VehicleModel& model, const Vec4& thrust_rate) {
   const Vehicle& v = model.vehicle();
   const Mat4& M = model.mass_matrix();
   const Vec4 d(-v.hydro.Xu, -v.hydro.Yv, -v.hydro.Zw, -v.hydro.Nr);
@@ -119,13 +167,16 @@ Vec4 braking_times(const VehicleModel& model) {
       const auto primitive = [&](double x) { return std::log(std::abs((2.0 * a * x + b - s) / (2.0 * a * x + b + s))) / s; };
       t(i) = m * (primitive(v1) - primitive(0.0));
     }
+    if (thrust_rate(i) > 0.0 && std::isfinite(thrust_rate(i))) {
+      t(i) = ramped_braking_time(m, F, b, a, v1, thrust_rate(i), std::max(v.thrusters.time_constant, 0.0), t(i));
+    }
   }
   return t;
 }
 
-int mpc_default_horizon(const VehicleModel& model, double Ts) {
+int mpc_default_horizon(const VehicleModel& model, double Ts, const Vec4& thrust_rate) {
   check_sample_time(Ts);
-  const double t = braking_times(model).maxCoeff();
+  const double t = braking_times(model, thrust_rate).maxCoeff();
   if (!std::isfinite(t)) return MpcDefaultTuning::kMaxHorizon;
   const double n = std::ceil(MpcDefaultTuning::kHorizonBrakingTimes * t / Ts - 1e-9);
   return static_cast<int>(std::clamp(n, double(MpcDefaultTuning::kMinHorizon), double(MpcDefaultTuning::kMaxHorizon)));

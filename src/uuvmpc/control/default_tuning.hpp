@@ -21,8 +21,10 @@
 //                 xi and eta share the smaller of the surge and sway values: the PID acts in the
 //                 earth frame and rotates its horizontal force into the body (eq. 3), so at some
 //                 heading either earth axis is driven by either body axis.
-//   omega_delay   = kDelayPhase / (Ts/2 + tau): the zero-order hold (about half a sample of
-//                 delay) and the thruster lag tau (a delay tau at low frequency) together may lag
+//   omega_delay   = kDelayPhase / (Ts/2 + tau + delay_i): the zero-order hold (about half a sample
+//                 of delay), the thruster lag tau (a delay tau at low frequency) and the age of
+//                 the output's measurement delay_i (latency + half the period of its declared
+//                 sensor, SensorSuite::output_delay; 0 for the shorthand) together may lag
 //                 the loop by at most kDelayPhase rad at omega; the PID is a continuous design
 //                 discretised by Euler/backward differences, valid while omega Ts is small.
 //
@@ -68,21 +70,22 @@ struct PidBandwidthLimits {
 };
 
 /// Both limits of the rule (for reports and tests). Throws std::invalid_argument for Ts <= 0.
-PidBandwidthLimits pid_bandwidth_limits(const VehicleModel& model, double Ts);
+/// measurement_delay (s, per output): how old each output's measurement is (PidSettings).
+PidBandwidthLimits pid_bandwidth_limits(const VehicleModel& model, double Ts, const Vec4& measurement_delay = Vec4::Zero());
 
 /// Pole-placement bandwidth omega per DOF [xi eta zeta psi] (rad/s) from the vehicle and Ts:
 /// min(omega_thrust, omega_delay), see the top of this file. Jiao-long, Ts = 0.5 s:
 /// (0.2, 0.2, 0.25, 0.25). Throws std::invalid_argument for Ts <= 0 (not finite).
-Vec4 pid_default_bandwidth(const VehicleModel& model, double Ts);
+Vec4 pid_default_bandwidth(const VehicleModel& model, double Ts, const Vec4& measurement_delay = Vec4::Zero());
 
 /// pid_pole_placement(model, pid_default_bandwidth(model, Ts)). Jiao-long, Ts = 0.5 s: the former
 /// hand-typed defaults Kp = (3456, 6780, 10593.75, 29718.75), Ki = (230.4, 452, 882.8125,
 /// 2476.5625), Kd = (17069, 32870, 41475, 110025).
-PidGains pid_default_gains(const VehicleModel& model, double Ts);
+PidGains pid_default_gains(const VehicleModel& model, double Ts, const Vec4& measurement_delay = Vec4::Zero());
 
 /// Tr = Ti = Kp/Ki = 3/omega per DOF (s), omega = pid_default_bandwidth(model, Ts).
 /// Jiao-long, Ts = 0.5 s: (15, 15, 12, 12).
-Vec4 pid_default_reference_filter_time(const VehicleModel& model, double Ts);
+Vec4 pid_default_reference_filter_time(const VehicleModel& model, double Ts, const Vec4& measurement_delay = Vec4::Zero());
 
 /// Tf = 2 Ts per DOF (s). Jiao-long, Ts = 0.5 s: (1, 1, 1, 1).
 Vec4 pid_default_derivative_filter_time(double Ts);
@@ -96,7 +99,7 @@ PidSettings pid_default_settings(const VehicleModel& model, double Ts);
 /// input weight.
 Vec4 lqr_bryson_input_weight(const Vehicle& v);
 
-// MPC defaults from the vehicle (docs/mpc.md, "Defaults from the vehicle"):
+// MPC defaults from the vehicle (docs/estimation.md, section 4):
 //   Q_i = 1 / D_i^2          D the nominal step of the rules above (1 m; 20 deg): an error of one
 //                            nominal step costs 1 per predicted sample; the heading at least
 //                            (L/2)^2, the displacement of the vehicle's ends per radian (L its
@@ -109,15 +112,18 @@ Vec4 lqr_bryson_input_weight(const Vehicle& v);
 //                            and an agile DOF does not use up thrust a coupled one needs (rho
 //                            calibrated once on Jiao-long: the paper's Tables 1-3 met with margin);
 //   Np  = ceil(kHorizonBrakingTimes t_brake / Ts), in [10, 400], t_brake the longest braking time
-//        of the four DOFs (braking_times): the plan sees the vehicle stop from any speed it can
-//        reach, with room to spare.
+//        of the four DOFs (braking_times) with the thrust ramp the MPC's rate limit allows and the
+//        thrusters' lag: the plan sees the vehicle stop from any speed it can reach, with room to
+//        spare. (Without the ramp a 30 kg ROV's 0.3 s braking time gave Np = 10, far shorter than
+//        the seconds its thrust takes to reverse, and 50 % overshoot.)
 // With the sensors' noise the MPC then lowers Q per DOF until the thrust noise the declared
 // sensor noise causes is within MpcSettings::noise_budget (control/linear_loop.hpp).
 struct MpcDefaultTuning {
   static constexpr double kMpcMoveWeight = 0.3;
-  /// Calibrated: Jiao-long's tuned 40 samples at Ts = 0.5 s are 1.65 times its longest braking
-  /// time (sway, 12.0 s); longer horizons slow its steps (docs/mpc.md).
-  static constexpr double kHorizonBrakingTimes = 1.65;
+  /// Calibrated: Jiao-long's tuned 40 samples at Ts = 0.5 s are 1.38 times its longest braking
+  /// time with the default 4 s thrust ramp and 0.3 s lag (sway, 14.4 s; 12.0 s on an instant
+  /// reversal); longer horizons slow its steps (docs/mpc.md).
+  static constexpr double kHorizonBrakingTimes = 1.38;
   static constexpr int kMinHorizon = 10;
   static constexpr int kMaxHorizon = 400;
 };
@@ -127,10 +133,22 @@ Vec4 mpc_default_output_weight(const Vehicle& v);
 /// R of the rule above per DOF [Tx Ty Tz Mz] ((N)^-2, (N m)^-2).
 Vec4 mpc_default_input_weight(const VehicleModel& model);
 /// Per DOF [surge sway heave yaw], s: the time to stop under the full reverse thrust u_max from
-/// the steady speed that u_max holds against the damping (the 1-DOF model m v' = -u_max - d v -
-/// dq v|v|, m the effective mass), integrated exactly (its closed form for d, dq >= 0).
-Vec4 braking_times(const VehicleModel& model);
-/// Np of the rule above. Throws std::invalid_argument for Ts <= 0.
-int mpc_default_horizon(const VehicleModel& model, double Ts);
+/// the steady speed that u_max holds against the damping (the 1-DOF model m v' = T - d v -
+/// dq v|v|, m the effective mass).
+///   thrust_rate = 0 (per DOF): T jumps to -u_max at once; integrated exactly (the closed form
+///                 for d, dq >= 0).
+///   thrust_rate > 0 (N/s, N m/s): the command ramps from +u_max to -u_max at that rate, as the
+///                 MPC's rate limit lets it, and the delivered thrust follows through the
+///                 thrusters' first-order lag (time_constant); integrated by RK4 in 2000 steps of
+///                 the instantaneous braking time plus ramp plus lag. A vehicle whose thrusters
+///                 reverse slowly against its mass needs the longer horizon (a 30 kg ROV with a
+///                 4 s ramp: 0.3 s instantaneous, about 2.8 s ramped).
+Vec4 braking_times(const VehicleModel& model, const Vec4& thrust_rate = Vec4::Zero());
+/// The thrust rate (N/s, N m/s) per DOF the MPC allows: rate_limit where > 0, else the thrust
+/// range max - min in rate_full_range_s.
+Vec4 mpc_thrust_rate(const ThrusterLimits& limits, const Vec4& rate_limit, double rate_full_range_s);
+/// Np of the rule above, t_brake the longest braking_times(model, thrust_rate). Throws
+/// std::invalid_argument for Ts <= 0.
+int mpc_default_horizon(const VehicleModel& model, double Ts, const Vec4& thrust_rate = Vec4::Zero());
 
 }  // namespace uuvmpc

@@ -66,7 +66,10 @@ struct EstimatorSettings {
   /// The model's relative error in the effect of the thrust it applies (mass, added mass,
   /// damping and thruster curve together): an unmodelled force of 1 sigma model_error |u_i|
   /// on top of the one above, white as it, u the larger of the command and the delivered thrust.
-  double model_error = 0.3;
+  /// 0.1: at 0.3 a light vehicle's velocity estimate follows the position noise while it thrusts
+  /// hard (a 30 kg ROV diving on 100 N: heave speed off by up to 0.1 m/s against a 1 cm/s DVL,
+  /// 23 % overshoot); 0.1 still covers robust-jiaolong's +-20 % hydrodynamic mismatch.
+  double model_error = 0.1;
   /// The slow force d: 1 sigma of its change over disturbance_time, as a fraction of each DOF's
   /// thrust limit. 0 turns d off (the filter then has no disturbance model).
   double disturbance_fraction = 0.02;

@@ -41,7 +41,10 @@ void MpcSettings::validate() const {
 MpcSettings MpcSettings::resolved(const VehicleModel& model, double Ts) const {
   validate();
   MpcSettings s = *this;
-  if (s.Np == 0) s.Np = std::max(mpc_default_horizon(model, Ts), s.Nc);
+  if (s.Np == 0) {
+    const Vec4 rate = mpc_thrust_rate(model.vehicle().thrusters, s.rate_limit, s.rate_full_range_s);
+    s.Np = std::max(mpc_default_horizon(model, Ts, rate), s.Nc);
+  }
   if (!s.Q) s.Q = mpc_default_output_weight(model.vehicle());
   if (!s.R) s.R = mpc_default_input_weight(model);
   return s;
@@ -785,10 +788,8 @@ MpcController::MpcController(std::shared_ptr<const VehicleModel> model, double T
   const ThrusterLimits& lim = this->model().vehicle().thrusters;
   const MpcSettings& s = core_.settings();
   Vec4 du_max;
-  for (int i = 0; i < kNu; ++i) {
-    const double rate = s.rate_limit[i] > 0.0 ? s.rate_limit[i] : (lim.max[i] - lim.min[i]) / s.rate_full_range_s;
-    du_max[i] = rate * sample_time();
-  }
+  const Vec4 rate = mpc_thrust_rate(lim, s.rate_limit, s.rate_full_range_s);
+  for (int i = 0; i < kNu; ++i) du_max[i] = rate[i] * sample_time();
   core_.set_limits(s.thrust_margin * lim.min, s.thrust_margin * lim.max, du_max);
   core_.set_input_weight(Eigen::MatrixXd(s.R->asDiagonal()));
   reset(Vec8::Zero(), Vec4::Zero());

@@ -21,9 +21,20 @@ PidGains pid_pole_placement(const VehicleModel& model, const Vec4& omega) {
   PidGains g;
   for (int i = 0; i < 4; ++i) {
     const double m = M(i, i), w = omega(i);
-    g.kp(i) = 3.0 * m * w * w;
-    g.ki(i) = m * w * w * w;
-    g.kd(i) = std::max(0.0, 3.0 * m * w - d(i));
+    if (d(i) <= 3.0 * m * w) {
+      g.kp(i) = 3.0 * m * w * w;
+      g.ki(i) = m * w * w * w;
+      g.kd(i) = 3.0 * m * w - d(i);
+    } else {
+      // The damping alone is more than the triple pole needs (Kd would be negative): Kd = 0, a
+      // double pole at -w and the third where the damping puts it, c = d/m - 2w (> w). With
+      // Kd = 0 kept at the triple pole's Kp, Ki the slow pair would be underdamped (zeta =
+      // 1.5 sqrt(m w / d)) and the step overshoot. Continuous at d = 3 m w (c = w).
+      const double c = d(i) / m - 2.0 * w;
+      g.kp(i) = m * (w * w + 2.0 * w * c);
+      g.ki(i) = m * w * w * c;
+      g.kd(i) = 0.0;
+    }
   }
   return g;
 }
@@ -31,13 +42,13 @@ PidGains pid_pole_placement(const VehicleModel& model, const Vec4& omega) {
 PidSettings PidSettings::completed(const VehicleModel& model, double Ts) const {
   PidSettings s = *this;
   if (!kp || !ki || !kd) {
-    const PidGains g = pid_default_gains(model, Ts);
+    const PidGains g = pid_default_gains(model, Ts, measurement_delay);
     if (!kp) s.kp = g.kp;
     if (!ki) s.ki = g.ki;
     if (!kd) s.kd = g.kd;
   }
   if (!derivative_filter_time) s.derivative_filter_time = pid_default_derivative_filter_time(Ts);
-  if (!reference_filter_time) s.reference_filter_time = pid_default_reference_filter_time(model, Ts);
+  if (!reference_filter_time) s.reference_filter_time = pid_default_reference_filter_time(model, Ts, measurement_delay);
   return s;
 }
 

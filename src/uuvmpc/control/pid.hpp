@@ -34,7 +34,9 @@ struct PidGains {
 
 /// Pole placement on the 1-DOF linearised mass-damper  m_eff s^2 + d s  (m_eff with added mass,
 /// d the linear damping): closed loop (derivative on measurement) m s^3 + (d + Kd) s^2 + Kp s + Ki
-/// placed at a triple pole -omega: Kp = 3 m w^2, Ki = m w^3, Kd = max(0, 3 m w - d).
+/// placed at a triple pole -omega: Kp = 3 m w^2, Ki = m w^3, Kd = 3 m w - d. A DOF whose damping
+/// exceeds 3 m w gets Kd = 0 and the poles -w, -w, -(d/m - 2 w): Kp = m (w^2 + 2 w c),
+/// Ki = m w^2 c with c = d/m - 2 w.
 PidGains pid_pole_placement(const VehicleModel& model, const Vec4& omega);
 
 /// Settings of the PID. What is not given is computed from the vehicle and Ts when the
@@ -46,6 +48,10 @@ struct PidSettings {
   std::optional<Vec4> derivative_filter_time;     ///< Tf, s (>= 0; 0 = raw difference); default 2 Ts
   std::optional<Vec4> reference_filter_time;      ///< Tr, s (>= 0; 0 = off); default Kp/Ki = 3/omega
   Vec4 tracking_time{5.0, 5.0, 5.0, 5.0};           ///< Tt of the back-calculation, s (> 0)
+  /// Not a file key: how old the measurement of each output is (s), from the scenario's declared
+  /// sensors (SensorSuite::output_delay); the default bandwidth allows for it as for the
+  /// thruster lag. 0 (the shorthand's sensors) leaves the defaults as they were.
+  Vec4 measurement_delay = Vec4::Zero();
 
   template <class Self, class V>
   static void fields(Self& s, V& v) {

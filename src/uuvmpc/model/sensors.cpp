@@ -42,6 +42,17 @@ double SensorSuite::noise(SensorKind k, int i) const noexcept {
   return 0.0;
 }
 
+Vec4 SensorSuite::output_delay(double Ts) const noexcept {
+  const auto delay = [&](SensorKind k) {
+    if (!declared(k)) return 0.0;
+    const SensorTiming& t = timing(k);
+    const double period = t.rate > 0.0 ? 1.0 / t.rate : t.every * Ts;
+    return t.latency + 0.5 * period;
+  };
+  const double p = delay(SensorKind::kPosition);
+  return {p, p, delay(SensorKind::kDepth), delay(SensorKind::kHeading)};
+}
+
 double SensorSuite::max_latency() const noexcept {
   double l = 0.0;
   for (int k = 0; k < kSensorKinds; ++k) {

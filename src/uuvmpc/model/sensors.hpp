@@ -166,6 +166,10 @@ struct SensorSuite {
   [[nodiscard]] bool declared(SensorKind k) const noexcept;
   /// Noise (1 sigma) of axis i of kind k.
   [[nodiscard]] double noise(SensorKind k, int i) const noexcept;
+  /// Per output [xi eta zeta psi], s: how old the declared sensor's reading of it is on average
+  /// when a controller uses it, latency + half its period (1/rate, or every Ts). 0 for an output
+  /// without a declared sensor (the shorthand measures at every sample with no delay).
+  [[nodiscard]] Vec4 output_delay(double Ts) const noexcept;
   /// The largest latency of any declared sensor, s.
   [[nodiscard]] double max_latency() const noexcept;
   /// Readings of kind k in one controller sample of length Ts, at most (rate-based: the sample

@@ -42,6 +42,9 @@ void mpc_part(const IncrementalMpc& core, const VehicleModel& model, const Scena
   r.loop = analyse_loop(L, sc.sample_time, true);
   r.sensors = L.noise_names;
   r.hessian_condition = L.hessian_condition;
+  const MpcSettings& ps = probe.settings();
+  // With the thrust ramp the MPC's rate limit allows (the rule the default horizon follows).
+  r.braking_time_s = braking_times(model, mpc_thrust_rate(model.vehicle().thrusters, ps.rate_limit, ps.rate_full_range_s));
   r.horizon_samples = probe.settings().Np;
   r.horizon_s = probe.settings().Np * sc.sample_time;
   r.output_weight = *probe.settings().Q;

@@ -27,7 +27,7 @@ struct ReviewResult {
   double hessian_condition = std::numeric_limits<double>::quiet_NaN();
   int horizon_samples = 0;
   double horizon_s = 0.0;
-  Vec4 braking_time_s = Vec4::Zero();
+  Vec4 braking_time_s = Vec4::Zero();  ///< per DOF; for an MPC with its thrust-rate ramp
   Vec4 output_weight = Vec4::Zero();    ///< the Q the MPC uses (after its noise budget)
   Vec4 rule_output_weight = Vec4::Zero();  ///< the vehicle's rule before it
   double noise_budget = 0.0;
