@@ -3,6 +3,7 @@
 // warnings, and its refusals.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -17,19 +18,10 @@
 namespace uuvmpc {
 namespace {
 
-/// Jiao-long held at (0, 0, 10 m, 0) for 1200 s with the sensors of a real vehicle: USBL fixes at
-/// 1 Hz, 1 s late, a 10 Hz pressure depth and compass, a 5 Hz DVL and a gyro.
-std::string held_scenario() {
-  return test::write_temp("review-held.toml", "name = \"held\"\nvehicle = \"" + test::source_path("vehicles/jiaolong.toml") +
-                                                  "\"\nduration = 1200.0\nsample_time = 0.5\n"
-                                                  "[initial]\nposition = [0.0, 0.0, 10.0, 0.0]\n"
-                                                  "[reference]\ninitial = [0.0, 0.0, 10.0, 0.0]\n"
-                                                  "[sensors.position]\nnoise_std = 0.2\nrate = 1.0\nlatency = 1.0\n"
-                                                  "[sensors.depth]\nnoise_std = 0.02\nrate = 10.0\n"
-                                                  "[sensors.heading]\nnoise_std = 0.5\nrate = 10.0\n"
-                                                  "[sensors.dvl]\nnoise_std = [0.01, 0.01, 0.01]\nrate = 5.0\n"
-                                                  "[sensors.gyro]\nnoise_std = 0.001\n");
-}
+/// Jiao-long held at (0, 0, 10 m, 0) for 600 s with the sensors of a real vehicle: USBL fixes at
+/// 1 Hz, 1 s late, a 10 Hz pressure depth and compass, a 5 Hz DVL and a gyro (the shipped
+/// scenarios/station-hold-sensors.toml).
+std::string held_scenario() { return test::source_path("scenarios/station-hold-sensors.toml"); }
 
 nlohmann::json review_json(const std::string& args) {
   const test::CliRun r = test::run("review " + args + " --json");
@@ -63,7 +55,8 @@ class ReviewAgainstRun : public ::testing::TestWithParam<const char*> {};
 TEST_P(ReviewAgainstRun, PredictedThrustNoiseWithinOneAndAHalf) {
   const std::string scenario = held_scenario();
   const nlohmann::json j = review_json(scenario + " --controller " + GetParam());
-  const std::string out = (std::filesystem::path(scenario).parent_path() / "out").string();
+  const std::string out =
+      (std::filesystem::path(test::write_temp(".keep", "")).parent_path() / (std::string("held-") + GetParam())).string();
   const test::CliRun r = test::run("run " + scenario + " --controller " + GetParam() + " --no-plots --out " + out);
   ASSERT_EQ(r.status, 0) << r.out;
   const auto columns = test::read_csv_columns(out + "/trajectory.csv");
@@ -83,6 +76,19 @@ TEST_P(ReviewAgainstRun, PredictedThrustNoiseWithinOneAndAHalf) {
     std::printf("%s %s: predicted %.3g, simulated %.3g\n", GetParam(), name, predicted, sd);
     EXPECT_LT(predicted / sd, 1.5) << name;
     EXPECT_GT(predicted / sd, 1.0 / 1.5) << name;
+  }
+  // Held at one point, the noise alone drives no thruster near its limit: every delivered thrust
+  // of the holding phase within half the limit (vehicles/jiaolong.toml: 3490 N, 870 N, 1750 N,
+  // 2790 N m; measured peaks are below 15 % of it).
+  const double limit[] = {3490.0, 870.0, 1750.0, 2790.0};
+  int i = 0;
+  for (const char* name : {"Tx", "Ty", "Tz", "Mz"}) {
+    const auto& y = columns.at(name);
+    double peak = 0.0;
+    for (std::size_t k = 0; k < t.size(); ++k) {
+      if (t[k] >= 100.0) peak = std::max(peak, std::abs(y[k]));
+    }
+    EXPECT_LT(peak, 0.5 * limit[i++]) << name;
   }
 }
 
