@@ -21,6 +21,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <fmt/format.h>
@@ -193,9 +194,63 @@ struct PyController {
   std::unique_ptr<Controller> c;
 };
 
+/// The controller's own settings: the keyword arguments other than sensors= and estimator=.
+py::kwargs own_kwargs(const py::kwargs& kw) {
+  py::kwargs own;
+  for (auto [k, v] : kw) {
+    const std::string key = py::str(k);
+    if (key != "sensors" && key != "estimator") own[k] = v;
+  }
+  return own;
+}
+
+py::dict dict_kwarg(const py::kwargs& kw, const char* key, const std::string& where) {
+  if (!kw.contains(key)) return {};
+  const py::object v = kw[key];
+  if (!py::isinstance<py::dict>(v)) {
+    throw py::value_error(fmt::format("{}: key '{}': expected a dict (as the scenario's [{}] table)", where, key, key));
+  }
+  return v.cast<py::dict>();
+}
+
+/// sensors=: the vehicle file's [sensors], overridden key by key as a scenario's [sensors] table
+/// does (heading in degrees), e.g. sensors={"position": {"noise_std": 0.2, "rate": 1.0}}.
+SensorSuite sensors_from_kwargs(const PyVehicle& v, const py::kwargs& kw, const std::string& where) {
+  SensorSuite s = v.model->vehicle().sensors;
+  const py::dict d = dict_kwarg(kw, "sensors", where);
+  if (d.empty()) return s;
+  const toml::table t = to_table(d, where, "sensors");
+  io::TableReader reader(t, where, "sensors");
+  io::read_settings(reader, s);
+  return s;
+}
+
+/// estimator=: a scenario's [estimator] table, told of the sensors above (model-based controllers).
+EstimatorSettings estimator_from_kwargs(const SensorSuite& sensors, const py::kwargs& kw, const std::string& where) {
+  EstimatorSettings e;
+  const py::dict d = dict_kwarg(kw, "estimator", where);
+  if (!d.empty()) {
+    const toml::table t = to_table(d, where, "estimator");
+    io::TableReader reader(t, where, "estimator");
+    io::read_settings(reader, e);
+  }
+  e.sensors = with_shorthand(sensors, Vec4::Zero());
+  return e;
+}
+
 template <class C, class S>
 PyController make_builtin(const PyVehicle& v, double Ts, const py::kwargs& kw, const char* where) {
-  const S s = settings_from_kwargs<S>(kw, where);
+  S s = settings_from_kwargs<S>(own_kwargs(kw), where);
+  const SensorSuite sensors = sensors_from_kwargs(v, kw, where);
+  if constexpr (std::is_same_v<S, PidSettings>) {
+    if (kw.contains("estimator")) throw py::value_error(fmt::format("{}: the PID has no estimator (estimator=)", where));
+    s.measurement_delay = sensors.output_delay(Ts);
+  } else if constexpr (std::is_same_v<S, FuzzyPidSettings>) {
+    if (kw.contains("estimator")) throw py::value_error(fmt::format("{}: the fuzzy PID has no estimator (estimator=)", where));
+    s.pid.measurement_delay = sensors.output_delay(Ts);
+  } else {
+    s.estimator = estimator_from_kwargs(sensors, kw, where);
+  }
   return {std::make_unique<C>(v.model, Ts, s)};
 }
 
@@ -603,11 +658,14 @@ PYBIND11_MODULE(uuvmpc, m) {
   struct Pid : PyController {};
   struct FuzzyPid : PyController {};
   struct Lqr : PyController {};
-  py::class_<Mpc, PyController>(m, "Mpc", "MPC; keyword settings as a scenario's [mpc] table (Np, Nc, Q, R, solver, ...)")
+  py::class_<Mpc, PyController>(m, "Mpc", "MPC; keyword settings as a scenario's [mpc] table (Np, Nc, Q, R, solver, ...), plus "
+                                  "sensors= (dict as [sensors]; default the vehicle file's) and estimator= (dict as "
+                                  "[estimator])")
       .def(py::init([](const PyVehicle& v, double Ts, const py::kwargs& kw) {
              return Mpc{make_builtin<MpcController, MpcSettings>(v, Ts, kw, "uuvmpc.Mpc")};
            }), py::arg("vehicle"), py::arg("Ts"));
-  py::class_<Pid, PyController>(m, "Pid", "PID; keyword settings as a scenario's [pid] table (kp, ki, kd, ...)")
+  py::class_<Pid, PyController>(m, "Pid", "PID; keyword settings as a scenario's [pid] table (kp, ki, kd, ...), plus sensors= "
+                                  "(their age sets the default bandwidth)")
       .def(py::init([](const PyVehicle& v, double Ts, const py::kwargs& kw) {
              return Pid{make_builtin<PidController, PidSettings>(v, Ts, kw, "uuvmpc.Pid")};
            }), py::arg("vehicle"), py::arg("Ts"));
@@ -615,7 +673,8 @@ PYBIND11_MODULE(uuvmpc, m) {
       .def(py::init([](const PyVehicle& v, double Ts, const py::kwargs& kw) {
              return FuzzyPid{make_builtin<FuzzyPidController, FuzzyPidSettings>(v, Ts, kw, "uuvmpc.FuzzyPid")};
            }), py::arg("vehicle"), py::arg("Ts"));
-  py::class_<Lqr, PyController>(m, "Lqr", "Adaptive LQR; keyword settings as [lqr] (state_weight, input_weight, ...)")
+  py::class_<Lqr, PyController>(m, "Lqr", "Adaptive LQR; keyword settings as [lqr] (state_weight, input_weight, ...), plus sensors= "
+                                  "and estimator= as Mpc")
       .def(py::init([](const PyVehicle& v, double Ts, const py::kwargs& kw) {
              return Lqr{make_builtin<LqrController, LqrSettings>(v, Ts, kw, "uuvmpc.Lqr")};
            }), py::arg("vehicle"), py::arg("Ts"));

@@ -342,3 +342,38 @@ def test_compare_example_writes_a_figure(root, tmp_path):
     subprocess.run([sys.executable, root / "examples/python/compare.py", root / "scenarios/depth.toml",
                     "--duration", "20", "--out", png], check=True, capture_output=True)
     assert png.stat().st_size > 1000
+
+
+def test_model_based_controllers_take_sensors_and_estimator(jiaolong):
+    """sensors= (as a scenario's [sensors]) and estimator= (as [estimator]) reach the one estimator:
+    noisier declared fixes make the MPC fit lower output weights (its noise budget) and both the
+    MPC and the LQR trust a fix less, so the same first error moves less thrust."""
+    noisy = {"position": {"noise_std": 0.5, "rate": 1.0, "latency": 1.0}, "heading": {"noise_std": 2.0}}
+
+    def first_surge(c, y=(0, 0, 0, 0)):
+        c.reset(np.zeros(8), np.zeros(4))
+        command, info = c.step(list(y), [0.05, 0, 0, 0])  # small: within the rate limit
+        assert info["status"] == "ok"
+        return command[0]
+
+    # The MPC fits lower output weights to noisier fixes: less thrust for the same error.
+    clean = first_surge(uuvmpc.Mpc(jiaolong, 0.5))
+    assert 0 < first_surge(uuvmpc.Mpc(jiaolong, 0.5, sensors=noisy)) < clean
+    # Both filters trust a noisier fix less: a first fix 2 cm off the start moves the estimate,
+    # and so the command, differently (the LQR's gains do not depend on the sensors).
+    off = (0.02, 0, 0, 0)
+    for make in (uuvmpc.Mpc, uuvmpc.Lqr):
+        a = first_surge(make(jiaolong, 0.5), off)
+        for kw in ({"sensors": noisy}, {"estimator": {"position_std": 0.5}}):
+            b = first_surge(make(jiaolong, 0.5, **kw), off)
+            assert abs(a - b) > 0.01 * abs(a), (make.__name__, kw)
+    with pytest.raises(ValueError, match=r"sensors\.position.*noise_std"):
+        uuvmpc.Mpc(jiaolong, 0.5, sensors={"position": {"noise_std": -1.0}})
+    with pytest.raises(ValueError, match=r"estimator.*gate_sigma"):
+        uuvmpc.Lqr(jiaolong, 0.5, estimator={"gate_sigma": 0.0})
+    with pytest.raises(ValueError, match="has no estimator"):
+        uuvmpc.Pid(jiaolong, 0.5, estimator={"model_error": 0.1})
+    with pytest.raises(ValueError, match="expected a dict"):
+        uuvmpc.Mpc(jiaolong, 0.5, sensors=0.2)
+    # The PID's default bandwidth allows for the age of a 1 Hz fix that is 1 s late.
+    assert 0 < first_surge(uuvmpc.Pid(jiaolong, 0.5, sensors=noisy)) < first_surge(uuvmpc.Pid(jiaolong, 0.5))
