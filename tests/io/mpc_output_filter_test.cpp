@@ -1,7 +1,8 @@
-// [mpc] output_filter_time: the augmented state's output y(k) from a complementary filter (the
-// observer's prediction plus the low-passed innovation) instead of the raw measurement. The
-// low-passed innovation keeps the tracking offset-free: with a constant current (an unknown
-// disturbance that biases the observer) every output still reaches its reference exactly.
+// [mpc] output = "measurement" with output_filter_time: the augmented state's output y(k) from a
+// complementary filter (the estimator's prediction plus the low-passed innovation) instead of
+// the raw measurement. The low-passed innovation keeps the tracking offset-free: with a constant
+// current every output still reaches its reference exactly. (The default, output = "estimate",
+// takes y from the estimator and does not use the filter.)
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -17,6 +18,7 @@ TEST(MpcOutputFilter, StaysOffsetFreeUnderAConstantCurrent) {
   toml::table o;
   o.insert("duration", 300.0);
   o.insert("disturbance.noise_std", toml::array{0.0, 0.0, 0.0, 0.0});
+  o.insert("mpc.output", "measurement");
   o.insert("mpc.output_filter_time", 10.0);
   const Scenario sc = io::load_scenario(test::source_path("scenarios/hover-current.toml"), o);
   ASSERT_EQ(sc.mpc.output_filter_time, 10.0);
@@ -33,6 +35,7 @@ TEST(MpcOutputFilter, StaysOffsetFreeUnderAConstantCurrent) {
 TEST(MpcOutputFilter, ZeroIsTheRawMeasurement) {
   toml::table o;
   o.insert("duration", 60.0);
+  o.insert("mpc.output", "measurement");
   const Scenario a = io::load_scenario(test::source_path("scenarios/hover-current.toml"), o);
   o.insert("mpc.output_filter_time", 0.0);
   const Scenario b = io::load_scenario(test::source_path("scenarios/hover-current.toml"), o);

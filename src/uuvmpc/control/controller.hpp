@@ -9,7 +9,7 @@
 //
 // The bookkeeping common to every controller is done here, once: a non-finite time or reference
 // is refused (kInvalidInput); a measurement channel that is flagged invalid or not finite is
-// replaced by the controller's own estimate of it (output_estimate(): the observer's prediction
+// replaced by the controller's own estimate of it (output_estimate(): the estimator's prediction
 // for MPC and LQR, the last valid value for the PIDs), the controller is told which channels were
 // invalid (Measurement::valid) so that it skips correction and integration on them, and a step
 // that was otherwise kOk is kMeasurementFault; a step whose status is not usable() or whose
@@ -88,7 +88,7 @@ class Controller {
 
   /// Between samples, after step() has returned its command (and after reset()): the work for
   /// the next sample that needs no measurement, so that the next step(), from measurement to
-  /// command, does not wait for it. The MPC re-linearises at its observer's estimate and builds
+  /// command, does not wait for it. The MPC re-linearises at its estimator's estimate and builds
   /// its prediction, Hessian and QP factor here (the preparation phase of a real-time iteration
   /// scheme: Diehl, Bock and Schloeder, SIAM J. Control Optim. 43(5), 2005). Optional: a step()
   /// without it does that work itself, and answers bit for bit the same either way. No

@@ -55,7 +55,8 @@ struct DefaultTuning {
   /// 10 300 kg/m, 870 N) gives omega = 0.2 rad/s. The real peak is higher (the filtered
   /// derivative lags; measured 1.6x on Jiao-long), which the remaining 30 % absorbs.
   static constexpr double kThrustFraction = 0.6977606259198372;
-  /// Largest phase lag (rad) of ZOH + thruster lag at omega: omega (Ts/2 + tau) <= this.
+  /// Largest phase lag (rad) of ZOH + thruster lag + measurement age at omega:
+  /// omega (Ts/2 + tau + delay_i) <= this.
   /// Calibrated: Jiao-long heave and yaw, 0.25 rad/s x (0.25 s + 0.3 s) = 0.1375 rad (7.9 deg).
   static constexpr double kDelayPhase = 0.1375;
   /// Derivative filter Tf = this x Ts (Jiao-long: 1 s at Ts = 0.5 s).
@@ -65,7 +66,7 @@ struct DefaultTuning {
 /// The two limits of the PID bandwidth rule, per output DOF [xi eta zeta psi] (rad/s).
 struct PidBandwidthLimits {
   Vec4 thrust = Vec4::Zero();  ///< omega_thrust (xi and eta already share the smaller value)
-  Vec4 delay = Vec4::Zero();   ///< omega_delay = kDelayPhase / (Ts/2 + tau), the same per DOF
+  Vec4 delay = Vec4::Zero();   ///< omega_delay = kDelayPhase / (Ts/2 + tau + delay_i) per DOF
   Vec4 omega = Vec4::Zero();   ///< min(thrust, delay): what pid_default_bandwidth returns
 };
 

@@ -3,7 +3,7 @@
 // time-variant model of eq. 5, optionally with the thrusters' first-order lag in the model.
 //
 // Each sample k, with measurement y(k) = [xi eta zeta psi] and reference r:
-//  1. Re-linearise: the quasi-LPV A(x^), B at the observer's estimate x^(k) (eq. 5; or once, at
+//  1. Re-linearise: the quasi-LPV A(x^), B at the estimator's prediction x^(k|k-1) (eq. 5; or once, at
 //     reset, with Linearisation::kFixed) and discretise by exact ZOH over Ts -> Am, Bm.
 //     With actuator_model = "lag" and a vehicle time constant tau > 0, the model state is
 //     z = [x; T] (n = 12), T the delivered thrust, T' = (u - T)/tau, and the input is the
@@ -28,8 +28,10 @@
 //     [dU; eps] with one slack per bound, rows  Phi_z dU - eps_hi <= zeta_max - (F x_a)_z  and
 //     -Phi_z dU - eps_lo <= -zeta_min + (F x_a)_z  for each predicted sample, eps >= 0, and
 //     the exact penalty  rho eps + w eps^2  in the cost (OutputLimits).
-//  6. Receding horizon: u(k) = u(k-1) + dU[0:4]; then the observer (eq. 11, extended to z and to
-//     optional velocity measurements: control/extended_observer.hpp) predicts z^(k+1).
+//  6. Receding horizon: u(k) = u(k-1) + dU[0:4]; the estimator (the paper's eq. 11 observer
+//     made a multi-rate Kalman filter on z, the thruster lag and a slow force per DOF, fed by
+//     the declared sensors: control/estimator.hpp, docs/estimation.md) corrected z^(k|k) with
+//     this sample's readings after steps 1-2 and before the QP, and now predicts z^(k+1|k).
 //
 // The QP goes to Hildreth's procedure (the paper's) or the exact dual active-set solver. Hildreth
 // stops at a sweep cap; the default never applies an unconverged answer silently: it falls back to
@@ -263,7 +265,7 @@ void shift_multipliers(Eigen::Ref<Eigen::VectorXd> lambda, int nu, int nc) noexc
 /// prediction then uses Ba G in place of Ba (Phi(i, j) = Ca Aa^(i-j) Ba G), the input weight is
 /// an nu x nu matrix Rv (Rbar = I_Nc (x) Rv), and the constraints of eq. 15 are on v:
 ///   v_min <= v <= v_max,  |dv| <= dv_max  (per decision variable, over the control horizon).
-/// The observer still sees the wrench u = G v it is told was commanded. MpcController is this
+/// The estimator still sees the wrench u = G v it is told was commanded. MpcController is this
 /// with v = u, G = I, Rv = diag(R); ThrusterMpcController (control/thruster_mpc.hpp) has v = f,
 /// the thruster forces, and G = B_alloc. Owned by those controllers; the vehicle model is passed
 /// to each call (the controller owns it).
@@ -495,7 +497,7 @@ class MpcController final : public Controller {
   [[nodiscard]] const Estimator* state_estimator() const noexcept override { return &core_.estimator(); }
   /// The formulation itself (analysis: control/linear_loop.hpp).
   [[nodiscard]] const IncrementalMpc& core() const noexcept { return core_; }
-  /// True when the prediction and the observer carry the thrusters' lag (actuator_model "lag"
+  /// True when the prediction and the estimator carry the thrusters' lag (actuator_model "lag"
   /// and a time constant > 0).
   [[nodiscard]] bool models_lag() const noexcept { return core_.models_lag(); }
   /// n: 12 with the lag (z = [x; T]), else 8; the augmented state has n + 4.

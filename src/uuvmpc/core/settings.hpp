@@ -56,7 +56,7 @@ std::string range_problem(Range range, double x);
 std::string integer_problem(long long lo, long long hi, long long x);
 
 /// A setting that was rejected: the dotted key and what is allowed. what() is
-/// "key 'Np': must be an integer in [1, 400] (got 0)".
+/// "key 'Nc': must be an integer in [1, 50] (got 0)".
 class SettingError : public std::invalid_argument {
  public:
   SettingError(std::string key, std::string problem);

@@ -4,7 +4,7 @@
 // Every value is checked where it is read: type, finiteness and allowed range. Unknown keys are
 // refused (a typo must not silently fall back to a default), with the nearest allowed key as a
 // suggestion. Errors are ConfigError exceptions whose message names the file, the dotted key and
-// what is allowed ("f.toml: key 'mpc.Np': must be an integer in [1, 400] (got 0)"); the command
+// what is allowed ("f.toml: key 'mpc.Nc': must be an integer in [1, 50] (got 0)"); the command
 // line prints it as one line and exits with status 2.
 //
 // Settings structs that describe their fields (core/settings.hpp) are read by read_settings():

@@ -19,8 +19,10 @@
 //               [disturbance.fault] dof = "surge"|"sway"|"heave"|"yaw", time = s, efficiency = 0..1
 //   [metrics]   outputs = ["zeta", ...] (default: the outputs whose reference steps),
 //               final_window = s (steady-state error window, default 10 % of the run)
-//   [mpc] (with [mpc.observer], [mpc.hildreth], [mpc.active_set]), [pid], [fuzzy_pid]
-//               (with [fuzzy_pid.pid]), [lqr] (with [lqr.observer]): the controllers' settings,
+//   [sensors.*] position, depth, heading, dvl, gyro (SensorSuite::fields; the vehicle file's
+//               overridden key by key), [estimator] (EstimatorSettings::fields): the one estimator
+//   [mpc] (with [mpc.hildreth], [mpc.active_set]), [pid], [fuzzy_pid]
+//               (with [fuzzy_pid.pid]), [lqr]: the controllers' settings,
 //               keys and ranges as their settings structs describe them (MpcSettings::fields, ...).
 // Angles are in degrees in the file (a person reads them) and radians inside.
 #include <string>

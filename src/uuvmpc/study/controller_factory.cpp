@@ -55,7 +55,7 @@ std::unique_ptr<Controller> make_controller(const std::string& name, const Scena
   try {
     c->reset(sc.initial_state, Vec4::Zero());
   } catch (const std::runtime_error& e) {
-    // The observer's or the controller's design at the initial state failed (e.g. a Riccati
+    // The estimator's or the controller's design at the initial state failed (e.g. a Riccati
     // equation of a model with coefficients near 1e308): the vehicle, not a bug.
     throw SettingError("vehicle", fmt::format("the {} controller cannot start from the initial state: {} (the "
                                               "vehicle's linearised model there is too extreme)",
