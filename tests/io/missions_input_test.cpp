@@ -248,6 +248,21 @@ zeta = 1.0
   EXPECT_EQ(load_error(bad), bad + ": key 'reference.guidance.lookahead': must be in (0, 10000] (got 0)");
 }
 
+// A missing coordinate is reported as missing, in plain words, whichever it is; a misspelt one
+// is still named as a typo.
+TEST(Waypoints, AMissingCoordinateIsReportedAsMissing) {
+  const std::pair<const char*, const char*> cases[] = {
+      {"eta = 1.0\nzeta = 1.0", "key 'reference.waypoint[0].xi': is required (a finite number)"},
+      {"xi = 5.0\nzeta = 1.0", "key 'reference.waypoint[0].eta': is required (a finite number)"},
+      {"xi = 5.0\neta = 1.0", "key 'reference.waypoint[0].zeta': is required (a finite number)"},
+      {"xi = 5.0\neta = 1.0\nzta = 1.0", "unknown key 'reference.waypoint[0].zta' (did you mean 'zeta'?)"},
+  };
+  for (const auto& [keys, message] : cases) {
+    const std::string path = test::write_temp("wp_missing.toml", scenario_text(std::string("[[reference.waypoint]]\n") + keys + "\n"));
+    EXPECT_EQ(load_error(path), path + ": " + message) << keys;
+  }
+}
+
 // ---- currents over time -------------------------------------------------------------------
 
 TEST(CurrentSeries, IsPiecewiseLinearAndTheSingleCurrentStaysValid) {

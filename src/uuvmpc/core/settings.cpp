@@ -22,8 +22,16 @@ std::string Range::describe() const {
   return "a finite number";
 }
 
+std::string Range::as_number() const {
+  if (!std::isfinite(lo) && !std::isfinite(hi)) return "a finite number";
+  return "a number " + describe();
+}
+
 std::string range_problem(Range range, double x) {
-  if (!std::isfinite(x)) return fmt::format("must be finite (got {}), {}", x, range.describe());
+  if (!std::isfinite(x)) {
+    if (!std::isfinite(range.lo) && !std::isfinite(range.hi)) return fmt::format("must be finite (got {})", x);
+    return fmt::format("must be finite (got {}), {}", x, range.describe());
+  }
   if (!range.contains(x)) return fmt::format("must be {} (got {:g})", range.describe(), x);
   return {};
 }

@@ -48,6 +48,8 @@ struct Range {
   [[nodiscard]] bool contains(double x) const noexcept;
   /// "> 0", "in [0, 1]", "a finite number", ...
   [[nodiscard]] std::string describe() const;
+  /// "a finite number" without bounds, else "a number " + describe() ("a number in [0, 1]").
+  [[nodiscard]] std::string as_number() const;
 };
 
 /// "must be > 0 (got -1)" when x is outside the range or not finite; empty when it is fine.

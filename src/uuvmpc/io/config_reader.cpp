@@ -76,7 +76,7 @@ double TableReader::to_number(const toml::node& n, std::string_view key, Range r
   } else if (auto d = n.value_exact<double>()) {
     x = *d;
   } else {
-    fail(key, fmt::format("must be a number {}", range.describe()));
+    fail(key, fmt::format("must be {}", range.as_number()));
   }
   if (const std::string p = range_problem(range, x); !p.empty()) fail(key, p);
   return x;
@@ -84,7 +84,7 @@ double TableReader::to_number(const toml::node& n, std::string_view key, Range r
 
 double TableReader::number(std::string_view key, Range range) {
   const toml::node* n = get(key);
-  if (!n) missing(key, fmt::format("is required (a number {})", range.describe()));
+  if (!n) missing(key, fmt::format("is required ({})", range.as_number()));
   return to_number(*n, key, range);
 }
 

@@ -178,7 +178,13 @@ void read_reference(TableReader& t, Scenario& sc, const std::filesystem::path& d
   }
   for (TableReader& wt : t.tables("waypoint")) {
     Waypoint w;
-    w.position = Vec3(wt.number("xi", Range::any()), wt.number("eta", Range::any()), wt.number("zeta", Range::any()));
+    // Every key of the table declared first, so that a missing one is reported as missing and
+    // not as a typo of a neighbour not read yet; then read in order (not as unordered arguments).
+    for (const char* k : {"xi", "eta", "zeta", "speed", "hold"}) (void)wt.has_declared(k);
+    const double xi = wt.number("xi", Range::any());
+    const double eta = wt.number("eta", Range::any());
+    const double zeta = wt.number("zeta", Range::any());
+    w.position = Vec3(xi, eta, zeta);
     w.speed = -1.0;  // the guidance's default, set below
     if (wt.has_declared("speed")) w.speed = wt.number("speed", Range::left_open(0.0, 100.0));
     w.hold = wt.number_or("hold", 0.0, Range::closed(0.0, 1e6));
