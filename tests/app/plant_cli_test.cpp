@@ -100,7 +100,7 @@ TEST(PlantCli, SaturationIsAWarningOnTheTerminalAndInMetricsJson) {
                        " --controller lqr --no-plots --out " + (dir / "out").string());
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("WARNING: sway thrust Ty at its limit for"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("the reference cannot be held within the thrust limits"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("a sustained demand the thrust limits cannot meet"), std::string::npos) << r.out;
   EXPECT_EQ(r.out.find("WARNING: surge"), std::string::npos) << r.out;
   std::ifstream in(dir / "out" / "metrics.json");
   const auto j = nlohmann::json::parse(in);
@@ -152,7 +152,7 @@ TEST(PlantCli, BeamCurrentMpcKeepsHeadingAndDepthWhileSwaySaturates) {
   const CliRun r = run("run " + scenario + " --no-plots --out " + (dir / "on").string());
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("WARNING: sway thrust Ty at its limit for"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("the reference cannot be held within the thrust limits"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("a sustained demand the thrust limits cannot meet"), std::string::npos) << r.out;
   constexpr double kDeg = 3.14159265358979323846 / 180.0;
   const CsvStepStats psi = csv_step_stats(dir / "on" / "trajectory.csv", "psi");
   const CsvStepStats zeta = csv_step_stats(dir / "on" / "trajectory.csv", "zeta");

@@ -3,6 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <filesystem>
 #include <regex>
 #include <string>
@@ -91,6 +92,27 @@ TEST(RunWarnings, HugeOutputWeightEndsWithAWarning) {
   const nlohmann::json j = nlohmann::json::parse(test::read_file(out + "/metrics.json"));
   ASSERT_FALSE(j["warnings"].empty());
   EXPECT_EQ(j["step_status"]["ok"], 0);
+}
+
+// A sustained demand beyond a limit and chatter are different warnings (issue 33, item 3): the
+// PID held at one point with 0.2 m fixes hits the sway limit 57 % of the time with a mean of a
+// few newtons (chatter); the beam current holds the sway thrust at -870 N (sustained).
+TEST(RunWarnings, ChatterIsNotASustainedDemand) {
+  const std::string out = (std::filesystem::path(test::write_temp(".keep", "")).parent_path() / "warn-chatter").string();
+  const test::CliRun chatter = test::run("run " + test::source_path("scenarios/station-hold-sensors.toml") +
+                                         " --controller pid --no-plots --out " + out);
+  ASSERT_EQ(chatter.status, 0) << chatter.out;
+  EXPECT_NE(chatter.out.find("WARNING: sway thrust Ty chatters"), std::string::npos) << chatter.out;
+  EXPECT_EQ(chatter.out.find("sustained demand"), std::string::npos) << chatter.out;
+  const nlohmann::json j = nlohmann::json::parse(test::read_file(out + "/metrics.json"));
+  EXPECT_TRUE(j["thrust"]["Ty"]["chattering"].get<bool>());
+  EXPECT_FALSE(j["thrust"]["Ty"]["saturated"].get<bool>());
+  EXPECT_LT(std::abs(j["thrust"]["Ty"]["final_window_mean_command"].get<double>()), 0.1 * 870.0);
+  const test::CliRun sustained = test::run("run " + test::source_path("scenarios/hover-beam-current.toml") +
+                                           " --controller mpc --no-plots --out " + out + "-beam");
+  ASSERT_EQ(sustained.status, 0) << sustained.out;
+  EXPECT_NE(sustained.out.find("a sustained demand the thrust limits cannot meet"), std::string::npos) << sustained.out;
+  EXPECT_EQ(sustained.out.find("chatters"), std::string::npos) << sustained.out;
 }
 
 }  // namespace

@@ -92,7 +92,7 @@ TEST_P(EachController, BeamCurrentSaturatesSwayAndSaysSo) {
   const auto warnings = io::experiment_warnings(r);
   const auto sway = std::count_if(warnings.begin(), warnings.end(), [](const std::string& w) {
     return w.find("sway thrust Ty at its limit") != std::string::npos &&
-           w.find("cannot be held within the thrust limits") != std::string::npos;
+           w.find("a sustained demand the thrust limits cannot meet") != std::string::npos;
   });
   EXPECT_EQ(sway, 1) << GetParam();
   for (const std::string& w : warnings) {

@@ -138,11 +138,22 @@ std::vector<std::string> experiment_warnings(const ExperimentResult& r) {
   }
   for (int i = 0; i < 4; ++i) {
     const DofMetrics& d = r.dof[i];
-    if (!d.saturated) continue;
-    w.push_back(fmt::format("{} thrust {} at its limit for {:.0f} % of the final {:g} s ({:.1f} s in all): the "
-                            "reference cannot be held within the thrust limits",
-                            kDofNames4[i], kThrustNames[i], 100.0 * d.final_window_at_limit, r.final_window_s,
-                            d.time_at_limit_s));
+    const char* unit = i == 3 ? "N m" : "N";
+    if (d.saturated) {
+      w.push_back(fmt::format("{} thrust {} at its limit for {:.0f} % of the final {:g} s ({:.1f} s in all), its mean "
+                              "{:.4g} {} at the limit: a sustained demand the thrust limits cannot meet; lower the "
+                              "demand (the reference, disturbance.current) or raise [thrusters] max / min",
+                              kDofNames4[i], kThrustNames[i], 100.0 * d.final_window_at_limit, r.final_window_s,
+                              d.time_at_limit_s, d.final_window_mean_command, unit));
+    } else if (d.chattering) {
+      w.push_back(fmt::format("{} thrust {} chatters: at a limit for {:.0f} % of the final {:g} s while its mean, "
+                              "{:.4g} {}, is well inside the limits (spread {:.3g} {}): measurement noise reaches "
+                              "the thrust, not a demand beyond the limits; declare the sensors' noise ([sensors]) "
+                              "for the MPC and LQR, lower pid.kp / pid.kd or raise pid.derivative_filter_time for "
+                              "the PIDs",
+                              kDofNames4[i], kThrustNames[i], 100.0 * d.final_window_at_limit, r.final_window_s,
+                              d.final_window_mean_command, unit, d.final_window_command_std, unit));
+    }
   }
   if (r.loop.sensor_fault_samples > 0) {
     w.push_back(fmt::format("scripted sensor faults acted on {} of {} samples ({} steps measurement_fault)",
@@ -344,6 +355,9 @@ nlohmann::json experiment_to_json(const ExperimentResult& r) {
                              {"max_command_rate", r.dof[i].max_command_rate},
                              {"limit_violations", r.dof[i].limit_violations},
                              {"saturated", r.dof[i].saturated},
+                             {"chattering", r.dof[i].chattering},
+                             {"final_window_mean_command", r.dof[i].final_window_mean_command},
+                             {"final_window_command_std", r.dof[i].final_window_command_std},
                              {"time_at_limit_s", r.dof[i].time_at_limit_s},
                              {"final_window_at_limit_pct", 100.0 * r.dof[i].final_window_at_limit}};
   }

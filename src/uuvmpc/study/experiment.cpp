@@ -344,7 +344,21 @@ void evaluate_experiment(const Scenario& sc, ExperimentResult& r) {
         window > 0.0 ? time_at_limit(t, clipped, plant_lim.min[i], plant_lim.max[i], DofMetrics::kAtLimitTolerance,
                                      t_end - window) / window
                      : 0.0;
-    d.saturated = d.final_window_at_limit >= DofMetrics::kSaturatedFraction;
+    double sum = 0.0, sq = 0.0;
+    int n = 0;
+    for (std::size_t k = 0; k < S.size(); ++k) {
+      if (t[k] < t_end - window) continue;
+      sum += clipped[k];
+      sq += clipped[k] * clipped[k];
+      ++n;
+    }
+    d.final_window_mean_command = n > 0 ? sum / n : 0.0;
+    d.final_window_command_std = n > 0 ? std::sqrt(std::max(sq / n - d.final_window_mean_command * d.final_window_mean_command, 0.0)) : 0.0;
+    // The limit on the side the mean leans to: a mean near it is a sustained demand.
+    const double side = d.final_window_mean_command >= 0.0 ? plant_lim.max[i] : -plant_lim.min[i];
+    const bool sustained = std::abs(d.final_window_mean_command) >= DofMetrics::kSustainedFraction * side;
+    d.saturated = d.final_window_at_limit >= DofMetrics::kSaturatedFraction && sustained;
+    d.chattering = !sustained && d.final_window_at_limit >= DofMetrics::kChatterFraction;
     d.limit_violations = count_range_violations(thrust, std::max(lim.min[i], plant_lim.min[i]),
                                                 std::min(lim.max[i], plant_lim.max[i]), 1e-9) +
                          count_range_violations(command, lim.min[i], lim.max[i], 1e-9);

@@ -46,11 +46,20 @@ struct DofMetrics {
   /// kAtLimitTolerance of it), s, over the whole run and as a fraction of the final window.
   double time_at_limit_s = 0;
   double final_window_at_limit = 0;  ///< in [0, 1]
-  /// At the limit for at least kSaturatedFraction of the final window: the reference cannot be
-  /// held within the thrust limits (what `uuvmpc run` warns about).
+  /// Mean and standard deviation of that command over the final window (N or N*m).
+  double final_window_mean_command = 0;
+  double final_window_command_std = 0;
+  /// A sustained demand beyond a limit: at the limit for at least kSaturatedFraction of the final
+  /// window with the mean command within kSustainedFraction of that limit (the reference cannot
+  /// be held within the thrust limits; what `uuvmpc run` warns about).
   bool saturated = false;
+  /// Chatter: at a limit for at least kChatterFraction of the final window although the mean
+  /// command is well inside the limits (noise passed to the thrust, not an unreachable demand).
+  bool chattering = false;
   static constexpr double kAtLimitTolerance = 0.01;
   static constexpr double kSaturatedFraction = 0.5;
+  static constexpr double kSustainedFraction = 0.9;
+  static constexpr double kChatterFraction = 0.05;
 };
 
 /// The plant a run used (metrics.json "plant").
