@@ -115,5 +115,27 @@ TEST(RunWarnings, ChatterIsNotASustainedDemand) {
   EXPECT_EQ(sustained.out.find("chatters"), std::string::npos) << sustained.out;
 }
 
+// Violations are counted against the limits the run uses (issue 33, item 3): the thruster-level
+// MPC on the small ROV drives its wrench beyond the per-DOF box (Tx peaks at 128 N against the
+// box's 110 N, which its eight thrusters can deliver) while every thruster stays within its own
+// limits: no violation and no warning (it reported 34 against the box before).
+TEST(RunWarnings, ThrusterModesCountViolationsPerThruster) {
+  const std::string out = (std::filesystem::path(test::write_temp(".keep", "")).parent_path() / "warn-thruster-mpc").string();
+  const test::CliRun r = test::run("run " + test::source_path("scenarios/small-rov-hover.toml") +
+                                   " --set actuation.mode=thruster-mpc --no-plots --out " + out);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(r.out.find("violations\n"), std::string::npos);
+  EXPECT_EQ(r.out.find("thrust-limit violations"), std::string::npos) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(test::read_file(out + "/metrics.json"));
+  EXPECT_GT(j["thrust"]["Tx"]["peak"].get<double>(), 110.0);  // beyond the box, within the thrusters
+  int thrusters = 0;
+  for (const auto& [name, t] : j["actuation"]["thrusters"].items()) {
+    EXPECT_EQ(t["limit_violations"], 0) << name;
+    ++thrusters;
+  }
+  EXPECT_EQ(thrusters, 8);
+  for (const char* d : {"Tx", "Ty", "Tz", "Mz"}) EXPECT_EQ(j["thrust"][d]["limit_violations"], 0) << d;
+}
+
 }  // namespace
 }  // namespace uuvmpc

@@ -128,8 +128,9 @@ std::vector<std::string> experiment_warnings(const ExperimentResult& r) {
       }
     }
   }
-  if (r.total_violations() > 0) w.push_back(fmt::format("{} thrust-limit violations", r.total_violations()));
-  if (r.actuation.violations() > 0) {
+  if (r.actuation.mode == ActuationMode::kWrenchBox) {
+    if (r.total_violations() > 0) w.push_back(fmt::format("{} thrust-limit violations", r.total_violations()));
+  } else if (r.actuation.violations() > 0) {
     w.push_back(fmt::format("{} samples with a thruster beyond its limits", r.actuation.violations()));
   }
   if (r.actuation.allocation_failed > 0) {

@@ -11,6 +11,8 @@
 namespace uuvmpc {
 
 std::size_t ExperimentResult::total_violations() const noexcept {
+  // Against the limits the run uses: the thrusters' own when they are modelled one by one.
+  if (actuation.mode != ActuationMode::kWrenchBox) return actuation.violations();
   std::size_t n = 0;
   for (const DofMetrics& d : dof) n += d.limit_violations;
   return n;
@@ -359,9 +361,13 @@ void evaluate_experiment(const Scenario& sc, ExperimentResult& r) {
     const bool sustained = std::abs(d.final_window_mean_command) >= DofMetrics::kSustainedFraction * side;
     d.saturated = d.final_window_at_limit >= DofMetrics::kSaturatedFraction && sustained;
     d.chattering = !sustained && d.final_window_at_limit >= DofMetrics::kChatterFraction;
-    d.limit_violations = count_range_violations(thrust, std::max(lim.min[i], plant_lim.min[i]),
-                                                std::min(lim.max[i], plant_lim.max[i]), 1e-9) +
-                         count_range_violations(command, lim.min[i], lim.max[i], 1e-9);
+    // Against the per-DOF box only when the run uses it: with thrusters modelled one by one
+    // (allocated, thruster-mpc) the box bounds nothing; actuation.thrusters count their own limits.
+    d.limit_violations = r.loop.actuation.mode != ActuationMode::kWrenchBox
+                             ? 0
+                             : count_range_violations(thrust, std::max(lim.min[i], plant_lim.min[i]),
+                                                      std::min(lim.max[i], plant_lim.max[i]), 1e-9) +
+                                   count_range_violations(command, lim.min[i], lim.max[i], 1e-9);
   }
   evaluate_actuation(r);
 }

@@ -41,7 +41,9 @@ struct DofMetrics {
   double effort = 0;          ///< integral of |delivered thrust| dt
   double total_variation = 0; ///< sum of |command(k) - command(k-1)| (chattering), N or N*m
   double max_command_rate = 0;///< max |command change| / Ts
-  std::size_t limit_violations = 0;  ///< samples with delivered or commanded thrust beyond the limits
+  /// Samples with delivered or commanded thrust beyond the per-DOF box; 0 in the allocated and
+  /// thruster-mpc modes, which do not use the box (ActuationMetrics counts per thruster there).
+  std::size_t limit_violations = 0;
   /// Time the command (as the plant's thrusters clip it) was at a thrust limit (within
   /// kAtLimitTolerance of it), s, over the whole run and as a fraction of the final window.
   double time_at_limit_s = 0;
@@ -114,6 +116,9 @@ struct ExperimentResult {
   /// The scenario's absolute settling band per output (m, rad; Scenario::settling_band).
   std::array<std::optional<double>, kDof> settling_band;
   double final_window_s = 0;  ///< the window of DofMetrics::final_window_at_limit, s
+  /// Samples beyond the limits the run uses: per thruster (actuation.violations()) in the
+  /// allocated and thruster-mpc modes, whose commands the per-DOF box does not bound; the per-DOF
+  /// box (dof[i].limit_violations) in the wrench-box mode.
   [[nodiscard]] std::size_t total_violations() const noexcept;
   /// Sum over the DOFs of the effort (N s and N m s added, as the tables print it).
   [[nodiscard]] double total_effort() const noexcept;
