@@ -20,18 +20,6 @@ constexpr double kTimeTolerance = 1e-9;
 /// Added to the process noise's diagonal, so that P stays positive definite whatever the model.
 constexpr double kProcessFloor = 1e-14;
 
-/// The state each component of a reading measures.
-int measured_state(SensorKind k, int component) noexcept {
-  switch (k) {
-    case SensorKind::kPosition: return kXi + component;
-    case SensorKind::kDepth: return kZeta;
-    case SensorKind::kHeading: return kPsi;
-    case SensorKind::kDvl: return kU + component;
-    case SensorKind::kGyro: return kR;
-  }
-  return 0;
-}
-
 /// The upper tail of the chi-square distribution with 3 degrees of freedom:
 /// Q3(x) = erfc(sqrt(x/2)) + sqrt(2x/pi) exp(-x/2).
 double chi2_3_tail(double x) noexcept {

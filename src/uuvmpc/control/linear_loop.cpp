@@ -19,18 +19,6 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-/// The state each sensor component measures (as control/estimator.cpp).
-int measured_state(SensorKind k, int component) noexcept {
-  switch (k) {
-    case SensorKind::kPosition: return kXi + component;
-    case SensorKind::kDepth: return kZeta;
-    case SensorKind::kHeading: return kPsi;
-    case SensorKind::kDvl: return kU + component;
-    case SensorKind::kGyro: return kR;
-  }
-  return 0;
-}
-
 /// Readings per controller sample of a sensor (L1), and how many of them describe a sample
 /// instant and arrive at it (the rest go to the sample before: between samples, or late).
 struct ReadingRates {

@@ -31,6 +31,17 @@ inline constexpr std::array<const char*, kSensorKinds> kSensorNames = {"position
 constexpr int sensor_components(SensorKind k) noexcept {
   return k == SensorKind::kPosition ? 2 : k == SensorKind::kDvl ? 3 : 1;
 }
+/// The vehicle state (StateIndex) that component `component` of a kind-k reading measures.
+constexpr int measured_state(SensorKind k, int component) noexcept {
+  switch (k) {
+    case SensorKind::kPosition: return kXi + component;
+    case SensorKind::kDepth: return kZeta;
+    case SensorKind::kHeading: return kPsi;
+    case SensorKind::kDvl: return kU + component;
+    case SensorKind::kGyro: return kR;
+  }
+  return 0;
+}
 
 /// When a sensor reports, what it misses and how late its readings are. Shared by every kind.
 struct SensorTiming {

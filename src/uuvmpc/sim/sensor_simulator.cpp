@@ -116,27 +116,16 @@ Measurement SensorSimulator::deliver(double t, const Vec8& x) noexcept {
     held_y_[i] = y[i];
     m.updated = static_cast<std::uint8_t>(m.updated | (1U << i));
   }
-  if (shorthand[0]) {
+  const auto add_now = [&](SensorKind kind, const Vec3& value) {
     SensorReading r;
-    r.sensor = SensorKind::kPosition;
+    r.sensor = kind;
     r.time = t;
-    r.value = Vec3(y[0], y[1], 0.0);
+    r.value = value;
     if (!m.add(r)) ++overflow_;
-  }
-  if (shorthand[2]) {
-    SensorReading r;
-    r.sensor = SensorKind::kDepth;
-    r.time = t;
-    r.value = Vec3(y[2], 0.0, 0.0);
-    if (!m.add(r)) ++overflow_;
-  }
-  if (shorthand[3]) {
-    SensorReading r;
-    r.sensor = SensorKind::kHeading;
-    r.time = t;
-    r.value = Vec3(y[3], 0.0, 0.0);
-    if (!m.add(r)) ++overflow_;
-  }
+  };
+  if (shorthand[0]) add_now(SensorKind::kPosition, Vec3(y[0], y[1], 0.0));
+  if (shorthand[2]) add_now(SensorKind::kDepth, Vec3(y[2], 0.0, 0.0));
+  if (shorthand[3]) add_now(SensorKind::kHeading, Vec3(y[3], 0.0, 0.0));
   // Declared sensors that report at controller samples.
   for (int k = 0; k < kSensorKinds; ++k) {
     const auto kind = static_cast<SensorKind>(k);
