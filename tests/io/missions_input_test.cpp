@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "support/temp_files.hpp"
+#include "support/scenario_error.hpp"
 #include "support/test_paths.hpp"
 #include "uuvmpc/io/config_reader.hpp"
 #include "uuvmpc/io/scenario_file.hpp"
@@ -23,15 +24,6 @@ constexpr double kDeg = M_PI / 180.0;
 std::string scenario_text(const std::string& reference, const std::string& extra = "") {
   return "name = \"t\"\nvehicle = \"" + test::source_path("vehicles/jiaolong.toml") +
          "\"\nduration = 100.0\nsample_time = 0.5\n" + extra + "\n[reference]\n" + reference;
-}
-
-std::string load_error(const std::string& path, const toml::table& o = {}) {
-  try {
-    (void)io::load_scenario(path, o);
-  } catch (const io::ConfigError& e) {
-    return e.what();
-  }
-  return "";
 }
 
 // ---- --set key=value ----------------------------------------------------------------------
@@ -68,8 +60,8 @@ TEST(SetOption, BadAssignmentsNameTheirKey) {
   EXPECT_NE(error("mpc.Q=[1, 2").find("--set 'mpc.Q': '[1, 2' is not a TOML value"), std::string::npos) << error("mpc.Q=[1, 2");
   // Keys and types are the strict reader's business.
   const std::string file = test::source_path("scenarios/depth.toml");
-  EXPECT_EQ(load_error(file, io::parse_overrides({"mpc.Npp=3"})), file + ": unknown key 'mpc.Npp' (did you mean 'Np'?)");
-  EXPECT_EQ(load_error(file, io::parse_overrides({"mpc.Np=abc"})), file + ": key 'mpc.Np': must be an integer in [0, 400]");
+  EXPECT_EQ(test::scenario_error(file, io::parse_overrides({"mpc.Npp=3"})), file + ": unknown key 'mpc.Npp' (did you mean 'Np'?)");
+  EXPECT_EQ(test::scenario_error(file, io::parse_overrides({"mpc.Np=abc"})), file + ": key 'mpc.Np': must be an integer in [0, 400]");
 }
 
 // ---- via-points ---------------------------------------------------------------------------
@@ -113,7 +105,7 @@ value = [0.0, 0.0, 1.0, 0.0]
 time = 10.0
 zeta = 2.0
 )"));
-  EXPECT_NE(load_error(both).find("give one kind of reference"), std::string::npos) << load_error(both);
+  EXPECT_NE(test::scenario_error(both).find("give one kind of reference"), std::string::npos) << test::scenario_error(both);
   const std::string order = test::write_temp("order.toml", scenario_text(R"(
 [[reference.point]]
 time = 10.0
@@ -122,9 +114,9 @@ zeta = 2.0
 time = 10.0
 zeta = 3.0
 )"));
-  EXPECT_EQ(load_error(order), order + ": key 'reference.point[1].time': points must be in increasing time order");
+  EXPECT_EQ(test::scenario_error(order), order + ": key 'reference.point[1].time': points must be in increasing time order");
   const std::string empty = test::write_temp("empty.toml", scenario_text("[[reference.point]]\ntime = 10.0\n"));
-  EXPECT_NE(load_error(empty).find("a point needs at least one of xi, eta, zeta, psi_deg"), std::string::npos);
+  EXPECT_NE(test::scenario_error(empty).find("a point needs at least one of xi, eta, zeta, psi_deg"), std::string::npos);
 }
 
 // ---- trajectory files ---------------------------------------------------------------------
@@ -144,17 +136,17 @@ TEST(TrajectoryFile, RowsAreInterpolatedLinearlyRelativeToTheScenario) {
 TEST(TrajectoryFile, ErrorsNameFileLineAndColumn) {
   const std::string csv = test::write_temp("bad.csv", "t,xi,eta,zeta,psi_deg\n0,0,0,0,0\n10,5,x,1,0\n");
   const std::string path = test::write_temp("traj.toml", scenario_text("trajectory = \"bad.csv\"\n"));
-  EXPECT_EQ(load_error(path), path + ": key 'reference.trajectory': " + csv +
+  EXPECT_EQ(test::scenario_error(path), path + ": key 'reference.trajectory': " + csv +
                                   ":3:3: column 'eta': 'x' is not a finite number");
   test::write_temp("order.csv", "0,0,0,0,0\n10,5,0,1,0\n10,6,0,1,0\n");
   const std::string p2 = test::write_temp("traj2.toml", scenario_text("trajectory = \"order.csv\"\n"));
-  EXPECT_NE(load_error(p2).find("order.csv:3:1: column 't': times must be >= 0 and increase"), std::string::npos)
-      << load_error(p2);
+  EXPECT_NE(test::scenario_error(p2).find("order.csv:3:1: column 't': times must be >= 0 and increase"), std::string::npos)
+      << test::scenario_error(p2);
   test::write_temp("cols.csv", "0,0,0,0\n");
   const std::string p3 = test::write_temp("traj3.toml", scenario_text("trajectory = \"cols.csv\"\n"));
-  EXPECT_NE(load_error(p3).find("cols.csv:1: expected 5 columns"), std::string::npos) << load_error(p3);
+  EXPECT_NE(test::scenario_error(p3).find("cols.csv:1: expected 5 columns"), std::string::npos) << test::scenario_error(p3);
   const std::string p4 = test::write_temp("traj4.toml", scenario_text("trajectory = \"missing.csv\"\n"));
-  EXPECT_NE(load_error(p4).find("missing.csv: no such file"), std::string::npos) << load_error(p4);
+  EXPECT_NE(test::scenario_error(p4).find("missing.csv: no such file"), std::string::npos) << test::scenario_error(p4);
 }
 
 // ---- waypoints and LOS guidance -----------------------------------------------------------
@@ -245,7 +237,7 @@ xi = 10.0
 eta = 0.0
 zeta = 1.0
 )"));
-  EXPECT_EQ(load_error(bad), bad + ": key 'reference.guidance.lookahead': must be in (0, 10000] (got 0)");
+  EXPECT_EQ(test::scenario_error(bad), bad + ": key 'reference.guidance.lookahead': must be in (0, 10000] (got 0)");
 }
 
 // A missing coordinate is reported as missing, in plain words, whichever it is; a misspelt one
@@ -259,7 +251,7 @@ TEST(Waypoints, AMissingCoordinateIsReportedAsMissing) {
   };
   for (const auto& [keys, message] : cases) {
     const std::string path = test::write_temp("wp_missing.toml", scenario_text(std::string("[[reference.waypoint]]\n") + keys + "\n"));
-    EXPECT_EQ(load_error(path), path + ": " + message) << keys;
+    EXPECT_EQ(test::scenario_error(path), path + ": " + message) << keys;
   }
 }
 
@@ -289,7 +281,7 @@ current_step_time = 5.0
 time = 10.0
 value = [0.1, 0.0, 0.0]
 )"));
-  EXPECT_NE(load_error(bad).find("excludes current_after and current_step_time"), std::string::npos) << load_error(bad);
+  EXPECT_NE(test::scenario_error(bad).find("excludes current_after and current_step_time"), std::string::npos) << test::scenario_error(bad);
 }
 
 TEST(GaussMarkovCurrent, HasTheStationaryStdAndCorrelationTimeAndIsSeeded) {

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "support/temp_files.hpp"
+#include "support/scenario_error.hpp"
 #include "support/test_paths.hpp"
 #include "uuvmpc/io/config_reader.hpp"
 #include "uuvmpc/io/scenario_file.hpp"
@@ -18,15 +19,6 @@ std::string scenario_with_plant(const std::string& plant_table) {
   return "name = \"p\"\nvehicle = \"" + test::source_path("vehicles/jiaolong.toml") +
          "\"\nduration = 20.0\n[reference]\n[[reference.step]]\ntime = 0.0\nvalue = [0.0, 0.0, 1.0, 0.0]\n" +
          plant_table;
-}
-
-std::string error_of(const std::string& path, const toml::table& overrides = {}) {
-  try {
-    (void)io::load_scenario(path, overrides);
-  } catch (const io::ConfigError& e) {
-    return e.what();
-  }
-  return "";
 }
 
 TEST(PlantTable, ScaleOverridesReachThePlantSettingsOnly) {
@@ -100,25 +92,25 @@ TEST(PlantTable, PlantVehicleFileIsRelativeToTheScenario) {
 
 TEST(PlantTable, BadValuesNameTheKey) {
   const std::string file = test::write_temp("s.toml", scenario_with_plant("[plant.scale]\nmass = 0.0\n"));
-  EXPECT_EQ(error_of(file), file + ": key 'plant.scale.mass': must be in [0.1, 10] (got 0)");
+  EXPECT_EQ(test::scenario_error(file), file + ": key 'plant.scale.mass': must be in [0.1, 10] (got 0)");
   const std::string depth = test::source_path("scenarios/depth.toml");
   toml::table neg;
   neg.insert("plant.scale.added_mass", -1.0);
-  EXPECT_EQ(error_of(depth, neg), depth + ": key 'plant.scale.added_mass': must be in [0.1, 10] (got -1)");
+  EXPECT_EQ(test::scenario_error(depth, neg), depth + ": key 'plant.scale.added_mass': must be in [0.1, 10] (got -1)");
   toml::table nan;
   nan.insert("plant.scale.damping", std::nan(""));
-  EXPECT_NE(error_of(depth, nan).find("key 'plant.scale.damping': must be finite"), std::string::npos)
-      << error_of(depth, nan);
+  EXPECT_NE(test::scenario_error(depth, nan).find("key 'plant.scale.damping': must be finite"), std::string::npos)
+      << test::scenario_error(depth, nan);
   toml::table typo;
   typo.insert("plant.scale.dampin", 1.0);
-  EXPECT_EQ(error_of(depth, typo), depth + ": unknown key 'plant.scale.dampin' (did you mean 'damping'?)");
+  EXPECT_EQ(test::scenario_error(depth, typo), depth + ": unknown key 'plant.scale.dampin' (did you mean 'damping'?)");
   toml::table missing;
   missing.insert("plant.vehicle", "no-such-vehicle.toml");
-  EXPECT_NE(error_of(depth, missing).find(depth + ": key 'plant.vehicle': "), std::string::npos)
-      << error_of(depth, missing);
+  EXPECT_NE(test::scenario_error(depth, missing).find(depth + ": key 'plant.vehicle': "), std::string::npos)
+      << test::scenario_error(depth, missing);
   toml::table wrong_type;
   wrong_type.insert("plant.vehicle", 3);
-  EXPECT_NE(error_of(depth, wrong_type).find("'plant.vehicle'"), std::string::npos) << error_of(depth, wrong_type);
+  EXPECT_NE(test::scenario_error(depth, wrong_type).find("'plant.vehicle'"), std::string::npos) << test::scenario_error(depth, wrong_type);
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "support/scenario_error.hpp"
 #include "support/test_paths.hpp"
 #include "uuvmpc/io/config_reader.hpp"
 #include "uuvmpc/io/report.hpp"
@@ -23,15 +24,6 @@ namespace uuvmpc {
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
-
-std::string error_of(const std::string& path, const toml::table& o) {
-  try {
-    (void)io::load_scenario(path, o);
-  } catch (const io::ConfigError& e) {
-    return e.what();
-  }
-  return "";
-}
 
 TEST(SensorsFile, ScenarioKeysWithTheirUnits) {
   toml::table o;
@@ -114,24 +106,24 @@ TEST(SensorsFile, BadSensorsNameTheirKey) {
   const std::string path = test::source_path("scenarios/hover.toml");
   toml::table a;
   a.insert("sensors.position.rate", -1.0);
-  EXPECT_NE(error_of(path, a).find("key 'sensors.position.rate': must be in [0, 1000]"), std::string::npos)
-      << error_of(path, a);
+  EXPECT_NE(test::scenario_error(path, a).find("key 'sensors.position.rate': must be in [0, 1000]"), std::string::npos)
+      << test::scenario_error(path, a);
   toml::table b;
   b.insert("sensors.depth.noise_std", 0.01);
   b.insert("disturbance.noise_std", toml::array{0.0, 0.0, 0.01, 0.0});
-  EXPECT_NE(error_of(path, b).find("key 'disturbance.noise_std[2]': must be 0 when [sensors.depth] measures zeta"),
+  EXPECT_NE(test::scenario_error(path, b).find("key 'disturbance.noise_std[2]': must be 0 when [sensors.depth] measures zeta"),
             std::string::npos)
-      << error_of(path, b);
+      << test::scenario_error(path, b);
   toml::table c;
   c.insert("sensors.depth.rate", 1000.0);  // 500 readings in a 0.5 s sample
-  EXPECT_NE(error_of(path, c).find("key 'sensors.depth.rate'"), std::string::npos) << error_of(path, c);
-  EXPECT_NE(error_of(path, c).find("at most 48"), std::string::npos) << error_of(path, c);
+  EXPECT_NE(test::scenario_error(path, c).find("key 'sensors.depth.rate'"), std::string::npos) << test::scenario_error(path, c);
+  EXPECT_NE(test::scenario_error(path, c).find("at most 48"), std::string::npos) << test::scenario_error(path, c);
   toml::table d;
   d.insert("sensors.heading.latency", std::nan(""));
-  EXPECT_NE(error_of(path, d).find("sensors.heading.latency"), std::string::npos) << error_of(path, d);
+  EXPECT_NE(test::scenario_error(path, d).find("sensors.heading.latency"), std::string::npos) << test::scenario_error(path, d);
   toml::table e;
   e.insert("sensors.gps", true);
-  EXPECT_NE(error_of(path, e).find("unknown key 'sensors.gps'"), std::string::npos) << error_of(path, e);
+  EXPECT_NE(test::scenario_error(path, e).find("unknown key 'sensors.gps'"), std::string::npos) << test::scenario_error(path, e);
 }
 
 // metrics.json: every sensor, where its readings came from, and what the estimator did with them;

@@ -12,6 +12,7 @@
 
 #include "support/synthetic_run.hpp"
 #include "support/temp_files.hpp"
+#include "support/scenario_error.hpp"
 #include "support/test_paths.hpp"
 #include "uuvmpc/analysis/limit_cycle.hpp"
 #include "uuvmpc/io/config_reader.hpp"
@@ -31,16 +32,6 @@ std::string depth_with_band(const std::string& band) {
   const std::string from = "vehicle = \"../", to = "vehicle = \"" + test::source_path("") + "/";
   s.replace(s.find(from), from.size(), to);
   return test::write_temp("scenario.toml", s + "band = " + band + "\n");
-}
-
-/// The reader's message for depth.toml with these overrides ("" when accepted).
-std::string message(const std::string& path, const toml::table& overrides) {
-  try {
-    (void)io::load_scenario(path, overrides);
-  } catch (const io::ConfigError& e) {
-    return e.what();
-  }
-  return "";
 }
 
 TEST(SettlingBand, ReadInMetresAndDegreesForTheOutputsItNames) {
@@ -74,7 +65,7 @@ TEST(SettlingBand, BadValuesAndUnknownKeysAreRefusedNamingFileAndKey) {
   auto with = [&](const std::string& key, auto value) {
     toml::table o;
     o.insert(key, value);
-    return message(path, o);
+    return test::scenario_error(path, o);
   };
   EXPECT_EQ(with("metrics.band.zeta", -1.0), path + ": key 'metrics.band.zeta': must be > 0 (got -1)");
   EXPECT_EQ(with("metrics.band.xi", 0.0), path + ": key 'metrics.band.xi': must be > 0 (got 0)");
@@ -85,7 +76,7 @@ TEST(SettlingBand, BadValuesAndUnknownKeysAreRefusedNamingFileAndKey) {
   EXPECT_EQ(with("metrics.band.zeta_m", 0.5), path + ": unknown key 'metrics.band.zeta_m' (did you mean 'zeta'?)");
   EXPECT_EQ(with("metrics.bands", 0.5), path + ": unknown key 'metrics.bands' (did you mean 'band'?)");
   const std::string scalar = depth_with_band("0.1");
-  EXPECT_EQ(message(scalar, {}), scalar + ": key 'metrics.band': must be a table");
+  EXPECT_EQ(test::scenario_error(scalar, {}), scalar + ": key 'metrics.band': must be a table");
 }
 
 /// Steps of zeta to 1 m at 0 s and to 3 m at 50 s, each reached within one sample and then held
