@@ -242,12 +242,12 @@ template <class C, class S>
 PyController make_builtin(const PyVehicle& v, double Ts, const py::kwargs& kw, const char* where) {
   S s = settings_from_kwargs<S>(own_kwargs(kw), where);
   const SensorSuite sensors = sensors_from_kwargs(v, kw, where);
+  // The PIDs' navigation filter (navigation "auto": with a declared sensor) is the estimator the
+  // model-based controllers get from the same keywords.
   if constexpr (std::is_same_v<S, PidSettings>) {
-    if (kw.contains("estimator")) throw py::value_error(fmt::format("{}: the PID has no estimator (estimator=)", where));
-    s.measurement_delay = sensors.output_delay(Ts);
+    s = with_navigation(s, sensors, estimator_from_kwargs(sensors, kw, where), Ts);
   } else if constexpr (std::is_same_v<S, FuzzyPidSettings>) {
-    if (kw.contains("estimator")) throw py::value_error(fmt::format("{}: the fuzzy PID has no estimator (estimator=)", where));
-    s.pid.measurement_delay = sensors.output_delay(Ts);
+    s.pid = with_navigation(s.pid, sensors, estimator_from_kwargs(sensors, kw, where), Ts);
   } else {
     s.estimator = estimator_from_kwargs(sensors, kw, where);
   }
@@ -664,8 +664,9 @@ PYBIND11_MODULE(uuvmpc, m) {
       .def(py::init([](const PyVehicle& v, double Ts, const py::kwargs& kw) {
              return Mpc{make_builtin<MpcController, MpcSettings>(v, Ts, kw, "uuvmpc.Mpc")};
            }), py::arg("vehicle"), py::arg("Ts"));
-  py::class_<Pid, PyController>(m, "Pid", "PID; keyword settings as a scenario's [pid] table (kp, ki, kd, ...), plus sensors= "
-                                  "(their age sets the default bandwidth)")
+  py::class_<Pid, PyController>(m, "Pid", "PID; keyword settings as a scenario's [pid] table (kp, ki, kd, navigation, ...), plus "
+                                  "sensors= and estimator= as Mpc (with a declared sensor the PID reads that filter; "
+                                  "navigation=\"raw\": the readings, their age setting the default bandwidth)")
       .def(py::init([](const PyVehicle& v, double Ts, const py::kwargs& kw) {
              return Pid{make_builtin<PidController, PidSettings>(v, Ts, kw, "uuvmpc.Pid")};
            }), py::arg("vehicle"), py::arg("Ts"));

@@ -123,7 +123,7 @@ def test_run_with_overrides_and_loaded_scenarios(root):
     r3 = uuvmpc.run(root / "scenarios/depth.toml", "pid", set={"duration": 20})
     assert r3.controller == "pid" and r3.metrics["controller"] == "pid"
     # A built-in controller object runs as it is.
-    c = uuvmpc.Mpc(sc.vehicle, sc.sample_time, Np=30)
+    c = uuvmpc.Mpc(sc.vehicle, sc.sample_time, Np=30, reference_time=[0, 0, 0, 0])  # as depth.toml's [mpc]
     r4 = uuvmpc.run(sc, c)
     np.testing.assert_array_equal(r4.x, r.x)
 
@@ -301,7 +301,7 @@ def test_bad_input_raises_value_error_with_the_cli_message(root, cli, tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text((root / "scenarios/depth.toml").read_text().replace('vehicle = "../vehicles/',
                                                                          f'vehicle = "{root}/vehicles/')
-                   + "\n[mpc]\nNp = 401\n")
+                   .replace("\n[mpc]\n", "\n[mpc]\nNp = 401\n"))
     with pytest.raises(ValueError) as e:
         uuvmpc.load_scenario(bad)
     assert str(e.value) == cli_error(cli, "run", str(bad), "--no-plots", "--out", str(tmp_path / "o"))
@@ -371,9 +371,15 @@ def test_model_based_controllers_take_sensors_and_estimator(jiaolong):
         uuvmpc.Mpc(jiaolong, 0.5, sensors={"position": {"noise_std": -1.0}})
     with pytest.raises(ValueError, match=r"estimator.*gate_sigma"):
         uuvmpc.Lqr(jiaolong, 0.5, estimator={"gate_sigma": 0.0})
-    with pytest.raises(ValueError, match="has no estimator"):
-        uuvmpc.Pid(jiaolong, 0.5, estimator={"model_error": 0.1})
+    # The PIDs read the same filter as their navigation solution when a sensor is declared.
+    with pytest.raises(ValueError, match=r"estimator.*gate_sigma"):
+        uuvmpc.Pid(jiaolong, 0.5, sensors=noisy, estimator={"gate_sigma": 0.0})
+    with pytest.raises(ValueError, match=r"navigation.*auto, raw, filter"):
+        uuvmpc.FuzzyPid(jiaolong, 0.5, pid={"navigation": "kalman"})
     with pytest.raises(ValueError, match="expected a dict"):
         uuvmpc.Mpc(jiaolong, 0.5, sensors=0.2)
-    # The PID's default bandwidth allows for the age of a 1 Hz fix that is 1 s late.
-    assert 0 < first_surge(uuvmpc.Pid(jiaolong, 0.5, sensors=noisy)) < first_surge(uuvmpc.Pid(jiaolong, 0.5))
+    # Reading the raw fixes, the PID's default bandwidth allows for the age of a 1 Hz fix that is
+    # 1 s late; reading the filter (the default with a declared sensor) it need not.
+    raw = first_surge(uuvmpc.Pid(jiaolong, 0.5, sensors=noisy, navigation="raw"))
+    assert 0 < raw < first_surge(uuvmpc.Pid(jiaolong, 0.5))
+    assert first_surge(uuvmpc.Pid(jiaolong, 0.5, sensors=noisy)) == pytest.approx(first_surge(uuvmpc.Pid(jiaolong, 0.5)))

@@ -1,4 +1,5 @@
 // metrics.json's "warnings": a run whose steps are mostly numerical_error or qp_fallback says so.
+#include <array>
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -83,7 +84,7 @@ TEST(RunWarnings, HugeOutputWeightEndsWithAWarning) {
   s = std::regex_replace(s, std::regex("vehicle = \"[^\"]*\""),
                          "vehicle = \"" + test::source_path("vehicles/jiaolong.toml") + "\"");
   s = std::regex_replace(s, std::regex("duration = 120.0"), "duration = 20.0");
-  s += "\n[mpc]\nQ = [1e308, 1e308, 1e308, 1e308]\n";
+  s = std::regex_replace(s, std::regex("\n\\[mpc\\]\n"), "\n[mpc]\nQ = [1e308, 1e308, 1e308, 1e308]\n");
   const std::string path = test::write_temp("q-huge.toml", s);
   const std::string out = (std::filesystem::path(path).parent_path() / "out").string();
   const test::CliRun r = test::run("run " + path + " --no-plots --controller mpc --out " + out);
@@ -95,12 +96,13 @@ TEST(RunWarnings, HugeOutputWeightEndsWithAWarning) {
 }
 
 // A sustained demand beyond a limit and chatter are different warnings (issue 33, item 3): the
-// PID held at one point with 0.2 m fixes hits the sway limit 57 % of the time with a mean of a
-// few newtons (chatter); the beam current holds the sway thrust at -870 N (sustained).
+// PID on the raw readings, held at one point with 0.2 m fixes, hits the sway limit 57 % of the
+// time with a mean of a few newtons (chatter); the beam current holds the sway thrust at -870 N
+// (sustained).
 TEST(RunWarnings, ChatterIsNotASustainedDemand) {
   const std::string out = (std::filesystem::path(test::write_temp(".keep", "")).parent_path() / "warn-chatter").string();
   const test::CliRun chatter = test::run("run " + test::source_path("scenarios/station-hold-sensors.toml") +
-                                         " --controller pid --no-plots --out " + out);
+                                         " --controller pid --set pid.navigation=raw --no-plots --out " + out);
   ASSERT_EQ(chatter.status, 0) << chatter.out;
   EXPECT_NE(chatter.out.find("WARNING: sway thrust Ty chatters"), std::string::npos) << chatter.out;
   EXPECT_EQ(chatter.out.find("sustained demand"), std::string::npos) << chatter.out;
@@ -113,6 +115,33 @@ TEST(RunWarnings, ChatterIsNotASustainedDemand) {
   ASSERT_EQ(sustained.status, 0) << sustained.out;
   EXPECT_NE(sustained.out.find("a sustained demand the thrust limits cannot meet"), std::string::npos) << sustained.out;
   EXPECT_EQ(sustained.out.find("chatters"), std::string::npos) << sustained.out;
+}
+
+// The same hold with the PID at its default, which reads the navigation filter once sensors are
+// declared (pid.navigation = "auto"): no thrust chatters or sits at a limit, and the thrust's
+// spread is a tenth of the raw readings' (measured: 50-82 N against 730-960 N per DOF).
+TEST(RunWarnings, PidOnTheNavigationFilterDoesNotChatter) {
+  const std::string dir = std::filesystem::path(test::write_temp(".keep", "")).parent_path().string();
+  std::array<nlohmann::json, 2> j;
+  for (int raw = 0; raw < 2; ++raw) {
+    const std::string out = dir + (raw ? "/pid-raw" : "/pid-filter");
+    const test::CliRun r = test::run("run " + test::source_path("scenarios/station-hold-sensors.toml") +
+                                     " --controller pid --no-plots --out " + out + (raw ? " --set pid.navigation=raw" : ""));
+    ASSERT_EQ(r.status, 0) << r.out;
+    if (!raw) {
+      EXPECT_EQ(r.out.find("WARNING"), std::string::npos) << r.out;
+    }
+    j[raw] = nlohmann::json::parse(test::read_file(out + "/metrics.json"));
+  }
+  for (const char* t : {"Tx", "Ty", "Tz", "Mz"}) {
+    const auto& f = j[0]["thrust"][t];
+    EXPECT_FALSE(f["chattering"].get<bool>()) << t;
+    EXPECT_EQ(f["final_window_at_limit_pct"].get<double>(), 0.0) << t;
+    EXPECT_LT(f["final_window_command_std"].get<double>(), 0.2 * j[1]["thrust"][t]["final_window_command_std"].get<double>()) << t;
+  }
+  ASSERT_TRUE(j[0].contains("estimation")) << "the filter's error is reported for the PID too";
+  EXPECT_LT(j[0]["estimation"]["rms_error"]["xi"].get<double>(), 0.1);  // against 0.2 m fixes
+  EXPECT_FALSE(j[1].contains("estimation"));
 }
 
 // Violations are counted against the limits the run uses (issue 33, item 3): the thruster-level

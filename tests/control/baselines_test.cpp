@@ -183,6 +183,64 @@ TEST_P(Baseline, StepDoesNotAllocate) {
 
 INSTANTIATE_TEST_SUITE_P(All, Baseline, ::testing::Values("pid", "fuzzy-pid", "lqr"), test::StringParamName());
 
+// The PIDs' navigation (pid.hpp): "auto" reads the estimator once a sensor is declared, with no
+// measurement delay to allow for; "raw" keeps the readings and allows for their age; "filter"
+// without the filter's settings is refused naming the key. The step on the filter allocates
+// nothing, and the filter is the controller's state_estimator (metrics.json reports its error).
+TEST(PidNavigation, AutoReadsTheFilterOnceASensorIsDeclared) {
+  SensorSuite declared;
+  declared.position.enabled = true;
+  declared.position.noise_std[0] = 0.2;
+  declared.position.timing.rate = 1.0;
+  declared.position.timing.latency = 1.0;
+  declared.dvl.enabled = true;
+  EstimatorSettings est;
+  est.sensors = with_shorthand(declared, Vec4::Zero());
+  const PidSettings none = with_navigation(PidSettings{}, SensorSuite{}, est, kTs);
+  EXPECT_EQ(none.navigation, PidNavigation::kRaw);
+  EXPECT_FALSE(none.navigation_filter.has_value());
+  const PidSettings filter = with_navigation(PidSettings{}, declared, est, kTs);
+  EXPECT_EQ(filter.navigation, PidNavigation::kFilter);
+  ASSERT_TRUE(filter.navigation_filter.has_value());
+  EXPECT_EQ(filter.measurement_delay, Vec4::Zero());
+  PidSettings raw_choice;
+  raw_choice.navigation = PidNavigation::kRaw;
+  const PidSettings raw = with_navigation(raw_choice, declared, est, kTs);
+  EXPECT_FALSE(raw.uses_filter());
+  EXPECT_EQ(raw.measurement_delay, declared.output_delay(kTs));
+  EXPECT_GT(raw.measurement_delay[0], 1.0);
+  PidSettings orphan;
+  orphan.navigation = PidNavigation::kFilter;
+  try {
+    orphan.validate();
+    FAIL() << "navigation = filter without the filter's settings";
+  } catch (const SettingError& e) {
+    EXPECT_EQ(e.key(), "navigation");
+  }
+
+  PidController pid(jiaolong(), kTs, filter);
+  FuzzyPidSettings fs;
+  fs.pid = filter;
+  FuzzyPidController fuzzy(jiaolong(), kTs, fs);
+  for (Controller* c : std::initializer_list<Controller*>{&pid, &fuzzy}) {
+    ASSERT_NE(c->state_estimator(), nullptr) << c->name();
+    c->reset(Vec8::Zero(), Vec4::Zero());
+    Measurement m;
+    m.y << 0.1, -0.1, 0.2, 0.05;
+    const Vec4 ref(1.0, 1.0, 1.0, 0.3);
+    StepResult r1, r2;
+    Eigen::internal::set_is_malloc_allowed(false);
+    r1 = c->step(m, ref);
+    m.t += kTs;
+    r2 = c->step(m, ref);
+    Eigen::internal::set_is_malloc_allowed(true);
+    EXPECT_EQ(r1.info.status, StepStatus::kOk) << c->name();
+    EXPECT_EQ(r2.info.status, StepStatus::kOk) << c->name();
+    EXPECT_TRUE(r2.command.allFinite());
+  }
+  EXPECT_EQ(PidController(jiaolong(), kTs).state_estimator(), nullptr);
+}
+
 // The LQR's targets (docs/baselines.md): <= 5 % overshoot and <= 40 s settling on every axis,
 // zero steady-state error, no limit violation, at Ts = 0.2 s and at the scenarios' 0.5 s.
 void expect_lqr_hover(double Ts, const Vec4& target) {

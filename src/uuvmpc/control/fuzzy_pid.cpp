@@ -84,7 +84,7 @@ FuzzyPidController::FuzzyPidController(std::shared_ptr<const VehicleModel> model
     : Controller(std::move(model), Ts),
       settings_(completed((settings.validate(), settings), this->model(), Ts)),
       base_(settings_.pid.gains()),
-      core_(this->model().vehicle().thrusters, Ts, settings_.pid),
+      core_(this->model(), Ts, settings_.pid),
       gains_(base_) {}
 
 PidGains FuzzyPidController::gain_lower_bound() const noexcept {
@@ -105,6 +105,11 @@ PidGains FuzzyPidController::gain_upper_bound() const noexcept {
   return hi;
 }
 
+Vec4 FuzzyPidController::output_estimate() const noexcept {
+  const Estimator* e = core_.navigation_filter();
+  return e ? Vec4(e->estimate().segment<4>(kXi)) : Controller::output_estimate();
+}
+
 Vec4 FuzzyPidController::on_reset(const Vec8& x0, const Vec4& u0) {
   core_.reset(x0, u0);
   gains_ = base_;
@@ -114,12 +119,13 @@ Vec4 FuzzyPidController::on_reset(const Vec8& x0, const Vec4& u0) {
 
 StepResult FuzzyPidController::compute(const Measurement& m, const Vec4& reference) noexcept {
   StepResult out;
-  core_.measure(m.y, m.valid);
+  const bool navigated = core_.navigate(m);
+  const Vec4& y = core_.output();
   const Vec4 r_f = core_.filter_reference(reference);
   Vec4 dr = r_f - r_f_prev_;
   dr(3) = wrap_angle(dr(3));
   r_f_prev_ = r_f;
-  const Vec4 e = PidCore::error(r_f, m.y);
+  const Vec4 e = PidCore::error(r_f, y);
   const Vec4 de = dr / sample_time() - core_.rate();
   const PidGains& g0 = base_;
   for (int i = 0; i < 4; ++i) {
@@ -130,7 +136,9 @@ StepResult FuzzyPidController::compute(const Measurement& m, const Vec4& referen
     gains_.ki(i) = std::max(0.0, g0.ki(i) * (1.0 + settings_.ki_scale_fraction * fuzzy_infer(kFuzzyRulesKi, en, den, c)));
     gains_.kd(i) = std::max(0.0, g0.kd(i) * (1.0 + settings_.kd_scale_fraction * fuzzy_infer(kFuzzyRulesKd, en, den, c)));
   }
-  out.command = core_.command(m.y, r_f, gains_);
+  out.command = core_.command(y, r_f, gains_);
+  const bool predicted = core_.applied(out.command);
+  if (!navigated || !predicted) out.info.status = StepStatus::kNumericalError;
   return out;
 }
 

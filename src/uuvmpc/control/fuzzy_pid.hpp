@@ -73,6 +73,8 @@ class FuzzyPidController final : public Controller {
   [[nodiscard]] PidGains gain_lower_bound() const noexcept;
   [[nodiscard]] PidGains gain_upper_bound() const noexcept;
   [[nodiscard]] const FuzzyPidSettings& settings() const noexcept { return settings_; }
+  [[nodiscard]] const Estimator* state_estimator() const noexcept override { return core_.navigation_filter(); }
+  [[nodiscard]] Vec4 output_estimate() const noexcept override;
 
  private:
   Vec4 on_reset(const Vec8& x0, const Vec4& u0) override;

@@ -7,12 +7,37 @@
 #include <cmath>
 
 #include "uuvmpc/control/default_tuning.hpp"
+#include "uuvmpc/model/discretise.hpp"
 #include "uuvmpc/model/kinematics.hpp"
 
 namespace uuvmpc {
-namespace {
 
-}  // namespace
+bool PidSettings::uses_filter() const noexcept { return navigation == PidNavigation::kFilter; }
+
+PidSettings with_navigation(PidSettings s, const SensorSuite& declared, const EstimatorSettings& filter, double Ts) {
+  if (s.navigation == PidNavigation::kAuto) {
+    s.navigation = declared.any_declared() ? PidNavigation::kFilter : PidNavigation::kRaw;
+  }
+  if (s.navigation == PidNavigation::kFilter) {
+    s.navigation_filter = filter;
+    // The filter's estimate is of the present sample (a late reading is fused as of when it
+    // describes and carried forward by the model): no measurement delay to allow for.
+    s.measurement_delay = Vec4::Zero();
+  } else {
+    s.navigation_filter.reset();
+    s.measurement_delay = declared.output_delay(Ts);
+  }
+  return s;
+}
+
+void PidSettings::validate() const {
+  validate_fields(*this);
+  if (navigation == PidNavigation::kFilter && !navigation_filter) {
+    throw SettingError("navigation", "is \"filter\", but the PID was built without a navigation filter "
+                                     "(with_navigation() sets it from the sensors)");
+  }
+  if (navigation_filter) navigation_filter->validate();
+}
 
 PidGains pid_pole_placement(const VehicleModel& model, const Vec4& omega) {
   const Vehicle& v = model.vehicle();
@@ -60,11 +85,16 @@ PidGains PidSettings::gains() const {
   return g;
 }
 
-PidCore::PidCore(const ThrusterLimits& limits, double Ts, const PidSettings& settings)
-    : limits_(limits), Ts_(Ts), Tf_(settings.derivative_filter_time.value_or(Vec4::Zero())),
-      Tr_(settings.reference_filter_time.value_or(Vec4::Zero())), Tt_(settings.tracking_time) {}
+PidCore::PidCore(const VehicleModel& model, double Ts, const PidSettings& settings)
+    : model_(&model), limits_(model.vehicle().thrusters), Ts_(Ts),
+      Tf_(settings.derivative_filter_time.value_or(Vec4::Zero())),
+      Tr_(settings.reference_filter_time.value_or(Vec4::Zero())), Tt_(settings.tracking_time) {
+  if (settings.uses_filter()) nav_.emplace(*settings.navigation_filter, limits_, Ts);
+}
 
-void PidCore::reset(const Vec8& x0, const Vec4& u0) noexcept {
+void PidCore::reset(const Vec8& x0, const Vec4& u0) {
+  if (nav_) nav_->reset(x0, saturate(u0), discretise_actuated(*model_, x0, Ts_, true));
+  y_ = x0.tail<4>();
   y_prev_ = x0.tail<4>();
   have_prev_ = true;
   valid_ = {true, true, true, true};
@@ -93,6 +123,27 @@ void PidCore::measure(const Vec4& y, const std::array<bool, 4>& valid) noexcept 
     rate_(i) = a * rate_(i) + (1.0 - a) * dy(i) / Ts_;
     y_prev_(i) = y(i);
   }
+}
+
+bool PidCore::navigate(const Measurement& m) noexcept {
+  if (!nav_) {
+    measure(m.y, m.valid);
+    for (int i = 0; i < 4; ++i) {
+      if (valid_[i]) y_(i) = m.y(i);
+    }
+    return true;
+  }
+  const bool ok = nav_->correct(m) == EstimatorStatus::kOk;
+  const Vec8 x = nav_->vehicle_state();
+  y_ = x.tail<4>();
+  rate_ = rotation_4dof(x(kPsi)) * x.head<4>();  // earth-frame rates (the header's kinematics)
+  valid_ = {true, true, true, true};             // the filter predicts through a missing reading
+  return ok;
+}
+
+bool PidCore::applied(const Vec4& tau) noexcept {
+  if (!nav_) return true;
+  return nav_->predict(discretise_actuated(*model_, nav_->vehicle_state(), Ts_, true), tau) == EstimatorStatus::kOk;
 }
 
 Vec4 PidCore::error(const Vec4& reference, const Vec4& y) noexcept {
@@ -132,7 +183,12 @@ PidController::PidController(std::shared_ptr<const VehicleModel> model, double T
     : Controller(std::move(model), Ts),
       settings_((settings.validate(), settings.completed(this->model(), Ts))),
       gains_(settings_.gains()),
-      core_(this->model().vehicle().thrusters, Ts, settings_) {}
+      core_(this->model(), Ts, settings_) {}
+
+Vec4 PidController::output_estimate() const noexcept {
+  const Estimator* e = core_.navigation_filter();
+  return e ? Vec4(e->estimate().segment<4>(kXi)) : Controller::output_estimate();
+}
 
 Vec4 PidController::on_reset(const Vec8& x0, const Vec4& u0) {
   core_.reset(x0, u0);
@@ -141,9 +197,11 @@ Vec4 PidController::on_reset(const Vec8& x0, const Vec4& u0) {
 
 StepResult PidController::compute(const Measurement& m, const Vec4& reference) noexcept {
   StepResult out;
-  core_.measure(m.y, m.valid);
+  const bool navigated = core_.navigate(m);
   const Vec4& r_f = core_.filter_reference(reference);
-  out.command = core_.command(m.y, r_f, gains_);
+  out.command = core_.command(core_.output(), r_f, gains_);
+  const bool predicted = core_.applied(out.command);
+  if (!navigated || !predicted) out.info.status = StepStatus::kNumericalError;
   return out;
 }
 

@@ -13,12 +13,22 @@
 //   tau_sat = clamp(tau, thrust limits),  F_sat = R1(psi) tau_sat
 // The reference prefilter 1/(Tr s + 1) with Tr = Ti = Kp/Ki cancels the set-point zero of the PI
 // part exactly (it is then the I-PD / set-point-weight-0 form); Tr = 0 is the textbook PID.
+//
+// What y and y' are (`navigation`): "raw" takes the readings as they arrive, y' their filtered
+// difference quotient (the paper's setting: every output measured at every sample). "filter" reads
+// a navigation filter, as a vehicle's PID reads its navigation system's solution: the estimator of
+// the model-based controllers (control/estimator.hpp: the declared sensors, fused when and as of
+// when they describe), y its position and heading, y' its velocity turned into the earth frame
+// (4-DOF kinematics: xi' = u cos psi - v sin psi, eta' = u sin psi + v cos psi, zeta' = w,
+// psi' = r); Tf then does not apply. "auto" (the default) is "filter" when the scenario declares
+// a sensor ([sensors], or the vehicle file's) and "raw" with only disturbance.noise_std.
 #include <array>
 #include <memory>
 #include <optional>
 #include <string_view>
 
 #include "uuvmpc/control/controller.hpp"
+#include "uuvmpc/control/estimator.hpp"
 #include "uuvmpc/core/settings.hpp"
 #include "uuvmpc/model/dynamics.hpp"
 #include "uuvmpc/model/vehicle.hpp"
@@ -39,6 +49,10 @@ struct PidGains {
 /// Ki = m w^2 c with c = d/m - 2 w.
 PidGains pid_pole_placement(const VehicleModel& model, const Vec4& omega);
 
+enum class PidNavigation { kAuto, kRaw, kFilter };
+inline constexpr std::array<ChoiceName<PidNavigation>, 3> kPidNavigationNames{{
+    {"auto", PidNavigation::kAuto}, {"raw", PidNavigation::kRaw}, {"filter", PidNavigation::kFilter}}};
+
 /// Settings of the PID. What is not given is computed from the vehicle and Ts when the
 /// controller is built (control/default_tuning.hpp: pole placement at a bandwidth the vehicle's
 /// thrust, mass, damping, thruster lag and the sample time allow; for Jiao-long at Ts = 0.5 s
@@ -52,6 +66,14 @@ struct PidSettings {
   /// sensors (SensorSuite::output_delay); the default bandwidth allows for it as for the
   /// thruster lag. 0 (the shorthand's sensors) leaves the defaults as they were.
   Vec4 measurement_delay = Vec4::Zero();
+  /// What the law reads (the header's comment): "auto", "raw" or "filter".
+  PidNavigation navigation = PidNavigation::kAuto;
+  /// Not a file key: the navigation filter's settings, told of the scenario's sensors
+  /// (with_navigation() sets it). Required with navigation "filter".
+  std::optional<EstimatorSettings> navigation_filter;
+  /// Whether the law reads the navigation filter (navigation "filter"; "auto" not resolved by
+  /// with_navigation() reads the raw readings).
+  [[nodiscard]] bool uses_filter() const noexcept;
 
   template <class Self, class V>
   static void fields(Self& s, V& v) {
@@ -61,9 +83,10 @@ struct PidSettings {
     v.optional_vector("derivative_filter_time", s.derivative_filter_time, Range::non_negative(), "s");
     v.optional_vector("reference_filter_time", s.reference_filter_time, Range::non_negative(), "s");
     v.vector("tracking_time", s.tracking_time, Range::positive(), "s");
+    v.choice("navigation", s.navigation, kPidNavigationNames);
   }
   /// Throws SettingError naming the bad field.
-  void validate() const { validate_fields(*this); }
+  void validate() const;
   /// These settings with everything not given filled in from the vehicle and Ts (every
   /// optional set). Throws std::invalid_argument for Ts <= 0.
   [[nodiscard]] PidSettings completed(const VehicleModel& model, double Ts) const;
@@ -71,12 +94,31 @@ struct PidSettings {
   [[nodiscard]] PidGains gains() const;
 };
 
+/// `s` for a run with the scenario's declared sensors (before the shorthand fills the outputs
+/// they do not serve) and the estimator settings of its model-based controllers: navigation
+/// "auto" resolved, the navigation filter's settings and the measurement delay the default
+/// bandwidth allows for (the declared sensors' age with "raw"; 0 with "filter", whose estimate is
+/// of the present sample).
+[[nodiscard]] PidSettings with_navigation(PidSettings s, const SensorSuite& declared, const EstimatorSettings& filter,
+                                          double Ts);
+
 /// The PID law shared by PidController and FuzzyPidController (gains given per step).
 class PidCore {
  public:
-  /// `settings` must be completed().
-  PidCore(const ThrusterLimits& limits, double Ts, const PidSettings& settings);
-  void reset(const Vec8& x0, const Vec4& u0) noexcept;
+  /// `settings` must be completed(). The model is the navigation filter's (settings.uses_filter()).
+  PidCore(const VehicleModel& model, double Ts, const PidSettings& settings);
+  /// Throws std::runtime_error when the navigation filter cannot start at x0.
+  void reset(const Vec8& x0, const Vec4& u0);
+  /// This sample's y and y' from the readings m, as the settings' navigation says: the raw
+  /// readings through measure(), or the navigation filter's estimate. Call once per sample first;
+  /// false if the filter failed (it then holds its estimate). No allocation.
+  bool navigate(const Measurement& m) noexcept;
+  /// The y navigate() settled on (raw: the readings, held where invalid; filter: the estimate).
+  [[nodiscard]] const Vec4& output() const noexcept { return y_; }
+  /// Tells the navigation filter the command applied over the coming sample (no-op for raw);
+  /// false if its prediction failed.
+  bool applied(const Vec4& tau) noexcept;
+  [[nodiscard]] const Estimator* navigation_filter() const noexcept { return nav_ ? &*nav_ : nullptr; }
   /// Updates the filtered measurement derivative (earth frame); call once per sample first.
   /// An invalid channel (valid[i] false: y_i is the held last value) keeps its rate and, in
   /// command(), its integral: the PID holds that channel's action.
@@ -95,9 +137,12 @@ class PidCore {
   [[nodiscard]] Vec4 saturate(const Vec4& tau) const noexcept;
 
  private:
+  const VehicleModel* model_;
   ThrusterLimits limits_;
   double Ts_;
   Vec4 Tf_, Tr_, Tt_;
+  std::optional<Estimator> nav_;
+  Vec4 y_ = Vec4::Zero();
   Vec4 r_f_ = Vec4::Zero();
   bool have_ref_ = false;
   Vec4 y_prev_ = Vec4::Zero();
@@ -121,6 +166,8 @@ class PidController final : public Controller {
   /// The settings in use: those given, completed by the vehicle's defaults.
   [[nodiscard]] const PidSettings& settings() const noexcept { return settings_; }
   [[nodiscard]] const PidGains& gains() const noexcept { return gains_; }
+  [[nodiscard]] const Estimator* state_estimator() const noexcept override { return core_.navigation_filter(); }
+  [[nodiscard]] Vec4 output_estimate() const noexcept override;
 
  private:
   Vec4 on_reset(const Vec8& x0, const Vec4& u0) override;

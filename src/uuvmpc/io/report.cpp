@@ -149,9 +149,10 @@ std::vector<std::string> experiment_warnings(const ExperimentResult& r) {
     } else if (d.chattering) {
       w.push_back(fmt::format("{} thrust {} chatters: at a limit for {:.0f} % of the final {:g} s while its mean, "
                               "{:.4g} {}, is well inside the limits (spread {:.3g} {}): measurement noise reaches "
-                              "the thrust, not a demand beyond the limits; declare the sensors' noise ([sensors]) "
-                              "for the MPC and LQR, lower pid.kp / pid.kd or raise pid.derivative_filter_time for "
-                              "the PIDs",
+                              "the thrust, not a demand beyond the limits; declare the sensors ([sensors]: the "
+                              "estimator of the MPC and LQR, and the PIDs' navigation filter, follow their noise), "
+                              "or for PIDs on raw readings lower pid.kp / pid.kd or raise "
+                              "pid.derivative_filter_time",
                               kDofNames4[i], kThrustNames[i], 100.0 * d.final_window_at_limit, r.final_window_s,
                               d.final_window_mean_command, unit, d.final_window_command_std, unit));
     }

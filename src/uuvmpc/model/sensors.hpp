@@ -188,6 +188,10 @@ struct SensorSuite {
   [[nodiscard]] int max_readings_per_sample(SensorKind k, double Ts) const noexcept;
   /// The same summed over the declared sensors and the shorthand's outputs.
   [[nodiscard]] int max_readings_per_sample(double Ts) const noexcept;
+  /// Whether any sensor is declared.
+  [[nodiscard]] bool any_declared() const noexcept {
+    return position.enabled || depth.enabled || heading.enabled || dvl.enabled || gyro.enabled;
+  }
   /// Whether any velocity sensor (DVL, gyro) is declared.
   [[nodiscard]] bool any_velocity() const noexcept { return dvl.enabled || gyro.enabled; }
 };

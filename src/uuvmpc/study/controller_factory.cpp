@@ -31,12 +31,11 @@ std::unique_ptr<Controller> make_controller(const std::string& name, const Scena
       ms.estimator = estimator;
       c = std::make_unique<MpcController>(std::move(model), sc.sample_time, ms);
     } else if (name == "pid") {
-      PidSettings s = sc.pid;
-      s.measurement_delay = sc.plant.sensors.output_delay(sc.sample_time);
+      const PidSettings s = with_navigation(sc.pid, sc.plant.sensors, estimator, sc.sample_time);
       c = std::make_unique<PidController>(std::move(model), sc.sample_time, s);
     } else if (name == "fuzzy-pid") {
       FuzzyPidSettings s = sc.fuzzy_pid;
-      s.pid.measurement_delay = sc.plant.sensors.output_delay(sc.sample_time);
+      s.pid = with_navigation(s.pid, sc.plant.sensors, estimator, sc.sample_time);
       c = std::make_unique<FuzzyPidController>(std::move(model), sc.sample_time, s);
     } else if (name == "lqr") {
       LqrSettings ls = sc.lqr;
