@@ -3,6 +3,7 @@
 // against the controllers themselves (the unconstrained MPC's law) and against simulated noise.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -115,8 +116,10 @@ TEST_P(LoopAgainstSimulation, PredictedThrustNoiseMatchesASimulatedHold) {
   ms.estimator = est;
   MpcController mpc(jiaolong(), Ts, ms);
   IncrementalMpc probe = mpc.core();
-  probe.build_prediction(discretise_actuated(jiaolong(), Vec8::Zero(), Ts, probe.models_lag()));
-  const LoopAnalysis am = analyse_loop(mpc_loop(probe, loop_plant(jiaolong(), Vec8::Zero(), Ts), *probe.settings().Q), Ts);
+  const ActuatedModel prediction = discretise_actuated(jiaolong(), Vec8::Zero(), Ts, probe.models_lag());
+  probe.build_prediction(prediction);
+  const LoopAnalysis am =
+      analyse_loop(mpc_loop(probe, prediction, loop_plant(jiaolong(), Vec8::Zero(), Ts), Vec8::Zero(), *probe.settings().Q), Ts);
   LqrSettings ls;
   ls.estimator = est;
   LqrController lqr(jiaolong(), Ts, ls);
@@ -158,6 +161,40 @@ TEST(LinearLoop, TheNoiseBudgetLowersOnlyWhatTheNoiseNeeds) {
   EXPECT_EQ(qa[1], qb[1]);
   EXPECT_LT(qb[2], 0.5 * qa[2]);  // heave's weight comes down
   EXPECT_EQ(qa[3], qb[3]);
+}
+
+// At rest the loop does not depend on the heading it holds (the plant, the sensors and the
+// weights treat north and east alike): the MPC's loop at psi = 45 deg has the poles and thrust
+// noise of the one at 0. The estimator's earth-frame disturbance is turned into the body frame at
+// the operating point's heading; taken at 0 with the plant at 45 deg, the loop read unstable
+// (|z| = 1.018 on scenarios/small-rov-hover.toml, which the simulation holds).
+TEST(LinearLoop, MpcLoopDoesNotDependOnTheHeadingItHolds) {
+  const double Ts = 0.5;
+  EstimatorSettings est;
+  est.sensors = noisy_suite(true);
+  MpcSettings ms;
+  ms.estimator = est;
+  MpcController mpc(jiaolong(), Ts, ms);
+  std::array<LoopAnalysis, 2> a;
+  for (int k = 0; k < 2; ++k) {
+    Vec8 x = Vec8::Zero();
+    x(kPsi) = k == 0 ? 0.0 : 0.25 * std::numbers::pi;
+    IncrementalMpc probe = mpc.core();
+    const ActuatedModel prediction = discretise_actuated(jiaolong(), x, Ts, probe.models_lag());
+    probe.build_prediction(prediction);
+    a[k] = analyse_loop(mpc_loop(probe, prediction, loop_plant(jiaolong(), x, Ts), x, *probe.settings().Q), Ts);
+  }
+  ASSERT_TRUE(a[0].stable);
+  EXPECT_TRUE(a[1].stable);
+  EXPECT_NEAR(a[1].max_pole_magnitude, a[0].max_pole_magnitude, 1e-9);
+  // Heave and yaw are unchanged. The horizontal thrust noise is not quite: the slow force's random
+  // walk is declared in the earth frame with north scaled by the surge limit and east by the sway
+  // limit (estimator.hpp, E3), which at 45 deg no longer line up with the body (measured: the
+  // horizontal variance 7 % higher at 45 deg on Jiao-long, whose surge limit is 3.5 x its sway's).
+  EXPECT_NEAR(a[1].command_std[2], a[0].command_std[2], 1e-6 * a[0].command_std[2]);
+  EXPECT_NEAR(a[1].command_std[3], a[0].command_std[3], 1e-6 * a[0].command_std[3]);
+  EXPECT_NEAR(a[1].command_std.head<2>().squaredNorm(), a[0].command_std.head<2>().squaredNorm(),
+              0.1 * a[0].command_std.head<2>().squaredNorm());
 }
 
 }  // namespace

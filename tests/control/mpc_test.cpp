@@ -108,9 +108,14 @@ TEST(Mpc, UnconstrainedMoveEqualsEquation14) {
   v.thrusters.max *= 1e4;  // limits far away: the QP's optimum is the unconstrained one
   v.thrusters.min *= 1e4;
   const VehicleModel model(v);
+  // Rs of eq. 12 itself (reference_time 0), and the reference trajectory from y(k) (MpcSettings::
+  // reference_time): w(k+i) = a w(k+i-1) + (1 - a) r, w(k) = y(k), a = exp(-Ts / T).
+  const Vec4 T_ref(2.0, 3.0, 4.0, 5.0);
+  for (const bool shaped : {false, true})
   for (QpSolverChoice solver : {QpSolverChoice::kHildreth, QpSolverChoice::kActiveSet}) {
     MpcSettings s;
     s.solver = solver;
+    s.reference_time = shaped ? T_ref : Vec4::Zero();
     s.rate_limit = Vec4::Constant(1e9);
     s.Q = Vec4(1.0, 2.0, 0.5, 3.0);
     MpcController mpc(model, kTs, s);
@@ -126,7 +131,17 @@ TEST(Mpc, UnconstrainedMoveEqualsEquation14) {
     const MpcSettings& used = mpc.settings();  // Np and R from the vehicle
     const Eigen::VectorXd Qbar = s.Q->replicate(used.Np, 1);
     const Eigen::VectorXd Rbar = used.R->replicate(used.Nc, 1);
-    const Eigen::VectorXd Rs = r.replicate(used.Np, 1);
+    Eigen::VectorXd Rs = r.replicate(used.Np, 1);
+    if (shaped) {
+      Vec4 w = x0.tail<4>();
+      for (int i = 0; i < used.Np; ++i) {
+        for (int j = 0; j < 4; ++j) {
+          const double a = std::exp(-kTs / T_ref[j]);
+          w[j] = a * w[j] + (1.0 - a) * r[j];
+        }
+        Rs.segment<4>(4 * i) = w;
+      }
+    }
     const Eigen::MatrixXd lhs = Phi.transpose() * Qbar.asDiagonal() * Phi + Eigen::MatrixXd(Rbar.asDiagonal());
     const Eigen::VectorXd dU = lhs.ldlt().solve(Phi.transpose() * Qbar.asDiagonal() * (Rs - mpc.F() * mpc.augmented_state()));
     EXPECT_LE((mpc.last_move_sequence() - dU).norm(), 1e-8 * dU.norm());

@@ -93,10 +93,9 @@ INSTANTIATE_TEST_SUITE_P(BeyondThePaper, ExtraScenario,
                          case_name);
 
 // Another vehicle with the sensors it carries (issue 32, vehicles/small-rov.toml): its scenarios
-// run with every controller at its defaults within the thrust limits, every step usable and
-// without a QP fallback. Overshoot and settling are not asserted here (at the defaults several
-// controllers exceed 5 % on this vehicle; README "Beyond the paper" has the numbers): they are
-// printed. The PID's and LQR's depth step is an acceptance case in default_tuning_test.cpp.
+// run with every controller at its defaults within the thrust limits, every step usable, without
+// a QP fallback warning, settled with at most 5 % overshoot (measured, MPC / LQR / PID / fuzzy
+// PID: hover xi 2.9 / 2.9 / 3.4 / 4.6 %, psi 0.4 / 0.3 / 0.3 / 1.7 %; depth 1.7 / 0.3 / 3.6 / 4.9 %).
 class VehicleSensorScenario : public ::testing::TestWithParam<Case> {};
 
 TEST_P(VehicleSensorScenario, RunsWithinTheLimitsWithTheVehiclesOwnSensors) {
@@ -112,6 +111,8 @@ TEST_P(VehicleSensorScenario, RunsWithinTheLimitsWithTheVehiclesOwnSensors) {
   ASSERT_FALSE(r.outputs.empty());
   for (const OutputMetrics& o : r.outputs) {
     EXPECT_TRUE(std::isfinite(o.m.steady_state_error_pct)) << kOutputNames[o.output];
+    EXPECT_LE(o.m.overshoot_pct, 5.0) << kOutputNames[o.output];
+    EXPECT_TRUE(o.m.settling_time_s.has_value()) << kOutputNames[o.output];
     std::printf("    %s %s %s: overshoot %.2f %%, settling %s, sse %.3f %%\n", GetParam().scenario,
                 GetParam().controller, kOutputNames[o.output], o.m.overshoot_pct,
                 o.m.settling_time_s ? (std::to_string(*o.m.settling_time_s) + " s").c_str() : "never",
@@ -224,7 +225,7 @@ INSTANTIATE_TEST_SUITE_P(
                                   "nan_step_time"},
                       BadScenario{"value = [0.0, 0.0, 1.0, 0.0]", "value = [0.0, 1.0]",
                                   "key 'reference.step[0].value': must be an array of 4", "short_step_value"},
-                      BadScenario{"[metrics]", "[mpc]\nNc = 50\nNp = 10\n[metrics]", "key 'mpc.Nc': must be <= Np",
+                      BadScenario{"[mpc]\n", "[mpc]\nNc = 50\nNp = 10\n", "key 'mpc.Nc': must be <= Np",
                                   "mpc_nc_above_np"},
                       BadScenario{"[metrics]", "[pid]\nkp = [1.0, -1.0, 1.0, 1.0]\n[metrics]",
                                   "key 'pid.kp[1]': must be >= 0", "negative_pid_gain"},

@@ -96,7 +96,7 @@ TEST(Settings, FileAndValidateGiveTheSameMessage) {
 }
 
 TEST(Settings, MisspeltScenarioKeySuggestsTheAllowedOne) {
-  const std::string msg = scenario_error("[metrics]", "[mpc]\nNpp = 30\n[metrics]");
+  const std::string msg = scenario_error("[mpc]\n", "[mpc]\nNpp = 30\n");
   EXPECT_NE(msg.find("unknown key 'mpc.Npp' (did you mean 'Np'?)"), std::string::npos) << msg;
   const std::string nested = scenario_error("[metrics]", "[mpc.hildreth]\nmax_sweep = 30\n[metrics]");
   EXPECT_NE(nested.find("unknown key 'mpc.hildreth.max_sweep' (did you mean 'max_sweeps'?)"), std::string::npos)
@@ -127,16 +127,21 @@ TEST(Settings, SampleTimeBelowThePlantStepNamesTheKeyWritten) {
 }
 
 TEST(Settings, UnknownWarmStartNamesTheChoices) {
-  const std::string msg = scenario_error("[metrics]", "[mpc]\nwarm_start = \"sideways\"\n[metrics]");
+  const std::string msg = scenario_error("[mpc]\n", "[mpc]\nwarm_start = \"sideways\"\n");
   EXPECT_NE(msg.find("key 'mpc.warm_start': must be one of previous, shifted, none (got \"sideways\")"), std::string::npos)
       << msg;
 }
 
 TEST(Settings, ControllerSettingsReadFromTheirTables) {
-  const Scenario sc = io::load_scenario(scenario_with(
+  // depth.toml has an [mpc] table (the paper's reference_time): the keys go into it.
+  std::string text = read_file(scenario_with(
       "[metrics]",
-      "[mpc]\nNp = 30\nsolver = \"active-set\"\nwarm_start = \"shifted\"\n[mpc.hildreth]\nmax_sweeps = 77\nstop_rule = \"multiplier_change\"\n"
+      "[mpc.hildreth]\nmax_sweeps = 77\nstop_rule = \"multiplier_change\"\n"
       "[lqr]\ninput_weight = [1, 2, 3, 4]\n[pid]\nkp = [1, 2, 3, 4]\n[fuzzy_pid.pid]\nkd = [5, 6, 7, 8]\n[metrics]"));
+  const std::string mpc = "[mpc]\n";
+  ASSERT_NE(text.find(mpc), std::string::npos);
+  text.replace(text.find(mpc), mpc.size(), "[mpc]\nNp = 30\nsolver = \"active-set\"\nwarm_start = \"shifted\"\n");
+  const Scenario sc = io::load_scenario(write_temp("scenario.toml", text));
   EXPECT_EQ(sc.mpc.Np, 30);
   EXPECT_EQ(sc.mpc.solver, QpSolverChoice::kActiveSet);
   EXPECT_EQ(sc.mpc.warm_start, WarmStart::kShifted);

@@ -182,4 +182,8 @@ int mpc_default_horizon(const VehicleModel& model, double Ts, const Vec4& thrust
   return static_cast<int>(std::clamp(n, double(MpcDefaultTuning::kMinHorizon), double(MpcDefaultTuning::kMaxHorizon)));
 }
 
+Vec4 mpc_default_reference_time(const VehicleModel& model, const Vec4& thrust_rate) {
+  return MpcDefaultTuning::kReferenceTimeFraction * braking_times(model, thrust_rate);
+}
+
 }  // namespace uuvmpc

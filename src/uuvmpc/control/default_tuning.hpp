@@ -121,6 +121,15 @@ Vec4 lqr_bryson_input_weight(const Vehicle& v);
 // sensor noise causes is within MpcSettings::noise_budget (control/linear_loop.hpp).
 struct MpcDefaultTuning {
   static constexpr double kMpcMoveWeight = 0.3;
+  /// The reference trajectory's time constant as a fraction of the DOF's braking time (with the
+  /// thrust ramp). Without one, the default weights' optimal plan for a step overshoots where a
+  /// DOF is lightly damped at rest (the cheap-control Butterworth pattern of a chain of
+  /// integrators, 8 % for three): the 30 kg ROV's yaw by 7.2 % (4.8 % turning alone, 7.9 % with
+  /// Nc = 20), its dive by 5.3 %. Measured on vehicles/small-rov.toml (braking times 2.4-2.8 s):
+  /// 0.45 s gives yaw 0.9 %, dive 2.4 %; 0.6 s 0.3 %, 1.4 %; 0.8 s 0.3 %, 1.4 % with slower
+  /// settling; 0.2 x braking time is 0.48-0.56 s there. On Jiao-long (3 s) it slows the paper's
+  /// steps by about 2 s, so the paper's scenarios keep Rs of eq. 12 (reference_time = 0).
+  static constexpr double kReferenceTimeFraction = 0.2;
   /// Calibrated: Jiao-long's tuned 40 samples at Ts = 0.5 s are 1.38 times its longest braking
   /// time with the default 4 s thrust ramp and 0.3 s lag (sway, 14.4 s; 12.0 s on an instant
   /// reversal); longer horizons slow its steps (docs/mpc.md).
@@ -145,6 +154,9 @@ Vec4 mpc_default_input_weight(const VehicleModel& model);
 ///                 reverse slowly against its mass needs the longer horizon (a 30 kg ROV with a
 ///                 4 s ramp: 0.3 s instantaneous, about 2.8 s ramped).
 Vec4 braking_times(const VehicleModel& model, const Vec4& thrust_rate = Vec4::Zero());
+/// The MPC's reference trajectory time constants (MpcSettings::reference_time), s per output:
+/// kReferenceTimeFraction of each DOF's braking_times(model, thrust_rate).
+[[nodiscard]] Vec4 mpc_default_reference_time(const VehicleModel& model, const Vec4& thrust_rate);
 /// The thrust rate (N/s, N m/s) per DOF the MPC allows: rate_limit where > 0, else the thrust
 /// range max - min in rate_full_range_s.
 Vec4 mpc_thrust_rate(const ThrusterLimits& limits, const Vec4& rate_limit, double rate_full_range_s);

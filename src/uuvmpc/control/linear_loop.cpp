@@ -113,12 +113,12 @@ EquivalentSensors equivalent_sensors(const EstimatorSettings& settings, double T
   return out;
 }
 
-SteadyFilter steady_filter(const Estimator& estimator, const ActuatedModel& model, const Vec4& thrust,
+SteadyFilter steady_filter(const Estimator& estimator, const ActuatedModel& model, double psi, const Vec4& thrust,
                            const EquivalentSensors& sensors) {
   SteadyFilter f;
   Vec16 c;
   Mat16 Q;
-  estimator.transition(model, 0.0, thrust, f.A, f.B, c, Q);
+  estimator.transition(model, psi, thrust, f.A, f.B, c, Q);
   const auto update = [](const MatrixXd& P, const EquivalentSensors::Group& g, MatrixXd* K) {
     if (g.var.size() == 0) {
       if (K) *K = MatrixXd::Zero(16, 0);
@@ -194,7 +194,8 @@ void common_rows(LinearLoop& L, const ActuatedModel& plant, const EstimateMaps& 
 
 }  // namespace
 
-LinearLoop mpc_loop(const IncrementalMpc& mpc, const ActuatedModel& plant, const Vec4& Q) {
+LinearLoop mpc_loop(const IncrementalMpc& mpc, const ActuatedModel& prediction, const ActuatedModel& plant,
+                    const Vec8& x, const Vec4& Q) {
   const MpcSettings& s = mpc.settings();
   const int nz = mpc.model_states(), nu = mpc.inputs(), np = s.Np, nc = s.Nc, na = nz + 4, nv = nu * nc;
   const Estimator& est = mpc.estimator();
@@ -206,12 +207,27 @@ LinearLoop mpc_loop(const IncrementalMpc& mpc, const ActuatedModel& plant, const
   for (int j = 0; j < nc; ++j) Rbar.block(nu * j, nu * j, nu, nu) = mpc.input_weight();
   const MatrixXd PtQ = Phi.transpose() * qbar.asDiagonal();
   const MatrixXd Hs = PtQ * Phi + Rbar;
-  const MatrixXd Kx = Hs.ldlt().solve(PtQ * F).topRows(nu);
+  // With a reference trajectory (MpcSettings::reference_time) Rs holds a^i y(k) + (1 - a^i) r: the
+  // law feeds back y(k) through Rs too, dv = K (Rs - F x_a) = -K (F - S) x_a, S's block row i
+  // diag(a^(i+1)) on the outputs of x_a (the deviation of r is zero).
+  MatrixXd Fs = F;
+  const double Ts = est.sample_time();
+  for (int k = 0; k < 4; ++k) {
+    const double T = s.reference_time ? (*s.reference_time)[k] : 0.0;
+    if (!(T > 0.0)) continue;
+    const double a = std::exp(-Ts / T);
+    double ai = 1.0;
+    for (int i = 0; i < np; ++i) {
+      ai *= a;
+      Fs(4 * i + k, nz + k) -= ai;
+    }
+  }
+  const MatrixXd Kx = Hs.ldlt().solve(PtQ * Fs).topRows(nu);
   // L2 at the MPC's own model.
   const EquivalentSensors sens = equivalent_sensors(est.settings(), est.sample_time());
   const MatrixXd& Gin = mpc.input_matrix();  // 4 x nu
   const Vec4 u0 = Gin * mpc.input();
-  const SteadyFilter filt = steady_filter(est, mpc.prediction_model(), u0, sens);
+  const SteadyFilter filt = steady_filter(est, prediction, x(kPsi), u0, sens);
   const EstimateMaps em = estimate_maps(filt, sens);
   const auto mn = sens.now.var.size(), m = mn + sens.late.var.size();
   // s = [z; z_prev; a; u_prev]: the law is u = u_prev + Gin dv, so the previous decision variables
@@ -264,7 +280,7 @@ LinearLoop lqr_loop(const LqrController& lqr, const Vec8& x0) {
   const Eigen::Matrix<double, 4, 12> K = lqr.gain_at(x0);
   const EquivalentSensors sens = equivalent_sensors(est.settings(), Ts);
   const Vec4 u0 = -lqr.model().restoring_forces();
-  const SteadyFilter filt = steady_filter(est, am, u0, sens);
+  const SteadyFilter filt = steady_filter(est, am, x0(kPsi), u0, sens);
   const EstimateMaps em = estimate_maps(filt, sens);
   const ActuatedModel plant = loop_plant(lqr.model(), x0, Ts);
   const auto m = sens.now.var.size() + sens.late.var.size();

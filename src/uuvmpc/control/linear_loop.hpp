@@ -71,7 +71,7 @@ struct SteadyFilter {
   Mat16 P = Mat16::Zero();  ///< the prior covariance
   bool converged = false;
 };
-SteadyFilter steady_filter(const Estimator& estimator, const ActuatedModel& model, const Vec4& thrust,
+SteadyFilter steady_filter(const Estimator& estimator, const ActuatedModel& model, double psi, const Vec4& thrust,
                            const EquivalentSensors& sensors);
 
 /// The linear closed loop (L4): s(k+1) = A s + G v, commanded thrust u = U s + Du v, delivered
@@ -106,10 +106,11 @@ struct LoopAnalysis {
 /// Poles, noise and margins of a loop (L4-L6); `margins` false skips L6 (cheaper).
 LoopAnalysis analyse_loop(const LinearLoop& loop, double Ts, bool margins = true);
 
-/// The MPC's loop (L3, MPC) at its present prediction model (IncrementalMpc::build_prediction at
-/// the operating point first) with output weights `Q` (the settings' when empty); the plant is
-/// `plant` (the vehicle's model with the lag, at the operating point).
-LinearLoop mpc_loop(const IncrementalMpc& mpc, const ActuatedModel& plant, const Vec4& Q);
+/// The MPC's loop (L3, MPC) at the operating point x: `prediction` is the MPC's model there (given
+/// to IncrementalMpc::build_prediction first; its estimator predicts with it too), `plant` the
+/// vehicle's model with the lag there, Q the output weights.
+LinearLoop mpc_loop(const IncrementalMpc& mpc, const ActuatedModel& prediction, const ActuatedModel& plant,
+                    const Vec8& x, const Vec4& Q);
 /// The LQR's loop (L3, LQR) at state x0.
 LinearLoop lqr_loop(const LqrController& lqr, const Vec8& x0);
 

@@ -41,12 +41,11 @@ void MpcSettings::validate() const {
 MpcSettings MpcSettings::resolved(const VehicleModel& model, double Ts) const {
   validate();
   MpcSettings s = *this;
-  if (s.Np == 0) {
-    const Vec4 rate = mpc_thrust_rate(model.vehicle().thrusters, s.rate_limit, s.rate_full_range_s);
-    s.Np = std::max(mpc_default_horizon(model, Ts, rate), s.Nc);
-  }
+  const Vec4 rate = mpc_thrust_rate(model.vehicle().thrusters, s.rate_limit, s.rate_full_range_s);
+  if (s.Np == 0) s.Np = std::max(mpc_default_horizon(model, Ts, rate), s.Nc);
   if (!s.Q) s.Q = mpc_default_output_weight(model.vehicle());
   if (!s.R) s.R = mpc_default_input_weight(model);
+  if (!s.reference_time) s.reference_time = mpc_default_reference_time(model, rate);
   return s;
 }
 
@@ -68,6 +67,10 @@ IncrementalMpc::IncrementalMpc(const VehicleModel& model, double Ts, const MpcSe
   // SaturationPriority's level filter gain and geometric ramp per sample (a ramp of 0 jumps).
   const SaturationPriority& sp = s_.saturation_priority;
   priority_gain_ = Ts_ / (sp.time_constant + Ts_);
+  for (int i = 0; i < kNy; ++i) {
+    const double T = (*s_.reference_time)[i];
+    reference_pole_[i] = T > 0.0 ? std::exp(-Ts_ / T) : 0.0;
+  }
   priority_ratio_ = sp.ramp_time > 0.0 ? std::pow(sp.weight_factor, Ts_ / sp.ramp_time) : 0.0;
   G_ = InputMatrix::Zero(kNy, nu);
   if (nu == kNu) G_.setIdentity();
@@ -134,12 +137,13 @@ void IncrementalMpc::set_output_weight(const Vec4& Q) noexcept {
 Vec4 IncrementalMpc::fit_output_weight_to_noise(const VehicleModel& model, const Vec8& x0, double budget,
                                                 const Vec4& u_max) {
   // The prediction at x0 (the loop's operating point), as the first step would build it.
-  build_prediction(discretise_actuated(model, x0, Ts_, lag_));
+  const ActuatedModel prediction = discretise_actuated(model, x0, Ts_, lag_);
+  build_prediction(prediction);
   const ActuatedModel plant = loop_plant(model, x0, Ts_);
   const Vec4 start = *s_.Q;
   const Vec4 floor = kNoiseFitFloor * start;
   Vec4 q = start, q_good = start;
-  LoopAnalysis a = analyse_loop(mpc_loop(*this, plant, q), Ts_, false);
+  LoopAnalysis a = analyse_loop(mpc_loop(*this, prediction, plant, x0, q), Ts_, false);
   Vec4 noise = a.command_std;
   // Per output: its weight times (0.9 allowed / noise)^2 while the DOF is over its budget
   // (thrust noise grows about as the square root of the weight), never below the floor and
@@ -155,7 +159,7 @@ Vec4 IncrementalMpc::fit_output_weight_to_noise(const VehicleModel& model, const
       }
     }
     if (!changed) break;
-    const LoopAnalysis b = analyse_loop(mpc_loop(*this, plant, next), Ts_, false);
+    const LoopAnalysis b = analyse_loop(mpc_loop(*this, prediction, plant, x0, next), Ts_, false);
     if (!b.stable || b.max_pole_magnitude > kNoiseFitMaxPole) break;  // keep the last stable weights
     q = next;
     q_good = next;
@@ -716,19 +720,34 @@ StepResult IncrementalMpc::step(const VehicleModel& model, const Measurement& m,
   // Heading: aim at the reference by the short way round.
   Vec4 r = reference;
   r[3] = y[3] + wrap_angle(reference[3] - y[3]);
-  if (preview == nullptr) {
+  const bool shaped = reference_pole_.maxCoeff() > 0.0;
+  if (preview == nullptr && !shaped) {
     build_qp(xa_, r, v_prev_);
   } else {
-    // r(k+i) from the preview; the heading continues from r's by the previewed changes, each
-    // the short way round, so a turn through +-pi stays continuous over the horizon.
-    Vec4 prev_value = reference, prev_r = r;
-    for (int i = 0; i < s_.Np; ++i) {
-      const Vec4 p = preview->col(i);
-      Vec4 ri = p;
-      ri[3] = prev_r[3] + wrap_angle(p[3] - prev_value[3]);
-      rs_.segment<4>(kNy * i) = ri;
-      prev_value = p;
-      prev_r = ri;
+    if (preview == nullptr) {
+      for (int i = 0; i < s_.Np; ++i) rs_.segment<4>(kNy * i) = r;  // eq. 12
+    } else {
+      // r(k+i) from the preview; the heading continues from r's by the previewed changes, each
+      // the short way round, so a turn through +-pi stays continuous over the horizon.
+      Vec4 prev_value = reference, prev_r = r;
+      for (int i = 0; i < s_.Np; ++i) {
+        const Vec4 p = preview->col(i);
+        Vec4 ri = p;
+        ri[3] = prev_r[3] + wrap_angle(p[3] - prev_value[3]);
+        rs_.segment<4>(kNy * i) = ri;
+        prev_value = p;
+        prev_r = ri;
+      }
+    }
+    if (shaped) {
+      // The reference trajectory (MpcSettings::reference_time): the present error decays,
+      // w(k+i) = r(k+i) - a^i (r(k) - y(k)); a previewed or moving reference is kept as it is.
+      // The heading's r is continuous with y[3] (the short way round, above).
+      Vec4 e = r - y;
+      for (int i = 0; i < s_.Np; ++i) {
+        e = reference_pole_.cwiseProduct(e);
+        rs_.segment<4>(kNy * i) -= e;
+      }
     }
     build_qp_preview(xa_, rs_, v_prev_);
   }

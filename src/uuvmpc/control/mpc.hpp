@@ -196,6 +196,16 @@ struct MpcSettings {
   /// loop passes r(k+1..k+Np), Controller::step with a preview): Rs of eq. 12 then stacks
   /// r(k+1), ..., r(k+Np) instead of Np copies of r(k). False: r(k) held over the horizon.
   bool preview = true;
+  /// Time constants of the reference trajectory per output [xi eta zeta psi] (s; 0: none, the
+  /// paper's Rs of eq. 12 itself). Rs is replaced by a path on which the present error decays
+  /// exponentially (Maciejowski, Predictive Control with Constraints, sec. 1.2):
+  ///   w(k+i) = r(k+i) - a^i (r(k) - y(k)),  a = exp(-Ts / T_ref),
+  /// r(k+i) the reference held or previewed (a reference that moves, or a previewed step, is
+  /// kept; only the error of the present is shaped). The QP then asks for an approach it can
+  /// follow instead of the whole step at once, which an optimal plan meets with overshoot where
+  /// a DOF is lightly damped. Absent (the default): mpc_default_reference_time
+  /// (control/default_tuning.hpp), from the vehicle.
+  std::optional<Vec4> reference_time;
   OutputLimits output_limits = {};
   /// The output y(k) of the augmented state x_a = [dz; y] (eq. 6): kEstimate (default), the
   /// estimator's C z^(k|k), which has fused this sample's readings and is offset-free through its
@@ -244,6 +254,7 @@ struct MpcSettings {
     v.choice("actuator_model", s.actuator_model, kActuatorModelNames);
     v.choice("output", s.output, kOutputNames);
     v.boolean("preview", s.preview);
+    v.optional_vector("reference_time", s.reference_time, Range::closed(0.0, 1e4), "s");
     v.table("output_limits", s.output_limits);
     v.number("output_filter_time", s.output_filter_time, Range::closed(0.0, 1e4), "s");
     v.table("saturation_priority", s.saturation_priority);
@@ -445,6 +456,7 @@ class IncrementalMpc {
   Eigen::VectorXd err_;    ///< Rs - F x_a, 4Np
   Eigen::VectorXd qerr_;   ///< Qbar (Rs - F x_a)
   Eigen::VectorXd rs_;     ///< Rs, 4Np (eq. 12, or the previewed reference)
+  Vec4 reference_pole_ = Vec4::Zero();  ///< a = exp(-Ts / T_ref) per output (0: no reference trajectory)
   Eigen::VectorXd xa_;     ///< n + 4
   Eigen::VectorXd dU_;     ///< nv + nb
   Eigen::VectorXd lambda_prev_;  ///< for the warm start
