@@ -211,8 +211,10 @@ TEST(PidNavigation, AutoReadsTheFilterOnceASensorIsDeclared) {
   EXPECT_GT(raw.measurement_delay[0], 1.0);
   PidSettings orphan;
   orphan.navigation = PidNavigation::kFilter;
+  EXPECT_NO_THROW(orphan.validate());  // a file's "filter" is valid: the run gives it the filter
+  EXPECT_TRUE(with_navigation(orphan, SensorSuite{}, est, kTs).navigation_filter.has_value());
   try {
-    orphan.validate();
+    PidController bare(jiaolong(), kTs, orphan);
     FAIL() << "navigation = filter without the filter's settings";
   } catch (const SettingError& e) {
     EXPECT_EQ(e.key(), "navigation");

@@ -32,10 +32,6 @@ PidSettings with_navigation(PidSettings s, const SensorSuite& declared, const Es
 
 void PidSettings::validate() const {
   validate_fields(*this);
-  if (navigation == PidNavigation::kFilter && !navigation_filter) {
-    throw SettingError("navigation", "is \"filter\", but the PID was built without a navigation filter "
-                                     "(with_navigation() sets it from the sensors)");
-  }
   if (navigation_filter) navigation_filter->validate();
 }
 
@@ -89,7 +85,15 @@ PidCore::PidCore(const VehicleModel& model, double Ts, const PidSettings& settin
     : model_(&model), limits_(model.vehicle().thrusters), Ts_(Ts),
       Tf_(settings.derivative_filter_time.value_or(Vec4::Zero())),
       Tr_(settings.reference_filter_time.value_or(Vec4::Zero())), Tt_(settings.tracking_time) {
-  if (settings.uses_filter()) nav_.emplace(*settings.navigation_filter, limits_, Ts);
+  if (settings.uses_filter()) {
+    // A scenario's "filter" is given its settings by with_navigation(); a PidSettings built by
+    // hand must set them.
+    if (!settings.navigation_filter) {
+      throw SettingError("navigation", "is \"filter\", but no navigation filter was given (with_navigation() sets "
+                                       "it from the sensors)");
+    }
+    nav_.emplace(*settings.navigation_filter, limits_, Ts);
+  }
 }
 
 void PidCore::reset(const Vec8& x0, const Vec4& u0) {
