@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <string>
 
 #include "support/test_paths.hpp"
@@ -73,6 +74,58 @@ TEST(MpcPreview, RampIaeAtMostSevenTenthsOfWithout) {
   const double with = iae(run(ref, true, 120.0), 2), without = iae(run(ref, false, 120.0), 2);
   RecordProperty("iae_ratio", std::to_string(with / without));
   EXPECT_LE(with, 0.7 * without) << "with " << with << " without " << without;
+}
+
+/// The largest move of output `out` away from the next target `to`, beyond `from`, before `t_step`.
+double wrong_way(const ClosedLoopResult& r, int out, double from, double to, double t_step) {
+  double worst = 0.0;
+  const double sign = to > from ? 1.0 : -1.0;
+  for (const LoggedSample& s : r.samples) {
+    if (s.t < t_step) worst = std::max(worst, sign * (from - s.x[4 + out]));
+  }
+  return worst;
+}
+
+// A previewed step never moves the output the wrong way by more than 0.5 % of the step (issue 33,
+// item 1): a dive 0 -> 5 m with the step back to 2 m at 90 s, a turn 0 -> 30 deg with the turn
+// back at 70 s. With the whole horizon previewed (preview_time = Np Ts, as before) the dive went
+// 27 cm (9.5 %) and the turn 5.4 deg (18 %) the wrong way first; with the fitted preview_time
+// 0.01 % and 0.05 %. The preview still pays (the IAE tests above).
+TEST(MpcPreview, APreviewedStepNeverMovesTheWrongWay) {
+  struct Case {
+    int out;
+    double first, back, t_back, duration;
+  };
+  for (const Case c : {Case{2, 5.0, 2.0, 90.0, 120.0}, Case{3, 30.0 * std::numbers::pi / 180.0, 0.0, 70.0, 100.0}}) {
+    ReferenceSchedule ref;
+    Vec4 a = Vec4::Zero(), b = Vec4::Zero();
+    a[c.out] = c.first;
+    b[c.out] = c.back;
+    ref.steps.push_back({0.0, a});
+    ref.steps.push_back({c.t_back, b});
+    const double step = std::abs(c.first - c.back);
+    const ClosedLoopResult fitted = run(ref, MpcSettings{}, c.duration);
+    EXPECT_LE(wrong_way(fitted, c.out, c.first, c.back, c.t_back), 0.005 * step) << "output " << c.out;
+    EXPECT_EQ(unusable_steps(fitted), 0);
+    MpcSettings whole;
+    whole.preview_time = Vec4::Constant(1e4);  // clamped to the horizon
+    EXPECT_GT(wrong_way(run(ref, whole, c.duration), c.out, c.first, c.back, c.t_back), 0.05 * step) << "output " << c.out;
+  }
+}
+
+// The fitted preview lead: shorter than the horizon, at least the control horizon, and given
+// back as MpcSettings::preview_time; a given preview_time is kept.
+TEST(MpcPreview, PreviewTimeIsFittedWithinTheHorizon) {
+  const MpcController mpc(jiaolong(), kTs, MpcSettings{});
+  const MpcSettings& s = mpc.settings();
+  ASSERT_TRUE(s.preview_time.has_value());
+  for (int d = 0; d < 4; ++d) {
+    EXPECT_LT((*s.preview_time)[d], s.Np * kTs) << d;
+    EXPECT_GE((*s.preview_time)[d], s.Nc * kTs) << d;
+  }
+  MpcSettings given;
+  given.preview_time = Vec4(1.0, 2.0, 3.0, 4.0);
+  EXPECT_EQ(*MpcController(jiaolong(), kTs, given).settings().preview_time, Vec4(1.0, 2.0, 3.0, 4.0));
 }
 
 TEST(MpcPreview, AConstantReferenceGivesTheSameCommandsAsWithout) {

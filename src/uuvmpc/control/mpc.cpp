@@ -1,6 +1,7 @@
 #include "uuvmpc/control/mpc.hpp"
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -70,6 +71,15 @@ IncrementalMpc::IncrementalMpc(const VehicleModel& model, double Ts, const MpcSe
   for (int i = 0; i < kNy; ++i) {
     const double T = (*s_.reference_time)[i];
     reference_pole_[i] = T > 0.0 ? std::exp(-Ts_ / T) : 0.0;
+    preview_samples_[i] = s_.Np;
+    // The largest acceleration of the DOF (xi, eta: the weaker horizontal one, the earth frame
+    // turns with the heading).
+    const ThrusterLimits& lim = model.vehicle().thrusters;
+    const Vec4 u_max = lim.max.cwiseMin(-lim.min);
+    const Mat4& Mm = model.mass_matrix();
+    const double a_max = i < 2 ? std::min(u_max[0] / Mm(0, 0), u_max[1] / Mm(1, 1)) : u_max[i] / Mm(i, i);
+    preview_jump_[i] = a_max * Ts_ * Ts_;
+    if (s_.preview_time) preview_samples_[i] = std::clamp(static_cast<int>(std::lround((*s_.preview_time)[i] / Ts_)), 1, s_.Np);
   }
   priority_ratio_ = sp.ramp_time > 0.0 ? std::pow(sp.weight_factor, Ts_ / sp.ramp_time) : 0.0;
   G_ = InputMatrix::Zero(kNy, nu);
@@ -168,6 +178,55 @@ Vec4 IncrementalMpc::fit_output_weight_to_noise(const VehicleModel& model, const
   set_output_weight(q_good);
   prediction_current_ = false;  // the first step rebuilds it at its own estimate
   return noise;
+}
+
+Vec4 IncrementalMpc::fit_preview_time(const VehicleModel& model, const Vec8& x0) {
+  using Eigen::MatrixXd;
+  using Eigen::VectorXd;
+  const ActuatedModel md = discretise_actuated(model, x0, Ts_, lag_);
+  build_prediction(md);
+  const int np = s_.Np, nu = nu_, nv = nu * s_.Nc, nz = nz_;
+  const MatrixXd& P = Phi();
+  const VectorXd qbar = s_.Q->replicate(np, 1);
+  MatrixXd H = P.leftCols(nv).transpose() * qbar.asDiagonal() * P.leftCols(nv);
+  for (int j = 0; j < s_.Nc; ++j) H.block(nu * j, nu * j, nu, nu) += Rv_;
+  // The first move of eq. 14: dv = K1 (Rs - F x_a).
+  const MatrixXd K1 = H.ldlt().solve(P.leftCols(nv).transpose() * qbar.asDiagonal()).topRows(nu);
+  const MatrixXd KF = K1 * F_;
+  const MatrixXd Ad = md.Ad.topLeftCorner(nz, nz);
+  const int S = np + 2;  // the step's sample: first seen at lead Np (preview col i is r(k+1+i))
+  const auto wrong_way = [&](int d, int L) {
+    VectorXd xa = VectorXd::Zero(nz + kNy), Rs(kNy * np);
+    double worst = 0.0;
+    for (int k = 0; k < S; ++k) {
+      const auto r_at = [&](int t) { return t >= S ? 1.0 : 0.0; };
+      Rs.setZero();
+      double e = r_at(k) - xa[nz + d], a_i = 1.0;
+      for (int i = 0; i < np; ++i) {
+        a_i *= reference_pole_[d];
+        // The unit step is a jump: shown only once it is within L (as step() holds it).
+        const int jump = S - (k + 1);  // its preview index
+        const int shown = jump >= L ? std::min(i, jump - 1) : i;
+        Rs[kNy * i + d] = r_at(k + 1 + shown) - a_i * e;
+      }
+      const VectorXd dv = K1 * Rs - KF * xa;
+      const VectorXd dz = Ad * xa.head(nz) + BmG_ * dv;
+      xa.head(nz) = dz;
+      xa.tail<kNy>() += dz.segment<kNy>(kXi);
+      worst = std::max(worst, -xa[nz + d]);
+    }
+    return worst;
+  };
+  Vec4 T;
+  for (int d = 0; d < kNy; ++d) {
+    int L = np;
+    while (L > 1 && !(wrong_way(d, L) <= kPreviewWrongWay)) --L;
+    preview_samples_[d] = L;
+    T[d] = L * Ts_;
+  }
+  s_.preview_time = T;
+  prediction_current_ = false;  // the first step rebuilds it at its own estimate
+  return T;
 }
 
 void IncrementalMpc::set_input_matrix(const InputMatrix& G) noexcept {
@@ -729,9 +788,28 @@ StepResult IncrementalMpc::step(const VehicleModel& model, const Measurement& m,
     } else {
       // r(k+i) from the preview; the heading continues from r's by the previewed changes, each
       // the short way round, so a turn through +-pi stays continuous over the horizon.
+      // Per output, the first jump at or beyond its preview_time: the reference from there on is
+      // held at its value before the jump (MpcSettings::preview_time).
+      std::array<int, 4> hold{};
+      for (int d = 0; d < kNy; ++d) {
+        hold[d] = s_.Np;
+        for (int i = std::max(preview_samples_[d], 1); i < s_.Np; ++i) {
+          const double before = i >= 2 ? (*preview)(d, i - 2) : reference[d];
+          double d1 = (*preview)(d, i) - (*preview)(d, i - 1), d0 = (*preview)(d, i - 1) - before;
+          if (d == 3) {
+            d1 = wrap_angle(d1);
+            d0 = wrap_angle(d0);
+          }
+          if (std::abs(d1 - d0) > preview_jump_[d]) {
+            hold[d] = i;
+            break;
+          }
+        }
+      }
       Vec4 prev_value = reference, prev_r = r;
       for (int i = 0; i < s_.Np; ++i) {
-        const Vec4 p = preview->col(i);
+        Vec4 p;  // r(k+1+i), held from a jump beyond each output's preview_time
+        for (int d = 0; d < kNy; ++d) p[d] = (*preview)(d, std::min(i, hold[d] - 1));
         Vec4 ri = p;
         ri[3] = prev_r[3] + wrap_angle(p[3] - prev_value[3]);
         rs_.segment<4>(kNy * i) = ri;
@@ -814,6 +892,10 @@ MpcController::MpcController(std::shared_ptr<const VehicleModel> model, double T
   reset(Vec8::Zero(), Vec4::Zero());
   if (!settings.Q && s.noise_budget > 0.0) {
     (void)core_.fit_output_weight_to_noise(this->model(), Vec8::Zero(), s.noise_budget, lim.max.cwiseMin(-lim.min));
+    reset(Vec8::Zero(), Vec4::Zero());
+  }
+  if (!settings.preview_time && s.preview) {
+    (void)core_.fit_preview_time(this->model(), Vec8::Zero());
     reset(Vec8::Zero(), Vec4::Zero());
   }
 }

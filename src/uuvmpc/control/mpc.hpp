@@ -206,6 +206,17 @@ struct MpcSettings {
   /// a DOF is lightly damped. Absent (the default): mpc_default_reference_time
   /// (control/default_tuning.hpp), from the vehicle.
   std::optional<Vec4> reference_time;
+  /// With preview: how far ahead (s, per output) the plan is shown a jump of the reference, a
+  /// change faster than the vehicle can follow (a second difference beyond the DOF's largest
+  /// acceleration u_max / m times Ts^2); from a jump beyond it on the reference before the jump
+  /// is held. A reference the vehicle can follow (a ramp, a path) is shown over the whole
+  /// horizon. The plan's Nc moves come in its first samples (eq. 10), so a jump it sees far
+  /// beyond them can only be met by pushing early, and it pushes the wrong way first (Jiao-long:
+  /// 27 cm on a 5 -> 2 m step back, 5.4 deg on a 30 -> 0 deg turn). Absent
+  /// (the default): fitted when the controller is built (IncrementalMpc::fit_preview_time), the
+  /// longest lead at which a previewed unit step moves the output of the linear nominal loop the
+  /// wrong way by at most kPreviewWrongWay of the step.
+  std::optional<Vec4> preview_time;
   OutputLimits output_limits = {};
   /// The output y(k) of the augmented state x_a = [dz; y] (eq. 6): kEstimate (default), the
   /// estimator's C z^(k|k), which has fused this sample's readings and is offset-free through its
@@ -255,6 +266,7 @@ struct MpcSettings {
     v.choice("output", s.output, kOutputNames);
     v.boolean("preview", s.preview);
     v.optional_vector("reference_time", s.reference_time, Range::closed(0.0, 1e4), "s");
+    v.optional_vector("preview_time", s.preview_time, Range::closed(0.0, 1e5), "s");
     v.table("output_limits", s.output_limits);
     v.number("output_filter_time", s.output_filter_time, Range::closed(0.0, 1e4), "s");
     v.table("saturation_priority", s.saturation_priority);
@@ -318,6 +330,13 @@ class IncrementalMpc {
   /// budget x u_max per DOF (`u_max` the wrench limits; at most 16 rounds). Returns the predicted
   /// thrust noise. Not real-time (allocates).
   Vec4 fit_output_weight_to_noise(const VehicleModel& model, const Vec8& x0, double budget, const Vec4& u_max);
+  /// MpcSettings::preview_time when it is not given: per output, the longest preview (in samples,
+  /// 1 .. Np) at which a unit step previewed from Np samples ahead moves the output of the
+  /// unconstrained linear loop at `x0` (the nominal model, the receding first move, the reference
+  /// trajectory) the wrong way by at most kPreviewWrongWay before the step. Sets it (s) and
+  /// returns it. Not real-time (allocates).
+  Vec4 fit_preview_time(const VehicleModel& model, const Vec8& x0);
+  static constexpr double kPreviewWrongWay = 1e-3;
   /// fit_output_weight_to_noise lowers no weight below this fraction of its start, and keeps the
   /// loop's slowest pole inside this radius.
   static constexpr double kNoiseFitFloor = 1e-3;
@@ -457,6 +476,8 @@ class IncrementalMpc {
   Eigen::VectorXd qerr_;   ///< Qbar (Rs - F x_a)
   Eigen::VectorXd rs_;     ///< Rs, 4Np (eq. 12, or the previewed reference)
   Vec4 reference_pole_ = Vec4::Zero();  ///< a = exp(-Ts / T_ref) per output (0: no reference trajectory)
+  std::array<int, 4> preview_samples_{};  ///< preview_time in samples per output (1 .. Np)
+  Vec4 preview_jump_ = Vec4::Zero();  ///< a second difference of r beyond this is a jump: a_max Ts^2
   Eigen::VectorXd xa_;     ///< n + 4
   Eigen::VectorXd dU_;     ///< nv + nb
   Eigen::VectorXd lambda_prev_;  ///< for the warm start

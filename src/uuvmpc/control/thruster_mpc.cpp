@@ -140,6 +140,10 @@ ThrusterMpcController::ThrusterMpcController(std::shared_ptr<const VehicleModel>
     s_.Q = *core_.settings().Q;
     reset(Vec8::Zero(), Vec4::Zero());
   }
+  if (!settings.preview_time && s_.preview) {
+    s_.preview_time = core_.fit_preview_time(this->model(), Vec8::Zero());
+    reset(Vec8::Zero(), Vec4::Zero());
+  }
 }
 
 void ThrusterMpcController::apply_health() noexcept {

@@ -663,6 +663,8 @@ nlohmann::json review_to_json(const ReviewResult& r) {
     mpc["Q"] = {r.output_weight[0], r.output_weight[1], r.output_weight[2], r.output_weight[3]};
     mpc["Q_rule"] = {r.rule_output_weight[0], r.rule_output_weight[1], r.rule_output_weight[2], r.rule_output_weight[3]};
     mpc["noise_budget"] = r.noise_budget;
+    mpc["reference_time_s"] = {r.reference_time_s[0], r.reference_time_s[1], r.reference_time_s[2], r.reference_time_s[3]};
+    mpc["preview_time_s"] = {r.preview_time_s[0], r.preview_time_s[1], r.preview_time_s[2], r.preview_time_s[3]};
     j["mpc"] = mpc;
   }
   j["warnings"] = r.warnings;
@@ -707,6 +709,9 @@ std::string format_review(const ReviewResult& r) {
                        r.rule_output_weight[3], 100.0 * r.noise_budget);
     }
     s += "\n";
+    s += fmt::format("  MPC: reference trajectory {:g} / {:g} / {:g} / {:g} s; preview {:g} / {:g} / {:g} / {:g} s ahead\n",
+                     r.reference_time_s[0], r.reference_time_s[1], r.reference_time_s[2], r.reference_time_s[3],
+                     r.preview_time_s[0], r.preview_time_s[1], r.preview_time_s[2], r.preview_time_s[3]);
   }
   if (r.warnings.empty()) s += "  no warnings\n";
   for (const std::string& w : r.warnings) s += fmt::format("WARNING: {}\n", w);

@@ -51,6 +51,8 @@ void mpc_part(const IncrementalMpc& core, const VehicleModel& model, const Scena
   r.output_weight = *probe.settings().Q;
   r.rule_output_weight = *sc.mpc.resolved(model, sc.sample_time).Q;
   r.noise_budget = sc.mpc.Q ? 0.0 : probe.settings().noise_budget;
+  r.reference_time_s = ps.reference_time.value_or(Vec4::Zero());
+  r.preview_time_s = ps.preview ? ps.preview_time.value_or(Vec4::Constant(r.horizon_s)) : Vec4::Zero();
 }
 
 void add_warnings(ReviewResult& r) {

@@ -31,6 +31,8 @@ struct ReviewResult {
   Vec4 output_weight = Vec4::Zero();    ///< the Q the MPC uses (after its noise budget)
   Vec4 rule_output_weight = Vec4::Zero();  ///< the vehicle's rule before it
   double noise_budget = 0.0;
+  Vec4 reference_time_s = Vec4::Zero();  ///< the MPC's reference trajectory (MpcSettings::reference_time)
+  Vec4 preview_time_s = Vec4::Zero();    ///< how far ahead it is shown the reference (0: no preview)
   std::vector<std::string> warnings;
 };
 
