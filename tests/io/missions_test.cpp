@@ -8,6 +8,7 @@
 #include <tuple>
 
 #include "support/test_names.hpp"
+#include "support/temp_files.hpp"
 #include "support/test_paths.hpp"
 #include "uuvmpc/io/scenario_file.hpp"
 #include "uuvmpc/study/experiment.hpp"
@@ -84,6 +85,37 @@ TEST(Missions, WithPreviewTheMpcTracksTheDiveTransectBetterThanPid) {
   const Scenario sc = io::load_scenario(test::source_path("scenarios/mission-dive-transect.toml"));
   const ExperimentResult mpc = run_experiment(sc, "mpc"), pid = run_experiment(sc, "pid");
   for (int o = 0; o < 4; ++o) EXPECT_LT(mpc.rms_error[o], pid.rms_error[o]) << kOutputNames[o];
+}
+
+// Legs are scored up to when the controller may start to anticipate the next step (issue 33,
+// item 2): the dive 0 -> 5 m with the step back to 2 m at 90 s. Scored to the next step, the MPC's
+// leg 0 read 5.5 % overshoot, not settled, 2.6 % steady-state error (before the preview fix);
+// scored to 90 s less its preview_time it is a clean step, and the anticipation is reported apart.
+// The PID is not shown the step: its leg runs to 90 s.
+TEST(Legs, AStepLegEndsWhereTheNextIsAnticipated) {
+  const std::string path = test::write_temp("dive-back.toml", "name = \"dive-back\"\nvehicle = \"" +
+      test::source_path("vehicles/jiaolong.toml") + "\"\nduration = 180.0\nsample_time = 0.5\n"
+      "[initial]\nposition = [0.0, 0.0, 0.0, 0.0]\n[reference]\ninitial = [0.0, 0.0, 0.0, 0.0]\n"
+      "[[reference.step]]\ntime = 0.0\nvalue = [0.0, 0.0, 5.0, 0.0]\n"
+      "[[reference.step]]\ntime = 90.0\nvalue = [0.0, 0.0, 2.0, 0.0]\n[metrics]\noutputs = [\"zeta\"]\n");
+  const Scenario sc = io::load_scenario(path);
+  const ExperimentResult mpc = run_experiment(sc, "mpc");
+  ASSERT_EQ(mpc.legs.size(), 2u);
+  const LegMetrics& leg = mpc.legs[0];
+  ASSERT_TRUE(leg.anticipation_start.has_value());
+  EXPECT_NEAR(*leg.anticipation_start, 90.0 - mpc.step_anticipation[2], 1e-9);
+  EXPECT_GT(mpc.step_anticipation[2], 0.0);
+  EXPECT_EQ(leg.end, 90.0);
+  EXPECT_GT(leg.anticipation_excursion[2], 0.05);  // it does start up before 90 s ...
+  ASSERT_EQ(leg.steps.size(), 1u);                  // ... and the leg itself is a clean step
+  EXPECT_LT(leg.steps[0].m.overshoot_pct, 0.5);
+  EXPECT_TRUE(leg.steps[0].m.settling_time_s.has_value());
+  EXPECT_LT(leg.steps[0].m.steady_state_error_pct, 0.5);
+  EXPECT_FALSE(mpc.legs[1].anticipation_start.has_value());  // the last leg runs to the end
+  const ExperimentResult pid = run_experiment(sc, "pid");
+  ASSERT_EQ(pid.legs.size(), 2u);
+  EXPECT_FALSE(pid.legs[0].anticipation_start.has_value());
+  EXPECT_EQ(pid.step_anticipation, Vec4::Zero());
 }
 
 }  // namespace

@@ -99,6 +99,9 @@ class Controller {
   /// How many future samples of the reference the controller can use (0: none, the default).
   /// When the reference is known ahead, the closed loop passes them to the step() below.
   [[nodiscard]] virtual int preview_samples() const noexcept { return 0; }
+  /// How long before a step of the reference the controller is shown it and may start to
+  /// anticipate it, s per output [xi eta zeta psi] (0: it is not shown; the MPC: preview_time).
+  [[nodiscard]] virtual Vec4 step_anticipation() const noexcept { return Vec4::Zero(); }
   /// One sample with the reference known ahead: column j of `preview` is the reference at sample
   /// k + 1 + j (at least preview_samples() columns; more are ignored). Same guarantees as step().
   [[nodiscard]] StepResult step(const Measurement& m, const Vec4& reference, const ReferencePreview& preview) noexcept;

@@ -515,6 +515,10 @@ class MpcController final : public Controller {
   [[nodiscard]] Vec4 output_estimate() const noexcept override { return core_.estimator().estimate().segment<4>(kXi); }
   /// Np when settings().preview, else 0.
   [[nodiscard]] int preview_samples() const noexcept override { return core_.settings().preview ? core_.settings().Np : 0; }
+  [[nodiscard]] Vec4 step_anticipation() const noexcept override {
+    const MpcSettings& s = core_.settings();
+    return s.preview ? s.preview_time.value_or(Vec4::Constant(s.Np * sample_time())) : Vec4::Zero();
+  }
 
   /// What changes from sample to sample: save with state(), go back with restore() (e.g. to
   /// replay a window of samples in a benchmark). restore() allocates nothing for a state of

@@ -339,6 +339,9 @@ nlohmann::json experiment_to_json(const ExperimentResult& r) {
       json st = json::array();
       for (const OutputMetrics& o : l.steps) st.push_back(step_json(o));
       lj["steps"] = st;
+      if (l.anticipation_start) {
+        lj["anticipation"] = {{"start_s", *l.anticipation_start}, {"excursion", per_output(l.anticipation_excursion)}};
+      }
     }
     legs.push_back(lj);
   }
@@ -422,8 +425,13 @@ std::string format_legs_table(const ExperimentResult& r) {
     };
     std::string xt = l.cross_track_rms ? fmt::format("{:.3f} m", *l.cross_track_rms) : std::string("-");
     if (l.kind == "waypoint" && !l.arrived) xt += " (not reached)";
+    const double scored_end = l.anticipation_start.value_or(l.end);
     s += fmt::format("  {:<4} {:<9} {:>15} {:>32} {:>32} {:>12}\n", l.index, l.kind,
-                     fmt::format("{:.1f}-{:.1f}", l.start, l.end), four(l.rms_error), four(l.max_error), xt);
+                     fmt::format("{:.1f}-{:.1f}", l.start, scored_end), four(l.rms_error), four(l.max_error), xt);
+    if (l.anticipation_start) {
+      s += fmt::format("  {:<4} {:<9} {:>15} {:>32} {:>32}\n", "", "anticipat", fmt::format("{:.1f}-{:.1f}", *l.anticipation_start, l.end),
+                       "(the next step is previewed)", four(l.anticipation_excursion));
+    }
   }
   return s;
 }

@@ -165,8 +165,30 @@ void evaluate_legs(const Scenario& sc, ExperimentResult& r) {
     return;
   }
   // Steps: a leg from each step to the next (and the hold before the first, if any).
+  // Cut at anticipation (LegMetrics::anticipation_start) when the reference steps from `now` to
+  // `next` at t1: the leg's errors end there, the excursion after it is reported apart.
+  const auto cut_at_anticipation = [&](LegMetrics& leg, double t0, double t1, const Vec4& now, const Vec4& next) {
+    double t_score = t1;
+    for (int out = 0; out < 4; ++out) {
+      if (next[out] != now[out] && r.step_anticipation[out] > 0.0) t_score = std::min(t_score, t1 - r.step_anticipation[out]);
+    }
+    t_score = std::max(t_score, t0);
+    if (!(t_score < t1)) return t1;
+    const std::size_t a = first_at_or_after(S, t0);
+    std::size_t b = first_at_or_after(S, t_score);
+    if (b > a) --b;
+    score_leg(S, a, b, leg);
+    leg.anticipation_start = t_score;
+    for (const LoggedSample& smp : S) {
+      if (smp.t < t_score || smp.t >= t1) continue;
+      leg.anticipation_excursion = leg.anticipation_excursion.cwiseMax(tracking_error(smp).cwiseAbs());
+    }
+    return t_score;
+  };
   if (ref.steps.empty() || ref.steps.front().time > 1e-9) {
-    add("hold", 0.0, ref.steps.empty() ? t_end : ref.steps.front().time, ref.initial);
+    const double t1 = ref.steps.empty() ? t_end : ref.steps.front().time;
+    LegMetrics& hold = add("hold", 0.0, t1, ref.initial);
+    if (!ref.steps.empty()) (void)cut_at_anticipation(hold, 0.0, t1, ref.initial, ref.steps.front().value);
   }
   Vec4 before = ref.initial;
   for (std::size_t i = 0; i < ref.steps.size(); ++i) {
@@ -177,11 +199,14 @@ void evaluate_legs(const Scenario& sc, ExperimentResult& r) {
       continue;
     }
     LegMetrics& leg = add("step", t0, t1, ref.steps[i].value);
+    // Scored up to when the controller may start to anticipate the next step.
+    const double t_score =
+        i + 1 < ref.steps.size() ? cut_at_anticipation(leg, t0, t1, ref.steps[i].value, ref.steps[i + 1].value) : t1;
     for (int out : sc.evaluated_outputs) {
       // The first leg steps from where the vehicle starts when the reference did not move.
       double y0 = before[out];
       if (i == 0 && y0 == ref.steps[i].value[out]) y0 = sc.initial_state[4 + out];
-      if (auto om = leg_step_metrics(S, out, t0, t1, y0, ref.steps[i].value[out], r.metric_settings_for(out))) {
+      if (auto om = leg_step_metrics(S, out, t0, t_score, y0, ref.steps[i].value[out], r.metric_settings_for(out))) {
         leg.steps.push_back(*om);
       }
     }
@@ -218,6 +243,7 @@ ExperimentResult run_experiment(const Scenario& sc, Controller& controller, cons
   r.plant.shorthand_noise = sc.plant.disturbance.noise_std;
   r.plant.model = choice_name(kPlantModelNames, sc.plant.model);
   r.controller = std::string(controller.name());
+  r.step_anticipation = controller.step_anticipation();
   r.loop = run_closed_loop(plant, controller, sc.reference, sc.duration, loop_options);
   if (r.loop.plant_failure) throw SettingError("plant.dt", r.loop.plant_failure->reason);
   evaluate_experiment(sc, r);

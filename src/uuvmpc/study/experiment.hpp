@@ -34,6 +34,14 @@ struct LegMetrics {
   std::optional<double> cross_track_rms, cross_track_max;
   /// Steps: the step metrics of each evaluated output that steps at this leg's start.
   std::vector<OutputMetrics> steps;
+  /// Step legs before another step: when the controller may start to anticipate it, the next
+  /// step's time less the controller's lead (Controller::step_anticipation) of the outputs that
+  /// step there, never before the leg's start. The leg's errors and step metrics are taken up to
+  /// it; what follows is the anticipation, reported apart.
+  std::optional<double> anticipation_start;
+  /// The largest |r - y| per output from anticipation_start to the end (m, rad; the reference is
+  /// still this leg's): how far the anticipation moved the vehicle off this leg's target.
+  Vec4 anticipation_excursion = Vec4::Zero();
 };
 
 struct DofMetrics {
@@ -106,6 +114,7 @@ struct ExperimentResult {
   ClosedLoopResult loop;
   std::vector<OutputMetrics> outputs;   ///< the last step of each evaluated output (the paper's tables)
   std::vector<LegMetrics> legs;         ///< every leg of the reference
+  Vec4 step_anticipation = Vec4::Zero();  ///< the controller's (Controller::step_anticipation), s
   Vec4 rms_error = Vec4::Zero();        ///< whole run, per output (m, rad)
   Vec4 max_error = Vec4::Zero();
   std::optional<double> cross_track_rms, cross_track_max;  ///< waypoint paths, whole path
