@@ -41,22 +41,26 @@ def main():
     results = [uuvmpc.run(a.scenario, c, set=overrides) for c in a.controllers.split(",")]
     evaluated = [OUTPUTS.index(o["output"]) for o in results[0].metrics["outputs"]] or [2]
 
+    # One colour per controller in every panel (the tool's figures use the same ones).
+    colours = {"mpc": "#1f77b4", "lqr": "#2ca02c", "pid": "#d62728", "fuzzy-pid": "#ff7f0e"}
+    colour = {r.controller: colours.get(r.controller, f"C{4 + k}") for k, r in enumerate(results)}
     fig, axes = plt.subplots(len(evaluated) + 1, 1, figsize=(8, 2.6 * (len(evaluated) + 1)), sharex=True)
     for ax, i in zip(axes, evaluated):
         scale = 180 / np.pi if i == 3 else 1.0
         for r in results:
-            ax.plot(r.t, r.x[:, 4 + i] * scale, label=r.controller)
+            ax.plot(r.t, r.x[:, 4 + i] * scale, color=colour[r.controller], label=r.controller)
         ax.plot(results[0].t, results[0].reference[:, i] * scale, "k--", lw=0.8, label="reference")
         ax.set_ylabel(f"{OUTPUTS[i]} [{'deg' if i == 3 else 'm'}]")
-        ax.legend(loc="best", fontsize=8)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     ax = axes[-1]
+    styles = ["-", "--", ":", "-."]  # the thrust by line style, the controller by its colour
     for r in results:
         for j in range(4):
             if np.any(r.thrust[:, j] != 0):
-                ax.plot(r.t, r.thrust[:, j], label=f"{r.controller} {THRUSTS[j]}")
+                ax.plot(r.t, r.thrust[:, j], styles[j], color=colour[r.controller], label=f"{r.controller} {THRUSTS[j]}")
     ax.set_ylabel("thrust [N, N m]")
     ax.set_xlabel("t [s]")
-    ax.legend(loc="best", fontsize=7)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7)
     fig.suptitle(f"{results[0].scenario}: " + ", ".join(r.controller for r in results))
     fig.tight_layout()
     fig.savefig(a.out, dpi=100)

@@ -4,12 +4,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
+#include "uuvmpc/io/plots.hpp"
 #include "support/cli.hpp"
 #include "support/temp_files.hpp"
 #include "support/test_names.hpp"
@@ -262,6 +264,30 @@ INSTANTIATE_TEST_SUITE_P(
                     {"unknown key 'metrics.band.depth'", "zeta"}},
         BadCampaign{"syntax_error", kHead + "[vary\n", {"TOML syntax error"}}),
     [](const ::testing::TestParamInfo<BadCampaign>& p) { return test::test_name(p.param.name); });
+
+// Figures as a person reads them (issue 33, item 6): a metric against a random seed is not drawn,
+// a varied quantity is; the CDF is written. (The legend placement, the per-controller colours of
+// io/plots.hpp and the CDF's "n of N runs" legend are in the gnuplot scripts.)
+TEST(CampaignCli, NoFigureAgainstASeed) {
+  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) GTEST_SKIP() << "gnuplot is not installed";
+  std::string text = test::read_file(kCampaign);
+  const std::string from = "scenario = \"../../", to = "scenario = \"" + test::source_path("") + "/";
+  text.replace(text.find(from), from.size(), to);
+  text += "\"disturbance.seed\" = \"integer(1, 1000)\"\n";
+  const std::string dir = out_dir("campaign-seed-figures");
+  campaign(test::write_temp("seed-figures.toml", text) + " --out " + dir + " --jobs 2");
+  EXPECT_TRUE(fs::exists(fs::path(dir) / "cdf.png"));
+  EXPECT_TRUE(fs::exists(fs::path(dir) / "vs-disturbance_current_2_.png"));
+  EXPECT_FALSE(fs::exists(fs::path(dir) / "vs-disturbance_seed.png"));
+}
+
+TEST(Figures, EachControllerKeepsItsColour) {
+  EXPECT_EQ(io::controller_colour("mpc", 0), io::controller_colour("mpc", 3));
+  EXPECT_EQ(io::controller_colour("mpc", 2), io::controller_colour("mpc (2 of 16 runs; 14 missing)", 0));
+  EXPECT_NE(io::controller_colour("pid", 0), io::controller_colour("fuzzy-pid", 0));
+  EXPECT_NE(io::controller_colour("mpc", 0), io::controller_colour("lqr", 0));
+  EXPECT_NE(io::controller_colour("pidx", 0), io::controller_colour("pid", 0));  // a name, not a prefix
+}
 
 TEST(CampaignCli, BadOptionsExitTwo) {
   for (const std::string args : {"--shard 0/3", "--shard 4/3", "--shard 1", "--shard a/b", "--jobs 0"}) {

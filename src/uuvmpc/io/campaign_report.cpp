@@ -74,7 +74,7 @@ bool plot_cdf(const std::string& png, const CampaignDefinition& def, const Campa
   const std::vector<std::string> outs = output_names(t);
   if (outs.empty()) return false;
   std::string s = fmt::format(
-      "set terminal pngcairo noenhanced size 1100,{} font ',10'\nset output {}\nset grid\nset key bottom right\n"
+      "set terminal pngcairo noenhanced size 1300,{} font ',10'\nset output {}\nset grid\nset key outside right top vertical Left reverse\n"
       "set ylabel 'fraction of runs'\nset yrange [0:1.02]\nset multiplot layout {},2 title {}\n",
       330 * outs.size() + 40, gnuplot_quoted(png), outs.size(),
       gnuplot_quoted(fmt::format("{}: {} runs per controller", fs::path(def.file).filename().string(), def.total_runs())));
@@ -98,9 +98,14 @@ bool plot_cdf(const std::string& png, const CampaignDefinition& def, const Campa
         data += block + " << EOD\n";
         // A step CDF: every value raises the fraction by 1/n (n: all runs of the controller).
         for (std::size_t k = 0; k < v.size(); ++k) data += fmt::format("{} {}\n", v[k], static_cast<double>(k + 1) / static_cast<double>(n));
-        if (v.empty()) data += "0 0\n";
+        if (v.empty()) data += "NaN NaN\n";
         data += "EOD\n";
-        plot += fmt::format("{}{} using 1:2 with steps lw 2 title {}", c ? ", " : "", block, gnuplot_quoted(def.controllers[c]));
+        // The legend says how many runs the curve holds: a curve of 2 of 16 runs ends at 0.125.
+        const std::string title = v.size() == n ? def.controllers[c]
+                                                : fmt::format("{} ({} of {} runs; {} missing)", def.controllers[c],
+                                                              v.size(), n, n - v.size());
+        plot += fmt::format("{}{} using 1:2 with steps lw 2 lc rgb '{}' title {}", c ? ", " : "", block,
+                            controller_colour(def.controllers[c], c), gnuplot_quoted(title));
       }
       s += data;
       s += fmt::format("set xlabel {}\n{}\n", gnuplot_quoted(fmt::format("{}: {}", o, label)), plot);
@@ -116,7 +121,7 @@ bool plot_against(const std::string& png, const CampaignDefinition& def, const C
   if (outs.empty()) return false;
   const std::string o = outs.front();
   std::string s = fmt::format(
-      "set terminal pngcairo noenhanced size 1100,420 font ',10'\nset output {}\nset grid\nset key top right\n"
+      "set terminal pngcairo noenhanced size 1300,420 font ',10'\nset output {}\nset grid\nset key outside right top vertical Left reverse\n"
       "set multiplot layout 1,2 title {}\n",
       gnuplot_quoted(png), gnuplot_quoted(fmt::format("{} against {}", o, t.parameter_keys[key])));
   for (const auto& [metric, label] : {std::pair<std::string, std::string>{"overshoot_pct", "overshoot (%)"},
@@ -137,7 +142,8 @@ bool plot_against(const std::string& png, const CampaignDefinition& def, const C
       }
       if (!any) data += "NaN NaN\n";
       data += "EOD\n";
-      plot += fmt::format("{}{} using 1:2 with points pt 7 ps 0.5 title {}", c ? ", " : "", block,
+      plot += fmt::format("{}{} using 1:2 with points pt 7 ps 0.5 lc rgb '{}' title {}", c ? ", " : "", block,
+                          controller_colour(def.controllers[c], c),
                           gnuplot_quoted(def.controllers[c]));
     }
     s += data;
@@ -317,7 +323,10 @@ CampaignFiles write_campaign(const std::string& dir, const CampaignDefinition& d
     const bool numeric = std::any_of(table.rows.begin(), table.rows.end(), [&](const CampaignRow& r) {
       return parse_literal(r.parameters[k]).number().has_value();
     });
-    if (!numeric) continue;
+    // A random seed is a label, not a quantity: a metric against it says nothing.
+    const std::string& key = table.parameter_keys[k];
+    const bool seed = key == "seed" || (key.size() > 5 && key.compare(key.size() - 5, 5, ".seed") == 0);
+    if (!numeric || seed) continue;
     const std::string f = fmt::format("vs-{}.png", file_key(table.parameter_keys[k]));
     if (plot_against(path(f), def, table, k)) w.files.push_back(f);
     else ok = false;

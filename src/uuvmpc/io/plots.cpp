@@ -1,6 +1,8 @@
 #include "uuvmpc/io/plots.hpp"
 
 #include <cstdlib>
+#include <iterator>
+#include <utility>
 #include <filesystem>
 
 #include <fmt/format.h>
@@ -53,6 +55,18 @@ bool run_gnuplot(const std::string& png, const std::string& script) {
   return rc == 0 && std::filesystem::exists(png);
 }
 
+std::string controller_colour(const std::string& label, std::size_t index) {
+  // The label is the controller's name, or starts with it ("mpc (14 of 16 settled)").
+  static constexpr std::pair<const char*, const char*> kFixed[] = {
+      {"fuzzy-pid", "#ff7f0e"}, {"mpc", "#1f77b4"}, {"lqr", "#2ca02c"}, {"pid", "#d62728"}};
+  for (const auto& [name, colour] : kFixed) {
+    const std::string n(name);
+    if (label.rfind(n, 0) == 0 && (label.size() == n.size() || label[n.size()] == ' ')) return colour;
+  }
+  static constexpr const char* kPalette[] = {"#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22", "#7f7f7f"};
+  return kPalette[index % std::size(kPalette)];
+}
+
 bool gnuplot_available() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
 
 bool plot_outputs(const std::string& png, const std::string& title, const std::vector<Curve>& curves,
@@ -64,8 +78,8 @@ bool plot_outputs(const std::string& png, const std::string& title, const std::v
     s += p + 1 == outputs.size() ? "set xlabel 'time (s)'\n" : "unset xlabel\n";
     s += "plot ";
     for (std::size_t c = 0; c < curves.size(); ++c) {
-      s += fmt::format("{} every ::1 using 1:{} with lines lw 2 title {}, ", quoted(curves[c].csv),
-                       column(kOutputColumn + o, o), quoted(curves[c].label));
+      s += fmt::format("{} every ::1 using 1:{} with lines lw 2 lc rgb '{}' title {}, ", quoted(curves[c].csv),
+                       column(kOutputColumn + o, o), controller_colour(curves[c].label, c), quoted(curves[c].label));
     }
     s += fmt::format("{} every ::1 using 1:{} with lines dt 2 lc rgb 'black' title {}\n", quoted(curves.front().csv),
                      column(kReferenceColumn + o, o), quoted(reference_label(curves)));
@@ -81,11 +95,12 @@ bool plot_thrusts(const std::string& png, const std::string& title, const std::v
     s += fmt::format("set ylabel {}\n", quoted(kThrustLabels[i]));
     s += i == 3 ? "set xlabel 'time (s)'\n" : "unset xlabel\n";
     s += fmt::format("set yrange [{}:{}]\nplot ", 1.15 * limits.min[i], 1.15 * limits.max[i]);
-    for (const Curve& c : curves) {
-      s += fmt::format("{} every ::1 using 1:{} with lines lw 2 title {}, ", quoted(c.csv), kThrustColumn + i,
-                       quoted(c.label));
+    for (std::size_t k = 0; k < curves.size(); ++k) {
+      s += fmt::format("{} every ::1 using 1:{} with lines lw 2 lc rgb '{}' title {}, ", quoted(curves[k].csv),
+                       kThrustColumn + i, controller_colour(curves[k].label, k), quoted(curves[k].label));
     }
-    s += fmt::format("{:g} with lines dt 3 lc rgb 'red' title 'limits', {:g} with lines dt 3 lc rgb 'red' notitle\n",
+    // Limits in grey: red is the PID's colour.
+    s += fmt::format("{:g} with lines dt 3 lc rgb '#555555' title 'limits', {:g} with lines dt 3 lc rgb '#555555' notitle\n",
                      limits.max[i], limits.min[i]);
   }
   s += "unset multiplot\n";
@@ -98,9 +113,9 @@ bool plot_plan_view(const std::string& png, const std::string& title, const std:
       "set key outside right top vertical Left reverse\nset grid\nset size ratio -1\nset title {}\n"
       "set xlabel 'eta, east (m)'\nset ylabel 'xi, north (m)'\nplot ",
       quoted(png), quoted(title));
-  for (const Curve& c : curves) {
-    s += fmt::format("{} every ::1 using {}:{} with lines lw 2 title {}, ", quoted(c.csv), kOutputColumn + 1, kOutputColumn,
-                     quoted(c.label));
+  for (std::size_t k = 0; k < curves.size(); ++k) {
+    s += fmt::format("{} every ::1 using {}:{} with lines lw 2 lc rgb '{}' title {}, ", quoted(curves[k].csv),
+                     kOutputColumn + 1, kOutputColumn, controller_colour(curves[k].label, k), quoted(curves[k].label));
   }
   s += fmt::format("{} every ::1 using {}:{} with lines dt 2 lc rgb 'black' title {}, ", quoted(curves.front().csv),
                    kReferenceColumn + 1, kReferenceColumn, quoted(reference_label(curves)));

@@ -1,6 +1,7 @@
 #pragma once
 // Figures (PNG) drawn by gnuplot from the trajectory CSV files. gnuplot is optional at run time:
 // without it the figures are skipped with a note, never a failure.
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,11 @@ bool gnuplot_available();
 bool run_gnuplot(const std::string& png, const std::string& script);
 /// A string as a gnuplot single-quoted literal.
 std::string gnuplot_quoted(const std::string& s);
+
+/// The colour of a controller in every figure (gnuplot '#rrggbb'): the built-in controllers keep
+/// theirs across panels and figures (mpc blue, lqr green, pid red, fuzzy-pid orange); any other
+/// label gets one from a fixed palette by `index`.
+std::string controller_colour(const std::string& label, std::size_t index);
 
 struct Curve {
   std::string label;
