@@ -194,6 +194,12 @@ TEST(SettlingBand, FigureTimeAxisEndsWhenTheResponseIsInItsBand) {
   EXPECT_DOUBLE_EQ(figure_end_time(sc, {test::synthetic_run(sc, short_of_it)}), 100.0);  // never within 2 cm
   sc.settling_band[2] = 0.06;
   EXPECT_DOUBLE_EQ(figure_end_time(sc, {test::synthetic_run(sc, short_of_it)}), 40.0 + 10.0);
+  // A current that changes after the response settled: the figure shows the whole run.
+  sc.plant.disturbance.current.after = Current(0.1, 0.0, 0.0);
+  sc.plant.disturbance.current.step_time = 70.0;
+  EXPECT_DOUBLE_EQ(figure_end_time(sc, {test::synthetic_run(sc, short_of_it)}), sc.duration);
+  sc.plant.disturbance.current.step_time = 20.0;  // before the settling: the margin rule again
+  EXPECT_DOUBLE_EQ(figure_end_time(sc, {test::synthetic_run(sc, short_of_it)}), 40.0 + 10.0);
 }
 
 // Issue 32 item 5: 0.2 m position fixes, 0.015 m depth and 0.5 deg heading noise. In +-2 % of the

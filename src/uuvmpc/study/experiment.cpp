@@ -297,6 +297,18 @@ double figure_end_time(const Scenario& sc, const std::vector<ExperimentResult>& 
     end = std::max(end, settled);
   }
   if (!events) return sc.duration;
+  // A disturbance that comes after the settling (a current that changes, a fault) is what the
+  // figure is for: it then covers the whole run.
+  const Disturbances& d = sc.plant.disturbance;
+  double last_disturbance = 0.0;
+  if (d.current.series.size() > 1) last_disturbance = d.current.series.back().time;
+  if (std::isfinite(d.current.step_time) && d.current.after != d.current.before) {
+    last_disturbance = std::max(last_disturbance, d.current.step_time);
+  }
+  if (d.fault.dof >= 0) last_disturbance = std::max(last_disturbance, d.fault.time);
+  for (const SensorFault& f : d.sensor_faults) last_disturbance = std::max(last_disturbance, f.time);
+  for (const ThrusterFaultEvent& f : d.thruster_faults) last_disturbance = std::max(last_disturbance, f.time);
+  if (last_disturbance >= end && last_disturbance > 0.0) return sc.duration;
   return std::min(sc.duration, end + std::max(10.0, 0.2 * end));
 }
 

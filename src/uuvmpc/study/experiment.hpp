@@ -152,7 +152,9 @@ ExperimentResult run_experiment(const Scenario& scenario, Controller& controller
 /// settled in every run (a step's settling time; else the last time any evaluated output is
 /// outside a band of 2 % of its reference's range, at least 2 cm / 0.5 deg, or the scenario's
 /// settling band of that output where it has one), never after the
-/// run's end; the run's end for a reference without events (station keeping).
+/// run's end; the run's end for a reference without events (station keeping), and when a
+/// disturbance (a current that changes, a thruster or sensor fault) comes at or after that point
+/// (issue 33, item 5: hover-current's figure ended at 84 s of 200 s and hid the current).
 [[nodiscard]] double figure_end_time(const Scenario& scenario, const std::vector<ExperimentResult>& results);
 
 /// The step metrics and thrust statistics of a finished closed loop on the scenario.
