@@ -114,7 +114,7 @@ std::vector<BadText> bad_scenarios() {
       {"band_negative", depth("final_window = 20.0", "final_window = 20.0\nband = {zeta = -0.03}"),
        "key 'metrics\\.band\\.zeta': must be > 0 \\(got -0\\.03\\)"},
       {"band_nan", depth("final_window = 20.0", "final_window = 20.0\nband = {psi_deg = nan}"),
-       "key 'metrics\\.band\\.psi_deg': must be finite"},
+       "key 'metrics\\.band\\.psi_deg': must be a finite number"},
       {"band_unknown_key", depth("final_window = 20.0", "final_window = 20.0\nband = {zeta_m = 0.03}"),
        "unknown key 'metrics\\.band\\.zeta_m' \\(did you mean 'zeta'\\?\\)"},
   };

@@ -83,7 +83,7 @@ TEST(PlantCli, BadScaleIsExitTwoNamingTheKey) {
                                             "key 'plant.scale.thruster_lag': must be in [0.1, 10] (got 0)"},
         {"[plant.scale]\nmass = 20.0\n", "key 'plant.scale.mass': must be in [0.1, 10] (got 20)"},
         {"[plant.scale]\nadded_mas = 1.0\n", "unknown key 'plant.scale.added_mas' (did you mean 'added_mass'?)"},
-        {"[plant.scale]\nnet_buoyancy = nan\n", "key 'plant.scale.net_buoyancy': must be finite"}}) {
+        {"[plant.scale]\nnet_buoyancy = nan\n", "key 'plant.scale.net_buoyancy': must be a finite number"}}) {
     const std::string sc = write_scenario(dir, table);
     const std::string out = (dir / "out").string();
     const CliRun r = run("run " + sc + " --no-plots --out " + out);

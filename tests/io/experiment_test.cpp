@@ -221,7 +221,7 @@ INSTANTIATE_TEST_SUITE_P(
                                   "unknown key 'metrics.window'", "unknown_metrics_key"},
                       BadScenario{"outputs = [\"zeta\"]", "outputs = [\"depth\"]", "key 'metrics.outputs'",
                                   "unknown_output"},
-                      BadScenario{"time = 0.0", "time = nan", "key 'reference.step[0].time': must be finite",
+                      BadScenario{"time = 0.0", "time = nan", "key 'reference.step[0].time': must be a finite number",
                                   "nan_step_time"},
                       BadScenario{"value = [0.0, 0.0, 1.0, 0.0]", "value = [0.0, 1.0]",
                                   "key 'reference.step[0].value': must be an array of 4", "short_step_value"},

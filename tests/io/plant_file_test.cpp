@@ -99,7 +99,7 @@ TEST(PlantTable, BadValuesNameTheKey) {
   EXPECT_EQ(test::scenario_error(depth, neg), depth + ": key 'plant.scale.added_mass': must be in [0.1, 10] (got -1)");
   toml::table nan;
   nan.insert("plant.scale.damping", std::nan(""));
-  EXPECT_NE(test::scenario_error(depth, nan).find("key 'plant.scale.damping': must be finite"), std::string::npos)
+  EXPECT_NE(test::scenario_error(depth, nan).find("key 'plant.scale.damping': must be a finite number"), std::string::npos)
       << test::scenario_error(depth, nan);
   toml::table typo;
   typo.insert("plant.scale.dampin", 1.0);

@@ -69,8 +69,8 @@ TEST(SettlingBand, BadValuesAndUnknownKeysAreRefusedNamingFileAndKey) {
   };
   EXPECT_EQ(with("metrics.band.zeta", -1.0), path + ": key 'metrics.band.zeta': must be > 0 (got -1)");
   EXPECT_EQ(with("metrics.band.xi", 0.0), path + ": key 'metrics.band.xi': must be > 0 (got 0)");
-  EXPECT_EQ(with("metrics.band.psi_deg", std::nan("")), path + ": key 'metrics.band.psi_deg': must be finite (got nan), > 0");
-  EXPECT_EQ(with("metrics.band.eta", INFINITY), path + ": key 'metrics.band.eta': must be finite (got inf), > 0");
+  EXPECT_EQ(with("metrics.band.psi_deg", std::nan("")), path + ": key 'metrics.band.psi_deg': must be a finite number > 0 (got nan)");
+  EXPECT_EQ(with("metrics.band.eta", INFINITY), path + ": key 'metrics.band.eta': must be a finite number > 0 (got inf)");
   EXPECT_EQ(with("metrics.band.zeta", "wide"), path + ": key 'metrics.band.zeta': must be a number > 0");
   EXPECT_EQ(with("metrics.band.psi", 0.5), path + ": unknown key 'metrics.band.psi' (allowed here: eta, psi_deg, xi, zeta)");
   EXPECT_EQ(with("metrics.band.zeta_m", 0.5), path + ": unknown key 'metrics.band.zeta_m' (did you mean 'zeta'?)");

@@ -149,7 +149,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadThruster{"curve too weak", "", "kt = 1e-5\nmax_rpm = 100.0\n",
                     "thruster\\[0\\]\\.max_rpm': the curve kt n\\|n\\| reaches only 0\\.1 N"},
         BadThruster{"dead band too large", "", "dead_band = 80.0\n", "thruster\\[0\\]\\.dead_band': must be below"},
-        BadThruster{"non-finite lag", "", "time_constant = nan\n", "thruster\\[0\\]\\.time_constant': must be finite"},
+        BadThruster{"non-finite lag", "", "time_constant = nan\n", "thruster\\[0\\]\\.time_constant': must be a finite number"},
         BadThruster{"not an array of tables", "[[thruster]]", "[thruster]", "key 'thruster': must be an array of tables"}),
     [](const ::testing::TestParamInfo<BadThruster>& param_info) { return test::test_name(param_info.param.what); });
 

@@ -126,9 +126,9 @@ TEST(PlantScale, OutOfRangeMultipliersAreRefusedNamingTheKey) {
   EXPECT_EQ(key_of([](VehicleScale& s) { s.mass = 0.0; }), "scale.mass: must be in [0.1, 10] (got 0)");
   EXPECT_EQ(key_of([](VehicleScale& s) { s.added_mass = -0.5; }), "scale.added_mass: must be in [0.1, 10] (got -0.5)");
   EXPECT_EQ(key_of([](VehicleScale& s) { s.damping = 11.0; }), "scale.damping: must be in [0.1, 10] (got 11)");
-  EXPECT_NE(key_of([](VehicleScale& s) { s.thruster_lag = std::nan(""); }).find("scale.thruster_lag: must be finite"),
+  EXPECT_NE(key_of([](VehicleScale& s) { s.thruster_lag = std::nan(""); }).find("scale.thruster_lag: must be a finite number"),
             std::string::npos);
-  EXPECT_NE(key_of([](VehicleScale& s) { s.net_buoyancy = INFINITY; }).find("scale.net_buoyancy: must be finite"),
+  EXPECT_NE(key_of([](VehicleScale& s) { s.net_buoyancy = INFINITY; }).find("scale.net_buoyancy: must be a finite number"),
             std::string::npos);
 }
 

@@ -29,8 +29,8 @@ std::string Range::as_number() const {
 
 std::string range_problem(Range range, double x) {
   if (!std::isfinite(x)) {
-    if (!std::isfinite(range.lo) && !std::isfinite(range.hi)) return fmt::format("must be finite (got {})", x);
-    return fmt::format("must be finite (got {}), {}", x, range.describe());
+    if (!std::isfinite(range.lo) && !std::isfinite(range.hi)) return fmt::format("must be a finite number (got {})", x);
+    return fmt::format("must be a finite number {} (got {})", range.describe(), x);
   }
   if (!range.contains(x)) return fmt::format("must be {} (got {:g})", range.describe(), x);
   return {};

@@ -130,6 +130,11 @@ std::string TableReader::string_or(std::string_view key, std::string fallback) {
 
 std::string TableReader::choice_or(std::string_view key, std::string fallback,
                                    const std::vector<std::string>& allowed) {
+  known_.emplace(key);
+  if (has(key) && !get(key)->is_string()) {
+    // Not a string at all: say what is allowed, not only the type.
+    fail(key, fmt::format("must be one of {} (a quoted string)", fmt::join(allowed, ", ")));
+  }
   std::string s = string_or(key, fallback);
   for (const auto& a : allowed) {
     if (a == s) return s;
