@@ -15,9 +15,6 @@ void check_sample_time(double Ts) {
   }
 }
 
-/// u_max = min(max, -min) per DOF: the smaller of the two limits (reachable in both directions).
-Vec4 smaller_limit(const ThrusterLimits& t) { return t.max.cwiseMin(-t.min); }
-
 }  // namespace
 
 PidBandwidthLimits pid_bandwidth_limits(const VehicleModel& model, double Ts, const Vec4& measurement_delay) {
@@ -26,7 +23,7 @@ PidBandwidthLimits pid_bandwidth_limits(const VehicleModel& model, double Ts, co
   const Mat4& M = model.mass_matrix();
   const Vec4 d(-v.hydro.Xu, -v.hydro.Yv, -v.hydro.Zw, -v.hydro.Nr);       // linear damping
   const Vec4 dq(-v.hydro.Xuu, -v.hydro.Yvv, -v.hydro.Zww, -v.hydro.Nrr);  // quadratic damping
-  const Vec4 u_max = smaller_limit(v.thrusters);
+  const Vec4 u_max = v.thrusters.smaller();
   // Peaks of the ideal step response omega^3/(s + omega)^3 (unit step, per omega^2 and omega).
   const double ka = (std::sqrt(2.0) - 1.0) * std::exp(std::sqrt(2.0) - 2.0);  // acceleration
   const double kv = 2.0 * std::exp(-2.0);                                     // velocity
@@ -74,7 +71,7 @@ PidSettings pid_default_settings(const VehicleModel& model, double Ts) {
 }
 
 Vec4 lqr_bryson_input_weight(const Vehicle& v) {
-  const Vec4 u_max = smaller_limit(v.thrusters);
+  const Vec4 u_max = v.thrusters.smaller();
   return u_max.cwiseProduct(u_max).cwiseInverse();
 }
 
@@ -86,7 +83,7 @@ Vec4 mpc_default_output_weight(const Vehicle& v) {
 
 Vec4 mpc_default_input_weight(const VehicleModel& model) {
   const Vehicle& v = model.vehicle();
-  const Vec4 u_max = smaller_limit(v.thrusters);
+  const Vec4 u_max = v.thrusters.smaller();
   const Vec4 D(DefaultTuning::kNominalTranslationStep, DefaultTuning::kNominalTranslationStep,
                DefaultTuning::kNominalTranslationStep, DefaultTuning::kNominalHeadingStep);
   Vec4 a;
@@ -143,7 +140,7 @@ Vec4 braking_times(const VehicleModel& model, const Vec4& thrust_rate) {
   const Mat4& M = model.mass_matrix();
   const Vec4 d(-v.hydro.Xu, -v.hydro.Yv, -v.hydro.Zw, -v.hydro.Nr);
   const Vec4 dq(-v.hydro.Xuu, -v.hydro.Yvv, -v.hydro.Zww, -v.hydro.Nrr);
-  const Vec4 u_max = smaller_limit(v.thrusters);
+  const Vec4 u_max = v.thrusters.smaller();
   Vec4 t = Vec4::Zero();
   for (int i = 0; i < 4; ++i) {
     const double m = M(i, i), F = u_max(i), a = std::max(dq(i), 0.0), b = std::max(d(i), 0.0);

@@ -68,15 +68,14 @@ IncrementalMpc::IncrementalMpc(const VehicleModel& model, double Ts, const MpcSe
   // SaturationPriority's level filter gain and geometric ramp per sample (a ramp of 0 jumps).
   const SaturationPriority& sp = s_.saturation_priority;
   priority_gain_ = Ts_ / (sp.time_constant + Ts_);
+  // The largest acceleration of each DOF (xi, eta: the weaker horizontal one, the earth frame
+  // turns with the heading).
+  const Vec4 u_max = model.vehicle().thrusters.smaller();
+  const Mat4& Mm = model.mass_matrix();
   for (int i = 0; i < kNy; ++i) {
     const double T = (*s_.reference_time)[i];
     reference_pole_[i] = T > 0.0 ? std::exp(-Ts_ / T) : 0.0;
     preview_samples_[i] = s_.Np;
-    // The largest acceleration of the DOF (xi, eta: the weaker horizontal one, the earth frame
-    // turns with the heading).
-    const ThrusterLimits& lim = model.vehicle().thrusters;
-    const Vec4 u_max = lim.max.cwiseMin(-lim.min);
-    const Mat4& Mm = model.mass_matrix();
     const double a_max = i < 2 ? std::min(u_max[0] / Mm(0, 0), u_max[1] / Mm(1, 1)) : u_max[i] / Mm(i, i);
     preview_jump_[i] = a_max * Ts_ * Ts_;
     if (s_.preview_time) preview_samples_[i] = std::clamp(static_cast<int>(std::lround((*s_.preview_time)[i] / Ts_)), 1, s_.Np);
@@ -195,17 +194,17 @@ Vec4 IncrementalMpc::fit_preview_time(const VehicleModel& model, const Vec8& x0)
   const MatrixXd KF = K1 * F_;
   const MatrixXd Ad = md.Ad.topLeftCorner(nz, nz);
   const int S = np + 2;  // the step's sample: first seen at lead Np (preview col i is r(k+1+i))
+  const auto r_at = [&](int t) { return t >= S ? 1.0 : 0.0; };
   const auto wrong_way = [&](int d, int L) {
     VectorXd xa = VectorXd::Zero(nz + kNy), Rs(kNy * np);
     double worst = 0.0;
     for (int k = 0; k < S; ++k) {
-      const auto r_at = [&](int t) { return t >= S ? 1.0 : 0.0; };
       Rs.setZero();
+      // The unit step is a jump: shown only once it is within L (as step() holds it).
+      const int jump = S - (k + 1);  // its preview index
       double e = r_at(k) - xa[nz + d], a_i = 1.0;
       for (int i = 0; i < np; ++i) {
         a_i *= reference_pole_[d];
-        // The unit step is a jump: shown only once it is within L (as step() holds it).
-        const int jump = S - (k + 1);  // its preview index
         const int shown = jump >= L ? std::min(i, jump - 1) : i;
         Rs[kNy * i + d] = r_at(k + 1 + shown) - a_i * e;
       }
@@ -891,7 +890,7 @@ MpcController::MpcController(std::shared_ptr<const VehicleModel> model, double T
   core_.set_input_weight(Eigen::MatrixXd(s.R->asDiagonal()));
   reset(Vec8::Zero(), Vec4::Zero());
   if (!settings.Q && s.noise_budget > 0.0) {
-    (void)core_.fit_output_weight_to_noise(this->model(), Vec8::Zero(), s.noise_budget, lim.max.cwiseMin(-lim.min));
+    (void)core_.fit_output_weight_to_noise(this->model(), Vec8::Zero(), s.noise_budget, lim.smaller());
     reset(Vec8::Zero(), Vec4::Zero());
   }
   if (!settings.preview_time && s.preview) {

@@ -217,6 +217,11 @@ struct MpcSettings {
   /// longest lead at which a previewed unit step moves the output of the linear nominal loop the
   /// wrong way by at most kPreviewWrongWay of the step.
   std::optional<Vec4> preview_time;
+  /// How long ahead (s per output) a step of the reference is shown: preview_time, the whole
+  /// horizon Np Ts while it is not set, 0 without preview (Controller::step_anticipation).
+  [[nodiscard]] Vec4 step_lead(double Ts) const noexcept {
+    return preview ? preview_time.value_or(Vec4::Constant(Np * Ts)) : Vec4::Zero();
+  }
   OutputLimits output_limits = {};
   /// The output y(k) of the augmented state x_a = [dz; y] (eq. 6): kEstimate (default), the
   /// estimator's C z^(k|k), which has fused this sample's readings and is offset-free through its
@@ -515,10 +520,7 @@ class MpcController final : public Controller {
   [[nodiscard]] Vec4 output_estimate() const noexcept override { return core_.estimator().estimate().segment<4>(kXi); }
   /// Np when settings().preview, else 0.
   [[nodiscard]] int preview_samples() const noexcept override { return core_.settings().preview ? core_.settings().Np : 0; }
-  [[nodiscard]] Vec4 step_anticipation() const noexcept override {
-    const MpcSettings& s = core_.settings();
-    return s.preview ? s.preview_time.value_or(Vec4::Constant(s.Np * sample_time())) : Vec4::Zero();
-  }
+  [[nodiscard]] Vec4 step_anticipation() const noexcept override { return core_.settings().step_lead(sample_time()); }
 
   /// What changes from sample to sample: save with state(), go back with restore() (e.g. to
   /// replay a window of samples in a benchmark). restore() allocates nothing for a state of

@@ -132,9 +132,7 @@ void PidCore::measure(const Vec4& y, const std::array<bool, 4>& valid) noexcept 
 bool PidCore::navigate(const Measurement& m) noexcept {
   if (!nav_) {
     measure(m.y, m.valid);
-    for (int i = 0; i < 4; ++i) {
-      if (valid_[i]) y_(i) = m.y(i);
-    }
+    y_ = m.y;  // an invalid channel holds the controller's substitute (Controller::step)
     return true;
   }
   const bool ok = nav_->correct(m) == EstimatorStatus::kOk;

@@ -113,7 +113,7 @@ class PidCore {
   /// readings through measure(), or the navigation filter's estimate. Call once per sample first;
   /// false if the filter failed (it then holds its estimate). No allocation.
   bool navigate(const Measurement& m) noexcept;
-  /// The y navigate() settled on (raw: the readings, held where invalid; filter: the estimate).
+  /// The y navigate() settled on (raw: the readings as step() passed them; filter: the estimate).
   [[nodiscard]] const Vec4& output() const noexcept { return y_; }
   /// Tells the navigation filter the command applied over the coming sample (no-op for raw);
   /// false if its prediction failed.

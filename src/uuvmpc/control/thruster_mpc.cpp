@@ -136,7 +136,7 @@ ThrusterMpcController::ThrusterMpcController(std::shared_ptr<const VehicleModel>
   reset(Vec8::Zero(), Vec4::Zero());
   if (!settings.Q && s_.noise_budget > 0.0) {
     const ThrusterLimits& lim = this->model().vehicle().thrusters;
-    (void)core_.fit_output_weight_to_noise(this->model(), Vec8::Zero(), s_.noise_budget, lim.max.cwiseMin(-lim.min));
+    (void)core_.fit_output_weight_to_noise(this->model(), Vec8::Zero(), s_.noise_budget, lim.smaller());
     s_.Q = *core_.settings().Q;
     reset(Vec8::Zero(), Vec4::Zero());
   }

@@ -107,9 +107,7 @@ class ThrusterMpcController final : public Controller {
   void prepare() noexcept override { core_.prepare(model()); }
   [[nodiscard]] Vec4 output_estimate() const noexcept override { return core_.estimator().estimate().segment<4>(kXi); }
   [[nodiscard]] int preview_samples() const noexcept override { return s_.preview ? s_.Np : 0; }
-  [[nodiscard]] Vec4 step_anticipation() const noexcept override {
-    return s_.preview ? s_.preview_time.value_or(Vec4::Constant(s_.Np * sample_time())) : Vec4::Zero();
-  }
+  [[nodiscard]] Vec4 step_anticipation() const noexcept override { return s_.step_lead(sample_time()); }
   /// f of the last step (or of reset()), one per thruster, N.
   [[nodiscard]] std::span<const double> thruster_command() const noexcept override {
     return {core_.input().data(), static_cast<std::size_t>(core_.input().size())};

@@ -97,6 +97,8 @@ struct ThrusterLimits {
     v.number("time_constant", s.time_constant, Range::closed(0.0, 60.0), "s");
   }
   void validate() const { validate_fields(*this); }
+  /// min(max, -min) per DOF: the smaller of the two limits, reachable in both directions.
+  [[nodiscard]] Vec4 smaller() const noexcept { return max.cwiseMin(-min); }
 };
 
 /// Range of a hydrodynamic coefficient: dissipative ones (damping, diagonal added mass) <= 0.

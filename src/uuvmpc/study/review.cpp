@@ -136,7 +136,7 @@ ReviewResult review_controller(const Scenario& sc, const std::string& name) {
   r.operating_point = operating_point(sc);
   const ThrusterLimits& lim = sc.vehicle.thrusters;
   r.thrust_range = lim.max - lim.min;
-  r.thrust_limit = lim.max.cwiseMin(-lim.min);
+  r.thrust_limit = lim.smaller();
   r.braking_time_s = braking_times(*model);
   if (const auto* mpc = dynamic_cast<const MpcController*>(c.get())) {
     mpc_part(mpc->core(), *model, sc, r.operating_point, r);
