@@ -165,30 +165,29 @@ void evaluate_legs(const Scenario& sc, ExperimentResult& r) {
     return;
   }
   // Steps: a leg from each step to the next (and the hold before the first, if any).
-  // Cut at anticipation (LegMetrics::anticipation_start) when the reference steps from `now` to
-  // `next` at t1: the leg's errors end there, the excursion after it is reported apart.
-  const auto cut_at_anticipation = [&](LegMetrics& leg, double t0, double t1, const Vec4& now, const Vec4& next) {
+  // A step or hold leg [t0, t1) before a step from `now` to `next` at t1: scored (by add) up to
+  // when the controller may start to anticipate that step (LegMetrics::anticipation_start); the
+  // rest is the anticipation, reported apart. Without a next step, the whole leg.
+  const auto add_before_step = [&](const std::string& kind, double t0, double t1, const Vec4& now,
+                                   const Vec4* next) -> LegMetrics& {
     double t_score = t1;
-    for (int out = 0; out < 4; ++out) {
-      if (next[out] != now[out] && r.step_anticipation[out] > 0.0) t_score = std::min(t_score, t1 - r.step_anticipation[out]);
+    for (int out = 0; next != nullptr && out < 4; ++out) {
+      if ((*next)[out] != now[out] && r.step_anticipation[out] > 0.0) t_score = std::min(t_score, t1 - r.step_anticipation[out]);
     }
     t_score = std::max(t_score, t0);
-    if (!(t_score < t1)) return t1;
-    const std::size_t a = first_at_or_after(S, t0);
-    std::size_t b = first_at_or_after(S, t_score);
-    if (b > a) --b;
-    score_leg(S, a, b, leg);
-    leg.anticipation_start = t_score;
-    for (const LoggedSample& smp : S) {
-      if (smp.t < t_score || smp.t >= t1) continue;
-      leg.anticipation_excursion = leg.anticipation_excursion.cwiseMax(tracking_error(smp).cwiseAbs());
+    LegMetrics& leg = add(kind, t0, t_score, now);
+    if (t_score < t1) {
+      leg.end = t1;
+      leg.anticipation_start = t_score;
+      for (std::size_t k = first_at_or_after(S, t_score); k < S.size() && S[k].t < t1; ++k) {
+        leg.anticipation_excursion = leg.anticipation_excursion.cwiseMax(tracking_error(S[k]).cwiseAbs());
+      }
     }
-    return t_score;
+    return leg;
   };
   if (ref.steps.empty() || ref.steps.front().time > 1e-9) {
     const double t1 = ref.steps.empty() ? t_end : ref.steps.front().time;
-    LegMetrics& hold = add("hold", 0.0, t1, ref.initial);
-    if (!ref.steps.empty()) (void)cut_at_anticipation(hold, 0.0, t1, ref.initial, ref.steps.front().value);
+    (void)add_before_step("hold", 0.0, t1, ref.initial, ref.steps.empty() ? nullptr : &ref.steps.front().value);
   }
   Vec4 before = ref.initial;
   for (std::size_t i = 0; i < ref.steps.size(); ++i) {
@@ -198,10 +197,9 @@ void evaluate_legs(const Scenario& sc, ExperimentResult& r) {
       before = ref.steps[i].value;
       continue;
     }
-    LegMetrics& leg = add("step", t0, t1, ref.steps[i].value);
-    // Scored up to when the controller may start to anticipate the next step.
-    const double t_score =
-        i + 1 < ref.steps.size() ? cut_at_anticipation(leg, t0, t1, ref.steps[i].value, ref.steps[i + 1].value) : t1;
+    LegMetrics& leg =
+        add_before_step("step", t0, t1, ref.steps[i].value, i + 1 < ref.steps.size() ? &ref.steps[i + 1].value : nullptr);
+    const double t_score = leg.anticipation_start.value_or(t1);
     for (int out : sc.evaluated_outputs) {
       // The first leg steps from where the vehicle starts when the reference did not move.
       double y0 = before[out];
@@ -316,7 +314,7 @@ void evaluate_experiment(const Scenario& sc, ExperimentResult& r) {
   r.outputs.clear();
   r.metric_settings.final_window_s = sc.final_window_s;
   r.settling_band = sc.settling_band;
-  r.dof_limit = sc.vehicle.thrusters.max.cwiseMin(-sc.vehicle.thrusters.min);
+  r.dof_limit = sc.vehicle.thrusters.smaller();
 
   const auto& S = r.loop.samples;
   std::vector<double> t(S.size()), y(S.size());
