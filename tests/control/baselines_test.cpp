@@ -4,6 +4,7 @@
 #include <cmath>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -166,17 +167,25 @@ TEST_P(Baseline, TotalDropoutIsHeldOrPredicted) {
   }
 }
 
-TEST_P(Baseline, StepDoesNotAllocate) {
-  auto c = make(GetParam());
-  c->reset(Vec8::Zero(), Vec4::Zero());
+/// Two samples of `c` from rest under Eigen's malloc guard (an allocation aborts the test); their
+/// results.
+std::pair<StepResult, StepResult> two_steps_without_allocation(Controller& c) {
+  c.reset(Vec8::Zero(), Vec4::Zero());
   Measurement m;
   m.y << 0.1, -0.1, 0.2, 0.05;
   const Vec4 ref(1.0, 1.0, 1.0, 0.3);
   StepResult r1, r2;
   Eigen::internal::set_is_malloc_allowed(false);
-  r1 = c->step(m, ref);
-  r2 = c->step(m, ref);
+  r1 = c.step(m, ref);
+  m.t += kTs;
+  r2 = c.step(m, ref);
   Eigen::internal::set_is_malloc_allowed(true);
+  return {r1, r2};
+}
+
+TEST_P(Baseline, StepDoesNotAllocate) {
+  auto c = make(GetParam());
+  const auto [r1, r2] = two_steps_without_allocation(*c);
   EXPECT_EQ(r1.info.status, StepStatus::kOk);
   EXPECT_EQ(r2.info.status, StepStatus::kOk);
 }
@@ -226,16 +235,7 @@ TEST(PidNavigation, AutoReadsTheFilterOnceASensorIsDeclared) {
   FuzzyPidController fuzzy(jiaolong(), kTs, fs);
   for (Controller* c : std::initializer_list<Controller*>{&pid, &fuzzy}) {
     ASSERT_NE(c->state_estimator(), nullptr) << c->name();
-    c->reset(Vec8::Zero(), Vec4::Zero());
-    Measurement m;
-    m.y << 0.1, -0.1, 0.2, 0.05;
-    const Vec4 ref(1.0, 1.0, 1.0, 0.3);
-    StepResult r1, r2;
-    Eigen::internal::set_is_malloc_allowed(false);
-    r1 = c->step(m, ref);
-    m.t += kTs;
-    r2 = c->step(m, ref);
-    Eigen::internal::set_is_malloc_allowed(true);
+    const auto [r1, r2] = two_steps_without_allocation(*c);
     EXPECT_EQ(r1.info.status, StepStatus::kOk) << c->name();
     EXPECT_EQ(r2.info.status, StepStatus::kOk) << c->name();
     EXPECT_TRUE(r2.command.allFinite());
