@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # scripts/bench.sh --baseline [REV] [--rounds N]: this tree against revision REV, side by side.
-# See scripts/bench.sh for what it does; BENCHMARKS.md ("Against the baseline") for the results.
+# See scripts/bench.sh for what it does; docs/benchmarks.md ("Against the baseline") for the results.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)

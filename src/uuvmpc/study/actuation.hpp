@@ -33,8 +33,8 @@ struct ActuationSettings {
   double detect_after = 0.5;  ///< s, default detection delay of thruster faults
   AllocationSettings allocation;
   /// mode thruster-mpc: the MPC takes every setting of [mpc] but its control horizon, which is
-  /// this one (7 thrusters x Nc unknowns; 3 keeps its step near the wrench MPC's, BENCHMARKS.md),
-  /// and the cost of moving a thruster by its full capacity in a sample (docs/mpc.md).
+  /// this one (7 thrusters x Nc unknowns; 3 keeps its step near the wrench MPC's,
+  /// docs/benchmarks.md), and the cost of moving a thruster by its full capacity in a sample (docs/mpc.md).
   int thruster_mpc_Nc = 3;
   double thruster_weight = 0.005;
 
