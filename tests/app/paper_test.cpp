@@ -1,4 +1,4 @@
-// `uuvmpc run` and `uuvmpc paper` end to end, and the README's results table is what
+// `uuvmpc run` and `uuvmpc paper` end to end, and the results table of docs/results.md is what
 // `uuvmpc paper` prints today.
 #include <gtest/gtest.h>
 
@@ -17,7 +17,7 @@ std::string slurp(const std::filesystem::path& p) {
   return {std::istreambuf_iterator<char>(in), {}};
 }
 
-TEST(PaperCommand, ReadmeResultsTableIsWhatPaperPrintsToday) {
+TEST(PaperCommand, DocsResultsTableIsWhatPaperPrintsToday) {
   const auto dir = std::filesystem::temp_directory_path() / "uuvmpc-paper-test";
   std::filesystem::remove_all(dir);
   const auto r = uuvmpc::test::run("paper --no-plots --out " + dir.string());
@@ -27,9 +27,10 @@ TEST(PaperCommand, ReadmeResultsTableIsWhatPaperPrintsToday) {
   EXPECT_NE(r.out.find(tables), std::string::npos);  // printed as written
   EXPECT_TRUE(std::filesystem::exists(dir / "report.md"));
   EXPECT_TRUE(std::filesystem::exists(dir / "hover" / "lqr" / "trajectory.csv"));
-  const std::string readme = slurp(uuvmpc::test::source_path("README.md"));
-  EXPECT_NE(readme.find(tables), std::string::npos)
-      << "README.md's results table differs from `uuvmpc paper`; paste build's tables.md into README.md";
+  const std::string results = slurp(uuvmpc::test::source_path("docs/results.md"));
+  ASSERT_FALSE(results.empty()) << "docs/results.md is missing";
+  EXPECT_NE(results.find(tables), std::string::npos)
+      << "docs/results.md's results table differs from `uuvmpc paper`; run scripts/update-results.sh";
 }
 
 TEST(RunCommand, WritesTrajectoryWithReferencesAndMetrics) {

@@ -6,7 +6,8 @@
 //   settled    = |y - r| <= 2 % |r - y0| from some time on, before the final 20 s
 //   pp         = (max - min of y over the final 20 s) / |r - y0|      (limit cycle)
 // The MPC is held to the bounds (overshoot <= 5 %, <= 2 % with the lag known, settled,
-// pp <= 0.5 %); LQR and PID to their measured behaviour with a margin (README table).
+// pp <= 0.5 %); LQR and PID to their measured behaviour with a margin (docs/results.md,
+// "Robustness scenarios").
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -90,8 +91,8 @@ TEST_P(RobustScenario, StepMetricsFromTheTrajectory) {
 }
 
 std::vector<RobustCase> cases() {
-  // Measured (README, "Robustness scenarios"): worst overshoot MPC 4.01 %, LQR 8.69 %, PID 3.40 %;
-  // the PID's heave limit-cycles on the light, under-damped corner (pp 6.7 %).
+  // Measured (docs/results.md, "Robustness scenarios"): worst overshoot MPC 4.01 %, LQR 8.69 %,
+  // PID 3.40 %; the PID's heave limit-cycles on the light, under-damped corner (pp 6.7 %).
   const std::vector<std::string> scenarios = {"centre",           "light-underdamped", "light-overdamped",
                                               "heavy-underdamped", "heavy-overdamped", "lag-x0.5",
                                               "lag-x2",           "lag-1s"};

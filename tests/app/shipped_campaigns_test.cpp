@@ -1,7 +1,7 @@
-// The shipped campaigns as they are, run whole with `uuvmpc campaign`: what the README says of
+// The shipped campaigns as they are, run whole with `uuvmpc campaign`: what docs/results.md says of
 // them holds (campaigns/robust-jiaolong.toml: MPC and LQR fail no run, the MPC settles sooner at
 // p50 and p95; campaigns/navigation-jiaolong.toml: the MPC fails no run and has the lowest p95
-// IAE of the three controllers on every axis), and the README's tables are the rows the binary
+// IAE of the three controllers on every axis), and its tables are the rows the binary
 // prints today.
 #include <gtest/gtest.h>
 
@@ -47,9 +47,10 @@ double p(const nlohmann::json& c, const std::string& metric, const char* which) 
   return c["metrics"][metric][which].get<double>();
 }
 
-// Every controller row of summary.md's first table ("| mpc | 500 | ...") is in the README.
-void expect_readme_has_rows(const std::string& summary_md, const std::string& campaign) {
-  const std::string readme = test::read_file(test::source_path("README.md"));
+// Every controller row of summary.md's first table ("| mpc | 500 | ...") is in docs/results.md.
+void expect_results_doc_has_rows(const std::string& summary_md, const std::string& campaign) {
+  const std::string results = test::read_file(test::source_path("docs/results.md"));
+  ASSERT_FALSE(results.empty()) << "docs/results.md is missing";
   std::istringstream in(summary_md);
   std::string line;
   int rows = 0;
@@ -57,8 +58,8 @@ void expect_readme_has_rows(const std::string& summary_md, const std::string& ca
     for (const char* c : {"| mpc |", "| lqr |", "| pid |"}) {
       if (line.rfind(c, 0) == 0 && rows < 3) {
         ++rows;
-        EXPECT_NE(readme.find(line), std::string::npos)
-            << "README.md's " << campaign << " table differs from what `uuvmpc campaign` prints:\n"
+        EXPECT_NE(results.find(line), std::string::npos)
+            << "docs/results.md's " << campaign << " table differs from what `uuvmpc campaign` prints:\n"
             << line;
       }
     }
@@ -76,7 +77,7 @@ TEST(ShippedCampaigns, RobustJiaolongMpcFailsNoRunAndSettlesSoonerThanTheLqr) {
   for (const char* q : {"p50", "p95"}) {
     EXPECT_LT(p(mpc, "zeta.settling_time_s", q), p(lqr, "zeta.settling_time_s", q)) << q;
   }
-  expect_readme_has_rows(out.summary_md, "robust-jiaolong");
+  expect_results_doc_has_rows(out.summary_md, "robust-jiaolong");
 }
 
 TEST(ShippedCampaigns, NavigationJiaolongMpcFailsNoRunAndHasTheLowestIaeOnEveryAxis) {
@@ -90,7 +91,7 @@ TEST(ShippedCampaigns, NavigationJiaolongMpcFailsNoRunAndHasTheLowestIaeOnEveryA
       EXPECT_LT(p(mpc, iae, "p95"), p(controller(out.summary, other), iae, "p95")) << o << " against " << other;
     }
   }
-  expect_readme_has_rows(out.summary_md, "navigation-jiaolong");
+  expect_results_doc_has_rows(out.summary_md, "navigation-jiaolong");
 }
 
 }  // namespace

@@ -33,7 +33,7 @@ void expect_rel_near(const Vec4& actual, const Vec4& expected, const char* what)
 }
 
 // (a) The rules reproduce the former hand-typed defaults for Jiao-long at Ts = 0.5 s, so the
-// paper's tables (README) do not change.
+// paper's tables (docs/results.md) do not change.
 TEST(DefaultTuningJiaolong, BandwidthIsTheFormerChoice) {
   expect_rel_near(pid_default_bandwidth(jiaolong(), 0.5), Vec4(0.2, 0.2, 0.25, 0.25), "omega");
 }

@@ -1,6 +1,6 @@
 // The shipped missions (scenarios/mission-*.toml), each run with every controller: every leg is
 // scored, limits are respected, and each mission's purpose is met (bounds below were measured
-// with margin; README's mission table gives the measured values).
+// with margin; docs/results.md's mission tables give the measured values).
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -49,7 +49,8 @@ TEST_P(EachController, SixDofPlantReproducesTheFourDofRunWithoutRollOrPitchExcit
 
 // scenarios/robust-6dof.toml: the hover of Table 3 on the 6-DOF plant (zG = 0.15 m): the surge and
 // heave thrust, applied at the centre of buoyancy, pitch the vehicle; every controller still
-// settles every axis with little overshoot. Limits measured (see the README).
+// settles every axis with little overshoot. Limits measured (see docs/results.md, "Beyond the
+// paper").
 TEST_P(EachController, HoverOnTheSixDofPlantSettles) {
   const Scenario sc = load("scenarios/robust-6dof.toml");
   ASSERT_EQ(sc.plant.model, PlantModel::k6Dof);
