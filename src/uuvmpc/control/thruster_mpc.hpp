@@ -49,8 +49,7 @@ namespace uuvmpc {
 struct ThrusterMpcSettings : MpcSettings {
   /// Every default is the wrench MPC's but the control horizon: Nc = 3 (7 x 3 = 21 QP unknowns,
   /// about the wrench MPC's 20) instead of 5 (35 unknowns). Measured in mpc_bench on the hover
-  /// (docs/benchmarks.md): the step median is 2.3x the wrench MPC's with Nc = 5 and 1.09x with
-  /// Nc = 3.
+  /// (docs/benchmarks.md): step median 2.3x the wrench MPC's with Nc = 5, 1.09x with Nc = 3.
   ThrusterMpcSettings() { Nc = 3; }
 
   /// Cost of moving one thruster by its full capacity within a sample (Rv above). 0 is allowed
