@@ -36,6 +36,7 @@
 #include "uuvmpc/analysis/signal_stats.hpp"
 #include "uuvmpc/analysis/step_metrics.hpp"
 #include "uuvmpc/analysis/limit_cycle.hpp"
+#include "uuvmpc/analysis/disturbance_metrics.hpp"
 
 // sim: the plant, the thruster-level actuation
 #include "uuvmpc/sim/plant.hpp"
@@ -77,6 +78,7 @@
 #include "uuvmpc/io/attainable_output.hpp"
 #include "uuvmpc/io/scenario_file.hpp"
 #include "uuvmpc/io/report.hpp"
+#include "uuvmpc/io/comparison_report.hpp"
 #include "uuvmpc/io/output_files.hpp"
 #include "uuvmpc/io/plots.hpp"
 #include "uuvmpc/io/campaign_file.hpp"

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "uuvmpc/app/commands.hpp"
+#include "uuvmpc/io/comparison_report.hpp"
 #include "uuvmpc/io/config_reader.hpp"
 #include "uuvmpc/io/output_files.hpp"
 #include "uuvmpc/io/plots.hpp"
@@ -96,7 +97,7 @@ void add_compare_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "compare", "Run one scenario with several controllers on the same plant: one table, overlay figures");
   struct Options {
-    std::string scenario, controllers = "mpc,pid,fuzzy-pid,lqr", out;
+    std::string scenario, controllers = "mpc,pid,fuzzy-pid,lqr", out, window;
     bool no_plots = false;
     ScenarioOptions scenario_options;
   };
@@ -105,10 +106,12 @@ void add_compare_command(CLI::App& app) {
   cmd->add_option("--controllers", o->controllers, "comma-separated: mpc,pid,fuzzy-pid,lqr")->capture_default_str();
   cmd->add_option("--out", o->out, "output directory (default results/<scenario>-compare)");
   cmd->add_flag("--no-plots", o->no_plots, "do not draw figures");
+  cmd->add_option("--window", o->window, kWindowHelp);
   add_scenario_options(*cmd, o->scenario_options);
   cmd->callback([o] {
     const std::vector<std::string> controllers = split_controllers(o->controllers);
     const Scenario sc = io::load_scenario(o->scenario, scenario_overrides(o->scenario_options));
+    const auto window_option = parse_window_option(o->window, sc);
     const std::string dir = o->out.empty() ? fmt::format("results/{}-compare", sc.name) : o->out;
     std::vector<ExperimentResult> results;
     for (const std::string& c : controllers) results.push_back(run_scenario(sc, c));
@@ -132,32 +135,50 @@ void add_compare_command(CLI::App& app) {
       if (r.legs.empty()) continue;
       md += fmt::format("Legs with {}:\n\n```\n{}```\n\n", r.controller, io::format_legs_table(r));
     }
+    const std::string step_legs = io::step_legs_markdown(results);
+    const std::string disturbances = io::disturbances_markdown(results);
+    md += step_legs + disturbances;
     std::vector<std::string> figures;
     const std::string note = plots_note(!o->no_plots);
+    const FigureWindow window = figure_window(sc, results, window_option);
     if (note.empty()) {
-      const double t_end = figure_end_time(sc, results);
+      const io::TimeAxis axis(window.begin, window.end);
       const std::vector<int> outs = sc.evaluated_outputs.empty() ? std::vector<int>{0, 1, 2, 3} : sc.evaluated_outputs;
       const auto png = [&](const char* name) { return (fs::path(dir) / name).string(); };
-      if (io::plot_outputs(png("outputs.png"), fmt::format("{}: outputs", sc.name), curves, outs, t_end)) {
+      if (io::plot_outputs(png("outputs.png"), fmt::format("{}: outputs", sc.name), curves, outs, axis)) {
         figures.emplace_back("outputs.png");
       }
       if (io::plot_thrusts(png("thrust.png"), fmt::format("{}: delivered thrust", sc.name), curves,
-                           sc.vehicle.thrusters, t_end)) {
+                           sc.vehicle.thrusters, axis)) {
         figures.emplace_back("thrust.png");
       }
       if (horizontal(sc, results) &&
           io::plot_plan_view(png("plan.png"), fmt::format("{}: plan view", sc.name), curves)) {
         figures.emplace_back("plan.png");
       }
+      if (!figures.empty()) {
+        md += fmt::format("Figures: t = {:g} to {:g} s ({}); the plan view shows the whole run.\n\n", window.begin,
+                          window.end,
+                          window.source == "default" ? "default; --window T0,T1 or [plots] window change it"
+                                                     : window.source);
+      }
       for (const std::string& f : figures) md += fmt::format("![{}]({})\n\n", f, f);
     }
     io::write_text_file((fs::path(dir) / "comparison.md").string(), md);
     io::write_json_file((fs::path(dir) / "comparison.json").string(),
-                        nlohmann::json{{"scenario", sc.name}, {"controllers", controllers}, {"runs", all}});
+                        nlohmann::json{{"scenario", sc.name},
+                                       {"controllers", controllers},
+                                       {"runs", all},
+                                       {"step_legs", io::step_legs_json(results)},
+                                       {"disturbances", io::disturbances_json(results)},
+                                       {"figures", {{"window_s", {window.begin, window.end}},
+                                                    {"window_source", window.source},
+                                                    {"drawn", figures}}}});
     fmt::print("{} ({}): {}\n\n{}\n", sc.name, sc.file, fmt::join(controllers, ", "), table);
     for (const ExperimentResult& r : results) {
       if (!r.legs.empty()) fmt::print("legs with {}:\n{}\n", r.controller, io::format_legs_table(r));
     }
+    fmt::print("{}{}", step_legs, disturbances);
     fmt::print("wrote {}/comparison.md, comparison.json, <controller>/trajectory.csv and metrics.json{}\n", dir,
                figures.empty() ? std::string() : fmt::format(", {}", fmt::join(figures, ", ")));
     if (!note.empty()) fmt::print("{}\n", note);

@@ -57,7 +57,8 @@ struct Written {
 };
 
 /// Writes trajectory.csv, metrics.json and (if gnuplot is there) the two figures of one run.
-Written write_run(const Scenario& sc, const ExperimentResult& r, const std::string& dir, bool plots) {
+Written write_run(const Scenario& sc, const ExperimentResult& r, const std::string& dir, bool plots,
+                  const FigureWindow& window) {
   io::ensure_directory(dir);
   Written w;
   w.csv = (fs::path(dir) / "trajectory.csv").string();
@@ -66,11 +67,11 @@ Written write_run(const Scenario& sc, const ExperimentResult& r, const std::stri
   if (plots) {
     std::vector<int> outs = sc.evaluated_outputs.empty() ? std::vector<int>{0, 1, 2, 3} : sc.evaluated_outputs;
     const std::vector<io::Curve> curve{{r.controller, w.csv}};
-    const double t_end = figure_end_time(sc, {r});
+    const io::TimeAxis axis(window.begin, window.end);
     w.figures = io::plot_outputs((fs::path(dir) / "outputs.png").string(), fmt::format("{}: {}", sc.name, r.controller),
-                                 curve, outs, t_end) &&
+                                 curve, outs, axis) &&
                 io::plot_thrusts((fs::path(dir) / "thrust.png").string(),
-                                 fmt::format("{}: {} thrust", sc.name, r.controller), curve, sc.vehicle.thrusters, t_end);
+                                 fmt::format("{}: {} thrust", sc.name, r.controller), curve, sc.vehicle.thrusters, axis);
   }
   return w;
 }
@@ -109,6 +110,22 @@ ExperimentResult run_scenario(const Scenario& sc, const std::string& controller)
   }
 }
 
+std::optional<std::array<double, 2>> parse_window_option(const std::string& text, const Scenario& sc) {
+  if (text.empty()) return std::nullopt;
+  const std::vector<double> w = parse_numbers(text, 2, "--window");
+  if (const std::string p = figure_window_problem(w[0], w[1], sc.duration); !p.empty()) {
+    throw UsageError(fmt::format("--window T0,T1: {}", p));
+  }
+  return std::array<double, 2>{w[0], w[1]};
+}
+
+FigureWindow figure_window(const Scenario& sc, const std::vector<ExperimentResult>& results,
+                           const std::optional<std::array<double, 2>>& option) {
+  if (option) return {(*option)[0], (*option)[1], "--window"};
+  if (sc.plot_window) return {(*sc.plot_window)[0], (*sc.plot_window)[1], "plots.window"};
+  return {0.0, figure_end_time(sc, results), "default"};
+}
+
 std::string plots_note(bool requested) {
   if (!requested) return "figures: skipped (--no-plots)";
   if (!io::gnuplot_available()) return "figures: skipped, gnuplot is not installed (apt-get install gnuplot-nox)";
@@ -131,7 +148,7 @@ toml::table scenario_overrides(const ScenarioOptions& o) {
 void add_run_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("run", "Run one scenario with one controller: metrics table, trajectory, figures");
   struct Options {
-    std::string scenario, controller, out;
+    std::string scenario, controller, out, window;
     bool no_plots = false;
     ScenarioOptions scenario_options;
   };
@@ -142,17 +159,22 @@ void add_run_command(CLI::App& app) {
       ->check(CLI::IsMember(kControllerNames));
   cmd->add_option("--out", o->out, "output directory (default results/<scenario>-<controller>)");
   cmd->add_flag("--no-plots", o->no_plots, "do not draw figures");
+  cmd->add_option("--window", o->window, kWindowHelp);
   cmd->callback([o] {
     const Scenario sc = io::load_scenario(o->scenario, scenario_overrides(o->scenario_options));
+    const auto window_option = parse_window_option(o->window, sc);
     const std::string controller = o->controller.empty() ? sc.controller : o->controller;
     const std::string dir = o->out.empty() ? fmt::format("results/{}-{}", sc.name, controller) : o->out;
     const ExperimentResult r = run_scenario(sc, controller);
     const std::string note = plots_note(!o->no_plots);
-    const Written w = write_run(sc, r, dir, note.empty());
+    const FigureWindow window = figure_window(sc, {r}, window_option);
+    const Written w = write_run(sc, r, dir, note.empty(), window);
     fmt::print("{}", io::format_metrics_table(r));
     for (const std::string& d : io::metric_definitions(r)) fmt::print("  {}\n", d);
     fmt::print("wrote {}/trajectory.csv, {}/metrics.json{}\n", dir, dir,
-               w.figures ? fmt::format(", {}/outputs.png, {}/thrust.png", dir, dir) : std::string());
+               w.figures ? fmt::format(", {}/outputs.png, {}/thrust.png (t = {:g} to {:g} s, {})", dir, dir,
+                                       window.begin, window.end, window.source)
+                         : std::string());
     if (!note.empty()) fmt::print("{}\n", note);
     if (note.empty() && !w.figures) fmt::print("figures: gnuplot failed; the data files are complete\n");
     for (const std::string& warning : io::experiment_warnings(r)) fmt::print("WARNING: {}\n", warning);
@@ -203,15 +225,17 @@ void add_paper_command(CLI::App& app) {
       const Scenario& sc = paper.scenarios[e];
       std::vector<io::Curve> curves;
       for (const ExperimentResult& r : paper.runs[e]) {
-        const Written w = write_run(sc, r, (fs::path(o->out) / sc.name / r.controller).string(), note.empty());
+        const Written w = write_run(sc, r, (fs::path(o->out) / sc.name / r.controller).string(), note.empty(),
+                                    figure_window(sc, {r}, std::nullopt));
         curves.push_back({r.controller, w.csv});
       }
       if (note.empty()) {
         const std::string png = (fs::path(o->out) / (experiment.figure + ".png")).string();
         const std::string tpng = (fs::path(o->out) / (experiment.figure + "-thrust.png")).string();
-        const double t_end = figure_end_time(sc, paper.runs[e]);
-        if (io::plot_outputs(png, fmt::format("{}: every controller", sc.name), curves, sc.evaluated_outputs, t_end) &&
-            io::plot_thrusts(tpng, fmt::format("{}: thrust", sc.name), curves, sc.vehicle.thrusters, t_end)) {
+        const FigureWindow window = figure_window(sc, paper.runs[e], std::nullopt);
+        const io::TimeAxis axis(window.begin, window.end);
+        if (io::plot_outputs(png, fmt::format("{}: every controller", sc.name), curves, sc.evaluated_outputs, axis) &&
+            io::plot_thrusts(tpng, fmt::format("{}: thrust", sc.name), curves, sc.vehicle.thrusters, axis)) {
           figures.push_back(experiment.figure);
         }
       }

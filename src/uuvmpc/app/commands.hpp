@@ -2,7 +2,9 @@
 // Sub-commands of the uuvmpc command line. Each add_* registers its sub-command and options;
 // the callbacks throw UsageError or io::ConfigError for bad input, which main() reports as one
 // line on stderr with exit status 2.
+#include <array>
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -58,6 +60,22 @@ void add_review_command(CLI::App& app);
 ExperimentResult run_scenario(const Scenario& sc, const std::string& controller);
 /// "" when figures are to be drawn, else the note saying why not.
 std::string plots_note(bool requested);
+/// The figures' time axis: `--window T0,T1`, else the scenario's [plots] window, else from 0 to
+/// figure_end_time(); `source` says which ("--window", "plots.window", "default").
+struct FigureWindow {
+  double begin = 0.0, end = 0.0;
+  std::string source = "default";
+};
+/// Parses and checks `--window` against the scenario (UsageError naming --window and the allowed
+/// range); empty text: none.
+std::optional<std::array<double, 2>> parse_window_option(const std::string& text, const Scenario& sc);
+FigureWindow figure_window(const Scenario& sc, const std::vector<ExperimentResult>& results,
+                           const std::optional<std::array<double, 2>>& option);
+/// The help text of --window.
+inline constexpr const char* kWindowHelp =
+    "time axis of the figures, T0,T1 in s (0 <= T0 < T1 <= duration; overrides [plots] window; default: 0 to a "
+    "margin after the last event has settled, the whole run when a disturbance comes later)";
+
 /// compare's table: one row per run (tracking errors, cross-track, effort, total variation).
 std::string comparison_table_markdown(const Scenario& sc, const std::vector<ExperimentResult>& results);
 

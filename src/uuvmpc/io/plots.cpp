@@ -28,14 +28,16 @@ std::string column(int col, int output) {
   return output == 3 ? fmt::format("(${}*180/pi)", col) : fmt::format("{}", col);
 }
 
-std::string header(const std::string& png, int panels, const std::string& title, double t_end) {
+std::string header(const std::string& png, int panels, const std::string& title, TimeAxis axis) {
+  std::string xrange;
+  if (axis.end > 0.0) xrange = fmt::format("set xrange [{:g}:{:g}]\n", axis.begin, axis.end);
+  else if (axis.begin > 0.0) xrange = fmt::format("set xrange [{:g}:*]\n", axis.begin);
   // The legend goes outside, right of the axes (gnuplot shrinks the plot to make room), so it
   // never hides a curve.
   return fmt::format(
       "set terminal pngcairo size 1100,{} font ',10'\nset output {}\nset datafile separator ','\n"
       "set key outside right top vertical Left reverse\nset grid\n{}set multiplot layout {},1 title {}\n",
-      260 * panels + 60, quoted(png), t_end > 0.0 ? fmt::format("set xrange [0:{:g}]\n", t_end) : std::string(),
-      panels, quoted(title));
+      260 * panels + 60, quoted(png), xrange, panels, quoted(title));
 }
 
 }  // namespace
@@ -70,8 +72,13 @@ std::string controller_colour(const std::string& label, std::size_t index) {
 bool gnuplot_available() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
 
 bool plot_outputs(const std::string& png, const std::string& title, const std::vector<Curve>& curves,
-                  const std::vector<int>& outputs, double t_end) {
-  std::string s = header(png, static_cast<int>(outputs.size()), title, t_end);
+                  const std::vector<int>& outputs, TimeAxis axis) {
+  return run_gnuplot(png, outputs_plot_script(png, title, curves, outputs, axis));
+}
+
+std::string outputs_plot_script(const std::string& png, const std::string& title, const std::vector<Curve>& curves,
+                                const std::vector<int>& outputs, TimeAxis axis) {
+  std::string s = header(png, static_cast<int>(outputs.size()), title, axis);
   for (std::size_t p = 0; p < outputs.size(); ++p) {
     const int o = outputs[p];
     s += fmt::format("set ylabel {}\n", quoted(kOutputLabels[o]));
@@ -85,12 +92,17 @@ bool plot_outputs(const std::string& png, const std::string& title, const std::v
                      column(kReferenceColumn + o, o), quoted(reference_label(curves)));
   }
   s += "unset multiplot\n";
-  return run_gnuplot(png, s);
+  return s;
 }
 
 bool plot_thrusts(const std::string& png, const std::string& title, const std::vector<Curve>& curves,
-                  const ThrusterLimits& limits, double t_end) {
-  std::string s = header(png, 4, title, t_end);
+                  const ThrusterLimits& limits, TimeAxis axis) {
+  return run_gnuplot(png, thrusts_plot_script(png, title, curves, limits, axis));
+}
+
+std::string thrusts_plot_script(const std::string& png, const std::string& title, const std::vector<Curve>& curves,
+                                const ThrusterLimits& limits, TimeAxis axis) {
+  std::string s = header(png, 4, title, axis);
   for (int i = 0; i < 4; ++i) {
     s += fmt::format("set ylabel {}\n", quoted(kThrustLabels[i]));
     s += i == 3 ? "set xlabel 'time (s)'\n" : "unset xlabel\n";
@@ -104,7 +116,7 @@ bool plot_thrusts(const std::string& png, const std::string& title, const std::v
                      limits.max[i], limits.min[i]);
   }
   s += "unset multiplot\n";
-  return run_gnuplot(png, s);
+  return s;
 }
 
 bool plot_plan_view(const std::string& png, const std::string& title, const std::vector<Curve>& curves) {

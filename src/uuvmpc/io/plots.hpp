@@ -28,16 +28,31 @@ struct Curve {
   std::string csv;  ///< trajectory.csv with reference columns
 };
 
-/// Outputs against references (one panel per output in `outputs`, indices into xi eta zeta psi)
-/// for one or more runs; psi in degrees. The time axis ends at `t_end` (s; <= 0: the data's
-/// end). Legends sit outside the plotting area, right of it, never over a curve. Returns false
-/// if gnuplot failed.
-bool plot_outputs(const std::string& png, const std::string& title, const std::vector<Curve>& curves,
-                  const std::vector<int>& outputs, double t_end = 0.0);
+/// The time axis of a figure: from `begin` to `end` (s); end <= 0: from begin to the data's end.
+/// A plain number is the end (the axis starts at 0).
+struct TimeAxis {
+  double begin = 0.0, end = 0.0;
+  TimeAxis() = default;
+  TimeAxis(double end_s) : end(end_s) {}  // NOLINT(google-explicit-constructor): t_end as before
+  TimeAxis(double begin_s, double end_s) : begin(begin_s), end(end_s) {}
+};
 
-/// Delivered thrusts against the vehicle's limits, one panel per DOF (t_end as above).
+/// Outputs against references (one panel per output in `outputs`, indices into xi eta zeta psi)
+/// for one or more runs; psi in degrees. The time axis is `axis` (gnuplot scales each panel's
+/// values to the samples inside it). Legends sit outside the plotting area, right of it, never
+/// over a curve. Returns false if gnuplot failed.
+bool plot_outputs(const std::string& png, const std::string& title, const std::vector<Curve>& curves,
+                  const std::vector<int>& outputs, TimeAxis axis = {});
+/// The gnuplot script plot_outputs runs.
+std::string outputs_plot_script(const std::string& png, const std::string& title, const std::vector<Curve>& curves,
+                                const std::vector<int>& outputs, TimeAxis axis = {});
+
+/// Delivered thrusts against the vehicle's limits, one panel per DOF (axis as above).
 bool plot_thrusts(const std::string& png, const std::string& title, const std::vector<Curve>& curves,
-                  const ThrusterLimits& limits, double t_end = 0.0);
+                  const ThrusterLimits& limits, TimeAxis axis = {});
+/// The gnuplot script plot_thrusts runs.
+std::string thrusts_plot_script(const std::string& png, const std::string& title, const std::vector<Curve>& curves,
+                                const ThrusterLimits& limits, TimeAxis axis = {});
 
 /// Plan view: eta (east) across, xi (north) up, equal scales, each run's track and the
 /// reference's (dashed), start marked.

@@ -215,6 +215,46 @@ std::vector<std::string> metric_definitions(const PaperResults& paper) {
   return metric_definitions(runs);
 }
 
+nlohmann::json leg_step_json(const OutputMetrics& o) {
+  return nlohmann::json{{"output", kOutputNames[o.output]},
+                        {"from", o.y0},
+                        {"to", o.y_ref},
+                        {"overshoot_pct", o.m.overshoot_pct},
+                        {"rise_time_s", opt(o.m.rise_time_s)},
+                        {"settling_time_s", opt(o.m.settling_time_s)},
+                        {"settling_band", o.m.band},
+                        {"steady_state_error_pct", o.m.steady_state_error_pct},
+                        {"iae", o.m.iae}};
+}
+
+nlohmann::json event_outputs_json(const EventMetrics& e) {
+  nlohmann::json outs = nlohmann::json::array();
+  for (int i = 0; i < kDof; ++i) {
+    const RecoveryMetrics& m = e.outputs[static_cast<std::size_t>(i)];
+    outs.push_back({{"output", kOutputNames[i]},
+                    {"unit", i == 3 ? "rad" : "m"},
+                    {"band", m.band},
+                    {"band_source", e.band_source[static_cast<std::size_t>(i)]},
+                    {"error_at_onset", m.error_at_onset},
+                    {"peak_error", m.peak_error},
+                    {"peak_abs_error", std::abs(m.peak_error)},
+                    {"peak_after_onset_s", m.peak_time_s},
+                    {"left_band", m.left_band},
+                    {"recovered", m.recovery_time_s.has_value()},
+                    {"recovery_time_s", opt(m.recovery_time_s)},
+                    {"hold_s", m.hold_s}});
+  }
+  return outs;
+}
+
+nlohmann::json event_json(const DisturbanceEvent& e) {
+  return nlohmann::json{{"time_s", e.time}, {"end_s", e.end}, {"kind", e.kind}, {"description", e.description}};
+}
+
+const char* const kDisturbanceUnits =
+    "errors r - y in m (xi, eta, zeta) and rad (psi, wrapped), as 'unit' says; band: half-width, same units; "
+    "peak_after_onset_s and recovery_time_s: s after the onset (time_s); the window is [time_s, end_s]";
+
 nlohmann::json experiment_to_json(const ExperimentResult& r) {
   using nlohmann::json;
   json j;
@@ -310,17 +350,6 @@ nlohmann::json experiment_to_json(const ExperimentResult& r) {
     for (int i = 0; i < 4; ++i) o[kOutputNames[i]] = v[i];
     return o;
   };
-  auto step_json = [](const OutputMetrics& o) {
-    return json{{"output", kOutputNames[o.output]},
-                {"from", o.y0},
-                {"to", o.y_ref},
-                {"overshoot_pct", o.m.overshoot_pct},
-                {"rise_time_s", opt(o.m.rise_time_s)},
-                {"settling_time_s", opt(o.m.settling_time_s)},
-                {"settling_band", o.m.band},
-                {"steady_state_error_pct", o.m.steady_state_error_pct},
-                {"iae", o.m.iae}};
-  };
   json legs = json::array();
   for (const LegMetrics& l : r.legs) {
     json lj = {{"leg", l.index},
@@ -337,7 +366,7 @@ nlohmann::json experiment_to_json(const ExperimentResult& r) {
     }
     if (l.kind == "step") {
       json st = json::array();
-      for (const OutputMetrics& o : l.steps) st.push_back(step_json(o));
+      for (const OutputMetrics& o : l.steps) st.push_back(leg_step_json(o));
       lj["steps"] = st;
       if (l.anticipation_start) {
         lj["anticipation"] = {{"start_s", *l.anticipation_start}, {"excursion", per_output(l.anticipation_excursion)}};
@@ -346,6 +375,15 @@ nlohmann::json experiment_to_json(const ExperimentResult& r) {
     legs.push_back(lj);
   }
   j["legs"] = legs;
+  {
+    json events = json::array();
+    for (const EventMetrics& e : r.disturbances) {
+      json ej = event_json(e.event);
+      ej["outputs"] = event_outputs_json(e);
+      events.push_back(ej);
+    }
+    j["disturbances"] = {{"units", kDisturbanceUnits}, {"events", events}};
+  }
   j["tracking"] = {{"units", "m, rad"},
                    {"rms_error", per_output(r.rms_error)},
                    {"max_error", per_output(r.max_error)},

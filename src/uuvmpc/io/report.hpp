@@ -34,6 +34,15 @@ std::vector<std::string> metric_definitions(const ExperimentResult& r);
 /// Every run of the paper.
 std::vector<std::string> metric_definitions(const PaperResults& paper);
 
+/// One step of a leg as metrics.json's legs[].steps[] holds it (units of the output: m, rad).
+nlohmann::json leg_step_json(const OutputMetrics& o);
+/// An event as metrics.json's disturbances.events[] describes it (time_s, end_s, kind, description).
+nlohmann::json event_json(const DisturbanceEvent& e);
+/// Its rejection per output (metrics.json's disturbances.events[].outputs).
+nlohmann::json event_outputs_json(const EventMetrics& e);
+/// The "units" note of the disturbance metrics in the json files.
+extern const char* const kDisturbanceUnits;
+
 /// metrics.json; its "warnings" array holds experiment_warnings(r) (empty for a healthy run).
 nlohmann::json experiment_to_json(const ExperimentResult& r);
 

@@ -13,6 +13,7 @@
 #include "uuvmpc/io/config_reader.hpp"
 #include "uuvmpc/io/vehicle_file.hpp"
 #include "uuvmpc/study/closed_loop.hpp"
+#include "uuvmpc/study/experiment.hpp"
 
 namespace uuvmpc::io {
 namespace {
@@ -434,6 +435,17 @@ Scenario load_scenario(const std::string& path, const toml::table& overrides) {
             band->number(kBandKeys[i], Range::positive()) * (i == 3 ? kDeg : 1.0);
       }
       band->finish();
+    }
+    t->finish();
+  }
+  if (auto t = root.table_if("plots")) {
+    if (t->has_declared("window")) {
+      // Numbers first (a non-number or NaN is named by its element), then the window as a whole.
+      const std::vector<double> w = t->numbers("window", Range::any(), 2, 2);
+      if (const std::string p = figure_window_problem(w[0], w[1], sc.duration); !p.empty()) {
+        t->fail("window", fmt::format("[T0, T1] (s) {}", p));
+      }
+      sc.plot_window = std::array<double, 2>{w[0], w[1]};
     }
     t->finish();
   }

@@ -19,6 +19,7 @@
 //               [disturbance.fault] dof = "surge"|"sway"|"heave"|"yaw", time = s, efficiency = 0..1
 //   [metrics]   outputs = ["zeta", ...] (default: the outputs whose reference steps),
 //               final_window = s (steady-state error window, default 10 % of the run)
+//   [plots]     window = [T0, T1] (s, the figures' time axis; 0 <= T0 < T1 <= duration)
 //   [sensors.*] position, depth, heading, dvl, gyro (SensorSuite::fields; the vehicle file's
 //               overridden key by key), [estimator] (EstimatorSettings::fields): the one estimator
 //   [mpc] (with [mpc.hildreth], [mpc.active_set]), [pid], [fuzzy_pid]

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "uuvmpc/analysis/signal_stats.hpp"
 #include "uuvmpc/model/kinematics.hpp"
 #include "uuvmpc/study/controller_factory.hpp"
@@ -310,6 +312,142 @@ double figure_end_time(const Scenario& sc, const std::vector<ExperimentResult>& 
   return std::min(sc.duration, end + std::max(10.0, 0.2 * end));
 }
 
+namespace {
+
+std::string current_text(const Current& c) { return fmt::format("({:g}, {:g}, {:g})", c[0], c[1], c[2]); }
+
+/// The half-width of the band an output's recovery is judged by, and where it comes from
+/// (EventMetrics::band_source).
+std::pair<double, std::string> recovery_band(const Scenario& sc, const ExperimentResult& r, int out, double onset) {
+  if (const auto b = sc.settling_band[static_cast<std::size_t>(out)]) return {*b, "metrics.band"};
+  // The last step of this output's reference at or before the onset, as the step legs take it
+  // (the first one from the initial pose when the reference did not move).
+  const ReferenceSchedule& ref = sc.reference;
+  double before = ref.initial[out];
+  std::optional<double> step;
+  for (std::size_t i = 0; i < ref.steps.size() && ref.steps[i].time <= onset + 1e-9; ++i) {
+    double from = before;
+    if (i == 0 && from == ref.steps[i].value[out]) from = sc.initial_state[4 + out];
+    if (ref.steps[i].value[out] != from) step = ref.steps[i].value[out] - from;
+    before = ref.steps[i].value[out];
+  }
+  if (step) return {r.metric_settings.settling_band * std::abs(*step), "step"};
+  double lo = 0.0, hi = 0.0;
+  if (!r.loop.samples.empty()) lo = hi = r.loop.samples.front().reference[out];
+  for (const LoggedSample& s : r.loop.samples) {
+    lo = std::min(lo, s.reference[out]);
+    hi = std::max(hi, s.reference[out]);
+  }
+  return {std::max(0.02 * (hi - lo), out == 3 ? 0.5 * M_PI / 180.0 : 0.02), "default"};
+}
+
+void evaluate_disturbances(const Scenario& sc, ExperimentResult& r) {
+  r.disturbances.clear();
+  const auto& S = r.loop.samples;
+  if (S.size() < 2) return;
+  const double t_run = S.back().t;
+  std::vector<double> t(S.size());
+  std::vector<std::array<double, kDof>> e(S.size());
+  for (std::size_t k = 0; k < S.size(); ++k) {
+    t[k] = S[k].t;
+    const Vec4 ek = tracking_error(S[k]);
+    for (int i = 0; i < kDof; ++i) e[k][static_cast<std::size_t>(i)] = ek[i];
+  }
+  std::vector<double> ei(S.size());
+  for (DisturbanceEvent ev : disturbance_events(sc)) {
+    ev.end = std::min(ev.end, t_run);
+    const std::size_t a = first_at_or_after(S, ev.time);
+    std::size_t n = 0;
+    for (std::size_t k = a; k < S.size() && S[k].t <= ev.end + 1e-9; ++k) ++n;
+    if (n < 2) continue;
+    const double length = ev.end - ev.time;
+    // The hold is the steady-state window of the step metrics: the setting's when it fits in the
+    // event's window, else its fraction of the window.
+    const double hold = sc.final_window_s && *sc.final_window_s <= length
+                            ? *sc.final_window_s
+                            : r.metric_settings.final_window_fraction * length;
+    EventMetrics& em = r.disturbances.emplace_back();
+    em.event = ev;
+    for (int i = 0; i < kDof; ++i) {
+      for (std::size_t k = 0; k < S.size(); ++k) ei[k] = e[k][static_cast<std::size_t>(i)];
+      const auto [band, source] = recovery_band(sc, r, i, ev.time);
+      em.outputs[static_cast<std::size_t>(i)] = compute_recovery_metrics(t, ei, ev.time, ev.end, band, hold);
+      em.band_source[static_cast<std::size_t>(i)] = source;
+    }
+  }
+}
+
+}  // namespace
+
+std::string figure_window_problem(double t0, double t1, double duration) {
+  if (std::isfinite(t0) && std::isfinite(t1) && t0 >= 0.0 && t0 < t1 && t1 <= duration) return {};
+  return fmt::format("must satisfy 0 <= T0 < T1 <= duration = {:g} s, finite (got T0 = {:g}, T1 = {:g})", duration, t0, t1);
+}
+
+std::vector<DisturbanceEvent> disturbance_events(const Scenario& sc) {
+  std::vector<DisturbanceEvent> ev;
+  const Disturbances& d = sc.plant.disturbance;
+  auto add = [&](double time, std::string kind, std::string description) {
+    if (!(time < sc.duration)) return;
+    ev.push_back({time, sc.duration, std::move(kind), std::move(description)});
+  };
+  const CurrentProfile& c = d.current;
+  if (c.series.empty()) {
+    if (std::isfinite(c.step_time) && c.after != c.before) {
+      add(c.step_time, "current", fmt::format("current {} -> {} m/s", current_text(c.before), current_text(c.after)));
+    }
+  } else {
+    for (std::size_t i = 1; i < c.series.size(); ++i) {
+      if (c.series[i].value == c.series[i - 1].value) continue;
+      std::size_t j = i;  // the ramp: the changing segments from i on
+      while (j + 1 < c.series.size() && c.series[j + 1].value != c.series[j].value) ++j;
+      add(c.series[i - 1].time, "current",
+          fmt::format("current ramp {} -> {} m/s over {:g}-{:g} s", current_text(c.series[i - 1].value),
+                      current_text(c.series[j].value), c.series[i - 1].time, c.series[j].time));
+      i = j;
+    }
+  }
+  if (d.fault.dof >= 0 && d.fault.efficiency != 1.0) {
+    add(d.fault.time, "dof_fault",
+        fmt::format("{} thrust at {:g} %", choice_name(ThrusterFault::kDofNames, d.fault.dof), 100.0 * d.fault.efficiency));
+  }
+  for (const ThrusterFaultEvent& f : d.thruster_faults) {
+    add(f.time, "thruster_fault", fmt::format("thruster {} at {:g} % (detected after {:g} s)", f.name,
+                                              100.0 * f.efficiency, f.detect_after));
+  }
+  for (const SensorFault& f : d.sensor_faults) {
+    std::string what = choice_name(SensorFault::kKindNames, f.kind);
+    if (f.kind == SensorFaultKind::kJump) {
+      what += fmt::format(" {:+g} {}", f.value, f.output == 3 ? "deg" : f.output < 0 ? "m (deg on psi)" : "m");
+    }
+    add(f.time, "sensor_fault", fmt::format("sensor fault: {} on {} for {:g} s", what,
+                                            choice_name(SensorFault::kOutputNames, f.output), f.duration));
+  }
+  std::stable_sort(ev.begin(), ev.end(), [](const DisturbanceEvent& a, const DisturbanceEvent& b) { return a.time < b.time; });
+  // Events at the same time are one.
+  std::vector<DisturbanceEvent> merged;
+  for (DisturbanceEvent& x : ev) {
+    if (!merged.empty() && std::abs(merged.back().time - x.time) <= 1e-9) {
+      if (merged.back().kind.find(x.kind) == std::string::npos) merged.back().kind += "+" + x.kind;
+      merged.back().description += "; " + x.description;
+    } else {
+      merged.push_back(std::move(x));
+    }
+  }
+  // Each owns the time up to the next event or the next step of the reference.
+  for (std::size_t i = 0; i < merged.size(); ++i) {
+    double end = i + 1 < merged.size() ? merged[i + 1].time : sc.duration;
+    for (const auto& st : sc.reference.steps) {
+      if (st.time > merged[i].time + 1e-9) {
+        end = std::min(end, st.time);
+        break;
+      }
+    }
+    merged[i].end = end;
+  }
+  return merged;
+}
+
 void evaluate_experiment(const Scenario& sc, ExperimentResult& r) {
   r.outputs.clear();
   r.metric_settings.final_window_s = sc.final_window_s;
@@ -340,6 +478,7 @@ void evaluate_experiment(const Scenario& sc, ExperimentResult& r) {
     r.outputs.push_back(om);
   }
   evaluate_legs(sc, r);
+  evaluate_disturbances(sc, r);
   {
     Vec4 sq = Vec4::Zero(), mx = Vec4::Zero();
     for (const LoggedSample& s : S) {

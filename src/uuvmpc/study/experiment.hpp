@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "uuvmpc/analysis/disturbance_metrics.hpp"
 #include "uuvmpc/analysis/step_metrics.hpp"
 #include "uuvmpc/study/closed_loop.hpp"
 #include "uuvmpc/study/scenario.hpp"
@@ -42,6 +43,34 @@ struct LegMetrics {
   /// The largest |r - y| per output from anticipation_start to the end (m, rad; the reference is
   /// still this leg's): how far the anticipation moved the vehicle off this leg's target.
   Vec4 anticipation_excursion = Vec4::Zero();
+};
+
+/// A disturbance with an onset time: a change of the current, a loss of thrust on a DOF
+/// ([disturbance.fault]) or a thruster ([[disturbance.thruster_fault]]), a sensor fault
+/// ([[disturbance.sensor_fault]]). Events at the same time are one event.
+struct DisturbanceEvent {
+  double time = 0.0;  ///< onset, s
+  /// The window the event owns ends here: the next event's onset or the next step of the
+  /// reference ([[reference.step]]), whichever comes first, else the run's end (s).
+  double end = 0.0;
+  std::string kind;         ///< "current", "dof_fault", "thruster_fault", "sensor_fault" (several: joined by "+")
+  std::string description;  ///< for people: "current (0, 0, 0) -> (0.1, 0.1, 0.02) m/s"
+};
+
+/// The scenario's events in time order, each with its window (the last one's ends at the
+/// duration). A current series gives one event per ramp (a run of changing segments), at the
+/// ramp's start; the random current (Gauss-Markov) has no onset and gives none. Events at or
+/// after the duration are left out.
+[[nodiscard]] std::vector<DisturbanceEvent> disturbance_events(const Scenario& scenario);
+
+/// The rejection of one event by one run: per output [xi eta zeta psi], the error r - y (m, rad;
+/// heading wrapped) over the event's window (docs/metrics.md, "Disturbance rejection").
+struct EventMetrics {
+  DisturbanceEvent event;
+  std::array<RecoveryMetrics, kDof> outputs;
+  /// Where each band comes from: "metrics.band", "step" (the settling band of the output's last
+  /// step before the onset) or "default" (2 % of the reference's range, at least 2 cm / 0.5 deg).
+  std::array<std::string, kDof> band_source;
 };
 
 struct DofMetrics {
@@ -114,6 +143,7 @@ struct ExperimentResult {
   ClosedLoopResult loop;
   std::vector<OutputMetrics> outputs;   ///< the last step of each evaluated output (the paper's tables)
   std::vector<LegMetrics> legs;         ///< every leg of the reference
+  std::vector<EventMetrics> disturbances;  ///< every disturbance_events() event inside the run
   Vec4 step_anticipation = Vec4::Zero();  ///< the controller's (Controller::step_anticipation), s
   Vec4 rms_error = Vec4::Zero();        ///< whole run, per output (m, rad)
   Vec4 max_error = Vec4::Zero();
@@ -156,6 +186,11 @@ ExperimentResult run_experiment(const Scenario& scenario, Controller& controller
 /// disturbance (a current that changes, a thruster or sensor fault) comes at or after that point
 /// (issue 33, item 5: hover-current's figure ended at 84 s of 200 s and hid the current).
 [[nodiscard]] double figure_end_time(const Scenario& scenario, const std::vector<ExperimentResult>& results);
+
+/// What is wrong with a figure window [t0, t1] of a run of `duration` s ("" when nothing): it
+/// must be finite with 0 <= t0 < t1 <= duration ("must satisfy 0 <= T0 < T1 <= duration = 200 s
+/// (got T0 = 50, T1 = 10)").
+[[nodiscard]] std::string figure_window_problem(double t0, double t1, double duration);
 
 /// The step metrics and thrust statistics of a finished closed loop on the scenario.
 void evaluate_experiment(const Scenario& scenario, ExperimentResult& result);

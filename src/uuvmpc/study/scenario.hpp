@@ -41,6 +41,9 @@ struct Scenario {
   /// [metrics] band: the settling band's half-width per output [xi eta zeta psi] (m, rad), for
   /// a band a noisy run can meet; none: the relative default (StepMetricsSettings::settling_band).
   std::array<std::optional<double>, kDof> settling_band;
+  /// [plots] window = [T0, T1]: the time axis of the figures (s, 0 <= T0 < T1 <= duration);
+  /// none: from 0 to figure_end_time() (study/experiment.hpp).
+  std::optional<std::array<double, 2>> plot_window;
   /// [estimator]: the one estimator of the model-based controllers (MPC, LQR, thruster-level
   /// MPC); the sensors it is told of are plant.sensors with the shorthand (estimator_settings()).
   EstimatorSettings estimator;
