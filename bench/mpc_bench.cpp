@@ -75,7 +75,9 @@ const HoverRun& hover_run() {
     MpcSettings s;
     s.solver = QpSolverChoice::kActiveSet;
     MpcController mpc(jiaolong_model(), kTs, s);
-    Plant plant(jiaolong_model(), PlantSettings{}, Vec8::Zero());
+    PlantSettings open_water;  // the paper's hover (scenarios/hover.toml): zeta = 0 is no sea surface
+    open_water.free_surface = false;
+    Plant plant(jiaolong_model(), open_water, Vec8::Zero());
     ReferenceSchedule reference;
     reference.initial = hover_reference();
     ClosedLoopOptions options;
@@ -100,6 +102,7 @@ const HoverRun& thruster_hover_run() {
     PlantSettings ps;
     ps.saturate = false;
     ps.thruster_lag = false;
+    ps.free_surface = false;  // as hover_run: open water
     Plant plant(jiaolong_model(), ps, Vec8::Zero());
     ThrusterPlant thrusters(jiaolong().vehicle().thruster_layout);
     constexpr double dt = 0.01;

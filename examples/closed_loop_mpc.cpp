@@ -20,9 +20,11 @@ int main(int argc, char** argv) try {
 
   uuvmpc::MpcSettings settings;  // the defaults: Np = 40, Nc = 5, tuned Q and R
   uuvmpc::MpcController mpc(model, Ts, settings);
-  const uuvmpc::Vec8 x0 = uuvmpc::Vec8::Zero();  // at rest at the surface
+  const uuvmpc::Vec8 x0 = uuvmpc::Vec8::Zero();  // at rest at zeta = 0 ...
   mpc.reset(x0, uuvmpc::Vec4::Zero());
-  uuvmpc::Plant plant(model, uuvmpc::PlantSettings{}, x0);
+  uuvmpc::PlantSettings plant_settings;
+  plant_settings.free_surface = false;  // ... a depth in open water: no sea surface at zeta = 0
+  uuvmpc::Plant plant(model, plant_settings, x0);
 
   const double target = 1.0;  // m (zeta is positive down)
   uuvmpc::ReferenceSchedule reference;  // [xi eta zeta psi]: hold position and heading, dive 1 m

@@ -59,7 +59,9 @@ int main(int argc, char** argv) try {
   DepthPd pd(model, 0.5, heave_mass * omega * omega, 2.0 * omega * heave_mass);
   const uuvmpc::Vec8 x0 = uuvmpc::Vec8::Zero();
   pd.reset(x0, uuvmpc::Vec4::Zero());
-  uuvmpc::Plant plant(model, uuvmpc::PlantSettings{}, x0);
+  uuvmpc::PlantSettings plant_settings;
+  plant_settings.free_surface = false;  // zeta = 0 is a depth in open water, not the sea surface
+  uuvmpc::Plant plant(model, plant_settings, x0);
 
   const double target = 1.0;  // m
   uuvmpc::ReferenceSchedule reference;

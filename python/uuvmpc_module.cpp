@@ -2,7 +2,8 @@
 //
 //   load_vehicle(path) -> Vehicle            .model(state, thrust) -> (xdot, A, B), .d
 //   load_scenario(path, set={...}) -> Scenario
-//   Plant(vehicle, dt=0.01, ...)             .step(thrust), .advance(thrust, duration), .state
+//   Plant(vehicle, dt=0.01, ...)             .step(thrust), .advance(thrust, duration), .state,
+//                                            .emerged_fraction (free_surface=True by default)
 //   Mpc / Pid / FuzzyPid / Lqr(vehicle, Ts, **settings)   .reset(x0, u0), .step(y, reference)
 //   run(scenario, controller="mpc", set={...}) -> RunResult (t, x, thrust, command, reference, metrics)
 //   solve_qp(H, f, A=None, b=None, solver="active-set", Aeq=None, beq=None, lb=None, ub=None)
@@ -598,17 +599,18 @@ PYBIND11_MODULE(uuvmpc, m) {
 
   py::class_<Plant>(m, "Plant", "The nonlinear plant (RK4, thrust saturation, thruster lag)")
       .def(py::init([](const PyVehicle& v, double dt, const py::object& state, const py::object& thrust, bool saturate,
-                       bool thruster_lag) {
+                       bool thruster_lag, bool free_surface) {
              PlantSettings s;
              s.dt = dt;
              s.saturate = saturate;
              s.thruster_lag = thruster_lag;
+             s.free_surface = free_surface;
              const Vec8 x0 = state.is_none() ? Vec8::Zero() : to_vec<8>(state, "state");
              const Vec4 u0 = thrust.is_none() ? Vec4::Zero() : to_vec<4>(thrust, "thrust");
              return std::make_unique<Plant>(v.model, s, x0, u0);
            }),
            py::arg("vehicle"), py::arg("dt") = 0.01, py::arg("state") = py::none(), py::arg("thrust") = py::none(),
-           py::arg("saturate") = true, py::arg("thruster_lag") = true)
+           py::arg("saturate") = true, py::arg("thruster_lag") = true, py::arg("free_surface") = true)
       .def("step", [](Plant& p, const py::object& thrust) {
              p.step(to_vec<4>(thrust, "thrust"), p.settings().dt);
              return to_numpy(p.state());
@@ -621,6 +623,8 @@ PYBIND11_MODULE(uuvmpc, m) {
       .def("measure", [](Plant& p) { return to_numpy(p.measure().y); }, "[xi eta zeta psi] (with the plant's noise)")
       .def_property_readonly("state", [](const Plant& p) { return to_numpy(p.state()); })
       .def_property_readonly("time", &Plant::time)
+      .def_property_readonly("emerged_fraction", &Plant::emerged_fraction,
+                             "fraction of the hull above the free surface (0 when submerged)")
       .def_property_readonly("thrust", [](const Plant& p) { return to_numpy(p.delivered_thrust()); },
                              "delivered thrust (after saturation and lag)");
 

@@ -45,6 +45,24 @@ def test_plant_step_and_advance_agree(jiaolong):
     assert a.thrust[2] > 0
 
 
+def test_plant_free_surface_floats_a_buoyant_rov(root):
+    # The small ROV (3 N buoyant, body.height 0.40 m) from 2 m with no thrust: at rest partly
+    # emerged, f* = (B - W) / B (sim/free_surface.hpp); without the surface it rises into the air.
+    rov = uuvmpc.load_vehicle(root / "vehicles/small-rov.toml")
+    W = 30.0 * 9.80665
+    B = W + 3.0
+    f_star = (B - W) / B
+    start = [0, 0, 0, 0, 0, 0, 2.0, 0]
+    p = uuvmpc.Plant(rov, state=start)
+    p.advance([0, 0, 0, 0], 200.0)
+    assert p.state[6] == pytest.approx(0.40 * (0.5 - f_star), abs=1e-5)
+    assert p.emerged_fraction == pytest.approx(f_star, abs=1e-4)
+    air = uuvmpc.Plant(rov, state=start, free_surface=False)
+    air.advance([0, 0, 0, 0], 60.0)
+    assert air.state[6] < -2.0
+    assert air.emerged_fraction == 0.0
+
+
 def test_builtin_controllers_step(jiaolong):
     for c in (uuvmpc.Mpc(jiaolong, 0.5, Np=30, Nc=3, Q=[100, 100, 100, 1000], solver="active-set"),
               uuvmpc.Pid(jiaolong, 0.5, kp=[1000, 1000, 1000, 1000]),

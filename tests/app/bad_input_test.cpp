@@ -61,6 +61,8 @@ std::vector<BadText> bad_vehicles() {
       {"duplicate", j + "\n[body]\nmass = 1.0\n", "TOML syntax error"},
       {"newline_in_key", j + "\n\"bad\\nkey\" = 1\n", "unknown key 'thruster\\[6\\]\\.bad\\?key'"},  // the file ends with its 7th [[thruster]]
       {"negative_added_mass", with_value(j, "Xudot", "6800.0"), "key 'hydrodynamics.Xudot'"},
+      {"height_zero", with_value(j, "height", "0.0"), "key 'body.height': must be > 0 \\(got 0\\)"},
+      {"height_nan", with_value(j, "height", "nan"), "key 'body.height': must be a finite number > 0"},
   };
 }
 
@@ -106,6 +108,9 @@ std::vector<BadText> bad_scenarios() {
       {"current", depth("\\[metrics\\]", "[disturbance]\ncurrent = [1e6, 0.0, 0.0]\n[metrics]"),
        "key 'disturbance.current': must be finite and in \\[-20, 20\\] m/s"},
       {"thruster_lag", "VEHICLE:time_constant=0.003", "key 'plant.dt': must be <= 2.5 x"},
+      {"height_negative", "VEHICLE:height=-1.0", "key 'body.height': must be > 0 \\(got -1\\)"},
+      {"free_surface_type", depth("free_surface = false", "free_surface = 0"),
+       "key 'plant.free_surface': must be true or false"},
       {"sensors_key", depth("\\[metrics\\]", "[sensors.dvl]\nenabeld = true\n[metrics]"), "sensors\\.dvl\\.enabeld"},
       {"sensors_noise_range", depth("\\[metrics\\]", "[sensors.dvl]\nenabled = true\nnoise_std = [0.01, -0.01, 0.01]\n[metrics]"),
        "key 'sensors\\.dvl\\.noise_std"},

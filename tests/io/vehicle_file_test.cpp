@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "support/test_names.hpp"
 #include "support/temp_files.hpp"
@@ -74,7 +75,7 @@ TEST(VehicleFile, JiaolongCarriesTheDataSheetValues) {
       ++tagged;
     }
   }
-  EXPECT_EQ(tagged, 28);  // body 8, added mass 6, damping 12, thrust limit, lag
+  EXPECT_EQ(tagged, 29);  // body 9, added mass 6, damping 12, thrust limit, lag
 }
 
 // The small ROV (issue 32): its 6-DOF data, asymmetric heave box and declared sensors load in
@@ -110,7 +111,26 @@ TEST(VehicleFile, SmallRovCarriesItsSensorsAndEveryValueIsTagged) {
       ++tagged;
     }
   }
-  EXPECT_EQ(tagged, 44);  // body 8, added mass 6, damping 12, box 2, lag, sensors 15
+  EXPECT_EQ(tagged, 45);  // body 9, added mass 6, damping 12, box 2, lag, sensors 15
+}
+
+// body.height (the free surface's hull): the file's value, or 0.5 x length when it gives none;
+// `uuvmpc vehicle` prints the value used and whether the file gave it.
+TEST(VehicleFile, HeightIsTheFilesOrHalfTheLength) {
+  const Vehicle given = io::load_vehicle(test::source_path("vehicles/jiaolong.toml"));
+  ASSERT_TRUE(given.height.has_value());
+  EXPECT_EQ(given.hull_height(), 3.4);
+  const Vehicle derived = io::load_vehicle(write_temp("no_height.toml", replace_line(jiaolong_text(), "height", "")));
+  EXPECT_FALSE(derived.height.has_value());
+  EXPECT_EQ(derived.hull_height(), 4.1);  // 0.5 x 8.2 m
+  const nlohmann::json a = io::vehicle_to_json(given), b = io::vehicle_to_json(derived);
+  EXPECT_EQ(a["body"]["height"], 3.4);
+  EXPECT_EQ(a["body"]["height_given"], true);
+  EXPECT_EQ(b["body"]["height"], 4.1);
+  EXPECT_EQ(b["body"]["height_given"], false);
+  for (const char* f : test::kVehicleFiles) {
+    EXPECT_TRUE(io::load_vehicle(test::source_path(f)).height.has_value()) << f << " gives body.height";
+  }
 }
 
 TEST(VehicleFile, PrimedAndDimensionalFormsGiveIdenticalDynamics) {
@@ -162,6 +182,10 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"string mass", "mass", "mass = \"heavy\"", "key 'body.mass': must be a number"},
         BadCase{"nan", "Iz", "Iz = nan", "key 'body.Iz': must be a finite number"},
         BadCase{"inf", "length", "length = inf", "key 'body.length': must be a finite number"},
+        BadCase{"zero height", "height", "height = 0.0", "key 'body.height': must be > 0 \\(got 0\\)"},
+        BadCase{"negative height", "height", "height = -3.4", "key 'body.height': must be > 0 \\(got -3.4\\)"},
+        BadCase{"nan height", "height", "height = nan", "key 'body.height': must be a finite number > 0"},
+        BadCase{"string height", "height", "height = \"tall\"", "key 'body.height': must be a number"},
         BadCase{"positive damping", "Xuu", "Xuu = 2110.0", "key 'hydrodynamics.Xuu': must be <= 0"},
         BadCase{"positive linear damping", "Zw", "Zw = 900.0", "key 'linear_damping.Zw': must be <= 0"},
         BadCase{"missing added mass", "Nrdot", "", "key 'hydrodynamics.Nrdot': is required"},

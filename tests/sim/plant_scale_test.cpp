@@ -38,7 +38,9 @@ TEST(PlantScale, MassAndAddedMassSetTheInitialAcceleration) {
     ps.scale.mass = s_mass;
     ps.scale.added_mass = s_added;
     for (int dof = 0; dof < 4; ++dof) {
-      Plant plant(model, ps, Vec8::Zero());
+      Vec8 x0 = Vec8::Zero();
+      x0[kZeta] = 10.0;  // submerged: no free-surface force in the acceleration
+      Plant plant(model, ps, x0);
       Vec4 tau = Vec4::Zero();
       tau[dof] = 500.0;
       const double h = 1e-4;  // from rest the damping is O(h): acceleration = T / (s_m m + s_a m_A)

@@ -27,6 +27,7 @@ TEST_P(EachVehicle, KineticEnergyNeverIncreasesWithoutThrustOrCurrent) {
     for (int trial = 0; trial < 10; ++trial) {
       Vec8 x0 = Vec8::Zero();
       x0.head<4>() << U(rng), 0.5 * U(rng), 0.5 * U(rng), 0.2 * U(rng);
+      x0[kZeta] = 100.0;  // submerged throughout: the free surface adds nothing (and does work)
       PlantSettings ps;
       ps.thruster_lag = false;
       Plant plant(model, ps, x0);
@@ -58,7 +59,9 @@ TEST_P(EachVehicle, ConstantThrustInOneDofReachesTheTerminalSpeed) {
     for (double sign : {1.0, -1.0}) {
       Vec4 tau = Vec4::Zero();
       tau[dof] = sign * 0.8 * v.thrusters.max[dof];
-      Plant plant(model, PlantSettings{}, Vec8::Zero());
+      PlantSettings open_water;  // 300 s of heave up would reach the surface from any start
+      open_water.free_surface = false;
+      Plant plant(model, open_water, Vec8::Zero());
       plant.advance(tau, 300.0);
       // In heave the net buoyancy W - B (> 0 heavy: +zeta) adds to the thrust.
       const double force = tau[dof] + (dof == 2 ? v.net_buoyancy : 0.0);
@@ -128,9 +131,11 @@ TEST(Plant, AnUnpoweredVehicleIsCarriedByTheCurrent) {
   ps.disturbance.current.before = Current::Zero();
   ps.disturbance.current.after = Current(0.2, 0.1, 0.0);
   ps.disturbance.current.step_time = 10.0;
-  Plant plant(model, ps, Vec8::Zero());
+  Vec8 x0 = Vec8::Zero();
+  x0[kZeta] = 10.0;  // submerged (at zeta = 0 the free surface would sink the neutral hull)
+  Plant plant(model, ps, x0);
   plant.advance(Vec4::Zero(), 10.0);
-  EXPECT_LE(plant.state().norm(), 1e-12);
+  EXPECT_LE((plant.state() - x0).norm(), 1e-12);
   plant.advance(Vec4::Zero(), 2000.0);  // surge: linear damping only at low speed, slow
   const Vec8 f = model.derivative(plant.state(), Vec4::Zero(), ps.disturbance.current.after);
   EXPECT_NEAR(f[kXi], 0.2, 2e-3);

@@ -143,6 +143,10 @@ class SettingsValidator {
                        const char* unit = "") const {
     if (x) vector(key, *x, range, unit);
   }
+  /// A number a file may leave out (nullopt: the owner derives a default); checked when given.
+  void optional_number(const char* key, const std::optional<double>& x, Range range, const char* unit = "") const {
+    if (x) number(key, *x, range, unit);
+  }
   template <class E, std::size_t K>
   void choice(const char* key, E x, const std::array<ChoiceName<E>, K>& names) const {
     for (const auto& n : names) {

@@ -155,6 +155,10 @@ class SettingsReader {
       (void)t_.has_declared(key);
     }
   }
+  void optional_number(const char* key, std::optional<double>& x, Range range, const char* /*unit*/ = "") {
+    if (t_.has(key)) x = t_.number(key, range);
+    else (void)t_.has_declared(key);
+  }
   /// [xi eta zeta psi] with psi in degrees in the file.
   void pose(const char* key, Vec4& x, Range range, const char* unit = "") {
     if (!t_.has(key)) {

@@ -234,6 +234,8 @@ nlohmann::json experiment_to_json(const ExperimentResult& r) {
                 {"vehicle", r.plant.vehicle_name},
                 {"own_vehicle", r.plant.own_vehicle},
                 {"model", r.plant.model},
+                {"free_surface", r.plant.free_surface},
+                {"hull_height", r.plant.hull_height},
                 {"scale", {{"added_mass", sc.added_mass},
                            {"damping", sc.damping},
                            {"mass", sc.mass},

@@ -75,7 +75,8 @@ nlohmann::json vehicle_to_json(const Vehicle& v, bool primed) {
   json j;
   j["name"] = v.name;
   j["body"] = {{"rho", v.rho},   {"length", v.length}, {"mass", v.mass}, {"Iz", v.Iz}, {"net_buoyancy", v.net_buoyancy},
-               {"Ix", v.Ix},     {"Iy", v.Iy},         {"zG", v.zG}};
+               {"Ix", v.Ix},     {"Iy", v.Iy},         {"zG", v.zG}, {"height", v.hull_height()},
+               {"height_given", v.height.has_value()}};
   json hydro = json::object(), lin = json::object(), pr = json::object();
   for (const HydroCoefficientInfo& c : kHydroCoefficients) {
     const double value = v.hydro.*c.member;

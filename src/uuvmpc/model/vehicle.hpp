@@ -6,6 +6,7 @@
 // coefficient is listed in kHydroCoefficients below. Linear damping (Fossen style, N*s/m) has no
 // primed form without a reference speed and is always dimensional.
 #include <array>
+#include <optional>
 #include <string>
 
 #include "uuvmpc/core/settings.hpp"
@@ -124,6 +125,10 @@ struct Vehicle {
   double Iy = 0.0;         ///< pitch moment of inertia about the centre of buoyancy, kg*m^2
   double zG = 0.0;         ///< centre of gravity below the centre of buoyancy, m (for a submerged body
                            ///< the metacentric heights GM_T = GM_L = zG); 0 = neutral in roll/pitch
+  /// Hull height (m, > 0), the vertical extent of the hull about the centre of buoyancy: how much
+  /// of it is above the free surface (sim/plant.hpp, free_surface). Not given: hull_height() is
+  /// kDefaultHeightRatio x length.
+  std::optional<double> height;
   bool munk_moment = false;///< include added-mass Coriolis C_A(nu) nu (Munk moment in yaw)
   HydroCoefficients hydro;
   ThrusterLimits thrusters;
@@ -131,6 +136,13 @@ struct Vehicle {
   /// The navigation sensors the vehicle usually carries ([sensors]; a scenario's [sensors]
   /// overrides them key by key). None declared: the paper's outputs, model/sensors.hpp.
   SensorSuite sensors;
+
+  /// Height / length of a hull whose file gives no body.height. The shipped vehicles' envelopes
+  /// (vehicles/*.toml) span 0.41 (Jiao-long 3.4 / 8.2 m) to 0.62 (RexROV 1.60 / 2.6 m), with the
+  /// BlueROV2 Heavy at 0.56 and the small ROV at 0.57: 0.5 is within 25 % of each.
+  static constexpr double kDefaultHeightRatio = 0.5;
+  /// body.height if given, else kDefaultHeightRatio x length, m.
+  [[nodiscard]] double hull_height() const noexcept { return height.value_or(kDefaultHeightRatio * length); }
 
   /// The [body] part of a vehicle (file table "body").
   template <class Self, class V>
@@ -143,6 +155,7 @@ struct Vehicle {
     v.number("Ix", s.Ix, Range::non_negative(), "kg*m^2");
     v.number("Iy", s.Iy, Range::non_negative(), "kg*m^2");
     v.number("zG", s.zG, Range::closed(0.0, 100.0), "m");
+    v.optional_number("height", s.height, Range::positive(), "m");
   }
   /// Every field in its range (keys as in a vehicle file: "body.mass", "hydrodynamics.Xuu",
   /// "thrusters.max[2]"); throws SettingError. The mass matrix is checked by VehicleModel.

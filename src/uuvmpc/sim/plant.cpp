@@ -87,6 +87,17 @@ void check_integrable(const Vehicle& vehicle, const PlantSettings& settings) {
   } catch (const std::invalid_argument&) {
     return;  // an invalid vehicle is refused where it is read, with its own key
   }
+  if (settings.free_surface) {
+    // A partly emerged hull oscillates in heave at omega_s = sqrt((B / h) / (m - Zwdot)).
+    const FreeSurface surface = FreeSurface::of(vehicle, true);
+    const double omega = std::sqrt(surface.buoyancy / surface.height / model->mass_matrix()(kHeave, kHeave));
+    if (!(settings.dt * omega <= kRk4StableStep)) {
+      throw SettingError("dt", fmt::format("with the free surface the hull (body.height = {:g} m) bobs in heave at "
+                                           "{:g} rad/s; the RK4 step needs dt <= {:g} s (got {:g} s): check "
+                                           "body.height, or set free_surface = false",
+                                           surface.height, omega, kRk4StableStep / omega, settings.dt));
+    }
+  }
   // Linear damping only (nu = 0): its decay rate is there from the start, whatever the motion.
   const Mat4 J = model->mass_matrix_inverse() * model->damping_factorisation(Vec4::Zero());
   const double lambda = J.cwiseAbs().rowwise().sum().maxCoeff();
@@ -114,6 +125,7 @@ Plant::Plant(std::shared_ptr<const VehicleModel> model, const PlantSettings& set
     six_ = std::make_shared<const SixDofModel>(model_->vehicle());
     x6_ = SixDofModel::from_4dof(x0);
   }
+  surface_ = FreeSurface::of(model_->vehicle(), settings_.free_surface);
   check_integrable(model_->vehicle(), settings_);
   if (!x0.allFinite() || !thrust0.allFinite()) throw std::invalid_argument("plant: initial state must be finite");
   const auto& faults = settings_.disturbance.thruster_faults;
@@ -172,10 +184,39 @@ Vec4 Plant::thrust_rate(const Vec4& thrust, const Vec4& target) const noexcept {
   return Vec4::Zero();  // ideal thrusters: the state is set to the target in step()
 }
 
+Vec4 Plant::with_surface(const Vec8& x, Vec4 tau) const noexcept {
+  const double lost = surface_.lost_buoyancy(x[kZeta]);
+  if (lost > 0.0) tau[kHeave] += lost;
+  return tau;
+}
+
+Vec12 Plant::derivative6(const Vec12& x, const Vec6& tau, const Current& c) const noexcept {
+  const double lost = surface_.lost_buoyancy(x[k6Zeta]);
+  if (!(lost > 0.0)) return six_->derivative_wrench(x, tau, c);
+  const double phi = x[k6Phi], theta = x[k6Theta];
+  Vec6 w = tau;
+  w[k6U] += -lost * std::sin(theta);
+  w[k6V] += lost * std::cos(theta) * std::sin(phi);
+  w[k6W] += lost * std::cos(theta) * std::cos(phi);
+  return six_->derivative_wrench(x, w, c);
+}
+
+Vec12 Plant::derivative6(const Vec12& x, const Vec4& tau, const Current& c) const noexcept {
+  if (!(surface_.lost_buoyancy(x[k6Zeta]) > 0.0)) return six_->derivative(x, tau, c);
+  Vec6 w = Vec6::Zero();
+  w[k6U] = tau[kSurge];
+  w[k6V] = tau[kSway];
+  w[k6W] = tau[kHeave];
+  w[k6R] = tau[kYaw];
+  return derivative6(x, w, c);
+}
+
 Vec12 Plant::rhs(double t, const Vec12& s, const Vec4& target) const noexcept {
   const Vec4 thrust = s.tail<4>();
+  const Vec8 x = s.head<8>();
   Vec12 ds;
-  ds.head<8>() = model_->derivative(s.head<8>(), fault_scale(t).cwiseProduct(thrust), settings_.disturbance.current.at(t) + random_current_);
+  ds.head<8>() = model_->derivative(x, with_surface(x, fault_scale(t).cwiseProduct(thrust)),
+                                    settings_.disturbance.current.at(t) + random_current_);
   ds.tail<4>() = thrust_rate(thrust, target);
   return ds;
 }
@@ -183,7 +224,8 @@ Vec12 Plant::rhs(double t, const Vec12& s, const Vec4& target) const noexcept {
 Plant::Vec16 Plant::rhs6(double t, const Vec16& s, const Vec4& target) const noexcept {
   const Vec4 thrust = s.tail<4>();
   Vec16 ds;
-  ds.head<12>() = six_->derivative(s.head<12>(), fault_scale(t).cwiseProduct(thrust), settings_.disturbance.current.at(t) + random_current_);
+  ds.head<12>() = derivative6(s.head<12>(), Vec4(fault_scale(t).cwiseProduct(thrust)),
+                              settings_.disturbance.current.at(t) + random_current_);
   ds.tail<4>() = thrust_rate(thrust, target);
   return ds;
 }
@@ -271,13 +313,13 @@ void Plant::step_thrusters(const Eigen::Ref<const Eigen::VectorXd>& command, dou
     const double ti = t0 + i * hs;
     if (six_) {
       x6_ = rk4_step([this, &w, &c0](double t, const Vec12& y) {
-                       return six_->derivative_wrench(y, w, settings_.disturbance.current.at(t) + c0);
+                       return derivative6(y, w, settings_.disturbance.current.at(t) + c0);
                      }, ti, x6_, hs);
       x_ = SixDofModel::to_4dof(x6_);
     } else {
       const Vec4 w4(w[kWrenchX], w[kWrenchY], w[kWrenchZ], w[kWrenchN]);
       x_ = rk4_step([this, &w4, &c0](double t, const Vec8& y) {
-                      return model_->derivative(y, w4, settings_.disturbance.current.at(t) + c0);
+                      return model_->derivative(y, with_surface(y, w4), settings_.disturbance.current.at(t) + c0);
                     }, ti, x_, hs);
     }
   }

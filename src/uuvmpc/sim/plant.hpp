@@ -26,6 +26,10 @@
 //   each RK4 step at the thrusters' mean over it (ThrusterPlant::mean_wrench). The per-DOF box and
 //   lag above are then not applied (nothing is limited or lagged twice); thruster_lag = false
 //   makes every thruster ideal. Faults act by thruster name (Disturbances::thruster_faults).
+// - The free surface at zeta = 0 (settings.free_surface, default on; sim/free_surface.hpp): a
+//   hull partly above it loses the buoyancy of its emerged part, so a buoyant vehicle floats.
+//   The controllers' model does not know the surface. A run that stays submerged is bit for bit
+//   the same with it on or off.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -40,6 +44,7 @@
 #include "uuvmpc/model/measurement.hpp"
 #include "uuvmpc/model/six_dof.hpp"
 #include "uuvmpc/model/sensors.hpp"
+#include "uuvmpc/sim/free_surface.hpp"
 #include "uuvmpc/sim/sensor_fault.hpp"
 #include "uuvmpc/sim/sensor_simulator.hpp"
 #include "uuvmpc/sim/thruster_plant.hpp"
@@ -148,6 +153,9 @@ struct PlantSettings {
   /// Multipliers on the plant vehicle's coefficients (model/vehicle.hpp, VehicleScale), applied
   /// by the Plant to the model it is given: the controllers keep theirs.
   VehicleScale scale;
+  /// The free surface at zeta = 0 (sim/free_surface.hpp): off only for scenarios whose zeta = 0 is
+  /// a reference depth in open water, not the sea surface (the paper's).
+  bool free_surface = true;
   Disturbances disturbance;         ///< current, fault, sensor noise (checked by validate() too)
   /// Drive the rigid body through the vehicle's [[thruster]] layout (advance_thrusters()). Not a
   /// key of [plant]: a scenario sets it from [actuation] mode (study/actuation.hpp).
@@ -162,6 +170,7 @@ struct PlantSettings {
     v.boolean("saturate", s.saturate);
     v.boolean("thruster_lag", s.thruster_lag);
     v.choice("model", s.model, kPlantModelNames);
+    v.boolean("free_surface", s.free_surface);
     v.table("scale", s.scale);
   }
   /// Throws SettingError ("dt", "disturbance.noise_std[1]", ...).
@@ -176,6 +185,9 @@ inline constexpr double kRk4StableStep = 2.5;
 
 /// Refuses (SettingError, key "dt") a plant step the explicit RK4 cannot integrate stably:
 /// - with the thruster lag on, dt must be <= 2.5 tau_T (the lag is not sub-stepped);
+/// - with the free surface on, dt omega_s <= 2.5 for the heave oscillation of a partly emerged
+///   hull, omega_s = sqrt(B / (h (m - Zwdot))) (sim/free_surface.hpp; RK4 is stable on the
+///   imaginary axis up to 2.83; a hull of realistic height is far from this limit);
 /// - the linear damping's fastest decay rate lambda_0 = ||M^-1 D(0)||_inf (an upper bound of
 ///   the spectral radius) must allow dt / kMaxPlantSubsteps <= 2.5 / lambda_0: the plant sub-steps
 ///   stiff damping (Plant::step) but not without bound.
@@ -236,6 +248,10 @@ class Plant {
   /// Sets roll and pitch [p q phi theta] of the 6-DOF plant (e.g. an initial heel); throws
   /// std::invalid_argument for the 4-DOF plant, non-finite values or |theta| >= 80 deg.
   void set_roll_pitch(const Vec4& p_q_phi_theta);
+  /// The free surface the plant integrates (enabled = settings().free_surface).
+  [[nodiscard]] const FreeSurface& free_surface() const noexcept { return surface_; }
+  /// Fraction of the hull above the surface now (0 when submerged or without the free surface).
+  [[nodiscard]] double emerged_fraction() const noexcept { return surface_.emerged_fraction(x_[kZeta]); }
   /// Generalised thrust the thrusters deliver now (after saturation, lag and fault).
   [[nodiscard]] Vec4 delivered_thrust() const noexcept { return fault_scale(t_).cwiseProduct(thrust_); }
   /// Thrust limits actually applied to the command.
@@ -261,6 +277,15 @@ class Plant {
   [[nodiscard]] Vec16 rhs6(double t, const Vec16& s, const Vec4& target) const noexcept;
   [[nodiscard]] Vec4 thrust_rate(const Vec4& thrust, const Vec4& target) const noexcept;
   [[nodiscard]] Vec4 fault_scale(double t) const noexcept;
+  /// tau with the buoyancy lost above the surface added to heave (the 4-DOF model: phi = theta
+  /// = 0, body z = earth vertical); tau itself while submerged (nothing added: bit for bit).
+  [[nodiscard]] Vec4 with_surface(const Vec8& x, Vec4 tau) const noexcept;
+  /// The 6-DOF derivative with the wrench `tau` (X Y Z K M N) plus the lost buoyancy F_s, an
+  /// earth-vertical force through the CB: in the body frame F_s R^T e_z =
+  /// F_s [-sin theta, cos theta sin phi, cos theta cos phi], no moment.
+  [[nodiscard]] Vec12 derivative6(const Vec12& x, const Vec6& tau, const Current& c) const noexcept;
+  /// The same with the 4-DOF thrust [X Y Z N] (no roll or pitch moment).
+  [[nodiscard]] Vec12 derivative6(const Vec12& x, const Vec4& tau, const Current& c) const noexcept;
   /// Calls step_fn(h) for the whole steps dt in `duration`, then once for the rest (if any), and
   /// sets the clock to its end (no drift over long runs). Shared by advance() and
   /// advance_thrusters().
@@ -298,6 +323,7 @@ class Plant {
   PlantSettings settings_;
   double t_ = 0.0;
   std::shared_ptr<const SixDofModel> six_;  ///< the 6-DOF model, or nullptr
+  FreeSurface surface_;
   Vec8 x_;
   Vec12 x6_ = Vec12::Zero();  ///< the 6-DOF state (6-DOF plant only)
   Vec4 thrust_;  ///< lag state (thrust before the fault scaling)

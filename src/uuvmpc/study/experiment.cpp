@@ -240,6 +240,8 @@ ExperimentResult run_experiment(const Scenario& sc, Controller& controller, cons
   r.plant.sensors = sc.plant.sensors;
   r.plant.shorthand_noise = sc.plant.disturbance.noise_std;
   r.plant.model = choice_name(kPlantModelNames, sc.plant.model);
+  r.plant.free_surface = sc.plant.free_surface;
+  r.plant.hull_height = plant.model().vehicle().hull_height();
   r.controller = std::string(controller.name());
   r.step_anticipation = controller.step_anticipation();
   r.loop = run_closed_loop(plant, controller, sc.reference, sc.duration, loop_options);

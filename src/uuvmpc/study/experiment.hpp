@@ -78,6 +78,8 @@ struct PlantRecord {
   std::string vehicle_name;
   bool own_vehicle = false;  ///< [plant] vehicle named a file other than the controllers'
   std::string model = "4dof";
+  bool free_surface = true;  ///< [plant] free_surface
+  double hull_height = 0.0;  ///< the plant vehicle's hull_height(), m (what the free surface uses)
   VehicleScale scale;        ///< the multipliers applied to that vehicle
   SensorSuite sensors;       ///< the declared sensors ([sensors], the vehicle's and the scenario's)
   Vec4 shorthand_noise = Vec4::Zero();  ///< disturbance.noise_std, for the outputs no declared sensor serves
