@@ -38,6 +38,7 @@
 #include "uuvmpc/analysis/limit_cycle.hpp"
 
 // sim: the plant, the thruster-level actuation
+#include "uuvmpc/sim/free_surface.hpp"
 #include "uuvmpc/sim/plant.hpp"
 #include "uuvmpc/sim/thruster_plant.hpp"
 #include "uuvmpc/sim/sensor_fault.hpp"

@@ -1,5 +1,6 @@
 // `uuvmpc run` with a plant of its own ([plant] vehicle, [plant.scale]): metrics.json records the
-// plant that was used; a bad scale is exit status 2 with one line naming the key.
+// plant that was used; a bad scale is exit status 2 with one line naming the key. `uuvmpc simulate`
+// with and without the free surface.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -55,6 +56,8 @@ TEST(PlantCli, MetricsJsonRecordsThePlant) {
   EXPECT_EQ(p["vehicle_file"], rexrov);
   EXPECT_EQ(p["own_vehicle"], true);
   EXPECT_EQ(p["model"], "4dof");
+  EXPECT_EQ(p["free_surface"], true);  // the default: this scenario starts at the sea surface
+  EXPECT_EQ(p["hull_height"], 1.60);   // the plant's vehicle's body.height (RexROV's)
   EXPECT_EQ(p["scale"]["added_mass"], 0.5);
   EXPECT_EQ(p["scale"]["damping"], 1.3);
   EXPECT_EQ(p["scale"]["mass"], 0.9);
@@ -219,6 +222,36 @@ TEST(PlantCli, TrajectoryHasRollAndPitchColumns) {
   EXPECT_GT(max_theta, 1e-5);
   std::ifstream in(dir / "out" / "metrics.json");
   EXPECT_EQ(nlohmann::json::parse(in)["plant"]["model"], "6dof");
+}
+
+}  // namespace
+
+namespace {
+
+// The run (33, item 7): the small ROV, 3 N buoyant, no thrust from 2 m. With the free
+// surface (the default) it comes to rest floating at zeta* = h (1/2 - f*), f* = 3 N / B; with
+// --open-water it rises on into the air, as before.
+TEST(PlantCli, SimulateFloatsABuoyantRovAtTheSurface) {
+  const auto dir = fresh_dir();
+  const double B = 30.0 * 9.80665 + 3.0, zeta_star = 0.40 * (0.5 - 3.0 / B);
+  for (const bool open_water : {false, true}) {
+    const std::string out = (dir / (open_water ? "open" : "surface")).string();
+    const CliRun r = run("simulate --vehicle " + uuvmpc::test::source_path("vehicles/small-rov.toml") +
+                         " --thrust 0,0,0,0 --state 0,0,0,0,0,0,2,0 --duration 120 --sample 1 --out " + out +
+                         (open_water ? " --open-water" : ""));
+    ASSERT_EQ(r.status, 0) << r.out;
+    const auto cols = uuvmpc::test::read_csv_columns(out + "/trajectory.csv");
+    const std::vector<double>& zeta = cols.at("zeta");
+    ASSERT_EQ(zeta.size(), 121u);
+    const double shallowest = *std::min_element(zeta.begin(), zeta.end());
+    if (open_water) {
+      EXPECT_LT(zeta[60], -2.0);  // into the air
+    } else {
+      EXPECT_NEAR(zeta.back(), zeta_star, 1e-4);  // floating, 4 mm of the 0.40 m hull out
+      EXPECT_NEAR(cols.at("w").back(), 0.0, 1e-5);
+      EXPECT_GT(shallowest, -0.20);               // never fully emerged (-h/2)
+    }
+  }
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "support/open_water.hpp"
 #include "support/test_paths.hpp"
 
 #include "support/test_names.hpp"
@@ -56,7 +57,7 @@ RunLog run(Controller& c, const Vec4& target, double duration, const PlantSettin
 }
 
 RunLog run(Controller& c, const Vec4& target, double duration, const Vec4& noise = Vec4::Zero()) {
-  PlantSettings ps;
+  PlantSettings ps = test::open_water();
   ps.disturbance.noise_std = noise;
   return run(c, target, duration, ps);
 }
@@ -294,7 +295,7 @@ TEST(Lqr, DefaultIntegralWeightIsBrysonOnTheIntegratedError) {
 TEST(Lqr, IntegralActsOnlyOnTheResidual) {
   const Vec4 target(2.0, 1.0, 1.0, 20.0 * M_PI / 180.0);
   LqrController nominal(jiaolong(), kTs);
-  Plant plant(jiaolong(), PlantSettings{}, Vec8::Zero());
+  Plant plant(jiaolong(), test::open_water(), Vec8::Zero());
   nominal.reset(Vec8::Zero(), Vec4::Zero());
   Vec4 q_max = Vec4::Zero();
   for (int k = 0; k < 750; ++k) {  // 150 s
@@ -310,7 +311,7 @@ TEST(Lqr, IntegralActsOnlyOnTheResidual) {
   for (int i = 0; i < 4; ++i) EXPECT_NEAR(xm(4 + i), target(i), 1e-3 * std::abs(target(i))) << kOutputNames[i];
 
   LqrController drifting(jiaolong(), kTs);
-  PlantSettings current;
+  PlantSettings current = test::open_water();
   current.disturbance.current.before = Current(0.05, -0.05, 0.02);
   current.disturbance.current.after = current.disturbance.current.before;
   const RunLog r1 = run(drifting, target, 150.0, current);
@@ -326,7 +327,7 @@ TEST(Lqr, IntegralActsOnlyOnTheResidual) {
 TEST(FuzzyPid, GainsStayWithinDocumentedBounds) {
   FuzzyPidController c(jiaolong(), kTs);
   const PidGains lo = c.gain_lower_bound(), hi = c.gain_upper_bound();
-  PlantSettings ps;
+  PlantSettings ps = test::open_water();
   ps.disturbance.noise_std << 0.01, 0.003, 0.01, 0.001;
   Plant plant(jiaolong(), ps, Vec8::Zero());
   c.reset(Vec8::Zero(), Vec4::Zero());

@@ -10,6 +10,7 @@
 
 #include <Eigen/Cholesky>
 
+#include "support/open_water.hpp"
 #include "support/test_paths.hpp"
 #include "uuvmpc/control/estimator.hpp"
 #include "uuvmpc/io/vehicle_file.hpp"
@@ -239,7 +240,7 @@ TEST(Estimator, TheGateRejectsOutliersAndReacquiresALostVehicle) {
 TEST(Estimator, TheDisturbanceStatesMakeTheEstimateOffsetFree) {
   const EstimatorSettings s = settings(0.001, 0.001, 0.01);
   Estimator est(s, jiaolong().vehicle().thrusters, kTs);
-  PlantSettings ps;
+  PlantSettings ps = test::open_water();
   ps.scale.net_buoyancy = 300.0;  // 300 N heavy: the model thinks it is neutral
   Plant plant(jiaolong(), ps, Vec8::Zero());
   const ActuatedModel model = discretise_actuated(jiaolong(), Vec8::Zero(), kTs, true);

@@ -8,6 +8,7 @@
 #include <numbers>
 #include <random>
 
+#include "support/open_water.hpp"
 #include "support/test_paths.hpp"
 #include "uuvmpc/control/linear_loop.hpp"
 #include "uuvmpc/control/lqr.hpp"
@@ -82,7 +83,7 @@ SensorSuite noisy_suite(bool multirate) {
 
 /// Standard deviation of the delivered thrust of a run held at its start for 1200 s, from 100 s on.
 Vec4 simulated_thrust_std(Controller& c, const SensorSuite& sensors) {
-  PlantSettings ps;
+  PlantSettings ps = test::open_water();
   ps.sensors = sensors;
   ps.sensors.seed = 7;
   Plant plant(jiaolong(), ps, Vec8::Zero());

@@ -8,6 +8,7 @@
 #include <numbers>
 #include <string>
 
+#include "support/open_water.hpp"
 #include "support/test_paths.hpp"
 #include "uuvmpc/control/mpc.hpp"
 #include "uuvmpc/io/vehicle_file.hpp"
@@ -26,7 +27,7 @@ const VehicleModel& jiaolong() {
 ClosedLoopResult run(const ReferenceSchedule& ref, const MpcSettings& s, double duration, const Vec8& x0 = Vec8::Zero()) {
   MpcController mpc(jiaolong(), kTs, s);
   mpc.reset(x0, Vec4::Zero());
-  Plant plant(jiaolong(), PlantSettings{}, x0);
+  Plant plant(jiaolong(), test::open_water(), x0);
   return run_closed_loop(plant, mpc, ref, duration);
 }
 

@@ -9,6 +9,7 @@
 
 #include <Eigen/Dense>
 
+#include "support/open_water.hpp"
 #include "support/test_paths.hpp"
 #include "uuvmpc/control/mpc.hpp"
 #include "uuvmpc/io/vehicle_file.hpp"
@@ -182,7 +183,7 @@ LoopCheck hover_run(const MpcSettings& settings, const Current& current, double 
   s.estimator.sensors = with_shorthand(SensorSuite{}, noise_std);  // the estimator is told the noise
   MpcController mpc(model, kTs, s);
   mpc.reset(Vec8::Zero(), Vec4::Zero());
-  PlantSettings ps;
+  PlantSettings ps = test::open_water();
   ps.disturbance.current.before = current;
   ps.disturbance.current.after = current;
   ps.disturbance.noise_std = noise_std;
@@ -315,7 +316,7 @@ ClosedLoopResult hover_loop(const MpcSettings& s, double duration, bool prepare)
   static const VehicleModel model(jiaolong());
   MpcController mpc(model, kTs, s);
   mpc.reset(Vec8::Zero(), Vec4::Zero());
-  Plant plant(model, PlantSettings{}, Vec8::Zero());
+  Plant plant(model, test::open_water(), Vec8::Zero());
   ReferenceSchedule ref;
   ref.initial = Vec4(2.0, 1.0, 1.0, 10.0 * M_PI / 180.0);
   ClosedLoopOptions o;

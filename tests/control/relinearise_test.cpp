@@ -9,6 +9,7 @@
 
 #include <Eigen/Dense>
 
+#include "support/open_water.hpp"
 #include "support/test_paths.hpp"
 #include "uuvmpc/control/mpc.hpp"
 #include "uuvmpc/io/vehicle_file.hpp"
@@ -39,7 +40,7 @@ struct Trace {
 Trace hover_trace(const MpcSettings& s, double duration) {
   MpcController mpc(jiaolong(), kTs, s);
   mpc.reset(Vec8::Zero(), Vec4::Zero());
-  Plant plant(jiaolong(), PlantSettings{}, Vec8::Zero());
+  Plant plant(jiaolong(), test::open_water(), Vec8::Zero());
   Trace t;
   const int steps = static_cast<int>(duration / kTs);
   for (int k = 0; k < steps; ++k) {
@@ -116,7 +117,7 @@ TEST(Relinearise, DefaultFollowsTheEverySampleControllerClosely) {
 TEST(Relinearise, KeptModelStepsAllocateNothingAndRestoreRepeatsThem) {
   MpcController mpc(jiaolong(), kTs);
   mpc.reset(Vec8::Zero(), Vec4::Zero());
-  Plant plant(jiaolong(), PlantSettings{}, Vec8::Zero());
+  Plant plant(jiaolong(), test::open_water(), Vec8::Zero());
   std::vector<Measurement> ms;
   for (int k = 0; k < 160; ++k) {  // 80 s: settled
     ms.push_back(plant.measure());

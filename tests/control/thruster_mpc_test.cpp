@@ -16,6 +16,7 @@
 
 #include <Eigen/Dense>
 
+#include "support/open_water.hpp"
 #include "support/test_paths.hpp"
 #include "uuvmpc/control/mpc.hpp"
 #include "uuvmpc/control/thruster_mpc.hpp"
@@ -53,7 +54,7 @@ using Event = std::function<void(double t, ThrusterMpcController&, ThrusterPlant
 
 ThrusterRun run_thrusters(ThrusterMpcController& c, const Vec4& target, double duration, const Event& event = {},
                           bool prepare = false) {
-  PlantSettings ps;
+  PlantSettings ps = test::open_water();
   ps.saturate = false;      // the thruster plant limits each thruster
   ps.thruster_lag = false;  // and lags it
   Plant plant(jiaolong(), ps, Vec8::Zero());
@@ -208,7 +209,7 @@ TEST(ThrusterMpc, OnAnIdentityLayoutItIsTheWrenchMpc) {
     ThrusterMpcController thr(jiaolong(), kTs, identity, ts);
     MpcController wrench(jiaolong(), kTs, ws);
     ASSERT_EQ(thr.df_max(), Eigen::VectorXd(wrench.du_max()));
-    Plant plant(jiaolong(), PlantSettings{}, Vec8::Zero());
+    Plant plant(jiaolong(), test::open_water(), Vec8::Zero());
     const Vec4 target(2.0, 1.0, 1.0, 10.0 * kDeg);
     double worst = 0.0;
     int constrained = 0;

@@ -20,12 +20,15 @@
 namespace uuvmpc {
 namespace {
 
-/// scenarios/depth.toml's experiment (0 -> 1 m) over 60 s with extra TOML appended.
+/// scenarios/depth.toml's experiment (0 -> 1 m) over 60 s with extra TOML appended; as that
+/// file, in open water ([plant] free_surface = false; extra may add keys to [plant]).
 std::string depth_scenario(const std::string& extra, const std::string& vehicle = "") {
   const std::string v = vehicle.empty() ? test::source_path("vehicles/jiaolong.toml") : vehicle;
+  const std::string plant = "[plant]\nfree_surface = false\n";
+  const bool extra_plant = extra.rfind("[plant]\n", 0) == 0;
   return "name = \"depth-faults\"\nvehicle = \"" + v +
-         "\"\nduration = 60.0\nsample_time = 0.5\n[reference]\n[[reference.step]]\ntime = 0.0\n"
-         "value = [0.0, 0.0, 1.0, 0.0]\n" + extra;
+         "\"\nduration = 60.0\nsample_time = 0.5\n" + (extra_plant ? plant + extra.substr(8) : plant) +
+         "[reference]\n[[reference.step]]\ntime = 0.0\nvalue = [0.0, 0.0, 1.0, 0.0]\n" + (extra_plant ? "" : extra);
 }
 
 struct FaultCase {

@@ -95,8 +95,8 @@ TEST(Missions, WithPreviewTheMpcTracksTheDiveTransectBetterThanPid) {
 TEST(Legs, AStepLegEndsWhereTheNextIsAnticipated) {
   const std::string path = test::write_temp("dive-back.toml", "name = \"dive-back\"\nvehicle = \"" +
       test::source_path("vehicles/jiaolong.toml") + "\"\nduration = 180.0\nsample_time = 0.5\n"
-      "[initial]\nposition = [0.0, 0.0, 0.0, 0.0]\n[reference]\ninitial = [0.0, 0.0, 0.0, 0.0]\n"
-      "[[reference.step]]\ntime = 0.0\nvalue = [0.0, 0.0, 5.0, 0.0]\n"
+      "[initial]\nposition = [0.0, 0.0, 0.0, 0.0]\n[plant]\nfree_surface = false\n"  // as scenarios/depth.toml
+      "[reference]\ninitial = [0.0, 0.0, 0.0, 0.0]\n[[reference.step]]\ntime = 0.0\nvalue = [0.0, 0.0, 5.0, 0.0]\n"
       "[[reference.step]]\ntime = 90.0\nvalue = [0.0, 0.0, 2.0, 0.0]\n[metrics]\noutputs = [\"zeta\"]\n");
   const Scenario sc = io::load_scenario(path);
   const ExperimentResult mpc = run_experiment(sc, "mpc");

@@ -122,7 +122,7 @@ TEST(Settings, MisspeltVehicleKeyIsNamedNotTheMissingOne) {
 TEST(Settings, SampleTimeBelowThePlantStepNamesTheKeyWritten) {
   const std::string msg = scenario_error("sample_time = 0.5", "sample_time = 0.003");
   EXPECT_NE(msg.find("key 'sample_time': must be >= plant.dt = 0.01 s"), std::string::npos) << msg;
-  const std::string with_dt = scenario_error("[metrics]", "[plant]\ndt = 0.6\n[metrics]");
+  const std::string with_dt = scenario_error("free_surface = false", "free_surface = false\ndt = 0.6");
   EXPECT_NE(with_dt.find("key 'plant.dt': must not exceed sample_time = 0.5 s"), std::string::npos) << with_dt;
 }
 

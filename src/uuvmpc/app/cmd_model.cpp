@@ -125,7 +125,7 @@ void add_simulate_command(CLI::App& app) {
   struct Options {
     std::string vehicle, thrust, state = "0,0,0,0,0,0,0,0", out;
     double duration = 0.0, dt = 0.01, sample = 0.0;
-    bool no_lag = false;
+    bool no_lag = false, open_water = false;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("--vehicle", o->vehicle, "vehicle file (TOML)")->required();
@@ -135,6 +135,7 @@ void add_simulate_command(CLI::App& app) {
   cmd->add_option("--sample", o->sample, "interval between logged rows, s (default: every step)");
   cmd->add_option("--state", o->state, "initial u,v,w,r,xi,eta,zeta,psi")->capture_default_str();
   cmd->add_flag("--ideal-thrusters", o->no_lag, "no first-order thruster lag");
+  cmd->add_flag("--open-water", o->open_water, "no free surface at zeta = 0 (default: a hull above it loses buoyancy)");
   cmd->add_option("--out", o->out, "output directory (gets trajectory.csv)")->required();
   cmd->callback([o] {
     if (!std::isfinite(o->duration) || o->duration <= 0.0) throw UsageError("--duration: must be > 0 s");
@@ -153,6 +154,7 @@ void add_simulate_command(CLI::App& app) {
     PlantSettings ps;
     ps.dt = o->dt;
     ps.thruster_lag = !o->no_lag;
+    ps.free_surface = !o->open_water;
     try {
       check_integrable(model->vehicle(), ps);
     } catch (const SettingError& e) {

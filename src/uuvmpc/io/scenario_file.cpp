@@ -305,8 +305,12 @@ Scenario load_scenario(const std::string& path, const toml::table& overrides) {
     } catch (const std::invalid_argument& e) {
       t->fail("scale", fmt::format("gives a plant the model refuses: {}", e.what()));
     }
-    if (sc.plant.dt > sc.sample_time) t->fail("dt", fmt::format("must not exceed sample_time = {:g} s", sc.sample_time));
-  } else if (sc.plant.dt > sc.sample_time) {
+    if (sc.plant.dt > sc.sample_time && t->has("dt")) {
+      t->fail("dt", fmt::format("must not exceed sample_time = {:g} s", sc.sample_time));
+    }
+  }
+  // A [plant] table without dt (e.g. only free_surface) keeps the default step: name sample_time.
+  if (sc.plant.dt > sc.sample_time) {
     root.fail("sample_time", fmt::format("must be >= plant.dt = {:g} s (the plant's default integration step)",
                                          sc.plant.dt));
   }
