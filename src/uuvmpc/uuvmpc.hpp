@@ -39,6 +39,7 @@
 #include "uuvmpc/analysis/disturbance_metrics.hpp"
 
 // sim: the plant, the thruster-level actuation
+#include "uuvmpc/sim/free_surface.hpp"
 #include "uuvmpc/sim/plant.hpp"
 #include "uuvmpc/sim/thruster_plant.hpp"
 #include "uuvmpc/sim/sensor_fault.hpp"
