@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <string>
 
 #include <Eigen/Dense>
@@ -13,6 +14,7 @@
 #include "support/test_paths.hpp"
 #include "uuvmpc/control/mpc.hpp"
 #include "uuvmpc/io/vehicle_file.hpp"
+#include "uuvmpc/qp/active_set.hpp"
 
 namespace uuvmpc {
 namespace {
@@ -46,7 +48,7 @@ TEST(MpcSaturationPriority, LowersTheWeightOfASaturatedDofAndRestoresItExactly) 
   Core c(s);
   Measurement m;
   const Vec4 r = Vec4::Zero();
-  bool saw_saturated = false, others_untouched = true;
+  bool saw_saturated = false, others_untouched = true, stages_ran = false;
   double lowest = 1.0;
   int first_saturated = -1;
   Eigen::internal::set_is_malloc_allowed(false);  // any allocation aborts the test program
@@ -55,6 +57,7 @@ TEST(MpcSaturationPriority, LowersTheWeightOfASaturatedDofAndRestoresItExactly) 
     m.y = Vec4(0.0, k < 80 ? -0.1 * k : 0.0, 0.0, 0.0);
     const StepResult res = c.mpc.step(c.model, m, r, nullptr);
     if (!usable(res.info.status)) others_untouched = false;
+    stages_ran = stages_ran || res.info.held_outputs != 0;  // the lexicographic stages, under the guard
     if (c.mpc.saturated_dofs()[1] && first_saturated < 0) first_saturated = k;
     saw_saturated = saw_saturated || c.mpc.saturated_dofs()[1];
     lowest = std::min(lowest, c.mpc.priority_weights()[1]);
@@ -66,6 +69,7 @@ TEST(MpcSaturationPriority, LowersTheWeightOfASaturatedDofAndRestoresItExactly) 
   }
   Eigen::internal::set_is_malloc_allowed(true);
   EXPECT_TRUE(saw_saturated);
+  EXPECT_TRUE(stages_ran);
   EXPECT_TRUE(others_untouched);
   // The level filter needs 2.3 time constants (4.6 s) at the limit; the thrust first ramps up.
   EXPECT_GE(first_saturated, 9);
@@ -106,9 +110,13 @@ TEST(MpcSaturationPriority, BodySwayWeightMapsOntoEtaAtHeadingZero) {
 }
 
 // Nothing saturates for long (a hover-sized step, the measurement following the reference): the
-// priority never acts, and the commands equal those with the priority off, bit for bit.
+// weights never move, and the commands equal those with the priority off, bit for bit. (The
+// lexicographic stages may act here: this measurement does not follow the commands, and the plan
+// soon asks for full thrust that does not move it. In closed loop, the paper's hover is the same
+// with and without them: tests/io/truth_plant_scenario_test.cpp.)
 TEST(MpcSaturationPriority, NoChangeWhileNothingSaturates) {
   MpcSettings on = with_priority(), off;
+  on.saturation_priority.lexicographic = false;
   off.saturation_priority.enabled = false;
   Core a(on), b(off);
   Measurement m;
@@ -121,6 +129,96 @@ TEST(MpcSaturationPriority, NoChangeWhileNothingSaturates) {
     ASSERT_EQ(ra.command, rb.command) << k;
     ASSERT_EQ(a.mpc.priority_weights(), Vec4(Vec4::Ones())) << k;
   }
+}
+
+// The lexicographic stages, checked against the definition solved here from the step's own QP
+// data with a fresh exact solver: stage 1 (the sway DOF given up: xi and eta weighted 0), then
+// the full QP with zeta and psi kept within the band of stage 1's prediction on every sample.
+TEST(MpcSaturationPriority, LexicographicStagesMatchTheirDefinition) {
+  const MpcSettings s = with_priority();
+  ASSERT_TRUE(s.saturation_priority.lexicographic);  // on by default (docs/mpc.md)
+  Core c(s);
+  Measurement m;
+  // Sway runs away while depth and heading are asked to step (they come, whatever the thrust:
+  // the measurement is scripted, so heave and yaw may saturate and be given up too).
+  const Vec4 r(0.0, 0.0, 1.0, 0.17);
+  int checked = 0, first_held = -1, left_band = 0;
+  for (int k = 0; k < 80; ++k) {
+    m.t = kTs * k;
+    m.y = Vec4(0.0, -0.1 * k, std::min(1.0, 0.02 * k), std::min(0.17, 0.004 * k));
+    const bool given_up = c.mpc.given_up_dofs()[1];
+    const StepResult res = c.mpc.step(c.model, m, r, nullptr);
+    ASSERT_TRUE(usable(res.info.status)) << k;
+    ASSERT_FALSE(res.info.priority_failed) << k;
+    if (!given_up) {
+      ASSERT_EQ(res.info.held_outputs, 0) << k;
+      continue;
+    }
+    if (first_held < 0) first_held = k;
+    const unsigned mask = res.info.held_outputs;
+    ASSERT_EQ(mask & 0b0011u, 0u) << k;  // xi and eta given up with sway
+    if (mask == 0) continue;             // heave and yaw given up as well: nothing held first
+    const IncrementalMpc& mpc = c.mpc;
+    const Eigen::MatrixXd& E = mpc.qp_hessian();
+    const Eigen::VectorXd& f = mpc.qp_linear();
+    const Eigen::MatrixXd& M = mpc.qp_constraints();
+    const Eigen::VectorXd& gamma = mpc.qp_bounds();
+    const Eigen::MatrixXd& P = mpc.Phi();
+    const Eigen::VectorXd& err = mpc.prediction_error();
+    const int np = mpc.settings().Np, n = static_cast<int>(f.size());
+    Eigen::VectorXd q1 = mpc.output_weights().replicate(np, 1);
+    for (int i = 0; i < np; ++i) {
+      for (int o = 0; o < 4; ++o) {
+        if (!(mask & (1u << o))) q1[4 * i + o] = 0.0;
+      }
+    }
+    Eigen::MatrixXd E1 = 2.0 * P.transpose() * q1.asDiagonal() * P;
+    for (int j = 0; j < n / 4; ++j) E1.block(4 * j, 4 * j, 4, 4) += 2.0 * mpc.input_weight();
+    const Eigen::VectorXd f1 = -2.0 * P.transpose() * q1.cwiseProduct(err);
+    qp::ActiveSetSolver single(n, M.rows()), stage1(n, M.rows()), stage2(n, M.rows() + 4 * np);
+    ASSERT_EQ(single.solve(E, f, M, gamma), qp::QpStatus::kSolved);
+    ASSERT_EQ(stage1.solve(E1, f1, M, gamma), qp::QpStatus::kSolved);
+    const Eigen::VectorXd x1 = stage1.result().x, x0 = single.result().x;
+    Eigen::MatrixXd M2(M.rows() + 4 * np, n);
+    Eigen::VectorXd g2(M.rows() + 4 * np);
+    M2.topRows(M.rows()) = M;
+    g2.head(M.rows()) = gamma;
+    const double band[2] = {s.saturation_priority.band_m, s.saturation_priority.band_deg * std::numbers::pi / 180.0};
+    const Eigen::VectorXd y1 = P * x1;
+    for (int o = 2, row = static_cast<int>(M.rows()); o < 4; ++o) {
+      for (int i = 0; i < np; ++i, row += 2) {
+        const bool held = (mask & (1u << o)) != 0;
+        M2.row(row) = held ? Eigen::RowVectorXd(P.row(4 * i + o)) : Eigen::RowVectorXd::Zero(n);
+        M2.row(row + 1) = -M2.row(row);
+        g2[row] = held ? y1[4 * i + o] + band[o - 2] : 1.0;
+        g2[row + 1] = held ? -y1[4 * i + o] + band[o - 2] : 1.0;
+      }
+    }
+    ASSERT_EQ(stage2.solve(E, f, M2, g2), qp::QpStatus::kSolved);
+    const Eigen::VectorXd& applied = mpc.last_move_sequence();
+    // (A first answer that already meets the band is kept; it is then stage 2's optimum too.)
+    const Eigen::VectorXd& expected = stage2.result().x;
+    EXPECT_LE((applied - expected).cwiseAbs().maxCoeff(), 1e-6 * std::max(1.0, expected.cwiseAbs().maxCoeff())) << k;
+    // The held outputs' prediction is stage 1's, to the band, on every sample.
+    const Eigen::VectorXd dy = P * (applied - x1);
+    for (int i = 0; i < np; ++i) {
+      for (int o = 2; o < 4; ++o) {
+        if (mask & (1u << o)) {
+          EXPECT_LE(std::abs(dy[4 * i + o]), band[o - 2] * (1.0 + 1e-6)) << k << " " << i;
+        }
+      }
+    }
+    // Stage 1 is the best the held outputs can do: the single QP's plan is no better for them.
+    const auto J1 = [&](const Eigen::VectorXd& x) { return 0.5 * x.dot(E1 * x) + f1.dot(x); };
+    EXPECT_LE(J1(x1), J1(x0) + 1e-9 * std::max(1.0, std::abs(J1(x0)))) << k;
+    if ((M2 * x0 - g2).maxCoeff() > 1e-6) ++left_band;  // the single QP would have left the band
+    ++checked;
+  }
+  EXPECT_GE(first_held, 1);
+  EXPECT_GE(checked, 10);
+  EXPECT_GE(left_band, 1);  // stage 2 changed the answer somewhere: the check above is not vacuous
+  std::printf("lexicographic stages from sample %d, checked in %d samples, %d changed\n", first_held, checked,
+              left_band);
 }
 
 TEST(MpcSaturationPriority, SettingsAreValidated) {

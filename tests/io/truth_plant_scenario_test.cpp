@@ -117,6 +117,57 @@ TEST(TruthPlantScenario, NoSaturationOnThePapersHover) {
   EXPECT_TRUE(io::experiment_warnings(r).empty());
 }
 
+// Priorities that hold (control/mpc.hpp SaturationPriority, lexicographic stages): when the sway
+// thrust cannot hold the point against a beam current, the MPC keeps heading and depth within 2 %
+// overshoot. On the paper's hover with the 0.3 m/s current from the start, the weights alone
+// left 8.8 % on the heading (the QP turned the vehicle to gain position it could not hold).
+constexpr int kOutZeta = 2, kOutPsi = 3;  // in [xi eta zeta psi]
+
+double overshoot(const ExperimentResult& r, int output) {
+  for (const OutputMetrics& o : r.outputs) {
+    if (o.output == output) return o.m.overshoot_pct;
+  }
+  ADD_FAILURE() << "output " << output << " not evaluated";
+  return 1e9;
+}
+
+TEST(TruthPlantScenario, HeadingAndDepthHoldWhileSwaySaturates) {
+  toml::table from_start;
+  from_start.insert("disturbance.current", toml::array{-0.0520945, 0.2954423, 0.0});
+  toml::table weights_only = from_start;
+  weights_only.insert("mpc.saturation_priority.lexicographic", false);
+  struct Case {
+    const char* name;
+    Scenario sc;
+  };
+  const Case cases[] = {{"hover-beam-current", load("scenarios/hover-beam-current.toml")},
+                        {"hover + beam current from 0 s", load("scenarios/hover.toml", from_start)}};
+  for (const Case& c : cases) {
+    const ExperimentResult r = run_experiment(c.sc, "mpc");
+    EXPECT_TRUE(r.dof[kSway].saturated) << c.name;
+    EXPECT_GT(r.loop.priority_held_samples, 0) << c.name;
+    EXPECT_EQ(r.loop.priority_failures, 0) << c.name;
+    EXPECT_LE(overshoot(r, kOutZeta), 2.0) << c.name;
+    EXPECT_LE(overshoot(r, kOutPsi), 2.0) << c.name;
+    std::printf("%s: overshoot zeta %.2f %%, psi %.2f %%; held first in %d samples\n", c.name, overshoot(r, kOutZeta),
+                overshoot(r, kOutPsi), r.loop.priority_held_samples);
+  }
+  // Without the lexicographic stages (the weights alone) the heading is not held: the test can fail.
+  const ExperimentResult w = run_experiment(load("scenarios/hover.toml", weights_only), "mpc");
+  EXPECT_EQ(w.loop.priority_held_samples, 0);
+  EXPECT_GT(overshoot(w, kOutPsi), 5.0);
+  // Where nothing saturates (the paper's hover), the stages never act: the same run, bit for bit.
+  toml::table no_stages;
+  no_stages.insert("mpc.saturation_priority.lexicographic", false);
+  const ExperimentResult a = run_experiment(load("scenarios/hover.toml"), "mpc");
+  const ExperimentResult b = run_experiment(load("scenarios/hover.toml", no_stages), "mpc");
+  EXPECT_EQ(a.loop.priority_held_samples, 0);
+  ASSERT_EQ(a.loop.samples.size(), b.loop.samples.size());
+  for (std::size_t k = 0; k < a.loop.samples.size(); ++k) {
+    ASSERT_EQ(a.loop.samples[k].command, b.loop.samples[k].command) << k;
+  }
+}
+
 TEST(TruthPlantScenario, SixDofNeedsTheInertiasInThePlantsVehicleFile) {
   toml::table o;
   o.insert("plant.model", "6dof");

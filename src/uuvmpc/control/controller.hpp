@@ -58,6 +58,10 @@ struct StepInfo {
   bool qp_verified = false;     ///< the applied QP answer was checked: finite and feasible (MPC)
   std::uint8_t invalid_outputs = 0;  ///< bit i set: measurement channel i was invalid (predicted/held)
   bool relinearised = false;    ///< the prediction model was re-linearised this sample (MPC)
+  /// MPC, SaturationPriority's lexicographic stage: bit i set, output i (xi eta zeta psi) was held
+  /// on stage 1's prediction this sample (0: the single QP's answer stands).
+  std::uint8_t held_outputs = 0;
+  bool priority_failed = false; ///< a lexicographic stage failed; the single QP's answer was applied
 };
 
 struct [[nodiscard]] StepResult {

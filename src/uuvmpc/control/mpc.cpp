@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <stdexcept>
 #include <type_traits>
 
@@ -60,7 +61,11 @@ IncrementalMpc::IncrementalMpc(const VehicleModel& model, double Ts, const MpcSe
       hildreth_(nu * s_.Nc + s_.output_limits.count(), 4 * nu * s_.Nc + s_.output_limits.count() * (s_.Np + 1),
                 s_.hildreth),
       active_set_(nu * s_.Nc + s_.output_limits.count(), 4 * nu * s_.Nc + s_.output_limits.count() * (s_.Np + 1),
-                  s_.active_set) {
+                  s_.active_set),
+      stage1_(nu * s_.Nc + s_.output_limits.count(), 4 * nu * s_.Nc + s_.output_limits.count() * (s_.Np + 1),
+              s_.active_set),
+      stage2_(nu * s_.Nc + s_.output_limits.count(),
+              4 * nu * s_.Nc + s_.output_limits.count() * (s_.Np + 1) + 2 * kNy * s_.Np, s_.active_set) {
   if (nu < 1) throw std::invalid_argument("IncrementalMpc: at least one input");
   const int np = s_.Np, nc = s_.Nc, n = nu * nc, na = nz_ + kNy;
   nb_ = s_.output_limits.count();
@@ -131,7 +136,19 @@ IncrementalMpc::IncrementalMpc(const VehicleModel& model, double Ts, const MpcSe
   if (nb_ == 0) {
     (void)hildreth_.prepare_constraints(M_);
     (void)active_set_.prepare_constraints(M_);
+    (void)stage1_.prepare_constraints(M_);
   }
+  // SaturationPriority's lexicographic stages: stage 2's rows start with M (its band rows are
+  // written when the stages run).
+  E1_ = Eigen::MatrixXd::Zero(nv, nv);
+  f1_ = Eigen::VectorXd::Zero(nv);
+  M2_ = Eigen::MatrixXd::Zero(m + 2 * kNy * np, nv);
+  M2_.topRows(m) = M_;
+  gamma2_ = Eigen::VectorXd::Ones(m + 2 * kNy * np);
+  q1_ = Eigen::VectorXd::Zero(kNy * np);
+  qphi_ = Eigen::MatrixXd::Zero(kNy * np, n);
+  W1_ = Eigen::MatrixXd::Zero(n, n);
+  y1_ = Eigen::VectorXd::Zero(kNy * np);
 }
 
 void IncrementalMpc::set_output_weight(const Vec4& Q) noexcept {
@@ -267,6 +284,8 @@ Vec4 IncrementalMpc::reset(const VehicleModel& model, const Vec8& x0, const Eige
   plan_valid_ = false;
   priority_weight_.setOnes();
   saturated_ = {};
+  given_up_ = {};
+  given_up_hold_ = {};
   apply_priority(0.0);
   linearised_ = false;
   prediction_current_ = false;
@@ -282,7 +301,7 @@ Vec4 IncrementalMpc::reset(const VehicleModel& model, const Vec8& x0, const Eige
 IncrementalMpc::State IncrementalMpc::state() const {
   return {estimator_.state(), v_prev_,                             fixed_model_,     model_d_,
           linearised_A_,     linearised_,       lambda_prev_,      dU_,              output_bias_,
-          saturation_level_, priority_weight_,  saturated_,        priority_error_,  relinearised_pending_, last_qp_unconstrained_};
+          saturation_level_, priority_weight_,  saturated_,        priority_error_,  given_up_,        given_up_hold_,   relinearised_pending_, last_qp_unconstrained_};
 }
 
 bool IncrementalMpc::restore(const State& s) noexcept {
@@ -303,6 +322,8 @@ bool IncrementalMpc::restore(const State& s) noexcept {
   priority_weight_ = s.priority_weight;
   saturated_ = s.saturated;
   priority_error_ = s.priority_error;
+  given_up_ = s.given_up;
+  given_up_hold_ = s.given_up_hold;
   relinearised_pending_ = s.relinearised_pending;
   last_qp_unconstrained_ = s.last_qp_unconstrained;
   prediction_current_ = false;  // rebuilt from the restored model at the next step
@@ -332,27 +353,33 @@ void IncrementalMpc::update_priority(const Eigen::VectorXd& v, const Vec4& u, co
   const SaturationPriority& p = s_.saturation_priority;
   if (!p.enabled) return;
   const double a = priority_gain_, ratio = priority_ratio_;
-  for (int i = 0; i < kNy; ++i) {
-    // DOF i is at a limit when it is pushed (sign of u_i) and every decision variable that
-    // pushes it that way sits at its bound in that direction (G = I: u_i at its own limit).
-    const double dir = u[i] > 0.0 ? 1.0 : (u[i] < 0.0 ? -1.0 : 0.0);
-    bool at_limit = false;
-    if (dir != 0.0) {
-      const double gmax = g_row_max_[i];
-      int contributing = 0;
-      bool all = true;
-      for (int j = 0; j < nu_ && gmax > 0.0; ++j) {
-        const double g = dir * G_(i, j);
-        if (std::abs(g) <= 1e-6 * gmax) continue;
-        ++contributing;
-        const double tol = p.tolerance * (v_max_[j] - v_min_[j]);
-        if (g > 0.0 ? !(v[j] >= v_max_[j] - tol) : !(v[j] <= v_min_[j] + tol)) {
-          all = false;
-          break;
-        }
-      }
-      at_limit = all && contributing > 0;
+  // DOF i is at a limit under the command w (wrench G w) when it is pushed (the sign of its wrench
+  // component) and every decision variable that pushes it that way sits at its bound in that
+  // direction (G = I: u_i at its own limit).
+  const auto at_limit_under = [&](int i, const Eigen::VectorXd& w, double wrench_i) {
+    const double dir = wrench_i > 0.0 ? 1.0 : (wrench_i < 0.0 ? -1.0 : 0.0);
+    if (dir == 0.0) return false;
+    const double gmax = g_row_max_[i];
+    int contributing = 0;
+    for (int j = 0; j < nu_ && gmax > 0.0; ++j) {
+      const double g = dir * G_(i, j);
+      if (std::abs(g) <= 1e-6 * gmax) continue;
+      ++contributing;
+      const double tol = p.tolerance * (v_max_[j] - v_min_[j]);
+      if (g > 0.0 ? !(w[j] >= v_max_[j] - tol) : !(w[j] <= v_min_[j] + tol)) return false;
     }
+    return contributing > 0;
+  };
+  // The lexicographic stage also looks at the plan: its input once the Nc moves are made,
+  // v + dU_1 + ... + dU_{Nc-1} (in v_, free after the step), and that input's wrench.
+  Vec4 u_end = u;
+  if (p.lexicographic && plan_valid_) {
+    v_ = v;
+    for (int j = 1; j < s_.Nc; ++j) v_ += dU_.segment(nu_ * j, nu_);
+    u_end = identity_input_ ? Vec4(v_) : Vec4(G_.lazyProduct(v_));
+  }
+  for (int i = 0; i < kNy; ++i) {
+    bool at_limit = at_limit_under(i, v, u[i]);
     // ... and losing ground: the error it pushes against is not shrinking (a long turn or transit
     // at full thrust, whose error shrinks, is a transient, not a reference the thrust cannot hold).
     at_limit = at_limit && std::abs(priority_error_[i]) > std::abs(e_prev[i]);
@@ -363,6 +390,24 @@ void IncrementalMpc::update_priority(const Eigen::VectorXd& v, const Vec4& u, co
     at_limit = at_limit && plan_valid_ && plan_error_[i] * e >= e * e;
     saturation_level_[i] += a * ((at_limit ? 1.0 : 0.0) - saturation_level_[i]);
     const auto k = static_cast<std::size_t>(i);
+    if (p.lexicographic) {
+      // The lexicographic stage gives the DOF up at once (a trade made now cannot be undone by a
+      // weight ramp seconds later), and before the command reaches the limit when the plan does:
+      // its input after the Nc moves is at the limit and its error at the end of the horizon is
+      // no smaller than the present one (the thrust it plans cannot bring the DOF back; a transit
+      // or a braking transient at full thrust plans its error down). It takes the DOF back with
+      // the level's hysteresis, and no sooner than time_constant after the last sample at which
+      // either held (the plan's test comes and goes on the way to the limit).
+      const bool planned = plan_valid_ && at_limit_under(i, v_, u_end[i]) && std::abs(plan_error_[i]) >= std::abs(e) &&
+                           std::abs(e) > 0.0;
+      int& hold = given_up_hold_[k];
+      if (at_limit || planned) {
+        hold = std::max(1, static_cast<int>(std::lround(p.time_constant / Ts_)));
+      } else if (hold > 0) {
+        --hold;
+      }
+      given_up_[k] = hold > 0 || (given_up_[k] && saturation_level_[i] > p.leave);
+    }
     if (!saturated_[k] && saturation_level_[i] >= p.enter) saturated_[k] = true;
     if (saturated_[k] && saturation_level_[i] <= p.leave) saturated_[k] = false;
     double& w = priority_weight_[i];
@@ -583,13 +628,14 @@ void IncrementalMpc::build_qp_preview(const Eigen::Ref<const Eigen::VectorXd>& x
   }
 }
 
-bool IncrementalMpc::verified_optimal(const qp::QpResult& r, bool check_complementarity) const noexcept {
+bool IncrementalMpc::verified_optimal(const qp::QpResult& r, bool check_complementarity,
+                                      const Eigen::VectorXd& gamma) noexcept {
   // Every answer: finite, and feasible to 1e-6 of the largest bound (thrust in N). The `<=`
   // forms are false for NaN. Hildreth's x(lambda) is stationary and lambda >= 0 by
   // construction; what remains of its KKT conditions is complementarity (1e-9 of the cost
   // scale). The active-set solver's answer satisfies complementarity by construction.
   if (!r.x.allFinite() || !std::isfinite(r.objective)) return false;
-  const double gamma_scale = std::max(1.0, gamma_.cwiseAbs().maxCoeff());
+  const double gamma_scale = std::max(1.0, gamma.cwiseAbs().maxCoeff());
   if (!(r.max_violation <= 1e-6 * gamma_scale)) return false;
   return !check_complementarity ||
          r.complementarity <= 1e-9 * std::max(1.0, std::abs(r.objective));
@@ -602,6 +648,91 @@ void shift_multipliers(Eigen::Ref<Eigen::VectorXd> lambda, int nu, int nc) noexc
     for (int j = 0; j + 1 < nc; ++j) block.segment(nu * j, nu) = block.segment(nu * (j + 1), nu);
     block.tail(nu).setZero();
   }
+}
+
+void IncrementalMpc::solve_priority_stages(StepInfo& info) noexcept {
+  const SaturationPriority& p = s_.saturation_priority;
+  // The outputs held: those of the DOFs not given up (X or Y takes both horizontal positions,
+  // which the heading mixes).
+  std::array<bool, kNy> held{};
+  held[0] = held[1] = !(given_up_[0] || given_up_[1]);
+  held[2] = !given_up_[2];
+  held[3] = !given_up_[3];
+  std::uint8_t mask = 0;
+  for (int o = 0; o < kNy; ++o) mask |= held[static_cast<std::size_t>(o)] ? std::uint8_t(1u << o) : std::uint8_t(0);
+  if (mask == 0) return;  // nothing left to hold first
+  const int np = s_.Np, nc = s_.Nc, nu = nu_, n = nu * nc, m = static_cast<int>(gamma_.size());
+  const Eigen::MatrixXd& P = Phi();
+  // Stage 1: E1 = 2 (Phi^T Q1 Phi + Rbar), f1 = -2 Phi^T Q1 err (eq. 13 with Q1), the slacks'
+  // terms as in E and f.
+  for (int i = 0; i < np; ++i) {
+    for (int o = 0; o < kNy; ++o) q1_[kNy * i + o] = held[static_cast<std::size_t>(o)] ? Qbar_[kNy * i + o] : 0.0;
+  }
+  qphi_.noalias() = q1_.asDiagonal() * P;
+  W1_.noalias() = P.transpose().lazyProduct(qphi_);
+  E1_ = E_;
+  E1_.topLeftCorner(n, n) = W1_ + W1_.transpose();  // symmetric bit for bit
+  for (int j = 0; j < nc; ++j) E1_.block(nu * j, nu * j, nu, nu) += Rv_ + Rv_.transpose();
+  f1_ = f_;
+  qerr_ = q1_.cwiseProduct(err_);
+  f1_.head(n).noalias() = -2.0 * P.transpose().lazyProduct(qerr_);
+  stage1_.clear_warm_start();
+  qp::QpStatus st = nb_ == 0 ? stage1_.solve_prepared(E1_, f1_, gamma_) : stage1_.solve(E1_, f1_, M_, gamma_);
+  const qp::QpResult& r1 = stage1_.result();
+  info.qp_iterations += r1.iterations;
+  if (st != qp::QpStatus::kSolved || !verified_optimal(r1, false, gamma_)) {
+    info.priority_failed = true;
+    return;
+  }
+  info.held_outputs = mask;
+  // Does the first QP's answer already keep the held outputs on stage 1's prediction?
+  y1_.noalias() = P.lazyProduct(r1.x.head(n));
+  qerr_.noalias() = P.lazyProduct(dU_.head(n));  // (qerr_ is free: f1 is built)
+  y1_ -= qerr_;
+  const double band_pos = p.band_m, band_psi = p.band_deg * std::numbers::pi / 180.0;
+  bool within = true;
+  for (int i = 0; i < np && within; ++i) {
+    for (int o = 0; o < kNy; ++o) {
+      if (held[static_cast<std::size_t>(o)] && !(std::abs(y1_[kNy * i + o]) <= (o == 3 ? band_psi : band_pos))) {
+        within = false;
+        break;
+      }
+    }
+  }
+  if (within) return;  // it is stage 2's optimum too
+  // Stage 2: the QP of this sample with the band rows  +-Phi_r dU <= +-Phi_r dU1 + band.
+  if (nb_ > 0) M2_.topRows(m) = M_;  // its soft-output rows follow Phi
+  gamma2_.head(m) = gamma_;
+  y1_ += qerr_;  // Phi dU1
+  for (int o = 0, row = m; o < kNy; ++o) {
+    const bool h = held[static_cast<std::size_t>(o)];
+    const double band = o == 3 ? band_psi : band_pos;
+    for (int i = 0; i < np; ++i, row += 2) {
+      const int r = kNy * i + o;
+      if (h) {
+        M2_.row(row).head(n) = P.row(r);
+        M2_.row(row + 1).head(n) = -P.row(r);
+        gamma2_[row] = y1_[r] + band;
+        gamma2_[row + 1] = -y1_[r] + band;
+      } else {
+        M2_.row(row).setZero();  // not held: a row 0 <= 1, always met
+        M2_.row(row + 1).setZero();
+        gamma2_[row] = gamma2_[row + 1] = 1.0;
+      }
+    }
+  }
+  stage2_.clear_warm_start();
+  st = stage2_.solve(E_, f_, M2_, gamma2_);
+  const qp::QpResult& r2 = stage2_.result();
+  info.qp_iterations += r2.iterations;
+  if (st != qp::QpStatus::kSolved || !verified_optimal(r2, false, gamma2_)) {
+    info.priority_failed = true;
+    info.held_outputs = 0;
+    return;
+  }
+  dU_ = r2.x;
+  info.active_constraints = r2.active_constraints;
+  info.qp_max_violation = std::max(info.qp_max_violation, r2.max_violation);
 }
 
 qp::QpStatus IncrementalMpc::solve_on(qp::QpSolver& solver) noexcept {
@@ -830,6 +961,9 @@ StepResult IncrementalMpc::step(const VehicleModel& model, const Measurement& m,
   }
   const auto t_qp = std::chrono::steady_clock::now();
   StepStatus status = solve_qp(out.info);
+  if (usable(status) && (given_up_[0] || given_up_[1] || given_up_[2] || given_up_[3])) {
+    solve_priority_stages(out.info);
+  }
   out.info.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_qp).count();
   Vec4 u = u_prev_;
   bool moved = false;

@@ -125,8 +125,32 @@ struct OutputLimits {
 /// outputs through the heading psi: Qbar's diagonal of R(psi) diag(w_X, w_Y) R(psi)^T, i.e.
 ///   Q_xi * (c^2 w_X + s^2 w_Y),  Q_eta * (s^2 w_X + c^2 w_Y),  Q_zeta * w_Z,  Q_psi * w_N.
 /// While every w = 1 (nothing saturated) Qbar is the configured one, bit for bit.
+///
+/// Lexicographic stage (`lexicographic`, on by default): lowering a weight only makes a trade
+/// cheaper, it does not forbid it, and the QP goes on turning the vehicle to gain position it
+/// cannot hold (Jiao-long, a 0.3 m/s beam current from the start: 8.8 % heading overshoot with
+/// the weights alone). So DOF i is "given up" from the first sample at which h_i(k) = 1, or at
+/// which the plan shows it coming (the plan's input after its Nc moves at the limit, in the sense
+/// above, and its error at k + Np no smaller than the present one), until both have been false
+/// for `time_constant` and the level has fallen to `leave`; while any DOF is given up the step
+/// solves two QPs more (Kerrigan & Maciejowski,
+/// "Designing model predictive controllers with prioritised constraints and objectives", IEEE
+/// CACSD 2002; the allocator's lexicographic stages, control/thrust_allocation.hpp):
+///   stage 1: the QP with the outputs of the given-up DOFs weighted 0 (X or Y: xi and eta, which
+///     the heading mixes; Z: zeta; N: psi) under the same constraints: the best plan for the
+///     outputs that can still be held, dU1, with predicted outputs Phi dU1;
+///   stage 2: the full QP (these weights) with the held outputs kept on stage 1's prediction,
+///     |Phi_o (dU - dU1)| <= band_o on every predicted sample (2 Np rows per held output o), so
+///     that the given-up outputs are served only by what leaves the held ones as good as they can
+///     be. dU1 is feasible for stage 2, so stage 2 is too. A single-QP answer that already meets
+///     the band is kept as it is (it is then stage 2's optimum as well).
+/// Both stages are solved by the exact active-set solver and verified like the first QP; if one
+/// fails, the first QP's verified answer is applied and StepInfo::priority_failed says so.
 struct SaturationPriority {
   bool enabled = true;
+  bool lexicographic = true;    ///< the two further stages above (needs enabled)
+  double band_m = 0.001;        ///< m: how far a held position / depth may leave stage 1's prediction
+  double band_deg = 0.002;      ///< deg: the same for the heading
   double weight_factor = 0.01;  ///< output weight of a saturated DOF, fraction of its Q
   double time_constant = 2.0;   ///< s, of the at-limit level filter
   double enter = 0.9;           ///< level at which a DOF counts as saturated (2.3 time constants at the limit)
@@ -137,6 +161,9 @@ struct SaturationPriority {
   template <class Self, class V>
   static void fields(Self& s, V& v) {
     v.boolean("enabled", s.enabled);
+    v.boolean("lexicographic", s.lexicographic);
+    v.number("band_m", s.band_m, Range::left_open(0.0, 1e3), "m");
+    v.number("band_deg", s.band_deg, Range::left_open(0.0, 180.0), "deg");
     v.number("weight_factor", s.weight_factor, Range::left_open(0.0, 1.0));
     v.number("time_constant", s.time_constant, Range::left_open(0.0, 1e4), "s");
     v.number("enter", s.enter, Range{0.0, 1.0, true, true});
@@ -314,6 +341,8 @@ class IncrementalMpc {
     Vec4 priority_weight = Vec4::Ones();     ///< SaturationPriority's w per DOF
     std::array<bool, 4> saturated = {};      ///< SaturationPriority's state per DOF
     Vec4 priority_error = Vec4::Zero();      ///< SaturationPriority: the last error per body DOF
+    std::array<bool, 4> given_up = {};       ///< SaturationPriority's lexicographic stage per DOF
+    std::array<int, 4> given_up_hold = {};   ///< samples it stays given up at least
     bool relinearised_pending = false;       ///< prepare() re-linearised for the next step
     bool last_qp_unconstrained = false;      ///< the last QP solved had no active constraint
   };
@@ -397,11 +426,15 @@ class IncrementalMpc {
   [[nodiscard]] const Eigen::VectorXd& qp_bounds() const noexcept { return gamma_; }
   [[nodiscard]] const Eigen::VectorXd& augmented_state() const noexcept { return xa_; }
   [[nodiscard]] const Eigen::VectorXd& last_move_sequence() const noexcept { return dU_; }
+  /// Rs - F x_a of the last QP (eqs. 10-12): the predicted error with no further move, 4Np.
+  [[nodiscard]] const Eigen::VectorXd& prediction_error() const noexcept { return err_; }
   /// SaturationPriority: the DOFs (X Y Z N) taken as saturated after the last step, their
   /// weights w (1 = the configured Q) and at-limit levels.
   [[nodiscard]] const std::array<bool, 4>& saturated_dofs() const noexcept { return saturated_; }
   [[nodiscard]] const Vec4& priority_weights() const noexcept { return priority_weight_; }
   [[nodiscard]] const Vec4& saturation_levels() const noexcept { return saturation_level_; }
+  /// SaturationPriority's lexicographic stage: the DOFs (X Y Z N) given up for the next step.
+  [[nodiscard]] const std::array<bool, 4>& given_up_dofs() const noexcept { return given_up_; }
   /// The output weights of the last QP (Qbar's first block: Q with the priority factors).
   [[nodiscard]] Vec4 output_weights() const noexcept { return Qbar_.head<4>(); }
 
@@ -426,7 +459,15 @@ class IncrementalMpc {
   /// SaturationPriority: the levels, states and weights after the command v (u = G v).
   /// e_prev: the previous sample's error per body DOF (priority_error_ holds this sample's).
   void update_priority(const Eigen::VectorXd& v, const Vec4& u, const Vec4& e_prev) noexcept;
-  [[nodiscard]] bool verified_optimal(const qp::QpResult& r, bool check_complementarity) const noexcept;
+  /// SaturationPriority's lexicographic stages 1 and 2 on the QP of this sample, whose verified
+  /// answer is in dU_; replaces it with stage 2's, or keeps it (info.priority_failed when a stage
+  /// could not be verified). No allocation.
+  void solve_priority_stages(StepInfo& info) noexcept;
+  [[nodiscard]] bool verified_optimal(const qp::QpResult& r, bool check_complementarity) const noexcept {
+    return verified_optimal(r, check_complementarity, gamma_);
+  }
+  [[nodiscard]] static bool verified_optimal(const qp::QpResult& r, bool check_complementarity,
+                                             const Eigen::VectorXd& gamma) noexcept;
 
   MpcSettings s_;
   double Ts_;
@@ -450,6 +491,20 @@ class IncrementalMpc {
   Vec4 priority_weight_ = Vec4::Ones();
   std::array<bool, 4> saturated_ = {};
   Vec4 priority_error_ = Vec4::Zero();
+  std::array<bool, 4> given_up_ = {};  ///< SaturationPriority::lexicographic: DOFs given up
+  std::array<int, 4> given_up_hold_ = {};  ///< samples each stays given up at least (time_constant)
+  // The lexicographic stages' QPs (sized at construction; stage 2 has 2 Np band rows per output,
+  // zero rows for the outputs not held).
+  qp::ActiveSetSolver stage1_;
+  qp::ActiveSetSolver stage2_;
+  Eigen::MatrixXd E1_;      ///< stage 1's Hessian
+  Eigen::VectorXd f1_;      ///< stage 1's linear term
+  Eigen::MatrixXd M2_;      ///< stage 2's rows: M_, then the band rows
+  Eigen::VectorXd gamma2_;
+  Eigen::VectorXd q1_;      ///< stage 1's Qbar (given-up outputs 0)
+  Eigen::MatrixXd qphi_;    ///< 4Np x nv work: diag(q1) Phi
+  Eigen::MatrixXd W1_;      ///< nv x nv work
+  Eigen::VectorXd y1_;      ///< 4Np: stage 1's predicted Phi dU1 (and the first QP's, for the check)
   Vec4 plan_error_ = Vec4::Zero();  ///< SaturationPriority: the QP plan's error at k + Np per body DOF
   bool plan_valid_ = false;         ///< plan_error_ is from a plan applied this sample
   double priority_gain_ = 0.0;      ///< SaturationPriority: Ts / (time_constant + Ts)

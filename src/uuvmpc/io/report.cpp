@@ -403,6 +403,7 @@ nlohmann::json experiment_to_json(const ExperimentResult& r) {
   for (int s = 0; s < kStepStatusCount; ++s) statuses[to_string(static_cast<StepStatus>(s))] = r.loop.status_counts[s];
   j["step_status"] = statuses;
   j["relinearisations"] = r.loop.relinearisations;
+  j["priority"] = {{"held_samples", r.loop.priority_held_samples}, {"failures", r.loop.priority_failures}};
   json faulted = json::object();
   for (int i = 0; i < 4; ++i) faulted[kOutputNames[i]] = r.loop.sensor_fault_samples_by_output[i];
   j["sensor_faults"] = {{"samples", r.loop.sensor_fault_samples}, {"samples_by_output", faulted}};
@@ -473,6 +474,11 @@ std::string format_metrics_table(const ExperimentResult& r) {
   }
   s += fmt::format("  step status:{}\n", st);
   if (r.loop.relinearisations > 0) s += fmt::format("  model re-linearised in {} steps\n", r.loop.relinearisations);
+  if (r.loop.priority_held_samples > 0 || r.loop.priority_failures > 0) {
+    s += fmt::format("  saturation priority: the outputs that can still be held were held first (lexicographic stages) in {} steps", r.loop.priority_held_samples);
+    s += r.loop.priority_failures > 0 ? fmt::format(" ({} failed: the single QP's answer applied)\n", r.loop.priority_failures)
+                                      : std::string("\n");
+  }
   return s;
 }
 

@@ -160,6 +160,8 @@ ClosedLoopResult run_closed_loop(Plant& plant, Controller& controller, const Ref
     }
     out.status_counts[static_cast<int>(res.info.status)]++;
     out.relinearisations += res.info.relinearised ? 1 : 0;
+    out.priority_held_samples += res.info.held_outputs != 0 ? 1 : 0;
+    out.priority_failures += res.info.priority_failed ? 1 : 0;
     solve_sum += res.info.solve_time_s;
     step_sum += wall;
     feedback_sum += feedback;

@@ -91,6 +91,10 @@ struct ClosedLoopResult {
   std::vector<LoggedSample> samples;   ///< one per controller sample, plus the final state
   int status_counts[kStepStatusCount] = {0, 0, 0, 0, 0, 0, 0};  ///< indexed by StepStatus
   int relinearisations = 0;                     ///< samples whose step re-linearised its model (MPC)
+  /// MPC, SaturationPriority's lexicographic stage: samples that held some outputs first
+  /// (StepInfo::held_outputs != 0), and samples whose stage failed (the single QP applied).
+  int priority_held_samples = 0;
+  int priority_failures = 0;
   int sensor_fault_samples = 0;                 ///< samples with any scripted sensor fault
   int sensor_fault_samples_by_output[4] = {0, 0, 0, 0};  ///< [xi eta zeta psi]
   std::optional<PlantFailure> plant_failure;    ///< set when the plant diverged (run cut short)
