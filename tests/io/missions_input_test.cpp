@@ -255,6 +255,35 @@ TEST(Waypoints, AMissingCoordinateIsReportedAsMissing) {
   }
 }
 
+// Every reader of a scenario table declares its keys before reading: a missing key is missing,
+// a bad element of an array of names is named with what it held, "allowed here" lists them all.
+TEST(ScenarioMessages, EachNamesTheKeyAndWhatIsAllowed) {
+  const std::string step = "[[reference.step]]\ntime = 0.0\nvalue = [0.0, 0.0, 1.0, 0.0]\n";
+  const std::pair<std::string, const char*> cases[] = {
+      {step + "[metrics]\nfinal_windo = 10.0\n", "unknown key 'metrics.final_windo' (did you mean 'final_window'?)"},
+      {step + "[metrics]\nzzz = 1\n", "unknown key 'metrics.zzz' (allowed here: band, final_window, outputs)"},
+      {step + "[metrics]\noutputs = [\"zeta\", \"depth\"]\n",
+       "key 'metrics.outputs[1]': must be one of xi, eta, zeta, psi (got \"depth\")"},
+      {step + "[metrics]\noutputs = [\"zeta\", 3]\n",
+       "key 'metrics.outputs[1]': must be one of xi, eta, zeta, psi (a quoted string)"},
+      {"[[reference.step]]\nvalue = [0.0, 0.0, 1.0, 0.0]\n", "key 'reference.step[0].time': is required (a number in [0, 100])"},
+      {"[[reference.step]]\ntime = 0.0\n",
+       "key 'reference.step[0].value': is required (an array of 4 numbers, each a finite number)"},
+      // A current over time: each value in the constant current's range (it was taken and the
+      // run blamed plant.dt for the stiff damping it caused).
+      {step + "[disturbance]\n[[disturbance.current]]\ntime = 0.0\nvalue = [30.0, 0.0, 0.0]\n",
+       "key 'disturbance.current[0].value[0]': must be in [-20, 20] (got 30)"},
+      {step + "[disturbance]\n[[disturbance.current]]\nvalue = [0.1, 0.0, 0.0]\n",
+       "key 'disturbance.current[0].time': is required (a number in [0, 1e+06])"},
+      {step + "[disturbance]\ncurrent_after = [0.1, 0.0, 0.0]\n",
+       "key 'disturbance.current_step_time': is required with current_after (a number >= 0, s)"},
+  };
+  for (const auto& [text, message] : cases) {
+    const std::string path = test::write_temp("messages.toml", scenario_text(text));
+    EXPECT_EQ(test::scenario_error(path), path + ": " + message) << text;
+  }
+}
+
 // ---- currents over time -------------------------------------------------------------------
 
 TEST(CurrentSeries, IsPiecewiseLinearAndTheSingleCurrentStaysValid) {

@@ -119,6 +119,35 @@ TEST(Settings, MisspeltVehicleKeyIsNamedNotTheMissingOne) {
   }
 }
 
+// Settings read from a field list (read_settings) declare every key first: a required key that
+// is missing is reported as missing even when an allowed neighbour read after it is given.
+struct NeighbourKeys {
+  double Iz = 0.0, Ix = 0.0;
+  template <class Self, class V>
+  static void fields(Self& s, V& v) {
+    v.required_number("Iz", s.Iz, Range::positive(), "kg*m^2");
+    v.number("Ix", s.Ix, Range::non_negative(), "kg*m^2");
+  }
+  void validate() const { validate_fields(*this); }
+};
+
+TEST(Settings, AMissingRequiredFieldIsNotTakenForATypoOfANeighbour) {
+  auto error = [](const char* text) {
+    const toml::table t = toml::parse(text);
+    io::TableReader r(t, "f.toml", "body");
+    NeighbourKeys s;
+    try {
+      io::read_settings(r, s);
+    } catch (const io::ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(error("Ix = 1.0"), "f.toml: key 'body.Iz': is required (a number > 0)");
+  EXPECT_EQ(error("Izz = 1.0"), "f.toml: unknown key 'body.Izz' (did you mean 'Iz'?)");
+  EXPECT_EQ(error("Iz = 1.0\nIy = 1.0"), "f.toml: unknown key 'body.Iy' (did you mean 'Ix'?)");
+}
+
 TEST(Settings, SampleTimeBelowThePlantStepNamesTheKeyWritten) {
   const std::string msg = scenario_error("sample_time = 0.5", "sample_time = 0.003");
   EXPECT_NE(msg.find("key 'sample_time': must be >= plant.dt = 0.01 s"), std::string::npos) << msg;

@@ -181,6 +181,38 @@ INSTANTIATE_TEST_SUITE_P(
                 "not positive definite"}),
     [](const ::testing::TestParamInfo<BadCase>& p) { return test::test_name(p.param.what); });
 
+// A missing required key is reported as missing even when an allowed neighbour of it (read
+// later) is in the file; a real typo is still named as one (issue 33, item 4).
+TEST(VehicleFile, AMissingKeyIsNotTakenForATypoOfANeighbour) {
+  const std::string text = jiaolong_text();
+  auto error = [](const std::string& t) {
+    const std::string path = write_temp("missing.toml", t);
+    try {
+      io::load_vehicle(path);
+    } catch (const io::ConfigError& e) {
+      const std::string m = e.what();
+      return m.rfind(path + ": ", 0) == 0 ? m.substr(path.size() + 2) : m;
+    }
+    return std::string("accepted");
+  };
+  // body.Iz missing beside body.Ix (was: "unknown key 'body.Ix' (did you mean 'Iz'?)").
+  EXPECT_EQ(error(replace_line(text, "Iz", "")), "key 'body.Iz': is required (a number > 0)");
+  // [thrusters] missing beside [[thruster]] (was: "unknown key 'thruster' (did you mean 'thrusters'?)").
+  std::string no_box = text;
+  const auto from = no_box.find("\n[thrusters]\n"), to = no_box.find("\n# Thruster layout");
+  ASSERT_NE(from, std::string::npos);
+  ASSERT_NE(to, std::string::npos);
+  no_box.erase(from, to - from);
+  EXPECT_EQ(error(no_box), "key 'thrusters': is required (a table)");
+  // Yvdot missing beside the optional Yrdot.
+  EXPECT_EQ(error(replace_line(text, "Yvdot", "Yrdot = -10.0")), "key 'hydrodynamics.Yvdot': is required (a number <= 0)");
+  // A typo of a missing key is still named as the typo.
+  EXPECT_EQ(error(replace_line(text, "Iz", "Izz = 9.25e4")), "unknown key 'body.Izz' (did you mean 'Iz'?)");
+  // A short array says "1 element", not "1 elements".
+  EXPECT_EQ(error(replace_line(text, "max", "max = [3490.0]")),
+            "key 'thrusters.max': must be an array of 4 numbers, each > 0 (got 1 element)");
+}
+
 TEST(VehicleFile, MissingFileIsNamed) {
   try {
     io::load_vehicle("/nonexistent/vehicle.toml");

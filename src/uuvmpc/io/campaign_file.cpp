@@ -321,11 +321,13 @@ Distribution parse_distribution(const std::string& text) {
 CampaignDefinition load_campaign(const std::string& path) {
   const toml::table root_table = parse_toml_file(path);
   TableReader root(root_table, path, "");
+  root.declare({"scenario", "controllers", "runs", "seed", "set", "vary"});  // missing is not a typo of a neighbour
   CampaignDefinition def;
   def.file = path;
   const std::string scenario = root.string("scenario");
   const fs::path dir = fs::path(path).parent_path();
   def.scenario = (fs::path(scenario).is_absolute() ? fs::path(scenario) : dir / scenario).lexically_normal().string();
+  if (std::error_code ec; !fs::is_regular_file(def.scenario, ec)) root.fail("scenario", fmt::format("{}: no such file", def.scenario));
   def.controllers = root.strings("controllers", kControllerNames);
   def.runs = root.integer("runs", 1, 100000000);
   def.seed = static_cast<std::uint64_t>(root.integer("seed", 0, std::numeric_limits<int64_t>::max()));

@@ -42,6 +42,10 @@ void TableReader::fail(std::string_view key, std::string_view what) const {
 
 bool TableReader::has(std::string_view key) const { return table_->contains(key); }
 
+void TableReader::declare(std::initializer_list<std::string_view> keys) {
+  for (const std::string_view k : keys) known_.emplace(k);
+}
+
 bool TableReader::has_declared(std::string_view key) {
   known_.emplace(key);
   return has(key);
@@ -150,7 +154,7 @@ std::vector<double> TableReader::numbers(std::string_view key, Range range, std:
   if (!n) missing(key, "is required (" + what + ")");
   const toml::array* arr = n->as_array();
   if (!arr) fail(key, "must be " + what);
-  if (exact > 0 && arr->size() != exact) fail(key, fmt::format("must be {} (got {} elements)", what, arr->size()));
+  if (exact > 0 && arr->size() != exact) fail(key, fmt::format("must be {} (got {} element{})", what, arr->size(), arr->size() == 1 ? "" : "s"));
   if (arr->size() < min_size) fail(key, fmt::format("must have at least {} elements", min_size));
   std::vector<double> out;
   out.reserve(arr->size());
@@ -162,13 +166,20 @@ std::vector<double> TableReader::numbers(std::string_view key, Range range, std:
 
 std::vector<std::string> TableReader::strings(std::string_view key, const std::vector<std::string>& allowed) {
   const toml::node* n = get(key);
-  const toml::array* arr = n ? n->as_array() : nullptr;
-  const std::string what = fmt::format("must be a non-empty array of strings among {}", fmt::join(allowed, ", "));
+  const std::string list = fmt::format("a non-empty array of strings among {}", fmt::join(allowed, ", "));
+  if (!n) missing(key, "is required (" + list + ")");
+  const toml::array* arr = n->as_array();
+  const std::string what = "must be " + list;
   if (!arr || arr->empty()) fail(key, what);
   std::vector<std::string> out;
-  for (const auto& item : *arr) {
-    const auto s = item.value_exact<std::string>();
-    if (!s || std::find(allowed.begin(), allowed.end(), *s) == allowed.end()) fail(key, what);
+  for (std::size_t i = 0; i < arr->size(); ++i) {
+    // A bad element is named with what it held.
+    const auto s = (*arr)[i].value_exact<std::string>();
+    const std::string element = fmt::format("{}[{}]", key, i);
+    if (!s) fail(element, fmt::format("must be one of {} (a quoted string)", fmt::join(allowed, ", ")));
+    if (std::find(allowed.begin(), allowed.end(), *s) == allowed.end()) {
+      fail(element, fmt::format("must be one of {} (got \"{}\")", fmt::join(allowed, ", "), *s));
+    }
     out.push_back(*s);
   }
   return out;

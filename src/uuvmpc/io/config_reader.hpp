@@ -9,6 +9,7 @@
 //
 // Settings structs that describe their fields (core/settings.hpp) are read by read_settings():
 // the keys, ranges and units come from that one description.
+#include <initializer_list>
 #include <optional>
 #include <set>
 #include <stdexcept>
@@ -44,6 +45,9 @@ class TableReader {
   TableReader(const toml::table& table, std::string file, std::string where);
 
   [[nodiscard]] bool has(std::string_view key) const;
+  /// Remembers `keys` as allowed keys of this table before any is read, so that a missing
+  /// required key is reported as missing and not as a typo of an allowed key read later.
+  void declare(std::initializer_list<std::string_view> keys);
   /// has(), and remembers `key` as an allowed key of this table (for "did you mean").
   [[nodiscard]] bool has_declared(std::string_view key);
   /// Runs s.validate(); a SettingError becomes a ConfigError naming the file and this table.
@@ -108,6 +112,36 @@ class TableReader {
   std::set<std::string, std::less<>> read_;   ///< keys present and read
   std::set<std::string, std::less<>> known_;  ///< every key asked for (present or not)
 };
+
+/// Declares every key of a settings struct's field list (S::fields) on a table, reading nothing:
+/// run before the fields are read, a missing required key (body.Iz) is not taken for a typo of
+/// an allowed neighbour that is read later (body.Ix).
+class KeyDeclarer {
+ public:
+  explicit KeyDeclarer(TableReader& table) : t_(table) {}
+  template <class... A> void number(const char* key, A&&...) { t_.declare({key}); }
+  template <class... A> void required_number(const char* key, A&&...) { t_.declare({key}); }
+  template <class... A> void required_vector(const char* key, A&&...) { t_.declare({key}); }
+  template <class... A> void integer(const char* key, A&&...) { t_.declare({key}); }
+  template <class... A> void boolean(const char* key, A&&...) { t_.declare({key}); }
+  template <class... A> void angle(const char* key, A&&...) { t_.declare({key}); }
+  template <class B> void present(B& /*x*/) {}
+  template <class... A> void vector(const char* key, A&&...) { t_.declare({key}); }
+  template <class... A> void optional_vector(const char* key, A&&...) { t_.declare({key}); }
+  template <class... A> void pose(const char* key, A&&...) { t_.declare({key}); }
+  template <class... A> void choice(const char* key, A&&...) { t_.declare({key}); }
+  template <class... A> void table(const char* key, A&&...) { t_.declare({key}); }
+
+ private:
+  TableReader& t_;
+};
+
+/// Declares the keys of S::fields on `t` (KeyDeclarer); `s` is not changed.
+template <class S>
+void declare_fields(TableReader& t, S& s) {
+  KeyDeclarer d(t);
+  S::fields(s, d);
+}
 
 /// Reads the fields of a settings struct (S::fields, core/settings.hpp) from a table: each key
 /// present is read with its type and range; absent keys keep their value.
@@ -176,6 +210,7 @@ class SettingsReader {
   template <class S>
   void table(const char* key, S& s) {
     if (auto sub = t_.table_if(key)) {
+      declare_fields(*sub, s);
       SettingsReader r(*sub);
       S::fields(s, r);
       sub->finish();
@@ -192,6 +227,7 @@ class SettingsReader {
 /// (S::validate: ranges and relations between fields); errors name the file and dotted key.
 template <class S>
 void read_settings(TableReader& t, S& s) {
+  declare_fields(t, s);
   SettingsReader r(t);
   S::fields(s, r);
   t.finish();

@@ -130,6 +130,7 @@ Interpolation read_interpolation(TableReader& t, Interpolation fallback) {
 /// The [reference] table: initial, and one of step / point / trajectory / waypoint.
 void read_reference(TableReader& t, Scenario& sc, const std::filesystem::path& dir) {
   ReferenceSchedule& ref = sc.reference;
+  t.declare({"initial", "step", "point", "trajectory", "waypoint", "interpolation", "guidance"});
   ref.initial = t.has_declared("initial") ? pose_from_file(t.vec4("initial", Range::any()))
                                           : Vec4(sc.initial_state.tail<4>());
   const int kinds = int(t.has("step")) + int(t.has("point")) + int(t.has("trajectory")) + int(t.has("waypoint"));
@@ -138,6 +139,7 @@ void read_reference(TableReader& t, Scenario& sc, const std::filesystem::path& d
   double last = -1.0;
   for (TableReader& st : t.tables("step")) {
     ReferenceSchedule::Step step;
+    st.declare({"time", "value"});
     step.time = st.number("time", {0.0, sc.duration, false, false});
     if (step.time < last) st.fail("time", "steps must be in time order");
     last = step.time;
@@ -148,6 +150,7 @@ void read_reference(TableReader& t, Scenario& sc, const std::filesystem::path& d
   Vec4 prev = ref.initial;
   for (TableReader& pt : t.tables("point")) {
     ReferenceSchedule::Point p;
+    pt.declare({"time", "xi", "eta", "zeta", "psi_deg", "interpolation"});
     p.time = pt.number("time", {0.0, sc.duration, false, false});
     if (!(p.time > last)) pt.fail("time", "points must be in increasing time order");
     last = p.time;
@@ -181,7 +184,7 @@ void read_reference(TableReader& t, Scenario& sc, const std::filesystem::path& d
     Waypoint w;
     // Every key of the table declared first, so that a missing one is reported as missing and
     // not as a typo of a neighbour not read yet; then read in order (not as unordered arguments).
-    for (const char* k : {"xi", "eta", "zeta", "speed", "hold"}) (void)wt.has_declared(k);
+    wt.declare({"xi", "eta", "zeta", "speed", "hold"});
     const double xi = wt.number("xi", Range::any());
     const double eta = wt.number("eta", Range::any());
     const double zeta = wt.number("zeta", Range::any());
@@ -252,6 +255,11 @@ Scenario load_scenario(const std::string& path, const toml::table& overrides) {
   toml::table root_table = parse_toml_file(path);
   apply_overrides(root_table, overrides, path);
   TableReader root(root_table, path, "");
+  // Every key declared before any is read: a missing required key is reported as missing, not as
+  // a typo of an allowed neighbour read later.
+  root.declare({"name", "description", "vehicle", "duration", "sample_time", "controller", "initial", "reference",
+                "plant", "actuation", "disturbance", "sensors", "estimator", "metrics", "plots", "mpc", "pid",
+                "fuzzy_pid", "lqr"});
   Scenario sc;
   sc.file = path;
   sc.name = root.string("name");
@@ -331,6 +339,8 @@ Scenario load_scenario(const std::string& path, const toml::table& overrides) {
   }
   if (auto t = root.table_if("disturbance")) {
     Disturbances& d = sc.plant.disturbance;
+    t->declare({"current", "current_after", "current_step_time", "sensor_fault", "thruster_fault"});
+    declare_fields(*t, d);
     auto vec3 = [&](const char* key, const Current& fallback) -> Current {
       if (!t->has_declared(key)) return fallback;
       const auto v = t->numbers(key, Range::any(), 3, 3);
@@ -343,10 +353,12 @@ Scenario load_scenario(const std::string& path, const toml::table& overrides) {
       double last = -1.0;
       for (TableReader& pt : t->tables("current")) {
         CurrentProfile::Point p;
+        pt.declare({"time", "value"});
         p.time = pt.number("time", {0.0, 1e6, false, false});
         if (!(p.time > last)) pt.fail("time", "points must be in increasing time order");
         last = p.time;
-        const auto v = pt.numbers("value", Range::any(), 3, 3);
+        // Each element in the range of a constant current (Disturbances::validate), named here.
+        const auto v = pt.numbers("value", Range::closed(-Disturbances::kMaxCurrent, Disturbances::kMaxCurrent), 3, 3);
         p.value = Current(v[0], v[1], v[2]);
         d.current.series.push_back(p);
         pt.finish();
@@ -357,7 +369,7 @@ Scenario load_scenario(const std::string& path, const toml::table& overrides) {
     if (d.current.series.empty()) d.current.after = vec3("current_after", d.current.before);
     d.current.step_time = t->number_or("current_step_time", std::numeric_limits<double>::infinity(),
                                        Range::non_negative());
-    if (t->has("current_after") && !t->has("current_step_time")) t->fail("current_step_time", "is required with current_after");
+    if (t->has("current_after") && !t->has("current_step_time")) t->fail("current_step_time", "is required with current_after (a number >= 0, s)");
     if (t->has("fault")) d.fault.dof = kHeave;  // the default DOF of a fault table
     for (TableReader& ft : t->tables("sensor_fault")) {
       SensorFault f;
@@ -418,6 +430,7 @@ Scenario load_scenario(const std::string& path, const toml::table& overrides) {
     root.fail(e.key(), e.problem());
   }
   if (auto t = root.table_if("metrics")) {
+    t->declare({"outputs", "final_window", "band"});  // named in "allowed here" and "did you mean"
     if (t->has("outputs")) {
       const std::vector<std::string> allowed(std::begin(kOutputNames), std::end(kOutputNames));
       for (const std::string& o : t->strings("outputs", allowed)) {

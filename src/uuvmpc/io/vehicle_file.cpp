@@ -13,17 +13,26 @@ namespace uuvmpc::io {
 Vehicle load_vehicle(const std::string& path) {
   const toml::table root_table = parse_toml_file(path);
   TableReader root(root_table, path, "");
+  // Every key of a table declared before any is read: a missing required key is reported as
+  // missing, not as a typo of a neighbour read later ([thrusters] missing beside [[thruster]]).
+  root.declare({"name", "body", "hydrodynamics", "linear_damping", "thrusters", "thruster", "sensors"});
   Vehicle v;
   v.name = root.string("name");
 
   TableReader body = root.table("body");
   {
+    KeyDeclarer d(body);
+    Vehicle::body_fields(v, d);  // body.Iz missing beside body.Ix is missing, not a typo
     SettingsReader r(body);
     Vehicle::body_fields(v, r);
   }
   body.finish();
 
   TableReader hydro = root.table("hydrodynamics");
+  hydro.declare({"coefficients", "munk_moment"});
+  for (const HydroCoefficientInfo& c : kHydroCoefficients) {
+    if (c.length_power != 0) hydro.declare({c.key});  // Yvdot missing beside Yrdot
+  }
   const bool primed = hydro.choice_or("coefficients", "dimensional", {"dimensional", "primed"}) == "primed";
   v.munk_moment = hydro.boolean_or("munk_moment", false);
   std::optional<TableReader> linear = root.table_if("linear_damping");
@@ -49,6 +58,7 @@ Vehicle load_vehicle(const std::string& path) {
   if (linear) linear->finish();
 
   TableReader thr = root.table("thrusters");
+  declare_fields(thr, v.thrusters);
   {
     SettingsReader r(thr);
     ThrusterLimits::fields(v.thrusters, r);
