@@ -68,6 +68,19 @@ TEST(QpCli, UnconstrainedProblemNeedsNoAandB) {
   EXPECT_NEAR(j["objective"].get<double>(), -3.0, 1e-12);
 }
 
+// A sweep cap of 0 or less is refused whichever solver is chosen (it was taken silently by the
+// active set, and 0 by Hildreth as "the default").
+TEST(QpCli, ASweepCapBelowOneIsRefused) {
+  const std::string file = write_file("cap.json", R"({"H": [[2, 0], [0, 4]], "f": [-2, 4]})");
+  for (const std::string solver : {"hildreth", "active-set"}) {
+    for (const std::string cap : {"0", "-1"}) {
+      const CliRun r = run("qp " + file + " --solver " + solver + " --max-sweeps " + cap);
+      EXPECT_EQ(r.status, 2) << solver << " " << cap << "\n" << r.out;
+      EXPECT_EQ(r.out, "uuvmpc: error: --max-sweeps: Value " + cap + " not in range 1 to 100000000\n") << solver;
+    }
+  }
+}
+
 TEST(QpCli, ContradictoryConstraints) {
   // x1 <= -1 and x1 >= 1.
   const std::string file =
@@ -124,12 +137,16 @@ INSTANTIATE_TEST_SUITE_P(
     Cases, BadQpFile,
     ::testing::Values(BadFile{"missing.json", nullptr, "no such file"},
                       BadFile{"syntax.json", R"({"H": [[1]], "f": [0],)", "JSON syntax error"},
-                      BadFile{"no_f.json", R"({"H": [[1]]})", "key 'f' is required"},
+                      BadFile{"no_f.json", R"({"H": [[1]]})", "key 'f': is required (an array of numbers, one per variable)"},
+                      BadFile{"no_H.json", R"({"f": [0]})",
+                              "key 'H': is required (an array of rows, n x n for n = the size of f)"},
+                      BadFile{"lower_h.json", R"({"h": [[1]], "f": [0]})",
+                              "unknown key 'h' (did you mean 'H'? allowed: H, f, A, b, Aeq, beq, lb, ub)"},
                       BadFile{"ragged.json", R"({"H": [[1, 0], [0]], "f": [0, 0]})", "key 'H': row 1"},
                       BadFile{"a_b.json", R"({"H": [[1]], "f": [0], "A": [[1], [2]], "b": [1]})",
                               "has 2 rows but 'b' has 1"},
                       BadFile{"not_pd.json", R"({"H": [[1, 0], [0, -1]], "f": [0, 0]})", "not_positive_definite"},
-                      BadFile{"unknown.json", R"({"H": [[1]], "f": [0], "c": 1})", "unknown key 'c'"},
+                      BadFile{"unknown.json", R"({"H": [[1]], "f": [0], "c": 1})", "unknown key 'c' (allowed: H, f, A, b, Aeq, beq, lb, ub)"},
                       // The input edge: every malformed input is exit 2 with one line naming
                       // the file and, when known, the field.
                       BadFile{"overflow.json", R"({"H": [[-1e400]], "f": [0]})",

@@ -34,7 +34,8 @@ void add_qp_command(CLI::App& app) {
                   "hildreth | active-set (the active set also takes a positive semidefinite H, by a proximal iteration)")
       ->check(CLI::IsMember({"hildreth", "active-set"}))
       ->capture_default_str();
-  cmd->add_option("--max-sweeps", o->max_sweeps, "Hildreth's sweep cap (default 500; textbook 38)");
+  cmd->add_option("--max-sweeps", o->max_sweeps, "Hildreth's sweep cap (default 500; textbook 38)")
+      ->check(CLI::Range(1, 100000000));  // checked whichever solver, so that 0 or -1 is never taken silently
   cmd->add_option("--max-time", o->max_time, "wall-time budget of the solve, s (status time_limit when it runs out; "
                   "checked every sweep / iteration; default: none)");
   cmd->add_flag("--textbook", o->textbook, "Hildreth exactly as Wang's textbook: 38 sweeps, stop on small change of lambda");

@@ -1,9 +1,12 @@
 #include "uuvmpc/io/qp_file.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <optional>
 #include <set>
 #include <string_view>
 #include <vector>
@@ -144,11 +147,24 @@ QpFileProblem parse_qp_text(const std::string& file, const std::string& text) {
   if (!j.is_object()) throw ConfigError(fmt::format("{}: must hold a JSON object with keys H, f, A, b, Aeq, beq, lb, ub", file));
   for (const auto& [key, value] : j.items()) {
     if (key != "H" && key != "f" && key != "A" && key != "b" && key != "Aeq" && key != "beq" && key != "lb" && key != "ub") {
-      throw ConfigError(fmt::format("{}: unknown key '{}' (allowed: H, f, A, b, Aeq, beq, lb, ub)", file, printable(key)));
+      // A suggestion only where it is likely a typo: one letter is near every one-letter key.
+      const std::vector<std::string> allowed{"H", "f", "A", "b", "Aeq", "beq", "lb", "ub"};
+      std::optional<std::string> near;
+      for (const std::string& a : allowed) {
+        if (key.size() == a.size() && std::equal(key.begin(), key.end(), a.begin(), [](char x, char y) {
+              return std::tolower(static_cast<unsigned char>(x)) == std::tolower(static_cast<unsigned char>(y));
+            })) {
+          near = a;
+        }
+      }
+      if (!near && key.size() >= 3) near = nearest_name(key, allowed);
+      throw ConfigError(fmt::format("{}: unknown key '{}' ({}allowed: H, f, A, b, Aeq, beq, lb, ub)", file, printable(key),
+                                    near ? fmt::format("did you mean '{}'? ", *near) : ""));
     }
   }
-  if (!j.contains("f")) throw ConfigError(fmt::format("{}: key 'f' is required", file));
-  if (!j.contains("H")) throw ConfigError(fmt::format("{}: key 'H' is required", file));
+  // Missing as the TOML readers say it: the key, then what it must hold.
+  if (!j.contains("f")) throw ConfigError(fmt::format("{}: key 'f': is required (an array of numbers, one per variable)", file));
+  if (!j.contains("H")) throw ConfigError(fmt::format("{}: key 'H': is required (an array of rows, n x n for n = the size of f)", file));
   QpFileProblem p;
   // Sizes are checked before anything of that size is allocated.
   const nlohmann::json& jf = j.at("f");
