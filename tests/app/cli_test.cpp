@@ -119,7 +119,10 @@ INSTANTIATE_TEST_SUITE_P(
         BadCli{"simulate --vehicle {V} --thrust 0,0,0 --duration 1 --out {D}", "--thrust: expected 4",
                "simulate_thrust_too_short"},
         BadCli{"simulate --vehicle {V} --duration 1 --out {D}", "--thrust is required", "simulate_thrust_missing"},
-        BadCli{"frobnicate", "unknown sub-command 'frobnicate'", "unknown_subcommand"}),
+        BadCli{"frobnicate", "unknown sub-command 'frobnicate'", "unknown_subcommand"},
+        // An --out that cannot be a directory is bad input (exit 2), not an internal error (exit 1).
+        BadCli{"simulate --vehicle {V} --thrust 0,0,0,0 --duration 1 --out /dev/null/x",
+               "uuvmpc: error: /dev/null/x: cannot create the output directory (Not a directory)", "out_not_a_directory"}),
     uuvmpc::test::NameMemberParamName());
 
 }  // namespace

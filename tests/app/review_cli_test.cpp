@@ -117,7 +117,23 @@ TEST(ReviewCli, WarnsInPlainWords) {
 TEST(ReviewCli, RefusesWhatItCannotReview) {
   const test::CliRun pid = test::run("review " + test::source_path("scenarios/hover.toml") + " --controller pid");
   EXPECT_EQ(pid.status, 2);
-  EXPECT_NE(pid.out.find("\"pid\" has neither"), std::string::npos) << pid.out;
+  EXPECT_NE(pid.out.find("uuvmpc: error: --controller: \"pid\" has neither a model nor an estimator to review (use mpc or lqr)"),
+            std::string::npos)
+      << pid.out;
+  // The help lists only what review takes (it listed pid and fuzzy-pid, then refused them).
+  const test::CliRun help = test::run("review --help");
+  EXPECT_NE(help.out.find("--controller TEXT:{mpc,lqr}"), std::string::npos) << help.out;
+  const test::CliRun other = test::run("review " + test::source_path("scenarios/hover.toml") + " --controller foo");
+  EXPECT_EQ(other.status, 2);
+  EXPECT_NE(other.out.find("uuvmpc: error: --controller: must be mpc or lqr (got \"foo\")"), std::string::npos) << other.out;
+  // The scenario's own controller (no --controller): the file's key is named, and the option.
+  const std::string hover = test::source_path("scenarios/hover.toml");
+  const test::CliRun own = test::run("review " + hover + " --set controller=pid");
+  EXPECT_EQ(own.status, 2);
+  EXPECT_NE(own.out.find(hover + ": key 'controller': review looks at a model-based controller and its estimator; "
+                                 "\"pid\" has neither (give --controller mpc or --controller lqr)"),
+            std::string::npos)
+      << own.out;
   const test::CliRun missing = test::run("review /nonexistent.toml");
   EXPECT_EQ(missing.status, 2);
   EXPECT_NE(missing.out.find("/nonexistent.toml: no such file"), std::string::npos) << missing.out;

@@ -26,8 +26,19 @@ void add_review_command(CLI::App& app) {
   auto o = std::make_shared<Options>();
   cmd->add_option("SCENARIO", o->scenario, "scenario file (TOML), e.g. scenarios/hover.toml")->required();
   add_scenario_options(*cmd, o->scenario_options);
-  cmd->add_option("--controller", o->controller, "mpc | lqr (default: the scenario's)")
-      ->check(CLI::IsMember({"mpc", "lqr", "pid", "fuzzy-pid"}));
+  // Help and check agree: only the model-based controllers are choices; pid and fuzzy-pid are
+  // refused with the reason (they have no model and no estimator to review).
+  const CLI::Validator model_based(
+      [](std::string& name) -> std::string {
+        if (name == "mpc" || name == "lqr") return {};
+        if (name == "pid" || name == "fuzzy-pid") {
+          return fmt::format("\"{}\" has neither a model nor an estimator to review (use mpc or lqr)", name);
+        }
+        return fmt::format("must be mpc or lqr (got \"{}\")", name);
+      },
+      "{mpc,lqr}");
+  cmd->add_option("--controller", o->controller, "mpc | lqr (default: the scenario's, which must be one of them)")
+      ->check(model_based);
   cmd->add_flag("--json", o->json, "print the review as JSON");
   cmd->callback([o] {
     const Scenario sc = io::load_scenario(o->scenario, scenario_overrides(o->scenario_options));
@@ -36,7 +47,12 @@ void add_review_command(CLI::App& app) {
     try {
       r = review_controller(sc, controller);
     } catch (const SettingError& e) {
-      if (e.key() == "controller") throw UsageError(fmt::format("--controller {}: {}", controller, e.problem()));
+      if (e.key() == "controller") {
+        // The scenario's controller (no --controller given): name the file's key and the option.
+        throw io::ConfigError(fmt::format("{}: key 'controller': review looks at a model-based controller and its "
+                                          "estimator; \"{}\" has neither (give --controller mpc or --controller lqr)",
+                                          sc.file, controller));
+      }
       throw io::ConfigError(fmt::format("{}: {}", sc.file, e.what()));
     }
     if (o->json) {

@@ -9,6 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "uuvmpc/io/config_reader.hpp"
+
 namespace uuvmpc::io {
 
 std::string trajectory_csv_header(bool with_reference, const std::vector<std::string>& thruster_names) {
@@ -79,7 +81,9 @@ void ensure_directory(const std::string& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec || !std::filesystem::is_directory(dir)) {
-    throw std::runtime_error(fmt::format("{}: cannot create output directory", dir));
+    // A bad --out is bad input (exit 2), not a bug.
+    throw ConfigError(fmt::format("{}: cannot create the output directory ({})", dir,
+                                  ec ? ec.message() : std::string("a file of that name is in the way")));
   }
 }
 
