@@ -128,6 +128,7 @@ class KeyDeclarer {
   template <class B> void present(B& /*x*/) {}
   template <class... A> void vector(const char* key, A&&...) { t_.declare({key}); }
   template <class... A> void optional_vector(const char* key, A&&...) { t_.declare({key}); }
+  template <class... A> void optional_number(const char* key, A&&...) { t_.declare({key}); }
   template <class... A> void pose(const char* key, A&&...) { t_.declare({key}); }
   template <class... A> void choice(const char* key, A&&...) { t_.declare({key}); }
   template <class... A> void table(const char* key, A&&...) { t_.declare({key}); }
