@@ -11,6 +11,7 @@
 
 #include "support/cli.hpp"
 #include "support/csv_columns.hpp"
+#include "support/temp_files.hpp"
 #include "support/test_paths.hpp"
 
 namespace {
@@ -21,19 +22,8 @@ using uuvmpc::test::read_csv_columns;
 using uuvmpc::test::run;
 using uuvmpc::test::source_path;
 
-fs::path fresh_dir(const std::string& name) {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const auto d = fs::temp_directory_path() / "uuvmpc-compare-events-test" /
-                 (std::string(info->test_suite_name()) + "." + info->name()) / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
+fs::path fresh_dir(const std::string& name) { return uuvmpc::test::fresh_dir("uuvmpc-compare-events-test", name); }
+std::string slurp(const fs::path& p) { return uuvmpc::test::read_file(p.string()); }
 
 const json& output_entry(const json& outputs, const std::string& name) {
   for (const json& o : outputs) {

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "support/cli.hpp"
+#include "support/temp_files.hpp"
 #include "support/test_paths.hpp"
 
 namespace {
@@ -17,20 +18,8 @@ namespace fs = std::filesystem;
 using uuvmpc::test::run;
 using uuvmpc::test::source_path;
 
-fs::path fresh_dir(const std::string& name) {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  std::string id = std::string(info->test_suite_name()) + "." + info->name();
-  std::replace(id.begin(), id.end(), '/', '_');
-  const auto d = fs::temp_directory_path() / "uuvmpc-compare-test" / id / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
+fs::path fresh_dir(const std::string& name) { return uuvmpc::test::fresh_dir("uuvmpc-compare-test", name); }
+std::string slurp(const fs::path& p) { return uuvmpc::test::read_file(p.string()); }
 
 TEST(CompareCommand, EveryControllerOnOneScenarioOneTableAndOverlayFigures) {
   const fs::path dir = fresh_dir("out");

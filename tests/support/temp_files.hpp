@@ -16,6 +16,18 @@ inline std::string read_file(const std::string& path) {
   return {std::istreambuf_iterator<char>(in), {}};
 }
 
+/// An empty folder <tmp>/<group>/<suite.test>/<name> of the running test's own (emptied if it
+/// was there).
+inline std::filesystem::path fresh_dir(const std::string& group, const std::string& name) {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string id = std::string(info->test_suite_name()) + "." + info->name();
+  std::replace(id.begin(), id.end(), '/', '_');
+  const auto d = std::filesystem::temp_directory_path() / group / id / name;
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
 /// Writes `text` to <tmp>/uuvmpc-io-test/<suite.test>/<name> and returns the path.
 inline std::string write_temp(const std::string& name, const std::string& text) {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <utility>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -333,18 +334,12 @@ nlohmann::json experiment_to_json(const ExperimentResult& r) {
   }
   json outs = json::array();
   for (const OutputMetrics& o : r.outputs) {
-    outs.push_back({{"output", kOutputNames[o.output]},
-                    {"unit", o.output == 3 ? "rad" : "m"},
-                    {"step_time_s", o.step_time},
-                    {"from", o.y0},
-                    {"to", o.y_ref},
-                    {"overshoot_pct", o.m.overshoot_pct},
-                    {"rise_time_s", opt(o.m.rise_time_s)},
-                    {"settling_time_s", opt(o.m.settling_time_s)},
-                    {"settling_band", o.m.band},
-                    {"steady_state_error_pct", o.m.steady_state_error_pct},
-                    {"final_max_error_pct", o.m.final_max_error_pct},
-                    {"iae", o.m.iae}});
+    // A leg's step entry and three more keys (json objects keep their keys sorted: the same file).
+    json oj = leg_step_json(o);
+    oj["unit"] = o.output == 3 ? "rad" : "m";
+    oj["step_time_s"] = o.step_time;
+    oj["final_max_error_pct"] = o.m.final_max_error_pct;
+    outs.push_back(std::move(oj));
   }
   j["outputs"] = outs;
   auto per_output = [](const Vec4& v) {
