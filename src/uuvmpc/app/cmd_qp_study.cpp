@@ -13,7 +13,7 @@
 
 #include "uuvmpc/app/commands.hpp"
 #include "uuvmpc/io/output_files.hpp"
-#include "uuvmpc/io/report.hpp"
+#include "uuvmpc/io/qp_study_report.hpp"
 #include "uuvmpc/io/scenario_file.hpp"
 #include "uuvmpc/io/vehicle_file.hpp"
 #include "uuvmpc/qp/qp_problem.hpp"

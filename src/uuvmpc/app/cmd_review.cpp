@@ -8,7 +8,7 @@
 
 #include "uuvmpc/app/commands.hpp"
 #include "uuvmpc/io/config_reader.hpp"
-#include "uuvmpc/io/report.hpp"
+#include "uuvmpc/io/review_report.hpp"
 #include "uuvmpc/io/scenario_file.hpp"
 #include "uuvmpc/study/review.hpp"
 

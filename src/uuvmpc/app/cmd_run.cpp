@@ -16,6 +16,7 @@
 #include "uuvmpc/app/data_dir.hpp"
 #include "uuvmpc/io/config_reader.hpp"
 #include "uuvmpc/io/plots.hpp"
+#include "uuvmpc/io/paper_report.hpp"
 #include "uuvmpc/io/report.hpp"
 #include "uuvmpc/io/scenario_file.hpp"
 #include "uuvmpc/study/experiment.hpp"

@@ -3,12 +3,16 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <type_traits>
 #include <utility>
+#include <variant>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
 #include <nlohmann/json.hpp>
+
+#include "uuvmpc/io/settings_json.hpp"
 
 namespace uuvmpc::io {
 
@@ -208,14 +212,6 @@ std::vector<std::string> metric_definitions(const std::vector<const ExperimentRe
 
 std::vector<std::string> metric_definitions(const ExperimentResult& r) { return metric_definitions({&r}); }
 
-std::vector<std::string> metric_definitions(const PaperResults& paper) {
-  std::vector<const ExperimentResult*> runs;
-  for (const auto& experiment : paper.runs) {
-    for (const ExperimentResult& r : experiment) runs.push_back(&r);
-  }
-  return metric_definitions(runs);
-}
-
 nlohmann::json leg_step_json(const OutputMetrics& o) {
   return nlohmann::json{{"output", kOutputNames[o.output]},
                         {"from", o.y0},
@@ -256,12 +252,65 @@ const char* const kDisturbanceUnits =
     "errors r - y in m (xi, eta, zeta) and rad (psi, wrapped), as 'unit' says; band: half-width, same units; "
     "peak_after_onset_s and recovery_time_s: s after the onset (time_s); the window is [time_s, end_s]";
 
+nlohmann::json run_settings_json(const RunSettings& rs) {
+  using nlohmann::json;
+  constexpr double kDeg = std::numbers::pi / 180.0;
+  auto vec3 = [](const Current& c) { return json::array({c[0], c[1], c[2]}); };
+  json j;
+  j["units"] = "as in a scenario file: SI with angles in degrees (deg/s for the initial yaw rate); \"inf\": none";
+  j["duration"] = rs.duration;
+  j["sample_time"] = rs.controller.sample_time;
+  const Vec8& x0 = rs.initial_state;
+  j["initial"] = {{"position", {x0[4], x0[5], x0[6], x0[7] / kDeg}},
+                  {"velocity", {x0[0], x0[1], x0[2], x0[3] / kDeg}}};
+  if (!rs.controller.table.empty()) {
+    std::visit(
+        [&](const auto& s) {
+          if constexpr (!std::is_same_v<std::decay_t<decltype(s)>, std::monostate>) {
+            j[rs.controller.table] = settings_json(s);
+          }
+        },
+        rs.controller.settings);
+  }
+  if (rs.controller.estimator) j["estimator"] = settings_json(*rs.controller.estimator);
+  json plant = settings_json(rs.plant);
+  json dist = settings_json(rs.plant.disturbance);
+  const CurrentProfile& cp = rs.plant.disturbance.current;
+  if (!cp.series.empty()) {
+    json series = json::array();
+    for (const CurrentProfile::Point& p : cp.series) series.push_back({{"time", p.time}, {"value", vec3(p.value)}});
+    dist["current"] = std::move(series);
+  } else {
+    dist["current"] = vec3(cp.before);
+    if (std::isfinite(cp.step_time)) {
+      dist["current_after"] = vec3(cp.after);
+      dist["current_step_time"] = cp.step_time;
+    }
+  }
+  json sensor_faults = json::array();
+  for (const SensorFault& f : rs.plant.disturbance.sensor_faults) sensor_faults.push_back(settings_json(f));
+  if (!sensor_faults.empty()) dist["sensor_fault"] = std::move(sensor_faults);
+  json thruster_faults = json::array();
+  for (const ThrusterFaultEvent& f : rs.plant.disturbance.thruster_faults) {
+    json e = settings_json(f);
+    e["name"] = f.name;
+    thruster_faults.push_back(std::move(e));
+  }
+  if (!thruster_faults.empty()) dist["thruster_fault"] = std::move(thruster_faults);
+  j["plant"] = std::move(plant);
+  j["disturbance"] = std::move(dist);
+  j["sensors"] = settings_json(rs.plant.sensors);
+  j["actuation"] = settings_json(rs.actuation);
+  return j;
+}
+
 nlohmann::json experiment_to_json(const ExperimentResult& r) {
   using nlohmann::json;
   json j;
   j["scenario"] = r.scenario;
   j["controller"] = r.controller;
   j["definitions"] = metric_definitions(r);
+  j["settings"] = run_settings_json(r.settings);
   {
     json absolute = json::object();
     for (int i = 0; i < kDof; ++i) absolute[kOutputNames[i]] = opt(r.settling_band[static_cast<std::size_t>(i)]);
@@ -517,254 +566,5 @@ std::string format_metrics_table(const ExperimentResult& r) {
   return s;
 }
 
-
-namespace {
-
-nlohmann::json stats_json(const QpSolverConfiguration& c, const QpStudyStats& s) {
-  std::vector<double> it(s.iterations.begin(), s.iterations.end());
-  nlohmann::json j;
-  j["name"] = c.name;
-  j["solver"] = c.solver;
-  if (c.solver == "hildreth") {
-    j["max_sweeps"] = c.hildreth.max_sweeps;
-    j["stop_rule"] = c.hildreth.stop_rule == qp::HildrethStopRule::kKkt ? "kkt" : "multiplier_change";
-    j["polish"] = c.hildreth.polish;
-  }
-  j["warm_start"] = c.warm;
-  j["warm_start_shifted"] = c.shifted;
-  j["qps"] = s.qps;
-  j["with_active_constraints"] = s.with_active;
-  j["cap_hit"] = s.cap_hit;
-  j["solved"] = s.solved;
-  j["solved_not_optimal"] = s.solved_not_optimal;
-  j["infeasible_or_invalid"] = s.infeasible_or_invalid;
-  j["first_move_error_max"] = maximum_of(s.first_move_error);
-  j["first_move_error_median"] = median_of(s.first_move_error);
-  j["first_move_error_over_1pct"] = s.visible;
-  j["move_error_max"] = maximum_of(s.move_error);
-  j["max_violation"] = s.max_violation;
-  j["objective_excess_max"] = s.objective_excess_max;
-  j["iterations_median"] = median_of(it);
-  j["iterations_max"] = it.empty() ? 0 : static_cast<int>(maximum_of(it));
-  j["solve_time_mean_us"] = s.qps > 0 ? 1e6 * s.time_sum_s / s.qps : 0.0;
-  return j;
-}
-
-std::string qp_study_table(const nlohmann::json& results) {
-  std::string s;
-  s += fmt::format("{:<26} {:>5} {:>6} {:>7} {:>7} {:>11} {:>10} {:>10} {:>5} {:>9} {:>8} {:>8} {:>8}\n", "configuration",
-             "QPs", "active", "cap hit", "solved", "solved!=opt", "1st max", "1st med", ">1%", "max viol", "iter med",
-             "iter max", "mean us");
-  for (const auto& r : results) {
-    s += fmt::format("{:<26} {:>5} {:>6} {:>7} {:>7} {:>11} {:>10.2e} {:>10.2e} {:>5} {:>9.2e} {:>8} {:>8} {:>8.1f}\n",
-               r["name"].get<std::string>(), r["qps"].get<int>(), r["with_active_constraints"].get<int>(),
-               r["cap_hit"].get<int>(), r["solved"].get<int>(), r["solved_not_optimal"].get<int>(),
-               r["first_move_error_max"].get<double>(), r["first_move_error_median"].get<double>(),
-               r["first_move_error_over_1pct"].get<int>(), r["max_violation"].get<double>(),
-               r["iterations_median"].get<double>(), r["iterations_max"].get<int>(),
-               r["solve_time_mean_us"].get<double>());
-  }
-  return s;
-}
-
-}  // namespace
-
-std::string paper_report_markdown(const PaperResults& paper, const std::vector<std::string>& figures,
-                                  const std::string& figures_note) {
-  std::string defs;
-  for (const std::string& d : metric_definitions(paper)) defs += "- " + d + "\n";
-  std::string report =
-      "# uuvmpc: reproduction of the paper's simulations\n\n"
-      "Generated by `uuvmpc paper`. Vehicle: " + paper.scenarios.front().vehicle.name +
-      " (vehicles/jiaolong.toml; the paper publishes no coefficients, see its provenance tags).\n"
-      "Every controller runs the same scenario files (scenarios/) on the same nonlinear plant "
-      "(RK4, thrust saturation, first-order thruster lag). The paper publishes numbers for its MPC only.\n\n" +
-      paper.tables_markdown() + "## Definitions\n\n" + defs + "\n";
-  if (!figures.empty()) {
-    report += "## Figures\n\n";
-    for (const std::string& f : figures) report += fmt::format("![{0}]({0}.png)\n\n![{0} thrust]({0}-thrust.png)\n\n", f);
-  } else {
-    report += figures_note + "\n";
-  }
-  return report;
-}
-
-nlohmann::json paper_results_json(const PaperResults& paper) {
-  nlohmann::json summary = nlohmann::json::object();
-  for (std::size_t e = 0; e < paper.runs.size(); ++e) {
-    for (const ExperimentResult& r : paper.runs[e]) summary[paper.scenarios[e].name][r.controller] = experiment_to_json(r);
-  }
-  return summary;
-}
-
-nlohmann::json qp_study_to_json(const QpStudyResult& r) {
-  nlohmann::json runs = nlohmann::json::array();
-  for (const QpStudyManoeuvre& m : r.manoeuvres) {
-    runs.push_back({{"name", m.name},
-                    {"reference", {m.reference[0], m.reference[1], m.reference[2], m.reference[3]}},
-                    {"samples", m.samples},
-                    {"steps_not_ok", m.steps_not_ok},
-                    {"final_position", {m.final_position[0], m.final_position[1], m.final_position[2],
-                                        m.final_position[3]}}});
-  }
-  nlohmann::json results = nlohmann::json::array();
-  for (const QpStudyResult::Row& row : r.rows) {
-    nlohmann::json j = stats_json(row.configuration, row.all);
-    j["on_qps_with_active_constraints"] = stats_json(row.configuration, row.active);
-    results.push_back(std::move(j));
-  }
-  const MpcSettings& s = r.settings;
-  nlohmann::json j;
-  j["vehicle"] = r.vehicle;
-  j["settings"] = {{"Ts", r.sample_time},
-                   {"Np", s.Np},
-                   {"Nc", s.Nc},
-                   {"R", {(*s.R)[0], (*s.R)[1], (*s.R)[2], (*s.R)[3]}},
-                   {"du_max", {r.du_max[0], r.du_max[1], r.du_max[2], r.du_max[3]}},
-                   {"n", r.n},
-                   {"m", r.m},
-                   {"duration_per_manoeuvre", r.duration},
-                   {"loop_solver", "active_set"},
-                   {"optimal_tolerance", kQpStudyOptimalTolerance},
-                   {"errors", "|x - x*| / du_max of the DOF; first move = dU[0:4]"}};
-  j["manoeuvres"] = runs;
-  j["qps"] = static_cast<int>(r.qps.size());
-  j["qps_with_active_constraints"] = r.with_active_exact;
-  j["reference"] = {{"solver", "active_set (cold)"},
-                    {"not_solved", r.reference_not_solved},
-                    {"max_violation", r.reference_violation},
-                    {"max_stationarity_relative", r.reference_stationarity},
-                    {"max_complementarity_relative", r.reference_complementarity},
-                    {"loop_applied_error_max", r.loop_applied_error}};
-  j["configurations"] = results;
-  return j;
-}
-
-std::string format_qp_study(const QpStudyResult& r, const nlohmann::json& j) {
-  const double deg = std::numbers::pi / 180.0;
-  std::string s = fmt::format(
-      "qp-study: {} with default MPC settings (Ts = {} s, Np = {}, Nc = {}: n = {}, m = {}), "
-      "loop driven by the active-set solver\n",
-      r.vehicle, r.sample_time, r.settings.Np, r.settings.Nc, r.n, r.m);
-  for (const QpStudyManoeuvre& m : r.manoeuvres) {
-    s += fmt::format("  {:<8} {} samples, final xi,eta,zeta,psi = {:.3f}, {:.3f}, {:.3f}, {:.2f} deg\n", m.name,
-                     m.samples, m.final_position[0], m.final_position[1], m.final_position[2],
-                     m.final_position[3] / deg);
-  }
-  s += fmt::format("{} QPs, {} with an active constraint at the exact optimum; dU limit per DOF {:.1f}, {:.1f}, "
-                   "{:.1f}, {:.1f}\nerrors: |x - x*| / dU limit of the DOF (first move = dU[0:4]); solved!=opt: "
-                   "'solved' but some entry off by > {:g}\n\n",
-                   r.qps.size(), r.with_active_exact, r.du_max[0], r.du_max[1], r.du_max[2], r.du_max[3],
-                   kQpStudyOptimalTolerance);
-  s += qp_study_table(j["configurations"]);
-  nlohmann::json active = nlohmann::json::array();
-  for (const auto& c : j["configurations"]) active.push_back(c["on_qps_with_active_constraints"]);
-  s += fmt::format("\nthe {} QPs with an active constraint at the exact optimum only:\n", r.with_active_exact);
-  s += qp_study_table(active);
-  s += fmt::format("\nreference (active set, cold): {} not solved, max violation {:.2e}, stationarity {:.2e}, "
-                   "complementarity {:.2e} (relative); loop's applied dU vs reference: {:.2e}\n",
-                   r.reference_not_solved, r.reference_violation, r.reference_stationarity,
-                   r.reference_complementarity, r.loop_applied_error);
-  return s;
-}
-
-namespace {
-/// A number for JSON: null when not finite (an infinite margin: no crossing).
-nlohmann::json finite_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
-constexpr const char* kDofKeys[4] = {"surge", "sway", "heave", "yaw"};
-}  // namespace
-
-nlohmann::json review_to_json(const ReviewResult& r) {
-  using nlohmann::json;
-  json j;
-  j["scenario"] = r.scenario;
-  j["controller"] = r.controller;
-  j["operating_point"] = {{"xi", r.operating_point[kXi]},
-                          {"eta", r.operating_point[kEta]},
-                          {"zeta", r.operating_point[kZeta]},
-                          {"psi_deg", r.operating_point[kPsi] * 180.0 / 3.14159265358979323846}};
-  json poles = json::array();
-  for (const auto& p : r.loop.poles) poles.push_back({p.real(), p.imag()});
-  j["closed_loop"] = {{"max_pole_magnitude", r.loop.max_pole_magnitude}, {"stable", r.loop.stable}, {"poles", poles}};
-  json noise = json::object(), frac = json::object(), outs = json::object(), margins = json::object();
-  for (int i = 0; i < 4; ++i) {
-    noise[kThrustNames[i]] = finite_or_null(r.loop.thrust_std[i]);
-    frac[kThrustNames[i]] = finite_or_null(r.loop.thrust_std[i] / r.thrust_range[i]);
-    outs[kOutputNames[i]] = finite_or_null(r.loop.output_std[i]);
-    const LoopMargins& m = r.loop.margins[static_cast<std::size_t>(i)];
-    margins[kDofKeys[i]] = {{"gain_margin_db", finite_or_null(m.gain_margin_db)},
-                            {"phase_margin_deg", finite_or_null(m.phase_margin_deg)},
-                            {"crossover_rad_s", m.crossover_rad_s},
-                            {"delay_margin_s", finite_or_null(m.delay_margin_s)}};
-  }
-  j["thrust_noise_std"] = noise;
-  j["thrust_noise_fraction_of_range"] = frac;
-  j["output_noise_std"] = outs;
-  j["margins"] = margins;
-  j["sensors"] = r.sensors;
-  j["units"] = "thrust_noise_std: N (Tx Ty Tz), N m (Mz); output_noise_std: m, rad; range = max - min";
-  if (r.horizon_samples > 0) {
-    json mpc;
-    mpc["hessian_condition"] = finite_or_null(r.hessian_condition);
-    mpc["Np"] = r.horizon_samples;
-    mpc["horizon_s"] = r.horizon_s;
-    mpc["braking_time_s"] = {r.braking_time_s[0], r.braking_time_s[1], r.braking_time_s[2], r.braking_time_s[3]};
-    mpc["Q"] = {r.output_weight[0], r.output_weight[1], r.output_weight[2], r.output_weight[3]};
-    mpc["Q_rule"] = {r.rule_output_weight[0], r.rule_output_weight[1], r.rule_output_weight[2], r.rule_output_weight[3]};
-    mpc["noise_budget"] = r.noise_budget;
-    mpc["reference_time_s"] = {r.reference_time_s[0], r.reference_time_s[1], r.reference_time_s[2], r.reference_time_s[3]};
-    mpc["preview_time_s"] = {r.preview_time_s[0], r.preview_time_s[1], r.preview_time_s[2], r.preview_time_s[3]};
-    j["mpc"] = mpc;
-  }
-  j["warnings"] = r.warnings;
-  return j;
-}
-
-std::string format_review(const ReviewResult& r) {
-  std::string s = fmt::format("review of {} with {}, linearised at rest at ({:g} m, {:g} m, {:g} m, {:g} deg)\n",
-                              r.scenario, r.controller, r.operating_point[kXi], r.operating_point[kEta],
-                              r.operating_point[kZeta], r.operating_point[kPsi] * 180.0 / 3.14159265358979323846);
-  s += fmt::format("  closed loop: {} poles, largest |z| = {:.5f} ({})\n", r.loop.poles.size(),
-                   r.loop.max_pole_magnitude, r.loop.stable ? "stable" : "UNSTABLE");
-  s += "  thrust noise from the declared sensor noise (1 sigma):\n";
-  for (int i = 0; i < 4; ++i) {
-    s += fmt::format("    {:<3} {:10.4g} {:<4} {:6.2f} % of its range {:g}\n", kThrustNames[i], r.loop.thrust_std[i],
-                     i == kYaw ? "N m" : "N", 100.0 * r.loop.thrust_std[i] / r.thrust_range[i], r.thrust_range[i]);
-  }
-  s += "  output noise (1 sigma): ";
-  for (int i = 0; i < 4; ++i) {
-    s += fmt::format("{} {:.3g} {}{}", kOutputNames[i], display_value(i, r.loop.output_std[i]), display_unit(i),
-                     i < 3 ? ", " : "\n");
-  }
-  s += "  margins (one loop at a time, at the plant input):\n";
-  for (int i = 0; i < 4; ++i) {
-    const LoopMargins& m = r.loop.margins[static_cast<std::size_t>(i)];
-    s += fmt::format("    {:<6} gain {:>7} dB   phase {:>6} deg at {:.3g} rad/s   delay {:>6} s\n", kDofKeys[i],
-                     std::isfinite(m.gain_margin_db) ? fmt::format("{:.1f}", m.gain_margin_db) : "inf",
-                     std::isfinite(m.phase_margin_deg) ? fmt::format("{:.0f}", m.phase_margin_deg) : "inf",
-                     m.crossover_rad_s,
-                     std::isfinite(m.delay_margin_s) ? fmt::format("{:.2f}", m.delay_margin_s) : "inf");
-  }
-  if (r.horizon_samples > 0) {
-    s += fmt::format("  MPC: Np = {} ({:g} s) against braking times {:.1f} / {:.1f} / {:.1f} / {:.1f} s; QP Hessian "
-                     "condition number {:.3g}\n",
-                     r.horizon_samples, r.horizon_s, r.braking_time_s[0], r.braking_time_s[1], r.braking_time_s[2],
-                     r.braking_time_s[3], r.hessian_condition);
-    s += fmt::format("  MPC: Q = [{:.4g}, {:.4g}, {:.4g}, {:.4g}]", r.output_weight[0], r.output_weight[1],
-                     r.output_weight[2], r.output_weight[3]);
-    if (r.noise_budget > 0.0) {
-      s += fmt::format(" (the vehicle's rule [{:.4g}, {:.4g}, {:.4g}, {:.4g}] within the noise budget {:g} %)",
-                       r.rule_output_weight[0], r.rule_output_weight[1], r.rule_output_weight[2],
-                       r.rule_output_weight[3], 100.0 * r.noise_budget);
-    }
-    s += "\n";
-    s += fmt::format("  MPC: reference trajectory {:g} / {:g} / {:g} / {:g} s; preview {:g} / {:g} / {:g} / {:g} s ahead\n",
-                     r.reference_time_s[0], r.reference_time_s[1], r.reference_time_s[2], r.reference_time_s[3],
-                     r.preview_time_s[0], r.preview_time_s[1], r.preview_time_s[2], r.preview_time_s[3]);
-  }
-  if (r.warnings.empty()) s += "  no warnings\n";
-  for (const std::string& w : r.warnings) s += fmt::format("WARNING: {}\n", w);
-  return s;
-}
 
 }  // namespace uuvmpc::io

@@ -1,6 +1,7 @@
 #pragma once
-// What the experiments write: metrics as JSON (metrics.json) and as a text table, the trajectory
-// for trajectory.csv, and the QP study's JSON and table.
+// What an experiment writes: its metrics as JSON (metrics.json) and as a text table, and the
+// trajectory for trajectory.csv. The paper's, the QP study's and review's reports are in
+// paper_report.hpp, qp_study_report.hpp and review_report.hpp.
 #include <string>
 #include <vector>
 
@@ -8,9 +9,6 @@
 
 #include "uuvmpc/io/output_files.hpp"
 #include "uuvmpc/study/experiment.hpp"
-#include "uuvmpc/study/paper.hpp"
-#include "uuvmpc/study/qp_study.hpp"
-#include "uuvmpc/study/review.hpp"
 
 namespace uuvmpc::io {
 
@@ -20,19 +18,11 @@ std::vector<TrajectorySample> trajectory_samples(const ClosedLoopResult& loop);
 /// (heading wrapped); NaN for a controller without an estimator.
 Vec8 estimate_rms_error(const ClosedLoopResult& loop);
 
-/// `uuvmpc review --json`: closed_loop {max_pole_magnitude, stable, poles [[re, im], ...]},
-/// thrust_noise_std {Tx Ty Tz Mz} (N, N m), thrust_noise_fraction_of_range, output_noise_std,
-/// margins per DOF, the MPC's QP and horizon figures, warnings.
-nlohmann::json review_to_json(const ReviewResult& r);
-/// The same as text for the terminal.
-std::string format_review(const ReviewResult& r);
 /// The step-metric definitions (step_metric_definitions) to print beside these runs' tables,
 /// with the settling band every scored output used: its metrics.band half-width (m, deg), or
 /// the relative default. The common settings are the first run's.
 std::vector<std::string> metric_definitions(const std::vector<const ExperimentResult*>& runs);
 std::vector<std::string> metric_definitions(const ExperimentResult& r);
-/// Every run of the paper.
-std::vector<std::string> metric_definitions(const PaperResults& paper);
 
 /// One step of a leg as metrics.json's legs[].steps[] holds it (units of the output: m, rad).
 nlohmann::json leg_step_json(const OutputMetrics& o);
@@ -42,6 +32,12 @@ nlohmann::json event_json(const DisturbanceEvent& e);
 nlohmann::json event_outputs_json(const EventMetrics& e);
 /// The "units" note of the disturbance metrics in the json files.
 extern const char* const kDisturbanceUnits;
+
+/// metrics.json's "settings": what the run used, in a scenario file's keys and units (a table per
+/// controller as its file table: mpc, pid, fuzzy_pid, lqr; plant, disturbance, sensors,
+/// actuation; duration, sample_time and initial), so the run can be repeated from its record.
+/// The controller's table holds its resolved settings (defaults and fitted weights filled in).
+nlohmann::json run_settings_json(const RunSettings& s);
 
 /// metrics.json; its "warnings" array holds experiment_warnings(r) (empty for a healthy run).
 nlohmann::json experiment_to_json(const ExperimentResult& r);
@@ -61,17 +57,6 @@ std::string format_legs_table(const ExperimentResult& r);
 double display_value(int output, double value);
 const char* display_unit(int output);
 
-/// report.md of `uuvmpc paper`: what was run, Tables 1-3, the metric definitions, and the
-/// figures that were drawn (base names) or, when there are none, `figures_note`.
-std::string paper_report_markdown(const PaperResults& paper, const std::vector<std::string>& figures,
-                                  const std::string& figures_note);
-/// results.json of `uuvmpc paper`: metrics.json of every run, by scenario and controller.
-nlohmann::json paper_results_json(const PaperResults& paper);
 
-/// qp-study.json: settings, manoeuvres, the exact reference's quality and one entry per
-/// configuration (with its figures on the QPs with an active constraint).
-nlohmann::json qp_study_to_json(const QpStudyResult& r);
-/// The text report of the QP study (what `uuvmpc qp-study` prints).
-std::string format_qp_study(const QpStudyResult& r, const nlohmann::json& j);
 
 }  // namespace uuvmpc::io

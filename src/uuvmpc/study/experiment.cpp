@@ -245,6 +245,7 @@ ExperimentResult run_experiment(const Scenario& sc, Controller& controller, cons
   r.plant.free_surface = sc.plant.free_surface;
   r.plant.hull_height = plant.model().vehicle().hull_height();
   r.controller = std::string(controller.name());
+  r.settings = {sc.duration, sc.initial_state, controller_settings_record(controller), plant_settings, sc.actuation};
   r.step_anticipation = controller.step_anticipation();
   r.loop = run_closed_loop(plant, controller, sc.reference, sc.duration, loop_options);
   if (r.loop.plant_failure) throw SettingError("plant.dt", r.loop.plant_failure->reason);

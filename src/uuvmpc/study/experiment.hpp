@@ -9,6 +9,7 @@
 #include "uuvmpc/analysis/disturbance_metrics.hpp"
 #include "uuvmpc/analysis/step_metrics.hpp"
 #include "uuvmpc/study/closed_loop.hpp"
+#include "uuvmpc/study/controller_settings.hpp"
 #include "uuvmpc/study/scenario.hpp"
 
 namespace uuvmpc {
@@ -114,6 +115,16 @@ struct PlantRecord {
   Vec4 shorthand_noise = Vec4::Zero();  ///< disturbance.noise_std, for the outputs no declared sensor serves
 };
 
+/// The settings a run used (metrics.json "settings"), enough with the reference and the vehicle
+/// files to repeat it: the controller's as it resolved them, and the scenario's world.
+struct RunSettings {
+  double duration = 0.0;        ///< s
+  Vec8 initial_state = Vec8::Zero();  ///< [u v w r xi eta zeta psi], SI
+  ControllerSettingsRecord controller;
+  PlantSettings plant;          ///< [plant] with its disturbance and sensors
+  ActuationSettings actuation;
+};
+
 /// One thruster over a run (thruster-level actuation; metrics.json "actuation").
 struct ThrusterMetrics {
   std::string name;
@@ -142,6 +153,7 @@ struct ActuationMetrics {
 struct ExperimentResult {
   std::string scenario, controller;
   PlantRecord plant;
+  RunSettings settings;
   ClosedLoopResult loop;
   std::vector<OutputMetrics> outputs;   ///< the last step of each evaluated output (the paper's tables)
   std::vector<LegMetrics> legs;         ///< every leg of the reference
