@@ -23,6 +23,7 @@
 #include "uuvmpc/qp/active_set.hpp"
 #include "uuvmpc/qp/hildreth.hpp"
 #include "uuvmpc/qp/qp_problem.hpp"
+#include "uuvmpc/qp/validation.hpp"
 #include "support/random_qp.hpp"
 
 namespace {

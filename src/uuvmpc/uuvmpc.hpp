@@ -26,6 +26,10 @@
 
 // qp: QP interface, Hildreth's procedure, dual active-set solver, QP text format
 #include "uuvmpc/qp/qp_types.hpp"
+#include "uuvmpc/qp/cholesky_factor.hpp"
+#include "uuvmpc/qp/validation.hpp"
+#include "uuvmpc/qp/row_equilibration.hpp"
+#include "uuvmpc/qp/prepared_rows.hpp"
 #include "uuvmpc/qp/qp_solver.hpp"
 #include "uuvmpc/qp/hildreth.hpp"
 #include "uuvmpc/qp/active_set.hpp"

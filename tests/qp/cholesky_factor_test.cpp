@@ -11,7 +11,8 @@
 
 #include <Eigen/Cholesky>
 
-#include "uuvmpc/qp/qp_types.hpp"
+#include "uuvmpc/qp/cholesky_factor.hpp"
+#include "uuvmpc/qp/validation.hpp"
 
 namespace uuvmpc::qp {
 namespace {

@@ -10,7 +10,8 @@
 
 #include "uuvmpc/qp/active_set.hpp"
 #include "uuvmpc/qp/hildreth.hpp"
-#include "uuvmpc/qp/qp_types.hpp"
+#include "uuvmpc/qp/prepared_rows.hpp"
+#include "uuvmpc/qp/row_equilibration.hpp"
 #include "support/random_qp.hpp"
 
 namespace {

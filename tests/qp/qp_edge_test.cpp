@@ -12,6 +12,7 @@
 #include "support/test_names.hpp"
 #include "uuvmpc/qp/active_set.hpp"
 #include "uuvmpc/qp/hildreth.hpp"
+#include "uuvmpc/qp/row_equilibration.hpp"
 
 namespace uuvmpc::qp {
 namespace {

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <limits>
 
+#include "uuvmpc/qp/validation.hpp"
+
 namespace uuvmpc::qp {
 
 namespace {

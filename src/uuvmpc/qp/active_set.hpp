@@ -66,6 +66,8 @@
 // kMaxProximalSteps steps (an unbounded QP, x growing without end, ends so). H + rho I not
 // positive definite (an eigenvalue of H below about -rho) is refused: QpDefect::kNotSemidefinite.
 #include "uuvmpc/core/settings.hpp"
+#include "uuvmpc/qp/cholesky_factor.hpp"
+#include "uuvmpc/qp/prepared_rows.hpp"
 #include "uuvmpc/qp/qp_solver.hpp"
 
 namespace uuvmpc::qp {

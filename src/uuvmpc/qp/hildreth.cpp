@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "uuvmpc/qp/validation.hpp"
+
 namespace uuvmpc::qp {
 namespace {
 

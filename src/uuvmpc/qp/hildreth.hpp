@@ -48,6 +48,8 @@
 #include <memory>
 
 #include "uuvmpc/core/settings.hpp"
+#include "uuvmpc/qp/cholesky_factor.hpp"
+#include "uuvmpc/qp/prepared_rows.hpp"
 #include "uuvmpc/qp/qp_solver.hpp"
 
 namespace uuvmpc::qp {

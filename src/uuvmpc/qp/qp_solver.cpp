@@ -9,6 +9,9 @@
 #include <cmath>
 #include <limits>
 
+#include "uuvmpc/qp/prepared_rows.hpp"
+#include "uuvmpc/qp/row_equilibration.hpp"
+
 namespace uuvmpc::qp {
 
 double steady_clock_seconds() noexcept {

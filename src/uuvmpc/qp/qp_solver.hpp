@@ -6,7 +6,11 @@
 // rejected with QpStatus::kInvalid / QpDefect::kSizeMismatch rather than resized, so that the
 // real-time path stays free of heap allocation by construction.
 #include "uuvmpc/qp/qp_types.hpp"
+
 namespace uuvmpc::qp {
+
+class PreparedRows;  // prepared_rows.hpp
+
 /// A clock for the wall-time budgets, in seconds from any origin. It must not allocate or throw
 /// (the default reads std::chrono::steady_clock). Tests inject a fake one (set_clock).
 using QpClock = double (*)() noexcept;
