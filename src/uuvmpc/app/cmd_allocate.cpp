@@ -1,5 +1,6 @@
-// `uuvmpc allocate`: one wrench -> thrusts of the vehicle's [[thruster]] layout, and
-// `uuvmpc vehicle FILE --attainable --out DIR` (the attainable-set slices, called from cmd_model.cpp).
+// `uuvmpc allocate`: one wrench -> thrusts of the vehicle's [[thruster]] layout.
+#include <algorithm>
+#include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
@@ -12,7 +13,6 @@
 #include "uuvmpc/app/commands.hpp"
 #include "uuvmpc/control/thrust_allocation.hpp"
 #include "uuvmpc/core/settings.hpp"
-#include "uuvmpc/io/attainable_output.hpp"
 #include "uuvmpc/io/vehicle_file.hpp"
 
 namespace uuvmpc::app {
@@ -129,17 +129,6 @@ void add_allocate_command(CLI::App& app) {
     j["priority"] = "heave, roll, pitch, yaw before surge, sway (levels 1 and 2) when the wrench is not attainable";
     fmt::print("{}\n", j.dump(2));
   });
-}
-
-void run_attainable(const std::string& vehicle_file, const std::string& out_dir, int directions) {
-  const Vehicle v = io::load_vehicle(vehicle_file);
-  if (v.thruster_layout.empty()) {
-    throw UsageError(fmt::format("{}: has no [[thruster]] entries (only the per-DOF box): no attainable set to draw",
-                                 vehicle_file));
-  }
-  const io::AttainableOutput out = io::write_attainable_set(v, out_dir, directions);
-  fmt::print("{}\n", out.summary.dump(2));
-  if (!out.figures) fmt::print(stderr, "note: gnuplot not found or failed: figures skipped (CSV written)\n");
 }
 
 }  // namespace uuvmpc::app

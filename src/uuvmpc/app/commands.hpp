@@ -22,7 +22,8 @@ class UsageError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Parses "a,b,c,..." into exactly n finite numbers; `what` names the option in errors.
+/// Parses "a,b,c,..." into exactly n finite numbers; `what` names the option in errors
+/// (number_lists.cpp).
 std::vector<double> parse_numbers(const std::string& text, std::size_t n, const std::string& what);
 Vec4 parse_vec4(const std::string& text, const std::string& what);
 
@@ -49,12 +50,12 @@ void add_run_command(CLI::App& app);
 void add_paper_command(CLI::App& app);
 void add_campaign_command(CLI::App& app);
 void add_allocate_command(CLI::App& app);
-/// `vehicle FILE --attainable --out DIR` (cmd_allocate.cpp).
-void run_attainable(const std::string& vehicle_file, const std::string& out_dir, int directions);
 void add_compare_command(CLI::App& app);
 void add_review_command(CLI::App& app);
 
-// Shared by run, compare and paper (cmd_run.cpp, cmd_compare.cpp).
+// Shared by run, compare and paper (scenario_runs.cpp).
+/// Progress of a run on stderr under `label`: redrawn on a terminal, every 10 % after 5 s off one.
+ProgressCallback terminal_progress(const std::string& label);
 /// Runs one experiment with terminal progress; settings a controller rejects are reported
 /// against the scenario file (io::ConfigError).
 ExperimentResult run_scenario(const Scenario& sc, const std::string& controller);
@@ -71,6 +72,14 @@ struct FigureWindow {
 std::optional<std::array<double, 2>> parse_window_option(const std::string& text, const Scenario& sc);
 FigureWindow figure_window(const Scenario& sc, const std::vector<ExperimentResult>& results,
                            const std::optional<std::array<double, 2>>& option);
+/// What write_run wrote: the trajectory file, and whether the figures were drawn.
+struct RunFiles {
+  std::string csv;
+  bool figures = false;
+};
+/// Writes trajectory.csv, metrics.json and (`plots`, gnuplot) the two figures of one run to `dir`.
+RunFiles write_run(const Scenario& sc, const ExperimentResult& r, const std::string& dir, bool plots,
+                  const FigureWindow& window);
 /// The help text of --window.
 inline constexpr const char* kWindowHelp =
     "time axis of the figures, T0,T1 in s (0 <= T0 < T1 <= duration; overrides [plots] window; default: 0 to a "
