@@ -39,6 +39,8 @@ enum class StepStatus {
   kMeasurementFault,   ///< a measurement channel was invalid (fault, dropout, NaN): it was
                        ///< predicted or held (StepInfo::invalid_outputs), the command is usable
 };
+/// The number of StepStatus values (the last one is kMeasurementFault).
+inline constexpr int kStepStatusCount = static_cast<int>(StepStatus::kMeasurementFault) + 1;
 
 const char* to_string(StepStatus s) noexcept;
 

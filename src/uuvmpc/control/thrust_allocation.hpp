@@ -51,6 +51,8 @@ enum class AllocationStatus {
   kSaturated,  ///< tau is not attainable; the lexicographically smallest error by priority
   kFailed,     ///< a QP failed (invalid input, iteration cap); thrust() is zero
 };
+/// The number of AllocationStatus values (the last one is kFailed).
+inline constexpr int kAllocationStatusCount = static_cast<int>(AllocationStatus::kFailed) + 1;
 /// "exact", "saturated", "failed".
 const char* to_string(AllocationStatus status) noexcept;
 

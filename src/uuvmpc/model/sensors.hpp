@@ -25,7 +25,8 @@ namespace uuvmpc {
 
 /// What a reading measures.
 enum class SensorKind : std::uint8_t { kPosition, kDepth, kHeading, kDvl, kGyro };
-inline constexpr int kSensorKinds = 5;
+/// The number of SensorKind values (the last one is kGyro).
+inline constexpr int kSensorKinds = static_cast<int>(SensorKind::kGyro) + 1;
 inline constexpr std::array<const char*, kSensorKinds> kSensorNames = {"position", "depth", "heading", "dvl", "gyro"};
 /// Components of each kind's reading (position: xi eta; dvl: u v w; the others one).
 constexpr int sensor_components(SensorKind k) noexcept {

@@ -54,8 +54,6 @@ struct LoggedSample {
   Vec8 estimate_error = Vec8::Constant(std::numeric_limits<double>::quiet_NaN());
 };
 
-inline constexpr int kStepStatusCount = 7;
-
 /// Why and when a closed loop stopped early.
 struct PlantFailure {
   double t = 0.0;       ///< time of the last finite state, s
@@ -80,7 +78,7 @@ struct ActuationLog {
   /// Per logged sample (same order as ClosedLoopResult::samples), names.size() values each:
   /// the thrust commanded at t (held until t + Ts) and the thrust delivered at t, N.
   std::vector<double> commanded, delivered;
-  int allocation_counts[3] = {0, 0, 0};  ///< indexed by AllocationStatus (exact, saturated, failed)
+  int allocation_counts[kAllocationStatusCount] = {};  ///< indexed by AllocationStatus (exact, saturated, failed)
   std::vector<ThrusterFaultRecord> faults;
   [[nodiscard]] bool active() const noexcept { return !names.empty(); }
   [[nodiscard]] std::size_t size() const noexcept { return names.size(); }
@@ -89,14 +87,14 @@ struct ActuationLog {
 
 struct ClosedLoopResult {
   std::vector<LoggedSample> samples;   ///< one per controller sample, plus the final state
-  int status_counts[kStepStatusCount] = {0, 0, 0, 0, 0, 0, 0};  ///< indexed by StepStatus
+  int status_counts[kStepStatusCount] = {};  ///< indexed by StepStatus
   int relinearisations = 0;                     ///< samples whose step re-linearised its model (MPC)
   /// MPC, SaturationPriority's lexicographic stage: samples that held some outputs first
   /// (StepInfo::held_outputs != 0), and samples whose stage failed (the single QP applied).
   int priority_held_samples = 0;
   int priority_failures = 0;
   int sensor_fault_samples = 0;                 ///< samples with any scripted sensor fault
-  int sensor_fault_samples_by_output[4] = {0, 0, 0, 0};  ///< [xi eta zeta psi]
+  int sensor_fault_samples_by_output[kDof] = {};  ///< [xi eta zeta psi]
   std::optional<PlantFailure> plant_failure;    ///< set when the plant diverged (run cut short)
   int plant_substeps_max = 1;                   ///< most RK4 sub-steps the plant took in one dt
   ActuationLog actuation;                       ///< thruster-level actuation: per-thruster log
