@@ -1,13 +1,11 @@
 // solve() must not allocate. Two guards:
-//  1. Eigen's runtime guard (EIGEN_RUNTIME_NO_MALLOC, also defined in every qp .cpp, and
+//  1. Eigen's runtime guard (EIGEN_RUNTIME_NO_MALLOC, which the build defines for every
+//     translation unit, src/CMakeLists.txt, and
 //     set_is_malloc_allowed(false) around solve()). Its check is an eigen_assert, which NDEBUG
 //     (RelWithDebInfo, Release) compiles out, so in those builds it catches nothing.
 //  2. Therefore this file also counts every malloc/calloc/realloc of the process (the
 //     executable's definitions interpose glibc's); that catches Eigen, operator new and
 //     everything else, in every build type.
-#ifndef EIGEN_RUNTIME_NO_MALLOC
-#define EIGEN_RUNTIME_NO_MALLOC
-#endif
 
 #include <cstddef>
 #include <random>

@@ -1,7 +1,3 @@
-#ifndef EIGEN_RUNTIME_NO_MALLOC
-#define EIGEN_RUNTIME_NO_MALLOC
-#endif
-
 #include "support/random_qp.hpp"
 
 #include <algorithm>

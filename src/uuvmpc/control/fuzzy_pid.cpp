@@ -1,6 +1,3 @@
-#ifndef EIGEN_RUNTIME_NO_MALLOC
-#define EIGEN_RUNTIME_NO_MALLOC
-#endif
 #include "uuvmpc/control/fuzzy_pid.hpp"
 
 #include <algorithm>

@@ -1,7 +1,3 @@
-#ifndef EIGEN_RUNTIME_NO_MALLOC
-#define EIGEN_RUNTIME_NO_MALLOC
-#endif
-
 #include "uuvmpc/sim/thruster_plant.hpp"
 
 #include <algorithm>
