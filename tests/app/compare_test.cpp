@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 
 #include <nlohmann/json.hpp>
 
@@ -104,7 +105,7 @@ TEST(SettlingBand, RunAndCompareUseTheScenariosBandAndSayWhichItIs) {
   const auto j = nlohmann::json::parse(slurp(banded / "metrics.json"));
   for (const auto& o : j["outputs"]) EXPECT_FALSE(o["settling_time_s"].is_null()) << o["output"];
   EXPECT_EQ(j["settling_band"]["absolute"]["eta"], 0.5);
-  EXPECT_NEAR(j["settling_band"]["absolute"]["psi"].get<double>(), 2.0 * M_PI / 180.0, 1e-15);
+  EXPECT_NEAR(j["settling_band"]["absolute"]["psi"].get<double>(), 2.0 * std::numbers::pi / 180.0, 1e-15);
 
   const fs::path cmp = fresh_dir("compare");
   const auto c = run("compare " + noisy + band + " --controllers lqr,pid --out " + cmp.string());

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <cstdio>
 #include <fstream>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -156,7 +157,7 @@ TEST(PlantCli, BeamCurrentMpcKeepsHeadingAndDepthWhileSwaySaturates) {
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("WARNING: sway thrust Ty at its limit for"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("a sustained demand the thrust limits cannot meet"), std::string::npos) << r.out;
-  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  constexpr double kDeg = std::numbers::pi / 180.0;
   const CsvStepStats psi = csv_step_stats(dir / "on" / "trajectory.csv", "psi");
   const CsvStepStats zeta = csv_step_stats(dir / "on" / "trajectory.csv", "zeta");
   const CsvStepStats eta = csv_step_stats(dir / "on" / "trajectory.csv", "eta");

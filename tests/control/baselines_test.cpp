@@ -1,5 +1,6 @@
 #include <cmath>
 #include <memory>
+#include <numbers>
 #include <string>
 #include <utility>
 #include <vector>
@@ -91,7 +92,7 @@ TEST_P(Baseline, DepthStep) {
 TEST_P(Baseline, HeadingStep) {
   auto c = make(GetParam());
   Vec4 target = Vec4::Zero();
-  target(3) = 20.0 * M_PI / 180.0;
+  target(3) = 20.0 * std::numbers::pi / 180.0;
   const RunLog r = run(*c, target, 120.0);
   EXPECT_TRUE(r.within_limits);
   const StepMetrics m = metrics(r, 3, target(3));
@@ -258,17 +259,17 @@ void expect_lqr_hover(double Ts, const Vec4& target) {
   EXPECT_TRUE(c.last_riccati().converged);
 }
 
-TEST(Lqr, ReachesHoverOffset) { expect_lqr_hover(kTs, Vec4(2.0, 1.0, 1.0, 20.0 * M_PI / 180.0)); }
+TEST(Lqr, ReachesHoverOffset) { expect_lqr_hover(kTs, Vec4(2.0, 1.0, 1.0, 20.0 * std::numbers::pi / 180.0)); }
 
 TEST(Lqr, ReachesHoverOffsetAtHalfSecondSample) {
-  expect_lqr_hover(0.5, Vec4(2.0, 1.0, 1.0, 10.0 * M_PI / 180.0));  // scenarios/hover.toml
+  expect_lqr_hover(0.5, Vec4(2.0, 1.0, 1.0, 10.0 * std::numbers::pi / 180.0));  // scenarios/hover.toml
 }
 
 TEST(Lqr, DepthAndHeadingAtHalfSecondSample) {  // scenarios/depth.toml, heading.toml
   for (int out : {2, 3}) {
     LqrController c(jiaolong(), 0.5);
     Vec4 target = Vec4::Zero();
-    target(out) = out == 2 ? 1.0 : 20.0 * M_PI / 180.0;
+    target(out) = out == 2 ? 1.0 : 20.0 * std::numbers::pi / 180.0;
     const RunLog r = run(c, target, 120.0);
     EXPECT_TRUE(r.within_limits);
     const StepMetrics m = metrics(r, out, target(out));
@@ -290,7 +291,7 @@ TEST(Lqr, DefaultIntegralWeightIsBrysonOnTheIntegratedError) {
 // 2-DOF structure: the plant follows the reference model, so the integral (of y - C x_m) stays
 // near zero on a nominal step and only takes up what the model does not explain (a current).
 TEST(Lqr, IntegralActsOnlyOnTheResidual) {
-  const Vec4 target(2.0, 1.0, 1.0, 20.0 * M_PI / 180.0);
+  const Vec4 target(2.0, 1.0, 1.0, 20.0 * std::numbers::pi / 180.0);
   LqrController nominal(jiaolong(), kTs);
   Plant plant(jiaolong(), test::open_water(), Vec8::Zero());
   nominal.reset(Vec8::Zero(), Vec4::Zero());

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -68,11 +69,11 @@ double check_thruster_columns(const std::string& csv, const Vehicle& v, std::siz
 // `overshoot_max_pct`.
 void expect_holds_hover_point(const ExperimentResult& r, const Scenario& sc, double settling_max_s,
                               double overshoot_max_pct) {
-  const Vec4 target(2.0, 1.0, 1.0, 10.0 * M_PI / 180.0);
+  const Vec4 target(2.0, 1.0, 1.0, 10.0 * std::numbers::pi / 180.0);
   for (const LoggedSample& s : r.loop.samples) {
     if (s.t < sc.duration - 20.0) continue;
     for (int i = 0; i < 3; ++i) EXPECT_NEAR(s.x[4 + i], target[i], 0.05) << "t = " << s.t;
-    EXPECT_NEAR(s.x[7], target[3], 1.0 * M_PI / 180.0) << "t = " << s.t;
+    EXPECT_NEAR(s.x[7], target[3], 1.0 * std::numbers::pi / 180.0) << "t = " << s.t;
   }
   for (const OutputMetrics& o : r.outputs) {
     SCOPED_TRACE(kOutputNames[o.output]);
@@ -214,10 +215,10 @@ TEST(ThrusterLevel, SixDofPlantReachesTheHoverPoint) {
   EXPECT_NEAR(last.x[4], 2.0, 0.05);
   EXPECT_NEAR(last.x[5], 1.0, 0.05);
   EXPECT_NEAR(last.x[6], 1.0, 0.05);
-  EXPECT_NEAR(last.x[7], 10.0 * M_PI / 180.0, 1.0 * M_PI / 180.0);
+  EXPECT_NEAR(last.x[7], 10.0 * std::numbers::pi / 180.0, 1.0 * std::numbers::pi / 180.0);
   double roll_pitch = 0.0;
   for (const LoggedSample& s : r.loop.samples) roll_pitch = std::max({roll_pitch, std::abs(s.roll_pitch[2]), std::abs(s.roll_pitch[3])});
-  EXPECT_LT(roll_pitch, 5.0 * M_PI / 180.0);
+  EXPECT_LT(roll_pitch, 5.0 * std::numbers::pi / 180.0);
 }
 
 // Ideal thrusters (thruster_lag = false) held at f: the thruster-level plant moves exactly as the

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <regex>
 
 #include "support/test_names.hpp"
@@ -167,8 +168,8 @@ TEST(Scenario, CurrentNoiseAndFaultAreRead) {
                       << "current_after = [0.2, 0.1, 0.0]\ncurrent_step_time = 10.0\nnoise_std = [0.01, 0.01, 0.01, 0.5]\n"
                       << "seed = 7\n[disturbance.fault]\ndof = \"yaw\"\ntime = 5.0\nefficiency = 0.5\n";
   const Scenario sc = io::load_scenario(path);
-  EXPECT_NEAR(sc.reference.steps.at(0).value[3], M_PI / 2, 1e-15);  // degrees in the file
-  EXPECT_NEAR(sc.plant.disturbance.noise_std[3], 0.5 * M_PI / 180, 1e-15);
+  EXPECT_NEAR(sc.reference.steps.at(0).value[3], std::numbers::pi / 2, 1e-15);  // degrees in the file
+  EXPECT_NEAR(sc.plant.disturbance.noise_std[3], 0.5 * std::numbers::pi / 180, 1e-15);
   EXPECT_EQ(sc.plant.disturbance.current.at(11.0), Current(0.2, 0.1, 0.0));
   EXPECT_EQ(sc.plant.disturbance.fault.dof, 3);
   EXPECT_EQ(sc.evaluated_outputs, (std::vector<int>{0, 3}));  // the outputs whose reference steps

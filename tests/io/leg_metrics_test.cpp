@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <functional>
+#include <numbers>
 
 #include "support/synthetic_run.hpp"
 #include "uuvmpc/io/scenario_file.hpp"
@@ -72,7 +73,7 @@ TEST(LegMetrics, WaypointLegsHaveArrivalAndCrossTrackError) {
     LoggedSample s;
     s.t = 0.5 * k;
     s.leg = s.t < 60.0 ? 0 : 1;
-    s.x.tail<4>() = s.leg == 0 ? Vec4(0.5 * s.t, 0.3, 0, 0) : Vec4(29.6, 0.5 * (s.t - 60.0), 0, M_PI / 2);
+    s.x.tail<4>() = s.leg == 0 ? Vec4(0.5 * s.t, 0.3, 0, 0) : Vec4(29.6, 0.5 * (s.t - 60.0), 0, std::numbers::pi / 2);
     s.reference = s.x.tail<4>();
     r.loop.samples.push_back(s);
   }

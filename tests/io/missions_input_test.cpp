@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <numeric>
 #include <string>
 #include <vector>
@@ -19,7 +20,7 @@
 namespace uuvmpc {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
+constexpr double kDeg = std::numbers::pi / 180.0;
 
 std::string scenario_text(const std::string& reference, const std::string& extra = "") {
   return "name = \"t\"\nvehicle = \"" + test::source_path("vehicles/jiaolong.toml") +
@@ -191,7 +192,7 @@ TEST(LosGuidance, LegsSwitchOnArrivalAfterTheHold) {
   EXPECT_NEAR(t, 21.0, 1.01);
   // Second leg along +eta: heading 90 deg.
   const Vec4 r2 = g.update(t, Vec4(20.0, 0.5, 2.0, 0.0));
-  EXPECT_NEAR(r2[3], M_PI / 2, 0.2);
+  EXPECT_NEAR(r2[3], std::numbers::pi / 2, 0.2);
   double arrived = -1.0;
   y = r2;
   while (g.leg() == 1 && t < 200.0) {

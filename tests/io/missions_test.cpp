@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <string>
 #include <tuple>
 
@@ -37,7 +38,7 @@ TEST_P(Missions, EveryLegIsScoredAndTheMissionIsFlownWithinLimits) {
   // Every mission ends where its reference ends (measured: within 6 cm and 0.03 deg).
   const Vec4 final_error = (r.loop.samples.back().reference - r.loop.samples.back().x.tail<4>()).cwiseAbs();
   EXPECT_LT(final_error.head<3>().maxCoeff(), 0.1);
-  EXPECT_LT(final_error[3], 0.5 * M_PI / 180.0);
+  EXPECT_LT(final_error[3], 0.5 * std::numbers::pi / 180.0);
   if (sc.name == "mission-dive-transect") {
     ASSERT_EQ(r.legs.size(), sc.reference.points.size() + 1);  // six segments and the final hold
     for (const LegMetrics& l : r.legs) EXPECT_EQ(l.kind, &l == &r.legs.back() ? "hold" : "segment");
@@ -68,7 +69,7 @@ TEST_P(Missions, EveryLegIsScoredAndTheMissionIsFlownWithinLimits) {
     // Measured: within 7 cm, 2 cm in depth, 0.2 deg.
     EXPECT_LT(r.max_error.head<2>().maxCoeff(), 0.15);
     EXPECT_LT(r.max_error[2], 0.05);
-    EXPECT_LT(r.max_error[3], 0.5 * M_PI / 180.0);
+    EXPECT_LT(r.max_error[3], 0.5 * std::numbers::pi / 180.0);
   }
 }
 

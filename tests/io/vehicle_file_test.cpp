@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <random>
 #include <regex>
 #include <sstream>
@@ -97,7 +98,7 @@ TEST(VehicleFile, SmallRovCarriesItsSensorsAndEveryValueIsTagged) {
   EXPECT_EQ(s.position.noise_std[0], 0.2);
   EXPECT_EQ(s.position.timing.rate, 1.0);
   EXPECT_EQ(s.position.timing.latency, 1.0);
-  EXPECT_NEAR(s.heading.noise_std[0], 0.5 * M_PI / 180.0, 1e-15);
+  EXPECT_NEAR(s.heading.noise_std[0], 0.5 * std::numbers::pi / 180.0, 1e-15);
   EXPECT_EQ(s.dvl.timing.rate, 5.0);
   EXPECT_EQ(s.gyro.noise_std[0], 0.001);
   const std::string text = read_file(test::source_path("vehicles/small-rov.toml"));

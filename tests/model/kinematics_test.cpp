@@ -1,6 +1,7 @@
 // Eqs. 1-3 (rotation R, Euler-rate matrix T, 4-DOF block R1) and ZOH discretisation.
 #include <gtest/gtest.h>
 
+#include <numbers>
 #include <random>
 
 #include "uuvmpc/model/discretise.hpp"
@@ -49,7 +50,7 @@ TEST(Kinematics, FullTurnAtConstantYawRateReturnsRotationToIdentity) {
   // Integrate the Euler angles with eq. 2 (RK4) under a body rate (0, 0, r) for 2 pi / r.
   const double r = 0.1;
   const int n = 2000;
-  const double T = 2.0 * M_PI / r, h = T / n;
+  const double T = 2.0 * std::numbers::pi / r, h = T / n;
   Vec3 a = Vec3::Zero();
   const Vec3 omega(0.0, 0.0, r);
   auto f = [&](const Vec3& e) { return Vec3(euler_rate_matrix(e[0], e[1]) * omega); };
@@ -62,11 +63,11 @@ TEST(Kinematics, FullTurnAtConstantYawRateReturnsRotationToIdentity) {
 }
 
 TEST(Kinematics, WrapAngle) {
-  EXPECT_NEAR(wrap_angle(3.0 * M_PI / 2.0), -M_PI / 2.0, 1e-15);
-  EXPECT_NEAR(wrap_angle(-3.0 * M_PI / 2.0), M_PI / 2.0, 1e-15);
-  EXPECT_NEAR(wrap_angle(M_PI), M_PI, 1e-15);
-  EXPECT_NEAR(wrap_angle(-M_PI), M_PI, 1e-15);
-  EXPECT_NEAR(wrap_angle(0.2 + 8.0 * M_PI), 0.2, 1e-13);
+  EXPECT_NEAR(wrap_angle(3.0 * std::numbers::pi / 2.0), -std::numbers::pi / 2.0, 1e-15);
+  EXPECT_NEAR(wrap_angle(-3.0 * std::numbers::pi / 2.0), std::numbers::pi / 2.0, 1e-15);
+  EXPECT_NEAR(wrap_angle(std::numbers::pi), std::numbers::pi, 1e-15);
+  EXPECT_NEAR(wrap_angle(-std::numbers::pi), std::numbers::pi, 1e-15);
+  EXPECT_NEAR(wrap_angle(0.2 + 8.0 * std::numbers::pi), 0.2, 1e-13);
 }
 
 TEST(Discretise, DoubleIntegratorMatchesClosedForm) {

@@ -39,6 +39,8 @@
 //   tracking_time Tt: unchanged (5 s); see docs/baselines.md.
 //
 // LQR: R = lqr_bryson_input_weight(v) = 1/u_max^2 per DOF (Bryson's rule), u_max = min(max, -min).
+#include <numbers>
+
 #include "uuvmpc/control/pid.hpp"
 #include "uuvmpc/model/dynamics.hpp"
 #include "uuvmpc/model/vehicle.hpp"
@@ -49,7 +51,7 @@ namespace uuvmpc {
 struct DefaultTuning {
   /// Nominal steps the thrust rule is designed for: 1 m (paper Table 1) and 20 deg (Table 2).
   static constexpr double kNominalTranslationStep = 1.0;                    ///< m
-  static constexpr double kNominalHeadingStep = 20.0 * 3.14159265358979323846 / 180.0;  ///< rad
+  static constexpr double kNominalHeadingStep = 20.0 * std::numbers::pi / 180.0;  ///< rad
   /// Fraction of the thrust limit the ideal nominal step may use (bound on the sum of the peaks
   /// of m a, d v and dq v|v|). Calibrated: Jiao-long's sway (56 500 kg, 1030 N s/m,
   /// 10 300 kg/m, 870 N) gives omega = 0.2 rad/s. The real peak is higher (the filtered

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <stdexcept>
 
 #include <Eigen/Cholesky>
@@ -23,7 +24,7 @@ constexpr double kProcessFloor = 1e-14;
 /// The upper tail of the chi-square distribution with 3 degrees of freedom:
 /// Q3(x) = erfc(sqrt(x/2)) + sqrt(2x/pi) exp(-x/2).
 double chi2_3_tail(double x) noexcept {
-  return std::erfc(std::sqrt(0.5 * x)) + std::sqrt(2.0 * x / 3.14159265358979323846) * std::exp(-0.5 * x);
+  return std::erfc(std::sqrt(0.5 * x)) + std::sqrt(2.0 * x / std::numbers::pi) * std::exp(-0.5 * x);
 }
 
 /// E8: the chi-square quantiles of 1, 2 and 3 degrees of freedom with the tail probability of

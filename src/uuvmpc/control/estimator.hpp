@@ -40,6 +40,7 @@
 // Real time: correct() and predict() allocate nothing and never throw.
 #include <array>
 #include <cstdint>
+#include <numbers>
 #include <vector>
 
 #include "uuvmpc/core/settings.hpp"
@@ -110,7 +111,7 @@ struct EstimatorSettings {
     v.integer("reacquire_after", s.reacquire_after, 0, 1000000);
     v.number("position_std", s.position_std, Range::closed(0.0, 1e3), "m");
     v.number("depth_std", s.depth_std, Range::closed(0.0, 100.0), "m");
-    v.angle("heading_std", s.heading_std, Range::closed(0.0, 3.14159265358979323846), "rad (deg in files)");
+    v.angle("heading_std", s.heading_std, Range::closed(0.0, std::numbers::pi), "rad (deg in files)");
     v.vector("dvl_std", s.dvl_std, Range::closed(0.0, 10.0), "m/s");
     v.number("gyro_std", s.gyro_std, Range::closed(0.0, 10.0), "rad/s");
   }

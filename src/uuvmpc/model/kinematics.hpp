@@ -2,6 +2,7 @@
 // Kinematics of the paper, eqs. 1-3. Earth frame E-xi eta zeta with zeta positive down; body frame
 // at the centre of buoyancy. Angles in radians.
 #include <cmath>
+#include <numbers>
 
 #include "uuvmpc/model/types.hpp"
 
@@ -46,8 +47,8 @@ inline Mat4 rotation_4dof(double psi) noexcept {
 
 /// Wraps an angle to (-pi, pi]; used for heading errors.
 inline double wrap_angle(double a) noexcept {
-  a = std::remainder(a, 2.0 * M_PI);
-  return a <= -M_PI ? a + 2.0 * M_PI : a;
+  a = std::remainder(a, 2.0 * std::numbers::pi);
+  return a <= -std::numbers::pi ? a + 2.0 * std::numbers::pi : a;
 }
 
 }  // namespace uuvmpc

@@ -17,6 +17,7 @@
 // is not declared, at every sample with no delay (sim/plant.hpp).
 #include <array>
 #include <cstdint>
+#include <numbers>
 
 #include "uuvmpc/core/settings.hpp"
 #include "uuvmpc/model/types.hpp"
@@ -110,13 +111,13 @@ struct DepthSensor : NavigationSensor<1> {
 };
 
 struct HeadingSensor : NavigationSensor<1> {
-  HeadingSensor() { outlier_std.setConstant(10.0 * 3.14159265358979323846 / 180.0); }
+  HeadingSensor() { outlier_std.setConstant(10.0 * std::numbers::pi / 180.0); }
   template <class Self, class V>
   static void fields(Self& s, V& v) {
     v.present(s.enabled);
     v.boolean("enabled", s.enabled);
-    v.angle("noise_std", s.noise_std[0], Range::closed(0.0, 3.14159265358979323846), "rad (deg in files)");
-    v.angle("outlier_std", s.outlier_std[0], Range::closed(0.0, 3.14159265358979323846), "rad (deg in files)");
+    v.angle("noise_std", s.noise_std[0], Range::closed(0.0, std::numbers::pi), "rad (deg in files)");
+    v.angle("outlier_std", s.outlier_std[0], Range::closed(0.0, std::numbers::pi), "rad (deg in files)");
     SensorTiming::fields(s.timing, v);
   }
   void validate() const { validate_fields(*this); }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <numbers>
 #include <utility>
 #include <cmath>
 #include <optional>
@@ -351,7 +352,7 @@ Vec4 Plant::roll_pitch() const noexcept {
 void Plant::set_roll_pitch(const Vec4& p_q_phi_theta) {
   if (!six_) throw std::invalid_argument("plant: roll and pitch need the 6-DOF plant (plant.model = \"6dof\")");
   if (!p_q_phi_theta.allFinite()) throw std::invalid_argument("plant: roll and pitch must be finite");
-  if (std::abs(p_q_phi_theta[3]) >= 80.0 * M_PI / 180.0) {
+  if (std::abs(p_q_phi_theta[3]) >= 80.0 * std::numbers::pi / 180.0) {
     throw std::invalid_argument("plant: |theta| must be < 80 deg (the Euler angles are singular at 90 deg)");
   }
   x6_[k6P] = p_q_phi_theta[0];

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 namespace uuvmpc {
 
@@ -35,7 +36,7 @@ std::uint8_t SensorFaultInjector::apply(Measurement& m) noexcept {
           m.valid[i] = false;
           break;
         case SensorFaultKind::kJump:
-          m.y[i] += i == 3 ? f.value * (M_PI / 180.0) : f.value;
+          m.y[i] += i == 3 ? f.value * (std::numbers::pi / 180.0) : f.value;
           m.valid[i] = false;
           break;
       }
@@ -73,7 +74,7 @@ std::uint8_t SensorFaultInjector::apply(Measurement& m) noexcept {
             r.valid = false;
             break;
           case SensorFaultKind::kJump:
-            r.value[c] += i == 3 ? f.value * (M_PI / 180.0) : f.value;
+            r.value[c] += i == 3 ? f.value * (std::numbers::pi / 180.0) : f.value;
             r.valid = false;
             break;
         }

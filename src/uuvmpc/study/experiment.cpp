@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include <fmt/format.h>
 
@@ -285,7 +286,7 @@ double figure_end_time(const Scenario& sc, const std::vector<ExperimentResult>& 
         hi = hi.cwiseMax(s.reference);
       }
       Vec4 band = 0.02 * (hi - lo);
-      band = band.cwiseMax(Vec4(0.02, 0.02, 0.02, 0.5 * M_PI / 180.0));
+      band = band.cwiseMax(Vec4(0.02, 0.02, 0.02, 0.5 * std::numbers::pi / 180.0));
       for (int i = 0; i < kDof; ++i) band[i] = sc.settling_band[static_cast<std::size_t>(i)].value_or(band[i]);
       for (const LoggedSample& s : S) {
         if (s.t <= te) continue;
@@ -340,7 +341,7 @@ std::pair<double, std::string> recovery_band(const Scenario& sc, const Experimen
     lo = std::min(lo, s.reference[out]);
     hi = std::max(hi, s.reference[out]);
   }
-  return {std::max(0.02 * (hi - lo), out == 3 ? 0.5 * M_PI / 180.0 : 0.02), "default"};
+  return {std::max(0.02 * (hi - lo), out == 3 ? 0.5 * std::numbers::pi / 180.0 : 0.02), "default"};
 }
 
 void evaluate_disturbances(const Scenario& sc, ExperimentResult& r) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace uuvmpc {
 
@@ -59,7 +60,7 @@ Vec4 LosGuidance::update(double t, const Vec4& y) noexcept {
     psi = alpha + std::atan(-e / g_.lookahead);
   }
   // Unwrap next to the last heading reference.
-  psi = psi_prev_ + std::remainder(psi - psi_prev_, 2.0 * M_PI);
+  psi = psi_prev_ + std::remainder(psi - psi_prev_, 2.0 * std::numbers::pi);
   // Turn first, then go: the reference advances at speed x max(0, cos(heading error)), so that
   // after a corner the vehicle turns onto the new leg before it is asked to move along it
   // (sideways on its weak sway thrusters, pushed by the current, otherwise).
