@@ -200,7 +200,7 @@ void mpc_step_benchmark(benchmark::State& state, const HoverRun& run, int nc = 0
     state.counters["step_max_us"] = 1e6 * *std::max_element(step_seconds.begin(), step_seconds.end());
   }
   if (steps >= static_cast<long>(window)) {
-    // Issue 14's "worst step / median step", on the per-sample best times (each sample of the
+    // The "worst step / median step" ratio, on the per-sample best times (each sample of the
     // window stepped from the same state every repetition, after the same prepare(): for the
     // window's first sample, the one after restore()), for step() alone (measurement to
     // command) and for the whole sample (prepare() + step()).

@@ -3,7 +3,7 @@
 //
 //  - BM_ScenarioRun/<scenario>: scenarios/depth.toml (120 s, MPC, 240 samples) and
 //    scenarios/hover.toml (120 s, MPC). cpu_time is the CPU time of one whole run (the process
-//    is single-threaded here), the figure of issue 14's "< 15 ms of CPU for a 120 s depth run".
+//    is single-threaded here).
 //    Counters: samples, step_mean_us / solver_mean_us (the loop's own step and QP clocks).
 #include <string>
 

@@ -161,7 +161,7 @@ struct BadCampaign {
 const std::string kScenario = "scenario = \"" + test::source_path("scenarios/depth.toml") + "\"\n";
 const std::string kHead = kScenario + "controllers = [\"mpc\"]\nruns = 3\nseed = 1\n";
 
-// Issue 32 item 5: a depth step with 0.05 m depth noise. In +-2 % of the 1 m step no run
+// Settling bands in a campaign: a depth step with 0.05 m depth noise. In +-2 % of the 1 m step no run
 // settles; with metrics.band.zeta = 0.1 m (in [set] or as a grid of [vary]) every run does. An
 // absolute band of 0.02 m is the relative default on this step, to the last bit.
 TEST(CampaignCli, TheScenariosBandDecidesNotSettled) {
@@ -267,7 +267,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCampaign{"syntax_error", kHead + "[vary\n", {"TOML syntax error"}}),
     [](const ::testing::TestParamInfo<BadCampaign>& p) { return test::test_name(p.param.name); });
 
-// Figures as a person reads them (issue 33, item 6): a metric against a random seed is not drawn,
+// Figures as a person reads them: a metric against a random seed is not drawn,
 // a varied quantity is; the CDF is written. (The legend placement, the per-controller colours of
 // io/plots.hpp and the CDF's "n of N runs" legend are in the gnuplot scripts.)
 TEST(CampaignCli, NoFigureAgainstASeed) {

@@ -1,4 +1,4 @@
-// Issue 33, item 5: compare's per-leg step metrics, disturbance rejection and figure window, on
+// compare's per-leg step metrics, disturbance rejection and figure window, on
 // hover-current (a 0.1/0.1/0.02 m/s current from 60 s of 200 s, after the hover step has settled).
 #include <gtest/gtest.h>
 
@@ -82,8 +82,8 @@ TEST_F(HoverCurrentCompare, LqrSwayPeakAfterTheCurrentIsTheTrajectorysAndItsReco
       peak_t = t[k];
     }
   }
-  // A real excursion, well outside the 2 cm band (8.7 cm measured; the issue's 33 cm was an
-  // earlier LQR), so the cross-check below compares a meaningful number.
+  // A real excursion, well outside the 2 cm band (8.7 cm measured; an earlier LQR
+  // moved 33 cm), so the cross-check below compares a meaningful number.
   EXPECT_GT(peak, 0.05);
   EXPECT_NEAR(eta["peak_abs_error"].get<double>(), peak, 1e-3);
   EXPECT_NEAR(std::abs(eta["peak_error"].get<double>()), peak, 1e-3);

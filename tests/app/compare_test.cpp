@@ -74,7 +74,7 @@ TEST(SetOption, OverridesTheScenarioOnRunAndBadValuesExitWith2) {
   EXPECT_NE(syntax.out.find("--set 'mpc.Q'"), std::string::npos) << syntax.out;
 }
 
-// Issue 32 item 5 on the command line: hover with 0.2 m position fixes. `run` prints "never" in
+// Settling bands on the command line: hover with 0.2 m position fixes. `run` prints "never" in
 // +-2 % of the step and settling times in metrics.band, and says which band it used; `compare`
 // scores with the same band; a bad value exits 2 naming the key.
 TEST(SettlingBand, RunAndCompareUseTheScenariosBandAndSayWhichItIs) {

@@ -145,7 +145,7 @@ CsvStepStats csv_step_stats(const std::filesystem::path& csv_path, const std::st
   return st;
 }
 
-// Issue 8 item 6: the MPC keeps its priorities when sway saturates in the beam current
+// The MPC keeps its priorities when sway saturates in the beam current
 // ([mpc.saturation_priority], on by default): heading and depth are held, sway drifts and is
 // reported saturated, and the QP stays well-conditioned (few fallbacks). Without the priority
 // (enabled = false, the former controller) the heading is lost. Bounds: measured (docs/mpc.md)
@@ -229,7 +229,7 @@ TEST(PlantCli, TrajectoryHasRollAndPitchColumns) {
 
 namespace {
 
-// The issue's run (33, item 7): the small ROV, 3 N buoyant, no thrust from 2 m. With the free
+// The small ROV, 3 N buoyant, no thrust from 2 m. With the free
 // surface (the default) it comes to rest floating at zeta* = h (1/2 - f*), f* = 3 N / B; with
 // --open-water it rises on into the air, as before.
 TEST(PlantCli, SimulateFloatsABuoyantRovAtTheSurface) {

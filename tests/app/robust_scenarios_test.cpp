@@ -1,11 +1,11 @@
-// Issue 8, item 7: scenarios/robust-*.toml (the hover of Table 3 on plants that differ from the
+// scenarios/robust-*.toml (the hover of Table 3 on plants that differ from the
 // controllers' model: corners of the mismatch set, the centre, thruster lag x 0.5 and x 2, and a
 // 1.0 s time constant the model knows), each run by the binary with MPC, LQR and PID. The step
 // metrics are computed here from trajectory.csv, independently of the analysis layer:
 //   overshoot  = max(0, max_t (y - r) sign(r - y0)) / |r - y0|       (every step starts at 0)
 //   settled    = |y - r| <= 2 % |r - y0| from some time on, before the final 20 s
 //   pp         = (max - min of y over the final 20 s) / |r - y0|      (limit cycle)
-// The MPC is held to the issue's bounds (overshoot <= 5 %, <= 2 % with the lag known, settled,
+// The MPC is held to fixed bounds (overshoot <= 5 %, <= 2 % with the lag known, settled,
 // pp <= 0.5 %); LQR and PID to their measured behaviour with a margin (docs/results.md,
 // "Robustness scenarios").
 #include <gtest/gtest.h>
@@ -113,7 +113,7 @@ INSTANTIATE_TEST_SUITE_P(Hover, RobustScenario, ::testing::ValuesIn(cases()), te
 namespace uuvmpc {
 namespace {
 
-// Issue 8, item 5: scenarios/bluerov2-hover.toml with the MPC overshoots <= 2 % on every axis and
+// scenarios/bluerov2-hover.toml with the MPC overshoots <= 2 % on every axis and
 // settles (measured 0.00 / 0.03 / 0.27 / 0.00 %), computed from trajectory.csv.
 TEST(BlueRov2Hover, MpcOvershootAtMostTwoPercentOnEveryAxis) {
   const std::string out = (std::filesystem::path(test::write_temp("x", "")).parent_path() / "out").string();

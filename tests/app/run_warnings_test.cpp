@@ -77,7 +77,7 @@ TEST(RunWarnings, FallbacksBeyondFivePercentNameTheLikelyCause) {
   EXPECT_NE(w2[0].find("the sensor noise reaches the thrust (Tz varies by 30 %"), std::string::npos) << w2[0];
 }
 
-// The issue's case: Q = 1e308 makes every QP non-finite; the run still ends (exit 0) but says
+// Q = 1e308 makes every QP non-finite; the run still ends (exit 0) but says
 // so on a WARNING line and in metrics.json.
 TEST(RunWarnings, HugeOutputWeightEndsWithAWarning) {
   std::string s = test::read_file(test::source_path("scenarios/depth.toml"));
@@ -95,7 +95,7 @@ TEST(RunWarnings, HugeOutputWeightEndsWithAWarning) {
   EXPECT_EQ(j["step_status"]["ok"], 0);
 }
 
-// A sustained demand beyond a limit and chatter are different warnings (issue 33, item 3): the
+// A sustained demand beyond a limit and chatter are different warnings: the
 // PID on the raw readings, held at one point with 0.2 m fixes, hits the sway limit 57 % of the
 // time with a mean of a few newtons (chatter); the beam current holds the sway thrust at -870 N
 // (sustained).
@@ -144,7 +144,7 @@ TEST(RunWarnings, PidOnTheNavigationFilterDoesNotChatter) {
   EXPECT_FALSE(j[1].contains("estimation"));
 }
 
-// Violations are counted against the limits the run uses (issue 33, item 3): the thruster-level
+// Violations are counted against the limits the run uses: the thruster-level
 // MPC on the small ROV drives its wrench beyond the per-DOF box (Tx peaks at 128 N against the
 // box's 110 N, which its eight thrusters can deliver) while every thruster stays within its own
 // limits: no violation and no warning (it reported 34 against the box before).

@@ -256,7 +256,7 @@ std::vector<Case> cases() {
   for (const char* s : {"rexrov-depth", "rexrov-heading", "bluerov2-depth", "bluerov2-heading"}) {
     for (const char* c : {"pid", "fuzzy-pid", "lqr"}) out.push_back({s, c});
   }
-  // The small ROV with its own sensors (issue 32): the PIDs (reading the navigation filter, as
+  // The small ROV with its own sensors: the PIDs (reading the navigation filter, as
   // they do once sensors are declared) and the LQR on its dive. The MPC's runs of both small-ROV
   // scenarios are asserted in tests/io/experiment_test.cpp (SmallRov).
   for (const char* c : {"pid", "fuzzy-pid", "lqr"}) out.push_back({"small-rov-depth", c});

@@ -93,7 +93,7 @@ INSTANTIATE_TEST_SUITE_P(BeyondThePaper, ExtraScenario,
                                            Case{"small-rov-depth", "pid"}, Case{"small-rov-depth", "fuzzy-pid"}),
                          case_name);
 
-// Another vehicle with the sensors it carries (issue 32, vehicles/small-rov.toml): its scenarios
+// Another vehicle with the sensors it carries (vehicles/small-rov.toml): its scenarios
 // run with every controller at its defaults within the thrust limits, every step usable, without
 // a QP fallback warning, settled with at most 5 % overshoot (measured, MPC / LQR / PID / fuzzy
 // PID: hover xi 2.9 / 2.9 / 3.4 / 4.6 %, psi 0.4 / 0.3 / 0.3 / 1.7 %; depth 1.7 / 0.3 / 3.6 / 4.9 %).

@@ -88,8 +88,8 @@ TEST(Missions, WithPreviewTheMpcTracksTheDiveTransectBetterThanPid) {
   for (int o = 0; o < 4; ++o) EXPECT_LT(mpc.rms_error[o], pid.rms_error[o]) << kOutputNames[o];
 }
 
-// Legs are scored up to when the controller may start to anticipate the next step (issue 33,
-// item 2): the dive 0 -> 5 m with the step back to 2 m at 90 s. Scored to the next step, the MPC's
+// Legs are scored up to when the controller may start to anticipate the next step: the
+// dive 0 -> 5 m with the step back to 2 m at 90 s. Scored to the next step, the MPC's
 // leg 0 read 5.5 % overshoot, not settled, 2.6 % steady-state error (before the preview fix);
 // scored to 90 s less its preview_time it is a clean step, and the anticipation is reported apart.
 // The PID is not shown the step: its leg runs to 90 s.

@@ -1,4 +1,4 @@
-// A scenario's [plant] table: its own vehicle file and [plant.scale] (issue 8, item 1). The
+// A scenario's [plant] table: its own vehicle file and [plant.scale]. The
 // controllers keep the scenario's vehicle; the keys work as dotted overrides; bad values name the
 // key and its range.
 #include <gtest/gtest.h>

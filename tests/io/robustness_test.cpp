@@ -1,4 +1,4 @@
-// Issue 8, item 5 (the MPC's half): with default settings on Jiao-long the MPC's depth, heading
+// The MPC's robustness: with default settings on Jiao-long the MPC's depth, heading
 // and hover steps settle (+-2 % band, peak-to-peak over the last 20 s <= 0.5 % of the step) with
 // overshoot <= 5 % on plants whose coefficients differ from the controller's model: added mass
 // x [0.5, 1.5], damping x [0.7, 1.3], mass x [0.9, 1.1] (corners and centre) and the thruster lag

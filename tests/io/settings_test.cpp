@@ -159,7 +159,7 @@ TEST(Settings, UnknownWarmStartNamesTheChoices) {
   const std::string msg = scenario_error("[mpc]\n", "[mpc]\nwarm_start = \"sideways\"\n");
   EXPECT_NE(msg.find("key 'mpc.warm_start': must be one of previous, shifted, none (got \"sideways\")"), std::string::npos)
       << msg;
-  // Not a string at all: the choices still, not only the type (issue 33, item 4).
+  // Not a string at all: the choices still, not only the type.
   const std::string number = scenario_error("[mpc]\n", "[mpc]\nsolver = 3\n");
   EXPECT_NE(number.find("key 'mpc.solver': must be one of hildreth, active-set (a quoted string)"), std::string::npos)
       << number;

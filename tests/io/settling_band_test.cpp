@@ -202,7 +202,7 @@ TEST(SettlingBand, FigureTimeAxisEndsWhenTheResponseIsInItsBand) {
   EXPECT_DOUBLE_EQ(figure_end_time(sc, {test::synthetic_run(sc, short_of_it)}), 40.0 + 10.0);
 }
 
-// Issue 32 item 5: 0.2 m position fixes, 0.015 m depth and 0.5 deg heading noise. In +-2 % of the
+// 0.2 m position fixes, 0.015 m depth and 0.5 deg heading noise. In +-2 % of the
 // step only the depth settles; in an absolute band that the noise allows, every output does
 // (the largest errors after 20 s are 0.18 m, 0.22 m, 0.047 m and 0.53 deg), and a band
 // narrower than the noise's effect (eta 0.1 m, where eta is off by 0.15 m after 100 s) is not met.

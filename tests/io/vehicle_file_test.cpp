@@ -79,7 +79,7 @@ TEST(VehicleFile, JiaolongCarriesTheDataSheetValues) {
   EXPECT_EQ(tagged, 29);  // body 9, added mass 6, damping 12, thrust limit, lag
 }
 
-// The small ROV (issue 32): its 6-DOF data, asymmetric heave box and declared sensors load in
+// The small ROV: its 6-DOF data, asymmetric heave box and declared sensors load in
 // SI (the heading's noise in degrees in the file), and every value line before the [[thruster]]
 // entries carries a provenance tag.
 TEST(VehicleFile, SmallRovCarriesItsSensorsAndEveryValueIsTagged) {
@@ -207,7 +207,7 @@ INSTANTIATE_TEST_SUITE_P(
     [](const ::testing::TestParamInfo<BadCase>& p) { return test::test_name(p.param.what); });
 
 // A missing required key is reported as missing even when an allowed neighbour of it (read
-// later) is in the file; a real typo is still named as one (issue 33, item 4).
+// later) is in the file; a real typo is still named as one.
 TEST(VehicleFile, AMissingKeyIsNotTakenForATypoOfANeighbour) {
   const std::string text = jiaolong_text();
   auto error = [](const std::string& t) {

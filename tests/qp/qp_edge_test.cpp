@@ -139,7 +139,7 @@ TEST_P(EdgeBothSolvers, OverflowingAnswerIsNumericalFailure) {
 // Scaling the rows (a_i, b_i) by 1e+-150 changes neither the answer nor the status, nor does
 // scaling single rows by 1e+-4 on top. (Rows of one problem that differ by more than 1e10 in
 // norm are not scaled freely any more: a row below 1e-10 of the largest is zero up to round-off,
-// issue 34, tested in qp_degenerate_test.cpp.)
+// tested in qp_degenerate_test.cpp.)
 TEST_P(EdgeBothSolvers, RowScalingBy1e150ChangesNothing) {
   std::mt19937 rng(20261214);
   std::normal_distribution<double> normal(0.0, 1.0);

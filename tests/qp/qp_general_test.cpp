@@ -1,4 +1,4 @@
-// Issue 34: rows that are zero up to round-off, equalities and bounds, a positive semidefinite H.
+// Rows that are zero up to round-off, equalities and bounds, a positive semidefinite H.
 // Every answer is checked against an independent one: the same QP without the degenerate rows,
 // a KKT linear system solved by Eigen (equalities only), the same QP written as rows only
 // (equalities and bounds as pairs of rows, the inequality-only path), or the KKT conditions

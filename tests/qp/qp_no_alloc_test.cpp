@@ -130,7 +130,7 @@ TEST_P(NoAllocationOnSolve, BothSolversCold) {
   }
 }
 
-// The problem form with equalities, bounds, degenerate rows (issue 34), and the proximal
+// The problem form with equalities, bounds, degenerate rows, and the proximal
 // iteration of a semidefinite H: no allocation either, in both solvers.
 TEST_P(NoAllocationOnSolve, EqualitiesBoundsDegenerateRowsAndSemidefiniteH) {
   const int n = GetParam();

@@ -1,4 +1,4 @@
-// PlantSettings::scale: the plant's own coefficients (issue 8, item 1). Each multiplier must reach
+// PlantSettings::scale: the plant's own coefficients. Each multiplier must reach
 // the integrated dynamics: checked through identities the scaled coefficients alone determine
 // (initial acceleration = thrust / scaled mass, terminal speeds, the lag's time constant, the
 // sinking speed of an added net buoyancy), against numbers computed here from the file's values.

@@ -116,9 +116,8 @@ class Controller {
   /// controller runs prepare() and step() twice with `m`, `reference` and, when given, `preview`
   /// (as the loop will pass them) and is discarded. The code and the tables of the real-time
   /// path are then loaded and cached when the first sample comes: without it, the first step of
-  /// a process pays for the page faults and cache misses of code never run before (for the MPC
-  /// about 70 us against about 30 us for a re-linearised sample). Changes nothing in this
-  /// controller. Default: nothing.
+  /// a process pays for the page faults and cache misses of code never run before. Changes
+  /// nothing in this controller. Default: nothing.
   virtual void warm_up(const Measurement& /*m*/, const Vec4& /*reference*/, const ReferencePreview* /*preview*/) const {}
 
   /// The command of the last step (or of reset()).

@@ -431,7 +431,7 @@ QpStatus ActiveSetSolver::solve_with(const Eigen::Ref<const Eigen::MatrixXd>& H,
 }
 
 // flatten: the loop's small Eigen helpers (block views, norms) inlined into it, as they were when
-// the loop was part of solve_with (out of line they cost the MPC's QPs about 5 %).
+// the loop was part of solve_with (calls to them out of line would cost the MPC's QPs time).
 [[gnu::flatten]] QpStatus ActiveSetSolver::iterate(const Eigen::Ref<const Eigen::VectorXd>& fe, double start,
                                                    int max_iterations, bool keep_all, int& iterations) noexcept {
   const Eigen::Index rows = rows_count_;

@@ -205,7 +205,7 @@ void HildrethSolver::refresh_pair_point() noexcept {
   result_.x.noalias() -= V_.leftCols(u) * mu_.head(u);
 }
 
-// Forced inline: it runs for every pair after every sweep, and as a call it cost 0.4 % of a hover run.
+// Forced inline: it runs for every pair after every sweep, too often to pay for a call.
 [[gnu::always_inline]] inline int HildrethSolver::violated_side(Eigen::Index c, double x_inf) const noexcept {
   // g of the upper row is b_u - a x; of the lower row b_l + a x = (b_u + b_l) - g_upper. With a
   // span >= 0 at most one of them can be violated. Raw pointers: with assertions on, Eigen's index

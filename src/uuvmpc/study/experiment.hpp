@@ -186,7 +186,7 @@ ExperimentResult run_experiment(const Scenario& scenario, Controller& controller
 /// settling band of that output where it has one), never after the
 /// run's end; the run's end for a reference without events (station keeping), and when a
 /// disturbance (a current that changes, a thruster or sensor fault) comes at or after that point
-/// (issue 33, item 5: hover-current's figure ended at 84 s of 200 s and hid the current).
+/// (so that a figure never ends before a late disturbance, e.g. hover-current's current).
 [[nodiscard]] double figure_end_time(const Scenario& scenario, const std::vector<ExperimentResult>& results);
 
 /// What is wrong with a figure window [t0, t1] of a run of `duration` s ("" when nothing): it
