@@ -225,15 +225,22 @@ ExperimentResult run_experiment(const Scenario& sc, const std::string& controlle
   return r;
 }
 
-ExperimentResult run_experiment(const Scenario& sc, Controller& controller, const ClosedLoopOptions& options) {
-  // The plant has its own vehicle (plant_vehicle, scaled by plant.scale); the controller keeps
-  // the model it was built with (the scenario's vehicle).
+Plant scenario_plant(const Scenario& sc) {
   PlantSettings plant_settings = sc.plant;
   plant_settings.thruster_level = sc.actuation.thruster_level();
-  Plant plant(std::make_shared<const VehicleModel>(sc.plant_base_vehicle()), plant_settings, sc.initial_state);
+  return Plant(std::make_shared<const VehicleModel>(sc.plant_base_vehicle()), plant_settings, sc.initial_state);
+}
+
+ClosedLoopOptions scenario_loop_options(const Scenario& sc, const ClosedLoopOptions& options) {
   ClosedLoopOptions loop_options = options;
   loop_options.actuation = sc.actuation;
   loop_options.allocation_layout = sc.vehicle.thruster_layout;
+  return loop_options;
+}
+
+ExperimentResult run_experiment(const Scenario& sc, Controller& controller, const ClosedLoopOptions& options) {
+  Plant plant = scenario_plant(sc);
+  const ClosedLoopOptions loop_options = scenario_loop_options(sc, options);
   ExperimentResult r;
   r.scenario = sc.name;
   r.plant.vehicle_file = sc.plant_base_vehicle_file();

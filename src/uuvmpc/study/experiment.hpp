@@ -167,6 +167,15 @@ struct ExperimentResult {
   [[nodiscard]] StepMetricsSettings metric_settings_for(int output) const;
 };
 
+/// The plant of a run of the scenario, at its initial state: the plant's own vehicle
+/// (plant_vehicle, scaled by [plant.scale]; else the scenario's vehicle), driven through its
+/// thrusters when the scenario's actuation is thruster-level. The controllers keep the model
+/// they were built with (the scenario's vehicle).
+[[nodiscard]] Plant scenario_plant(const Scenario& scenario);
+/// `options` with the scenario's actuation and the allocator's layout (the controllers' vehicle's),
+/// as run_closed_loop needs them for scenario_plant(scenario).
+[[nodiscard]] ClosedLoopOptions scenario_loop_options(const Scenario& scenario, const ClosedLoopOptions& options);
+
 /// Runs the named controller ("mpc", "pid", "fuzzy-pid", "lqr", see make_controller) on the
 /// scenario. Throws SettingError for settings the controller rejects.
 ExperimentResult run_experiment(const Scenario& scenario, const std::string& controller,

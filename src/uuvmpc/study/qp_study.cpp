@@ -10,6 +10,7 @@
 
 #include "uuvmpc/qp/active_set.hpp"
 #include "uuvmpc/study/closed_loop.hpp"
+#include "uuvmpc/study/experiment.hpp"
 
 namespace uuvmpc {
 
@@ -146,6 +147,11 @@ QpStudyResult run_qp_study(const std::vector<Scenario>& manoeuvres, double durat
   }
   for (std::size_t k = 0; k < manoeuvres.size(); ++k) {
     const Scenario& sc = manoeuvres[k];
+    if (sc.actuation.thruster_level()) {
+      throw std::invalid_argument(fmt::format("qp-study: scenario '{}' has thruster-level actuation; the study "
+                                              "measures the wrench MPC's QPs (actuation.mode = \"wrench-box\")",
+                                              sc.name));
+    }
     MpcSettings settings = sc.mpc;
     settings.solver = QpSolverChoice::kActiveSet;
     settings.estimator = sc.estimator_settings();
@@ -161,13 +167,12 @@ QpStudyResult run_qp_study(const std::vector<Scenario>& manoeuvres, double durat
       throw std::invalid_argument(fmt::format("qp-study: scenario '{}' poses QPs of another size than '{}'", sc.name,
                                               first.name));
     }
-    Plant plant(sc.plant_vehicle ? std::make_shared<const VehicleModel>(*sc.plant_vehicle) : model, sc.plant,
-                sc.initial_state);
+    Plant plant = scenario_plant(sc);  // the scenario's plant and loop, as every experiment's
     QpStudyManoeuvre run;
     run.name = sc.name;
     run.reference = sc.reference.at(duration);
     int sample = 0;
-    ClosedLoopOptions options;
+    ClosedLoopOptions options = scenario_loop_options(sc, {});
     options.on_sample = [&](const Measurement& m, const StepResult& res, const Controller&) {
       if (res.info.status != StepStatus::kOk) ++run.steps_not_ok;
       RecordedQp q;

@@ -104,9 +104,10 @@ struct QpStudyResult {
 /// The configurations measured, in table order.
 std::vector<QpSolverConfiguration> qp_study_configurations();
 
-/// Runs the study on the manoeuvres (each simulated for `duration` s with its own scenario;
-/// they must share the MPC's sizes). Throws std::invalid_argument for no manoeuvres, a duration
-/// shorter than a sample, or manoeuvres of different QP sizes.
+/// Runs the study on the manoeuvres (each simulated for `duration` s with its own scenario's plant
+/// and loop, scenario_plant; they must share the MPC's sizes). Throws std::invalid_argument for
+/// no manoeuvres, a duration shorter than a sample, a scenario with thruster-level actuation, or
+/// manoeuvres of different QP sizes.
 QpStudyResult run_qp_study(const std::vector<Scenario>& manoeuvres, double duration);
 
 /// Median and maximum of a sample (0 when empty).
