@@ -179,7 +179,10 @@ TEST(QpStudy, BadOptions) {
   for (const auto& [args, expected] :
        {std::pair<std::string, std::string>{"qp-study --duration 0", "--duration: must be > 0"},
         {"qp-study --qp-files", "--qp-files: needs --out"},
-        {"qp-study --vehicle /nonexistent.toml --duration 1", "/nonexistent.toml"}}) {
+        {"qp-study --vehicle /nonexistent.toml --duration 1", "/nonexistent.toml"},
+        // The study measures the wrench MPC: a thruster-level scenario is refused, naming it.
+        {"qp-study " + uuvmpc::test::source_path("scenarios/hover-thruster-fault.toml") + " --duration 1",
+         "has thruster-level actuation"}}) {
     const CliRun r = run(args);
     EXPECT_EQ(r.status, 2) << args << ": " << r.out;
     EXPECT_NE(r.out.find(expected), std::string::npos) << r.out;
