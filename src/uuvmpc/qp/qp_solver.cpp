@@ -1,13 +1,12 @@
-#ifndef EIGEN_RUNTIME_NO_MALLOC
-#define EIGEN_RUNTIME_NO_MALLOC
-#endif
-
 #include "uuvmpc/qp/qp_solver.hpp"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
+
+#include "uuvmpc/qp/prepared_rows.hpp"
+#include "uuvmpc/qp/row_equilibration.hpp"
 
 namespace uuvmpc::qp {
 

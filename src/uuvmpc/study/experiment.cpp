@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include <fmt/format.h>
 
@@ -224,15 +225,22 @@ ExperimentResult run_experiment(const Scenario& sc, const std::string& controlle
   return r;
 }
 
-ExperimentResult run_experiment(const Scenario& sc, Controller& controller, const ClosedLoopOptions& options) {
-  // The plant has its own vehicle (plant_vehicle, scaled by plant.scale); the controller keeps
-  // the model it was built with (the scenario's vehicle).
+Plant scenario_plant(const Scenario& sc) {
   PlantSettings plant_settings = sc.plant;
   plant_settings.thruster_level = sc.actuation.thruster_level();
-  Plant plant(std::make_shared<const VehicleModel>(sc.plant_base_vehicle()), plant_settings, sc.initial_state);
+  return Plant(std::make_shared<const VehicleModel>(sc.plant_base_vehicle()), plant_settings, sc.initial_state);
+}
+
+ClosedLoopOptions scenario_loop_options(const Scenario& sc, const ClosedLoopOptions& options) {
   ClosedLoopOptions loop_options = options;
   loop_options.actuation = sc.actuation;
   loop_options.allocation_layout = sc.vehicle.thruster_layout;
+  return loop_options;
+}
+
+ExperimentResult run_experiment(const Scenario& sc, Controller& controller, const ClosedLoopOptions& options) {
+  Plant plant = scenario_plant(sc);
+  const ClosedLoopOptions loop_options = scenario_loop_options(sc, options);
   ExperimentResult r;
   r.scenario = sc.name;
   r.plant.vehicle_file = sc.plant_base_vehicle_file();
@@ -245,7 +253,7 @@ ExperimentResult run_experiment(const Scenario& sc, Controller& controller, cons
   r.plant.free_surface = sc.plant.free_surface;
   r.plant.hull_height = plant.model().vehicle().hull_height();
   r.controller = std::string(controller.name());
-  r.settings = {sc.duration, sc.initial_state, controller_settings_record(controller), plant_settings, sc.actuation};
+  r.settings = {sc.duration, sc.initial_state, controller_settings_record(controller), sc.plant, sc.actuation};
   r.step_anticipation = controller.step_anticipation();
   r.loop = run_closed_loop(plant, controller, sc.reference, sc.duration, loop_options);
   if (r.loop.plant_failure) throw SettingError("plant.dt", r.loop.plant_failure->reason);
@@ -286,7 +294,7 @@ double figure_end_time(const Scenario& sc, const std::vector<ExperimentResult>& 
         hi = hi.cwiseMax(s.reference);
       }
       Vec4 band = 0.02 * (hi - lo);
-      band = band.cwiseMax(Vec4(0.02, 0.02, 0.02, 0.5 * M_PI / 180.0));
+      band = band.cwiseMax(Vec4(0.02, 0.02, 0.02, 0.5 * std::numbers::pi / 180.0));
       for (int i = 0; i < kDof; ++i) band[i] = sc.settling_band[static_cast<std::size_t>(i)].value_or(band[i]);
       for (const LoggedSample& s : S) {
         if (s.t <= te) continue;
@@ -341,7 +349,7 @@ std::pair<double, std::string> recovery_band(const Scenario& sc, const Experimen
     lo = std::min(lo, s.reference[out]);
     hi = std::max(hi, s.reference[out]);
   }
-  return {std::max(0.02 * (hi - lo), out == 3 ? 0.5 * M_PI / 180.0 : 0.02), "default"};
+  return {std::max(0.02 * (hi - lo), out == 3 ? 0.5 * std::numbers::pi / 180.0 : 0.02), "default"};
 }
 
 void evaluate_disturbances(const Scenario& sc, ExperimentResult& r) {

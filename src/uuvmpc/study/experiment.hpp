@@ -179,6 +179,15 @@ struct ExperimentResult {
   [[nodiscard]] StepMetricsSettings metric_settings_for(int output) const;
 };
 
+/// The plant of a run of the scenario, at its initial state: the plant's own vehicle
+/// (plant_vehicle, scaled by [plant.scale]; else the scenario's vehicle), driven through its
+/// thrusters when the scenario's actuation is thruster-level. The controllers keep the model
+/// they were built with (the scenario's vehicle).
+[[nodiscard]] Plant scenario_plant(const Scenario& scenario);
+/// `options` with the scenario's actuation and the allocator's layout (the controllers' vehicle's),
+/// as run_closed_loop needs them for scenario_plant(scenario).
+[[nodiscard]] ClosedLoopOptions scenario_loop_options(const Scenario& scenario, const ClosedLoopOptions& options);
+
 /// Runs the named controller ("mpc", "pid", "fuzzy-pid", "lqr", see make_controller) on the
 /// scenario. Throws SettingError for settings the controller rejects.
 ExperimentResult run_experiment(const Scenario& scenario, const std::string& controller,
@@ -198,7 +207,7 @@ ExperimentResult run_experiment(const Scenario& scenario, Controller& controller
 /// settling band of that output where it has one), never after the
 /// run's end; the run's end for a reference without events (station keeping), and when a
 /// disturbance (a current that changes, a thruster or sensor fault) comes at or after that point
-/// (issue 33, item 5: hover-current's figure ended at 84 s of 200 s and hid the current).
+/// (so that a figure never ends before a late disturbance, e.g. hover-current's current).
 [[nodiscard]] double figure_end_time(const Scenario& scenario, const std::vector<ExperimentResult>& results);
 
 /// What is wrong with a figure window [t0, t1] of a run of `duration` s ("" when nothing): it
