@@ -25,8 +25,8 @@
 //    B f), recorded once the same way. Same phases and counters. Its QP has 7 Nc unknowns and
 //    28 Nc rows (the wrench MPC's: 4 Nc and 16 Nc). Nc: the default 5, or 3 (21 unknowns, about
 //    the wrench MPC's 20; the controller's own settings, not the default).
-//  - BM_BuildPrediction: build_prediction (Aa, Ba, F, Phi) alone.
-//  - BM_BuildQp: build_qp (E, f, gamma) alone.
+//  - BM_BuildPrediction: MpcPrediction::build (F and Phi of eqs. 8-10) alone.
+//  - BM_BuildQp: MpcQp::build (E, f, gamma of eqs. 12-15, Rs held) alone.
 //  - BM_Discretise: ZOH of the 8-state model (matrix exponential of the 12 x 12 augmented
 //    matrix) alone; BM_LinearisePlusDiscretise adds the quasi-LPV A(x), B at the estimate.
 #include <algorithm>
@@ -200,7 +200,7 @@ void mpc_step_benchmark(benchmark::State& state, const HoverRun& run, int nc = 0
     state.counters["step_max_us"] = 1e6 * *std::max_element(step_seconds.begin(), step_seconds.end());
   }
   if (steps >= static_cast<long>(window)) {
-    // Issue 14's "worst step / median step", on the per-sample best times (each sample of the
+    // The worst step over the median step, on the per-sample best times (each sample of the
     // window stepped from the same state every repetition, after the same prepare(): for the
     // window's first sample, the one after restore()), for step() alone (measurement to
     // command) and for the whole sample (prepare() + step()).
@@ -244,34 +244,38 @@ DiscreteModel hover_discrete_model(double Ts) {
 
 void BM_BuildPrediction(benchmark::State& state) {
   const MpcSettings s;
-  MpcController mpc(jiaolong_model(), kTs, s);
+  const MpcController mpc(jiaolong_model(), kTs, s);
+  MpcPrediction prediction = mpc.core().prediction();
   const DiscreteModel d = hover_discrete_model(kTs);
   for (auto _ : state) {
-    mpc.build_prediction(d);
-    benchmark::DoNotOptimize(mpc.Phi().data());
+    prediction.build(actuated_without_lag(d));
+    benchmark::DoNotOptimize(prediction.Phi().data());
     benchmark::ClobberMemory();
   }
-  state.counters["Np"] = s.Np;
-  state.counters["Nc"] = s.Nc;
+  state.counters["Np"] = prediction.horizon();
+  state.counters["Nc"] = prediction.control_horizon();
 }
 BENCHMARK(BM_BuildPrediction)->Unit(benchmark::kMicrosecond);
 
 void BM_BuildQp(benchmark::State& state) {
-  MpcController mpc(jiaolong_model(), kTs);
-  mpc.build_prediction(hover_discrete_model(kTs));
+  const MpcController mpc(jiaolong_model(), kTs);
+  MpcPrediction prediction = mpc.core().prediction();
+  prediction.build(actuated_without_lag(hover_discrete_model(kTs)));
+  MpcQp qp = mpc.core().qp();
   // x_a = [dz; y] with the controller's model state z (12 states with the lag model: dT = 0).
-  Eigen::VectorXd xa = Eigen::VectorXd::Zero(mpc.F().cols());
+  Eigen::VectorXd xa = Eigen::VectorXd::Zero(prediction.F().cols());
   xa.head<8>() = hover_run().states[11] - hover_run().states[10];
   xa.tail<4>() = hover_run().measurements[11].y;
   const Vec4 u_prev(500.0, 200.0, 400.0, 300.0);
   for (auto _ : state) {
-    mpc.build_qp(xa, hover_reference(), u_prev);
-    benchmark::DoNotOptimize(mpc.qp_hessian().data());
-    benchmark::DoNotOptimize(mpc.qp_linear().data());
+    qp.hold_reference(hover_reference());
+    qp.build(prediction, xa, u_prev);
+    benchmark::DoNotOptimize(qp.hessian().data());
+    benchmark::DoNotOptimize(qp.linear().data());
     benchmark::ClobberMemory();
   }
-  state.counters["n"] = static_cast<double>(mpc.qp_hessian().rows());
-  state.counters["m"] = static_cast<double>(mpc.qp_constraints().rows());
+  state.counters["n"] = static_cast<double>(qp.hessian().rows());
+  state.counters["m"] = static_cast<double>(qp.constraints().rows());
 }
 BENCHMARK(BM_BuildQp)->Unit(benchmark::kMicrosecond);
 

@@ -116,9 +116,8 @@ TEST_P(LoopAgainstSimulation, PredictedThrustNoiseMatchesASimulatedHold) {
   MpcSettings ms;
   ms.estimator = est;
   MpcController mpc(jiaolong(), Ts, ms);
-  IncrementalMpc probe = mpc.core();
+  const IncrementalMpc& probe = mpc.core();
   const ActuatedModel prediction = discretise_actuated(jiaolong(), Vec8::Zero(), Ts, probe.models_lag());
-  probe.build_prediction(prediction);
   const LoopAnalysis am =
       analyse_loop(mpc_loop(probe, prediction, loop_plant(jiaolong(), Vec8::Zero(), Ts), Vec8::Zero(), *probe.settings().Q), Ts);
   LqrSettings ls;
@@ -180,9 +179,8 @@ TEST(LinearLoop, MpcLoopDoesNotDependOnTheHeadingItHolds) {
   for (int k = 0; k < 2; ++k) {
     Vec8 x = Vec8::Zero();
     x(kPsi) = k == 0 ? 0.0 : 0.25 * std::numbers::pi;
-    IncrementalMpc probe = mpc.core();
+    const IncrementalMpc& probe = mpc.core();
     const ActuatedModel prediction = discretise_actuated(jiaolong(), x, Ts, probe.models_lag());
-    probe.build_prediction(prediction);
     a[k] = analyse_loop(mpc_loop(probe, prediction, loop_plant(jiaolong(), x, Ts), x, *probe.settings().Q), Ts);
   }
   ASSERT_TRUE(a[0].stable);

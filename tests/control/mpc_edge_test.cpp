@@ -31,8 +31,8 @@ TEST_P(MpcRandomInputs, OkOnlyWhenVerifiedAndCommandsWithinLimits) {
   if (GetParam().textbook) s.hildreth = qp::HildrethSettings::textbook();
   MpcController mpc(model, kTs, s);
   mpc.reset(Vec8::Zero(), Vec4::Zero());
-  const Vec4 u_min = mpc.u_min();
-  const Vec4 u_max = mpc.u_max();
+  const Vec4 u_min = mpc.core().qp().v_min();
+  const Vec4 u_max = mpc.core().qp().v_max();
   const Vec4 du_max = mpc.du_max();
   std::mt19937_64 rng(20261214);
   std::uniform_real_distribution<double> position(-50.0, 50.0);

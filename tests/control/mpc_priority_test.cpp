@@ -1,4 +1,4 @@
-// [mpc.saturation_priority] (control/mpc.hpp SaturationPriority): a DOF held at its thrust limit
+// [mpc.saturation_priority] (control/mpc_settings.hpp SaturationPriority, control/mpc_supervisor.hpp): a DOF held at its thrust limit
 // while its error grows and the QP's plan does not bring it back gets its output weight lowered
 // (and restored when it recovers); nothing changes while no DOF saturates; the step stays
 // allocation-free.
@@ -58,11 +58,11 @@ TEST(MpcSaturationPriority, LowersTheWeightOfASaturatedDofAndRestoresItExactly) 
     const StepResult res = c.mpc.step(c.model, m, r, nullptr);
     if (!usable(res.info.status)) others_untouched = false;
     stages_ran = stages_ran || res.info.held_outputs != 0;  // the lexicographic stages, under the guard
-    if (c.mpc.saturated_dofs()[1] && first_saturated < 0) first_saturated = k;
-    saw_saturated = saw_saturated || c.mpc.saturated_dofs()[1];
-    lowest = std::min(lowest, c.mpc.priority_weights()[1]);
+    if (c.mpc.supervisor().saturated()[1] && first_saturated < 0) first_saturated = k;
+    saw_saturated = saw_saturated || c.mpc.supervisor().saturated()[1];
+    lowest = std::min(lowest, c.mpc.supervisor().weights()[1]);
     for (int i : {0, 2, 3}) {
-      if (c.mpc.saturated_dofs()[static_cast<std::size_t>(i)] || c.mpc.priority_weights()[i] != 1.0) {
+      if (c.mpc.supervisor().saturated()[static_cast<std::size_t>(i)] || c.mpc.supervisor().weights()[i] != 1.0) {
         others_untouched = false;
       }
     }
@@ -77,9 +77,9 @@ TEST(MpcSaturationPriority, LowersTheWeightOfASaturatedDofAndRestoresItExactly) 
   EXPECT_DOUBLE_EQ(lowest, s.saturation_priority.weight_factor);
   // Recovered: no DOF saturated, every weight 1 and the QP's output weights the configured Q.
   for (int i = 0; i < 4; ++i) {
-    EXPECT_FALSE(c.mpc.saturated_dofs()[static_cast<std::size_t>(i)]) << i;
-    EXPECT_EQ(c.mpc.priority_weights()[i], 1.0) << i;
-    EXPECT_EQ(c.mpc.output_weights()[i], (*c.mpc.settings().Q)[i]) << i;
+    EXPECT_FALSE(c.mpc.supervisor().saturated()[static_cast<std::size_t>(i)]) << i;
+    EXPECT_EQ(c.mpc.supervisor().weights()[i], 1.0) << i;
+    EXPECT_EQ(c.mpc.qp().output_weights()[i], (*c.mpc.settings().Q)[i]) << i;
   }
   std::printf("sway saturated from sample %d; lowest weight %g\n", first_saturated, lowest);
 }
@@ -93,12 +93,12 @@ TEST(MpcSaturationPriority, BodySwayWeightMapsOntoEtaAtHeadingZero) {
   for (int k = 0; k < 60 && !checked; ++k) {
     m.y = Vec4(0.0, -0.1 * k, 0.0, 0.0);
     (void)c.mpc.step(c.model, m, Vec4::Zero(), nullptr);
-    const double w = c.mpc.priority_weights()[1];
+    const double w = c.mpc.supervisor().weights()[1];
     if (w < 1.0) {
       // The weights of this step are applied to the next QP.
       m.y[1] -= 0.1;
       (void)c.mpc.step(c.model, m, Vec4::Zero(), nullptr);
-      const Vec4 q = c.mpc.output_weights(), Q = *c.mpc.settings().Q;
+      const Vec4 q = c.mpc.qp().output_weights(), Q = *c.mpc.settings().Q;
       EXPECT_DOUBLE_EQ(q[0], Q[0]);
       EXPECT_NEAR(q[1], Q[1] * w, 1e-12 * Q[1]);
       EXPECT_EQ(q[2], Q[2]);
@@ -127,7 +127,7 @@ TEST(MpcSaturationPriority, NoChangeWhileNothingSaturates) {
     const StepResult ra = a.mpc.step(a.model, m, r, nullptr);
     const StepResult rb = b.mpc.step(b.model, m, r, nullptr);
     ASSERT_EQ(ra.command, rb.command) << k;
-    ASSERT_EQ(a.mpc.priority_weights(), Vec4(Vec4::Ones())) << k;
+    ASSERT_EQ(a.mpc.supervisor().weights(), Vec4(Vec4::Ones())) << k;
   }
 }
 
@@ -146,7 +146,7 @@ TEST(MpcSaturationPriority, LexicographicStagesMatchTheirDefinition) {
   for (int k = 0; k < 80; ++k) {
     m.t = kTs * k;
     m.y = Vec4(0.0, -0.1 * k, std::min(1.0, 0.02 * k), std::min(0.17, 0.004 * k));
-    const bool given_up = c.mpc.given_up_dofs()[1];
+    const bool given_up = c.mpc.supervisor().given_up()[1];
     const StepResult res = c.mpc.step(c.model, m, r, nullptr);
     ASSERT_TRUE(usable(res.info.status)) << k;
     ASSERT_FALSE(res.info.priority_failed) << k;
@@ -159,21 +159,21 @@ TEST(MpcSaturationPriority, LexicographicStagesMatchTheirDefinition) {
     ASSERT_EQ(mask & 0b0011u, 0u) << k;  // xi and eta given up with sway
     if (mask == 0) continue;             // heave and yaw given up as well: nothing held first
     const IncrementalMpc& mpc = c.mpc;
-    const Eigen::MatrixXd& E = mpc.qp_hessian();
-    const Eigen::VectorXd& f = mpc.qp_linear();
-    const Eigen::MatrixXd& M = mpc.qp_constraints();
-    const Eigen::VectorXd& gamma = mpc.qp_bounds();
-    const Eigen::MatrixXd& P = mpc.Phi();
-    const Eigen::VectorXd& err = mpc.prediction_error();
+    const Eigen::MatrixXd& E = mpc.qp().hessian();
+    const Eigen::VectorXd& f = mpc.qp().linear();
+    const Eigen::MatrixXd& M = mpc.qp().constraints();
+    const Eigen::VectorXd& gamma = mpc.qp().bounds();
+    const Eigen::MatrixXd& P = mpc.prediction().Phi();
+    const Eigen::VectorXd& err = mpc.qp().prediction_error();
     const int np = mpc.settings().Np, n = static_cast<int>(f.size());
-    Eigen::VectorXd q1 = mpc.output_weights().replicate(np, 1);
+    Eigen::VectorXd q1 = mpc.qp().output_weights().replicate(np, 1);
     for (int i = 0; i < np; ++i) {
       for (int o = 0; o < 4; ++o) {
         if (!(mask & (1u << o))) q1[4 * i + o] = 0.0;
       }
     }
     Eigen::MatrixXd E1 = 2.0 * P.transpose() * q1.asDiagonal() * P;
-    for (int j = 0; j < n / 4; ++j) E1.block(4 * j, 4 * j, 4, 4) += 2.0 * mpc.input_weight();
+    for (int j = 0; j < n / 4; ++j) E1.block(4 * j, 4 * j, 4, 4) += 2.0 * mpc.qp().input_weight();
     const Eigen::VectorXd f1 = -2.0 * P.transpose() * q1.cwiseProduct(err);
     qp::ActiveSetSolver single(n, M.rows()), stage1(n, M.rows()), stage2(n, M.rows() + 4 * np);
     ASSERT_EQ(single.solve(E, f, M, gamma), qp::QpStatus::kSolved);
@@ -195,7 +195,7 @@ TEST(MpcSaturationPriority, LexicographicStagesMatchTheirDefinition) {
       }
     }
     ASSERT_EQ(stage2.solve(E, f, M2, g2), qp::QpStatus::kSolved);
-    const Eigen::VectorXd& applied = mpc.last_move_sequence();
+    const Eigen::VectorXd& applied = mpc.solver().moves();
     // (A first answer that already meets the band is kept; it is then stage 2's optimum too.)
     const Eigen::VectorXd& expected = stage2.result().x;
     EXPECT_LE((applied - expected).cwiseAbs().maxCoeff(), 1e-6 * std::max(1.0, expected.cwiseAbs().maxCoeff())) << k;

@@ -35,22 +35,23 @@ TEST_P(MpcActuator, PredictionMatchesTheAugmentedModelRolledForward) {
   s.Np = 12;
   s.Nc = 3;
   s.actuator_model = GetParam();
-  MpcController mpc(model, kTs, s);
+  const MpcController mpc(model, kTs, s);
   const bool lag = GetParam() == ActuatorModel::kLag;
-  ASSERT_EQ(mpc.models_lag(), lag);  // Jiao-long's time constant is 0.3 s
-  const int n = mpc.model_states();
+  ASSERT_EQ(mpc.core().models_lag(), lag);  // Jiao-long's time constant is 0.3 s
+  const int n = mpc.core().model_states();
   ASSERT_EQ(n, lag ? 12 : 8);
-  ASSERT_EQ(mpc.F().cols(), n + 4);
+  MpcPrediction p = mpc.core().prediction();  // the controller's prediction part, at x below
+  ASSERT_EQ(p.F().cols(), n + 4);
   Vec8 x;
   x << 0.4, 0.1, -0.05, 0.02, 3, -2, 5, 0.6;
   const ActuatedModel md = discretise_actuated(model, x, kTs, lag);
-  mpc.build_prediction(md);
+  p.build(md);
   Eigen::VectorXd xa(n + 4);
   xa.head<8>() << 0.01, -0.02, 0.005, 0.001, 0.2, 0.1, -0.03, 0.004;
   if (lag) xa.segment<4>(8) << 30.0, -20.0, 15.0, 40.0;  // increments of the delivered thrust
   xa.tail<4>() << 3, -2, 5, 0.6;
   Eigen::VectorXd dU = Eigen::VectorXd::LinSpaced(12, -50, 80);
-  const Eigen::VectorXd Y = mpc.F() * xa + mpc.Phi() * dU;
+  const Eigen::VectorXd Y = p.F() * xa + p.Phi() * dU;
   // Roll eqs. 6-7 forward by hand on z = [x; T] (or x).
   Vec12 dz = Vec12::Zero();
   dz.head(n) = xa.head(n);
@@ -64,12 +65,12 @@ TEST_P(MpcActuator, PredictionMatchesTheAugmentedModelRolledForward) {
   if (lag) {
     // The command reaches the positions only through the lag: no direct effect in one sample
     // beyond what the lagged thrust gives, i.e. the first Markov block is Cm Bd = the lag's share.
-    const Mat4 first = mpc.Phi().block<4, 4>(0, 0);
+    const Mat4 first = p.Phi().block<4, 4>(0, 0);
     EXPECT_LE((first - Mat4(md.Bd.middleRows<4>(4))).norm(), 1e-15);
   }
 }
 
-// The vehicle models' Am has exact zero and identity blocks, which build_prediction's recursion
+// The vehicle models' Am has exact zero and identity blocks, which MpcPrediction::build's recursion
 // uses; a model that couples those blocks must take the general product and still give F and Phi
 // of eqs. 8-10. (Jiao-long's lag model with couplings added by hand in each block the pattern
 // leaves out: nu rows in eta columns, the eta block, T rows in nu and eta columns, T off-diagonal.)
@@ -78,8 +79,9 @@ TEST(Mpc, PredictionOfAModelOutsideTheVehiclePatternMatchesTheRolledForwardModel
   MpcSettings s;
   s.Np = 12;
   s.Nc = 3;
-  MpcController mpc(model, kTs, s);
-  ASSERT_EQ(mpc.model_states(), 12);
+  const MpcController mpc(model, kTs, s);
+  ASSERT_EQ(mpc.core().model_states(), 12);
+  MpcPrediction p = mpc.core().prediction();
   Vec8 x;
   x << 0.4, 0.1, -0.05, 0.02, 3, -2, 5, 0.6;
   const ActuatedModel base = discretise_actuated(model, x, kTs, true);
@@ -87,12 +89,12 @@ TEST(Mpc, PredictionOfAModelOutsideTheVehiclePatternMatchesTheRolledForwardModel
   for (const auto& [r, c] : couplings) {
     ActuatedModel md = base;
     md.Ad(r, c) += 0.01;
-    mpc.build_prediction(md);
+    p.build(md);
     Eigen::VectorXd xa(16);
     xa.head<12>() << 0.01, -0.02, 0.005, 0.001, 0.2, 0.1, -0.03, 0.004, 30.0, -20.0, 15.0, 40.0;
     xa.tail<4>() << 3, -2, 5, 0.6;
     const Eigen::VectorXd dU = Eigen::VectorXd::LinSpaced(12, -50, 80);
-    const Eigen::VectorXd Y = mpc.F() * xa + mpc.Phi() * dU;
+    const Eigen::VectorXd Y = p.F() * xa + p.Phi() * dU;
     Vec12 dz = xa.head<12>();
     Vec4 y = xa.tail<4>();
     for (int i = 0; i < s.Np; ++i) {
@@ -128,7 +130,7 @@ TEST(Mpc, UnconstrainedMoveEqualsEquation14) {
     const StepResult res = mpc.step({0.0, x0.tail<4>()}, r);
     ASSERT_EQ(res.info.status, StepStatus::kOk);
     // Eq. 14 with the output weight: dU = (Phi' Qbar Phi + Rbar)^-1 Phi' Qbar (Rs - F x_a).
-    const Eigen::MatrixXd& Phi = mpc.Phi();
+    const Eigen::MatrixXd& Phi = mpc.core().prediction().Phi();
     const MpcSettings& used = mpc.settings();  // Np and R from the vehicle
     const Eigen::VectorXd Qbar = s.Q->replicate(used.Np, 1);
     const Eigen::VectorXd Rbar = used.R->replicate(used.Nc, 1);
@@ -144,7 +146,7 @@ TEST(Mpc, UnconstrainedMoveEqualsEquation14) {
       }
     }
     const Eigen::MatrixXd lhs = Phi.transpose() * Qbar.asDiagonal() * Phi + Eigen::MatrixXd(Rbar.asDiagonal());
-    const Eigen::VectorXd dU = lhs.ldlt().solve(Phi.transpose() * Qbar.asDiagonal() * (Rs - mpc.F() * mpc.augmented_state()));
+    const Eigen::VectorXd dU = lhs.ldlt().solve(Phi.transpose() * Qbar.asDiagonal() * (Rs - mpc.core().prediction().F() * mpc.core().augmented_state()));
     EXPECT_LE((mpc.last_move_sequence() - dU).norm(), 1e-8 * dU.norm());
     EXPECT_LE((res.command - (u0 + dU.head<4>())).norm(), 1e-8 * dU.head<4>().norm());
     EXPECT_EQ(res.info.qp_iterations, 0);  // the unconstrained optimum is feasible: no sweep
@@ -190,7 +192,7 @@ LoopCheck hover_run(const MpcSettings& settings, const Current& current, double 
   Plant plant(model, ps, Vec8::Zero());
   ReferenceSchedule ref;
   ref.initial = target;
-  LoopCheck out{run_closed_loop(plant, mpc, ref, duration), mpc.du_max(), mpc.u_min(), mpc.u_max()};
+  LoopCheck out{run_closed_loop(plant, mpc, ref, duration), mpc.du_max(), Vec4(mpc.core().qp().v_min()), Vec4(mpc.core().qp().v_max())};
   return out;
 }
 
@@ -433,7 +435,7 @@ TEST_P(MpcActuator, StepAllocatesNothing) {
     Measurement m;
     const Vec4 r(2.0, 1.0, 1.0, 0.2);
     const MpcController::State saved = mpc.state();
-    ASSERT_EQ(mpc.models_lag(), GetParam() == ActuatorModel::kLag);
+    ASSERT_EQ(mpc.core().models_lag(), GetParam() == ActuatorModel::kLag);
     // Any allocation inside step() or restore() trips Eigen's assertion and aborts the test program.
     Eigen::internal::set_is_malloc_allowed(false);
     int unusable = 0, constrained = 0;

@@ -45,7 +45,7 @@ Trace hover_trace(const MpcSettings& s, double duration) {
   const int steps = static_cast<int>(duration / kTs);
   for (int k = 0; k < steps; ++k) {
     const Measurement m = plant.measure();
-    t.estimate.push_back(mpc.estimate());
+    t.estimate.push_back(mpc.estimator().vehicle_state());
     const StepResult res = mpc.step(m, hover_target());
     EXPECT_TRUE(usable(res.info.status)) << "step " << k;
     t.relinearised.push_back(res.info.relinearised);

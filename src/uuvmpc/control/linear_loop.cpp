@@ -200,11 +200,12 @@ LinearLoop mpc_loop(const IncrementalMpc& mpc, const ActuatedModel& prediction, 
   const int nz = mpc.model_states(), nu = mpc.inputs(), np = s.Np, nc = s.Nc, na = nz + 4, nv = nu * nc;
   const Estimator& est = mpc.estimator();
   // L3: the unconstrained first move, dv = Kr Rs - Kx x_a.
-  const MatrixXd& F = mpc.F();
-  const MatrixXd Phi = mpc.Phi().leftCols(nv);
+  const MpcPrediction p = mpc.prediction_at(prediction);
+  const MatrixXd& F = p.F();
+  const MatrixXd Phi = p.Phi().leftCols(nv);
   const VectorXd qbar = Q.replicate(np, 1);
   MatrixXd Rbar = MatrixXd::Zero(nv, nv);
-  for (int j = 0; j < nc; ++j) Rbar.block(nu * j, nu * j, nu, nu) = mpc.input_weight();
+  for (int j = 0; j < nc; ++j) Rbar.block(nu * j, nu * j, nu, nu) = mpc.qp().input_weight();
   const MatrixXd PtQ = Phi.transpose() * qbar.asDiagonal();
   const MatrixXd Hs = PtQ * Phi + Rbar;
   // With a reference trajectory (MpcSettings::reference_time) Rs holds a^i y(k) + (1 - a^i) r: the

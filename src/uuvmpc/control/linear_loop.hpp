@@ -106,8 +106,8 @@ struct LoopAnalysis {
 /// Poles, noise and margins of a loop (L4-L6); `margins` false skips L6 (cheaper).
 LoopAnalysis analyse_loop(const LinearLoop& loop, double Ts, bool margins = true);
 
-/// The MPC's loop (L3, MPC) at the operating point x: `prediction` is the MPC's model there (given
-/// to IncrementalMpc::build_prediction first; its estimator predicts with it too), `plant` the
+/// The MPC's loop (L3, MPC) at the operating point x: `prediction` is the MPC's model there (its
+/// F and Phi: IncrementalMpc::prediction_at; its estimator predicts with it too), `plant` the
 /// vehicle's model with the lag there, Q the output weights.
 LinearLoop mpc_loop(const IncrementalMpc& mpc, const ActuatedModel& prediction, const ActuatedModel& plant,
                     const Vec8& x, const Vec4& Q);

@@ -128,11 +128,11 @@ class ThrusterMpcController final : public Controller {
   /// B diag(health): the input matrix of the model now.
   [[nodiscard]] const IncrementalMpc::InputMatrix& allocation_matrix() const noexcept { return core_.input_matrix(); }
   /// Bounds on f now (limits x thrust_margin; [0, 0] for a lost thruster), and on |df| per sample.
-  [[nodiscard]] const Eigen::VectorXd& f_min() const noexcept { return core_.v_min(); }
-  [[nodiscard]] const Eigen::VectorXd& f_max() const noexcept { return core_.v_max(); }
-  [[nodiscard]] const Eigen::VectorXd& df_max() const noexcept { return core_.dv_max(); }
+  [[nodiscard]] const Eigen::VectorXd& f_min() const noexcept { return core_.qp().v_min(); }
+  [[nodiscard]] const Eigen::VectorXd& f_max() const noexcept { return core_.qp().v_max(); }
+  [[nodiscard]] const Eigen::VectorXd& df_max() const noexcept { return core_.qp().dv_max(); }
   /// Rv (see above), n x n.
-  [[nodiscard]] const Eigen::MatrixXd& input_weight() const noexcept { return core_.input_weight(); }
+  [[nodiscard]] const Eigen::MatrixXd& input_weight() const noexcept { return core_.qp().input_weight(); }
   [[nodiscard]] const IncrementalMpc& core() const noexcept { return core_; }
   [[nodiscard]] bool models_lag() const noexcept { return core_.models_lag(); }
   [[nodiscard]] Vec8 estimate() const noexcept { return core_.estimator().vehicle_state(); }

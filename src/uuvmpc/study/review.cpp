@@ -36,9 +36,9 @@ Vec8 operating_point(const Scenario& sc) {
 
 void mpc_part(const IncrementalMpc& core, const VehicleModel& model, const Scenario& sc, const Vec8& x,
               ReviewResult& r) {
-  IncrementalMpc probe = core;  // the controller as built (its Q after the noise budget), at x
+  // The controller as built (its Q after the noise budget), at x.
+  const IncrementalMpc& probe = core;
   const ActuatedModel prediction = discretise_actuated(model, x, sc.sample_time, probe.models_lag());
-  probe.build_prediction(prediction);
   const LinearLoop L = mpc_loop(probe, prediction, loop_plant(model, x, sc.sample_time), x, *probe.settings().Q);
   r.loop = analyse_loop(L, sc.sample_time, true);
   r.sensors = L.noise_names;
