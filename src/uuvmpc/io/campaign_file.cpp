@@ -151,14 +151,6 @@ std::string campaign_key(const CampaignDefinition& def, const std::string& scena
   return {};
 }
 
-/// The key named in a reader's message ("f.toml: key 'mpc.Np': ..." or "unknown key 'x'").
-std::string named_key(const std::string& message) {
-  const auto p = message.find("key '");
-  if (p == std::string::npos) return {};
-  const auto q = message.find('\'', p + 5);
-  return q == std::string::npos ? std::string() : message.substr(p + 5, q - p - 5);
-}
-
 std::string csv_cell(const std::string& s) {
   if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
   std::string q = "\"";
@@ -415,30 +407,50 @@ CampaignDefinition load_campaign(const std::string& path) {
   return def;
 }
 
+toml::table override_table(const std::vector<Override>& overrides) {
+  toml::table t;
+  for (const auto& [written, value] : overrides) {
+    const std::string key = trim(written);
+    // The node `uuvmpc run --set key=<value.literal()>` parses to (literals read back exactly).
+    struct Node {
+      toml::table& t;
+      const std::string& key;
+      void operator()(bool b) const { t.insert_or_assign(key, b); }
+      void operator()(long long i) const { t.insert_or_assign(key, static_cast<int64_t>(i)); }
+      void operator()(double x) const { t.insert_or_assign(key, x); }
+      void operator()(const std::string& s) const { t.insert_or_assign(key, s); }
+      void operator()(const std::vector<double>& a) const {
+        toml::array arr;
+        for (const double x : a) arr.push_back(x);
+        t.insert_or_assign(key, std::move(arr));
+      }
+    };
+    if (key.empty()) throw ConfigError(fmt::format("--set '={}': the key is empty", value.literal()));
+    std::visit(Node{t, key}, value.v);
+  }
+  return t;
+}
+
 ScenarioFactory campaign_scenario_factory(const CampaignDefinition& def) {
-  // Each override goes through the parser of `uuvmpc run --set key=value` (io::add_override),
-  // as the literal the reproducing command writes: the campaign reads exactly what that command
-  // will.
-  return [scenario = def.scenario](const std::vector<Override>& overrides) {
-    toml::table t;
-    for (const auto& [key, value] : overrides) add_override(t, key + "=" + value.literal());
-    return load_scenario(scenario, t);
-  };
+  // The scenario file and the vehicle files it names are read once; each run copies the parsed
+  // tree and sets its values on it.
+  auto source = std::make_shared<const ScenarioSource>(def.scenario);
+  return [source](const std::vector<Override>& overrides) { return source->load(override_table(overrides)); };
 }
 
 CampaignTable run_campaign(const CampaignDefinition& def, const CampaignOptions& options) {
-  auto where = [&](const std::string& key) {
-    const std::string k = campaign_key(def, key);
-    return k.empty() ? std::string() : fmt::format("key '{}': ", k);
-  };
   try {
     return uuvmpc::run_campaign(def, campaign_scenario_factory(def), options);
   } catch (const SettingError& e) {
     const std::string k = campaign_key(def, e.key());
-    throw ConfigError(fmt::format("{}: {}", def.file, k.empty() ? e.what() : fmt::format("key '{}': {}", k, e.problem())));
+    if (k.empty()) throw ConfigError(fmt::format("{}: {}", def.file, e.what()));
+    throw ConfigError(def.file, k, e.problem());
   } catch (const ConfigError& e) {
-    const std::string msg = e.what();
-    throw ConfigError(fmt::format("{}: {}with the values of the first run: {}", def.file, where(named_key(msg)), msg));
+    // The scenario reader's key, as data: the campaign names its own key that set it, if any.
+    const std::string k = campaign_key(def, e.key());
+    const std::string what = fmt::format("with the values of the first run: {}", e.what());
+    if (k.empty()) throw ConfigError(fmt::format("{}: {}", def.file, what));
+    throw ConfigError(def.file, k, what);
   }
 }
 

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include <nlohmann/json_fwd.hpp>
+#include <toml++/toml.h>
 
 #include "uuvmpc/study/campaign.hpp"
 
@@ -39,7 +40,13 @@ Distribution parse_distribution(const std::string& text);
 /// SettingError (key "") otherwise.
 ParameterValue parse_literal(const std::string& text);
 
-/// Reads the base scenario with a run's overrides (load_scenario(path, overrides)).
+/// A run's overrides as the table load_scenario takes: each value as the TOML node its literal
+/// reads back as (what `uuvmpc run --set key=<literal>` gives), without writing or parsing text.
+toml::table override_table(const std::vector<Override>& overrides);
+
+/// The base scenario with a run's overrides (what load_scenario(path, overrides) gives), from the
+/// scenario file and its vehicle files read once (io::ScenarioSource). Throws ConfigError when
+/// the scenario file cannot be parsed.
 ScenarioFactory campaign_scenario_factory(const CampaignDefinition& def);
 
 /// uuvmpc::run_campaign with the campaign's scenario factory; a bad key or value found before

@@ -15,6 +15,19 @@ std::string one_line(std::string_view text) {
   return out;
 }
 
+ConfigError::ConfigError(std::string file, std::string key, std::string problem)
+    : std::runtime_error(one_line(fmt::format("{}: key '{}': {}", file, key, problem))),
+      file_(std::move(file)),
+      key_(std::move(key)),
+      problem_(std::move(problem)) {}
+
+ConfigError ConfigError::about(const std::string& what, std::string file, std::string key) {
+  ConfigError e(what);
+  e.file_ = std::move(file);
+  e.key_ = std::move(key);
+  return e;
+}
+
 toml::table parse_toml_file(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) {
@@ -37,7 +50,7 @@ std::string TableReader::path(std::string_view key) const {
 }
 
 void TableReader::fail(std::string_view key, std::string_view what) const {
-  throw ConfigError(fmt::format("{}: key '{}': {}", file_, path(key), what));
+  throw ConfigError(file_, path(key), std::string(what));
 }
 
 bool TableReader::has(std::string_view key) const { return table_->contains(key); }
@@ -52,7 +65,7 @@ bool TableReader::has_declared(std::string_view key) {
 }
 
 void TableReader::throw_setting_error(const SettingError& e) const {
-  throw ConfigError(fmt::format("{}: key '{}': {}", file_, path(e.key()), e.problem()));
+  throw ConfigError(file_, path(e.key()), e.problem());
 }
 
 const toml::node* TableReader::get(std::string_view key) {
@@ -67,7 +80,8 @@ void TableReader::missing(std::string_view key, std::string_view what) const {
   for (const auto& [k, v] : *table_) {
     if (read_.contains(k.str()) || known_.contains(k.str())) continue;
     if (nearest_name(k.str(), {std::string(key)})) {
-      throw ConfigError(fmt::format("{}: unknown key '{}' (did you mean '{}'?)", file_, path(k.str()), key));
+      throw ConfigError::about(fmt::format("{}: unknown key '{}' (did you mean '{}'?)", file_, path(k.str()), key), file_,
+                               path(k.str()));
     }
   }
   fail(key, what);
@@ -231,10 +245,12 @@ void TableReader::finish() const {
   for (const auto& [k, v] : *table_) {
     if (read_.contains(k.str())) continue;
     if (const auto near = nearest_name(k.str(), allowed)) {
-      throw ConfigError(fmt::format("{}: unknown key '{}' (did you mean '{}'?)", file_, path(k.str()), *near));
+      throw ConfigError::about(fmt::format("{}: unknown key '{}' (did you mean '{}'?)", file_, path(k.str()), *near),
+                               file_, path(k.str()));
     }
-    throw ConfigError(fmt::format("{}: unknown key '{}' (allowed here: {})", file_, path(k.str()),
-                                  allowed.empty() ? std::string("none") : fmt::format("{}", fmt::join(allowed, ", "))));
+    throw ConfigError::about(fmt::format("{}: unknown key '{}' (allowed here: {})", file_, path(k.str()),
+                                         allowed.empty() ? std::string("none") : fmt::format("{}", fmt::join(allowed, ", "))),
+                             file_, path(k.str()));
   }
 }
 

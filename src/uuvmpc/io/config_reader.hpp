@@ -29,10 +29,26 @@ namespace uuvmpc::io {
 std::string one_line(std::string_view text);
 
 /// Bad input in a file: what() is one line naming the file and the key (control characters of
-/// the input are replaced, so the message never spans lines).
+/// the input are replaced, so the message never spans lines). The file and the dotted key are
+/// kept as data too, so that a caller (a campaign naming its own key) need not read them back
+/// out of the message.
 class ConfigError : public std::runtime_error {
  public:
+  /// An error of a whole file or of the command line (no such file, TOML syntax): no key.
   explicit ConfigError(const std::string& what) : std::runtime_error(one_line(what)) {}
+  /// An error about one key: what() is "file: key 'key': problem".
+  ConfigError(std::string file, std::string key, std::string problem);
+  /// An error about one key with a message of its own ("file: unknown key 'x' (did you mean ...)").
+  static ConfigError about(const std::string& what, std::string file, std::string key);
+
+  [[nodiscard]] const std::string& file() const noexcept { return file_; }
+  /// The dotted key the error is about ("mpc.Nc"); empty for an error of the whole file.
+  [[nodiscard]] const std::string& key() const noexcept { return key_; }
+  /// What is wrong with the key ("must be an integer in [1, 50] (got 0)"); empty without a key.
+  [[nodiscard]] const std::string& problem() const noexcept { return problem_; }
+
+ private:
+  std::string file_, key_, problem_;
 };
 
 /// Parses a TOML file; syntax errors become ConfigError with line and column.

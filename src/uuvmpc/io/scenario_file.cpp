@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <mutex>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -30,7 +32,9 @@ Vec4 pose_from_file(Vec4 v) {
 void apply_overrides(toml::table& root, const toml::table& overrides, const std::string& path) {
   for (auto&& [k, value] : overrides) {
     const std::string key(k.str());
-    auto bad = [&](const std::string& what) { return ConfigError(fmt::format("{}: override '{}': {}", path, key, what)); };
+    auto bad = [&](const std::string& what) {
+      return ConfigError::about(fmt::format("{}: override '{}': {}", path, key, what), path, key);
+    };
     toml::table* t = &root;
     std::string done;
     std::size_t start = 0;
@@ -127,8 +131,58 @@ Interpolation read_interpolation(TableReader& t, Interpolation fallback) {
   return fallback;
 }
 
+}  // namespace
+
+class ScenarioSource::Files {
+ public:
+  /// keep: read each file once (a ScenarioSource); else every call reads it (load_scenario).
+  explicit Files(bool keep) : keep_(keep) {}
+
+  Vehicle vehicle(const std::string& file) {
+    if (keep_) {
+      std::lock_guard lock(mutex_);
+      if (const auto it = vehicles_.find(file); it != vehicles_.end()) return it->second;
+    }
+    Vehicle v = load_vehicle(file);  // outside the lock: a slow or bad file holds up no other run
+    if (keep_) {
+      std::lock_guard lock(mutex_);
+      vehicles_.emplace(file, v);
+    }
+    return v;
+  }
+
+  std::vector<ReferenceSchedule::Point> trajectory(const std::string& file, Interpolation interpolation) {
+    std::vector<ReferenceSchedule::Point> points;
+    bool found = false;
+    if (keep_) {
+      std::lock_guard lock(mutex_);
+      if (const auto it = trajectories_.find(file); it != trajectories_.end()) {
+        points = it->second;
+        found = true;
+      }
+    }
+    if (!found) {
+      points = read_trajectory_csv(file, Interpolation::kLinear);
+      if (keep_) {
+        std::lock_guard lock(mutex_);
+        trajectories_.emplace(file, points);
+      }
+    }
+    for (ReferenceSchedule::Point& p : points) p.interpolation = interpolation;
+    return points;
+  }
+
+ private:
+  bool keep_;
+  std::mutex mutex_;
+  std::map<std::string, Vehicle, std::less<>> vehicles_;
+  std::map<std::string, std::vector<ReferenceSchedule::Point>, std::less<>> trajectories_;
+};
+
+namespace {
+
 /// The [reference] table: initial, and one of step / point / trajectory / waypoint.
-void read_reference(TableReader& t, Scenario& sc, const std::filesystem::path& dir) {
+void read_reference(TableReader& t, Scenario& sc, const std::filesystem::path& dir, ScenarioSource::Files& files) {
   ReferenceSchedule& ref = sc.reference;
   t.declare({"initial", "step", "point", "trajectory", "waypoint", "interpolation", "guidance"});
   ref.initial = t.has_declared("initial") ? pose_from_file(t.vec4("initial", Range::any()))
@@ -175,7 +229,7 @@ void read_reference(TableReader& t, Scenario& sc, const std::filesystem::path& d
                               .lexically_normal()
                               .string();
     try {
-      ref.points = read_trajectory_csv(resolved, interpolation);
+      ref.points = files.trajectory(resolved, interpolation);
     } catch (const ConfigError& e) {
       t.fail("trajectory", e.what());
     }
@@ -249,11 +303,10 @@ toml::table parse_overrides(const std::vector<std::string>& assignments) {
   return t;
 }
 
-Scenario load_scenario(const std::string& path) { return load_scenario(path, toml::table{}); }
+namespace {
 
-Scenario load_scenario(const std::string& path, const toml::table& overrides) {
-  toml::table root_table = parse_toml_file(path);
-  apply_overrides(root_table, overrides, path);
+/// The scenario of a parsed file (its overrides applied); the files it names come from `files`.
+Scenario read_scenario(const toml::table& root_table, const std::string& path, ScenarioSource::Files& files) {
   TableReader root(root_table, path, "");
   // Every key declared before any is read: a missing required key is reported as missing, not as
   // a typo of an allowed neighbour read later.
@@ -272,9 +325,9 @@ Scenario load_scenario(const std::string& path, const toml::table& overrides) {
   };
   auto vehicle_at = [&](const std::string& file, const char* key) {
     try {
-      return load_vehicle(file);
+      return files.vehicle(file);
     } catch (const ConfigError& e) {
-      throw ConfigError(fmt::format("{}: key '{}': {}", path, key, e.what()));
+      throw ConfigError(path, key, e.what());
     }
   };
   sc.vehicle_file = resolve(root.string("vehicle"));
@@ -293,7 +346,7 @@ Scenario load_scenario(const std::string& path, const toml::table& overrides) {
   }
   {
     auto t = root.table("reference");
-    read_reference(t, sc, std::filesystem::path(path).parent_path());
+    read_reference(t, sc, std::filesystem::path(path).parent_path(), files);
     t.finish();
   }
   if (auto t = root.table_if("plant")) {
@@ -488,6 +541,26 @@ Scenario load_scenario(const std::string& path, const toml::table& overrides) {
   if (auto t = root.table_if("lqr")) read_settings(*t, sc.lqr);
   root.finish();
   return sc;
+}
+
+}  // namespace
+
+Scenario load_scenario(const std::string& path) { return load_scenario(path, toml::table{}); }
+
+Scenario load_scenario(const std::string& path, const toml::table& overrides) {
+  toml::table root_table = parse_toml_file(path);
+  apply_overrides(root_table, overrides, path);
+  ScenarioSource::Files read_now(false);
+  return read_scenario(root_table, path, read_now);
+}
+
+ScenarioSource::ScenarioSource(std::string path)
+    : path_(std::move(path)), table_(parse_toml_file(path_)), files_(std::make_shared<Files>(true)) {}
+
+Scenario ScenarioSource::load(const toml::table& overrides) const {
+  toml::table root_table = table_;  // a copy of the parsed tree, not a parse of the text
+  apply_overrides(root_table, overrides, path_);
+  return read_scenario(root_table, path_, *files_);
 }
 
 }  // namespace uuvmpc::io

@@ -26,6 +26,7 @@
 //               (with [fuzzy_pid.pid]), [lqr]: the controllers' settings,
 //               keys and ranges as their settings structs describe them (MpcSettings::fields, ...).
 // Angles are in degrees in the file (a person reads them) and radians inside.
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,26 @@ Scenario load_scenario(const std::string& path);
 /// same strict reader, so an unknown or out-of-range key is refused as in a file. Throws
 /// ConfigError ("f.toml: override 'duration.x': 'duration' is not a table").
 Scenario load_scenario(const std::string& path, const toml::table& overrides);
+
+/// A scenario file parsed once, with the files it names (vehicles, a reference trajectory) read
+/// once each: the variants of a campaign's runs are built from it with their overrides, without
+/// reading a file or parsing TOML text again. load(overrides) gives what load_scenario(path,
+/// overrides) gives, errors included. Safe to use from several threads at once.
+class ScenarioSource {
+ public:
+  /// Parses the file; throws ConfigError ("no such file", a syntax error).
+  explicit ScenarioSource(std::string path);
+  [[nodiscard]] Scenario load(const toml::table& overrides) const;
+  [[nodiscard]] const std::string& path() const noexcept { return path_; }
+
+  /// The files a scenario names, each read once (errors are not kept: a bad file is read again).
+  class Files;
+
+ private:
+  std::string path_;
+  toml::table table_;
+  std::shared_ptr<Files> files_;
+};
 
 /// Parses one command-line assignment `key=value` (`--set mpc.Np=60`) into `overrides`: the key
 /// is a dotted scenario key, the value a TOML value (`60`, `0.5`, `true`, `[1, 2, 3]`,
