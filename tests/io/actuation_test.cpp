@@ -23,6 +23,7 @@
 #include "uuvmpc/io/report.hpp"
 #include "uuvmpc/io/scenario_file.hpp"
 #include "uuvmpc/sim/plant.hpp"
+#include "uuvmpc/study/controller_factory.hpp"
 #include "uuvmpc/study/experiment.hpp"
 
 namespace uuvmpc {
@@ -351,6 +352,33 @@ TEST(WrenchBox, IsTheDefaultAndUnchanged) {
   EXPECT_EQ(header, io::trajectory_csv_header(true));
   EXPECT_EQ(header.find(",f_"), std::string::npos);
   EXPECT_EQ(io::experiment_to_json(a)["actuation"], nlohmann::json({{"mode", "wrench-box"}}));
+}
+
+// The thruster MPC's control horizon is [actuation]'s thruster_mpc_Nc: a refusal names that key,
+// the one the user wrote (not mpc.Nc, which the thruster MPC does not take); the same value as
+// [mpc] Nc is refused under that key.
+TEST(ThrusterLevel, AThrusterMpcHorizonPastNpIsNamedByItsOwnKey) {
+  const auto key_of = [](const Scenario& sc) -> std::string {
+    try {
+      (void)make_controller(ControllerKind::kMpc, sc, std::make_shared<const VehicleModel>(sc.vehicle));
+    } catch (const SettingError& e) {
+      EXPECT_NE(e.problem().find("must be <= Np = 10 (got 11)"), std::string::npos) << e.what();
+      return e.key();
+    }
+    return "";
+  };
+  const Scenario tmpc = load("scenarios/depth.toml", {"actuation.mode=\"thruster-mpc\"", "mpc.Np=10",
+                                                      "actuation.thruster_mpc_Nc=11"});
+  EXPECT_EQ(key_of(tmpc), "actuation.thruster_mpc_Nc");
+  try {  // the wrench MPC's Nc is [mpc]'s, refused as the file is read
+    (void)load("scenarios/depth.toml", {"mpc.Np=10", "mpc.Nc=11"});
+    ADD_FAILURE() << "mpc.Nc > mpc.Np was accepted";
+  } catch (const io::ConfigError& e) {
+    EXPECT_EQ(e.key(), "mpc.Nc");
+    EXPECT_EQ(e.problem(), "must be <= Np = 10 (got 11)");
+  }
+  // Its default is the thruster MPC's own.
+  EXPECT_EQ(load("scenarios/depth.toml").actuation.thruster_mpc_Nc, ThrusterMpcSettings().Nc);
 }
 
 }  // namespace

@@ -15,7 +15,6 @@
 #include "uuvmpc/io/output_files.hpp"
 #include "uuvmpc/io/report.hpp"
 #include "uuvmpc/io/scenario_file.hpp"
-#include "uuvmpc/io/vehicle_file.hpp"
 #include "uuvmpc/qp/qp_problem.hpp"
 #include "uuvmpc/study/qp_study.hpp"
 
@@ -69,16 +68,18 @@ void add_qp_study_command(CLI::App& app) {
     if (files.empty()) {
       for (const char* n : {"hover", "depth", "heading"}) files.push_back((scenario_dir() / (std::string(n) + ".toml")).string());
     }
-    std::vector<Scenario> manoeuvres;
-    for (const std::string& f : files) manoeuvres.push_back(io::load_scenario(f));
+    // --vehicle is the scenarios' key `vehicle` (as `uuvmpc run --vehicle`): read and checked
+    // with each scenario, so a vehicle a scenario cannot use is refused naming both files.
+    toml::table overrides;
     if (!o->vehicle.empty()) {
-      const Vehicle v = io::load_vehicle(o->vehicle);
-      for (Scenario& sc : manoeuvres) sc.vehicle = v;
+      overrides.insert_or_assign("vehicle", std::filesystem::absolute(o->vehicle).lexically_normal().string());
     }
+    std::vector<Scenario> manoeuvres;
+    for (const std::string& f : files) manoeuvres.push_back(io::load_scenario(f, overrides));
     QpStudyResult r;
     try {
       r = run_qp_study(manoeuvres, o->duration);
-    } catch (const std::invalid_argument& e) {
+    } catch (const QpStudyInputError& e) {
       throw UsageError(e.what());
     }
     const nlohmann::json j = io::qp_study_to_json(r);

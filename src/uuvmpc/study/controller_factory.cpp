@@ -10,44 +10,63 @@ namespace uuvmpc {
 
 std::unique_ptr<Controller> make_controller(const std::string& name, const Scenario& sc,
                                             std::shared_ptr<const VehicleModel> model) {
+  const std::optional<ControllerKind> kind = controller_kind(name);
+  if (!kind) {
+    throw std::invalid_argument(
+        fmt::format("unknown controller '{}' (allowed: {})", name, fmt::join(kControllerNames, ", ")));
+  }
+  return make_controller(*kind, sc, std::move(model));
+}
+
+std::unique_ptr<Controller> make_controller(ControllerKind kind, const Scenario& sc,
+                                            std::shared_ptr<const VehicleModel> model) {
   std::unique_ptr<Controller> c;
+  const char* name = choice_name(kControllerKindNames, kind);
   // mode thruster-mpc: the MPC decides the thruster forces itself (the closed loop applies its
   // thruster_command()); the other controllers' wrenches are allocated as in mode allocated.
-  const bool thruster_mpc = sc.actuation.mode == ActuationMode::kThrusterMpc && name == "mpc";
-  // The table a file gives each controller's settings in, so errors name the key the user wrote.
-  const char* table = name == "fuzzy-pid" ? "fuzzy_pid" : name.c_str();
+  const bool thruster_mpc = sc.actuation.mode == ActuationMode::kThrusterMpc && kind == ControllerKind::kMpc;
   try {
     // The one estimator of the model-based controllers, told of the scenario's sensors.
     const EstimatorSettings estimator = sc.estimator_settings();
-    if (thruster_mpc) {
-      ThrusterMpcSettings ts;
-      static_cast<MpcSettings&>(ts) = sc.mpc;
-      ts.estimator = estimator;
-      ts.Nc = sc.actuation.thruster_mpc_Nc;
-      ts.thruster_weight = sc.actuation.thruster_weight;
-      c = std::make_unique<ThrusterMpcController>(std::move(model), sc.sample_time, ts);
-    } else if (name == "mpc") {
-      MpcSettings ms = sc.mpc;
-      ms.estimator = estimator;
-      c = std::make_unique<MpcController>(std::move(model), sc.sample_time, ms);
-    } else if (name == "pid") {
-      const PidSettings s = with_navigation(sc.pid, sc.plant.sensors, estimator, sc.sample_time);
-      c = std::make_unique<PidController>(std::move(model), sc.sample_time, s);
-    } else if (name == "fuzzy-pid") {
-      FuzzyPidSettings s = sc.fuzzy_pid;
-      s.pid = with_navigation(s.pid, sc.plant.sensors, estimator, sc.sample_time);
-      c = std::make_unique<FuzzyPidController>(std::move(model), sc.sample_time, s);
-    } else if (name == "lqr") {
-      LqrSettings ls = sc.lqr;
-      ls.estimator = estimator;
-      c = std::make_unique<LqrController>(std::move(model), sc.sample_time, ls);
-    } else {
-      throw std::invalid_argument(
-          fmt::format("unknown controller '{}' (allowed: {})", name, fmt::join(kControllerNames, ", ")));
+    switch (kind) {
+      case ControllerKind::kMpc:
+        if (thruster_mpc) {
+          ThrusterMpcSettings ts;
+          static_cast<MpcSettings&>(ts) = sc.mpc;
+          ts.estimator = estimator;
+          ts.Nc = sc.actuation.thruster_mpc_Nc;
+          ts.thruster_weight = sc.actuation.thruster_weight;
+          c = std::make_unique<ThrusterMpcController>(std::move(model), sc.sample_time, ts);
+        } else {
+          MpcSettings ms = sc.mpc;
+          ms.estimator = estimator;
+          c = std::make_unique<MpcController>(std::move(model), sc.sample_time, ms);
+        }
+        break;
+      case ControllerKind::kPid: {
+        const PidSettings s = with_navigation(sc.pid, sc.plant.sensors, estimator, sc.sample_time);
+        c = std::make_unique<PidController>(std::move(model), sc.sample_time, s);
+        break;
+      }
+      case ControllerKind::kFuzzyPid: {
+        FuzzyPidSettings s = sc.fuzzy_pid;
+        s.pid = with_navigation(s.pid, sc.plant.sensors, estimator, sc.sample_time);
+        c = std::make_unique<FuzzyPidController>(std::move(model), sc.sample_time, s);
+        break;
+      }
+      case ControllerKind::kLqr: {
+        LqrSettings ls = sc.lqr;
+        ls.estimator = estimator;
+        c = std::make_unique<LqrController>(std::move(model), sc.sample_time, ls);
+        break;
+      }
     }
   } catch (const SettingError& e) {
     if (e.key() == "sample_time" || e.key().starts_with("estimator.")) throw;  // keys of the scenario's root
-    throw e.prefixed(table);
+    // The thruster MPC's own settings are [actuation]'s keys, not [mpc]'s (Nc <= Np: its Nc).
+    if (thruster_mpc && e.key() == "Nc") throw SettingError("actuation.thruster_mpc_Nc", e.problem());
+    if (thruster_mpc && e.key() == "thruster_weight") throw SettingError("actuation.thruster_weight", e.problem());
+    throw e.prefixed(settings_table(kind));
   } catch (const std::runtime_error& e) {  // a design (Riccati, factorisation) that failed on this vehicle
     throw SettingError("vehicle", fmt::format("the {} controller cannot be designed for it: {}", name, e.what()));
   }

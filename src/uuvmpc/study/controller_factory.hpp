@@ -14,5 +14,8 @@ namespace uuvmpc {
 /// std::invalid_argument for an unknown name.
 std::unique_ptr<Controller> make_controller(const std::string& name, const Scenario& scenario,
                                             std::shared_ptr<const VehicleModel> model);
+/// The same for a controller given by kind (no unknown name to refuse).
+std::unique_ptr<Controller> make_controller(ControllerKind kind, const Scenario& scenario,
+                                            std::shared_ptr<const VehicleModel> model);
 
 }  // namespace uuvmpc

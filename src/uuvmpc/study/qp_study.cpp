@@ -133,7 +133,7 @@ std::vector<QpSolverConfiguration> qp_study_configurations() {
 }
 
 QpStudyResult run_qp_study(const std::vector<Scenario>& manoeuvres, double duration) {
-  if (manoeuvres.empty()) throw std::invalid_argument("qp-study: no manoeuvres");
+  if (manoeuvres.empty()) throw QpStudyInputError("qp-study: no manoeuvres");
   QpStudyResult out;
   const Scenario& first = manoeuvres.front();
   out.vehicle = first.vehicle.name;
@@ -142,7 +142,7 @@ QpStudyResult run_qp_study(const std::vector<Scenario>& manoeuvres, double durat
   out.sample_time = first.sample_time;
   out.duration = duration;
   if (!(duration >= first.sample_time)) {
-    throw std::invalid_argument(fmt::format("--duration: must be >= the sample time {} s", first.sample_time));
+    throw QpStudyInputError(fmt::format("--duration: must be >= the sample time {} s", first.sample_time));
   }
   for (std::size_t k = 0; k < manoeuvres.size(); ++k) {
     const Scenario& sc = manoeuvres[k];
@@ -158,7 +158,7 @@ QpStudyResult run_qp_study(const std::vector<Scenario>& manoeuvres, double durat
       out.n = mpc.qp_hessian().rows();
       out.m = mpc.qp_constraints().rows();
     } else if (mpc.qp_hessian().rows() != out.n || mpc.qp_constraints().rows() != out.m) {
-      throw std::invalid_argument(fmt::format("qp-study: scenario '{}' poses QPs of another size than '{}'", sc.name,
+      throw QpStudyInputError(fmt::format("qp-study: scenario '{}' poses QPs of another size than '{}'", sc.name,
                                               first.name));
     }
     Plant plant(sc.plant_vehicle ? std::make_shared<const VehicleModel>(*sc.plant_vehicle) : model, sc.plant,

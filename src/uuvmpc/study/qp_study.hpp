@@ -15,6 +15,7 @@
 //    iterations and solve time.
 //
 // Not real-time code: it allocates freely.
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -104,8 +105,15 @@ struct QpStudyResult {
 /// The configurations measured, in table order.
 std::vector<QpSolverConfiguration> qp_study_configurations();
 
+/// The manoeuvres or the duration a study was given cannot be studied (the caller's input, not a
+/// setting of a scenario: those are SettingError).
+class QpStudyInputError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
 /// Runs the study on the manoeuvres (each simulated for `duration` s with its own scenario;
-/// they must share the MPC's sizes). Throws std::invalid_argument for no manoeuvres, a duration
+/// they must share the MPC's sizes). Throws QpStudyInputError for no manoeuvres, a duration
 /// shorter than a sample, or manoeuvres of different QP sizes.
 QpStudyResult run_qp_study(const std::vector<Scenario>& manoeuvres, double duration);
 

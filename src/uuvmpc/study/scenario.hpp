@@ -4,8 +4,10 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "uuvmpc/core/settings.hpp"
 #include "uuvmpc/control/fuzzy_pid.hpp"
 #include "uuvmpc/control/lqr.hpp"
 #include "uuvmpc/control/mpc.hpp"
@@ -17,8 +19,43 @@
 
 namespace uuvmpc {
 
-/// The controllers a scenario can be run with (names as in files and on the command line).
-inline const std::vector<std::string> kControllerNames = {"mpc", "pid", "fuzzy-pid", "lqr"};
+/// The controllers a scenario can be run with.
+enum class ControllerKind { kMpc, kPid, kFuzzyPid, kLqr };
+
+/// Their names as in files and on the command line.
+inline constexpr std::array<ChoiceName<ControllerKind>, 4> kControllerKindNames = {{
+    {"mpc", ControllerKind::kMpc},
+    {"pid", ControllerKind::kPid},
+    {"fuzzy-pid", ControllerKind::kFuzzyPid},
+    {"lqr", ControllerKind::kLqr},
+}};
+
+/// The names alone, in that order.
+inline const std::vector<std::string> kControllerNames = [] {
+  std::vector<std::string> names;
+  for (const auto& n : kControllerKindNames) names.emplace_back(n.name);
+  return names;
+}();
+
+/// The controller of a name; nullopt for a name that is none.
+[[nodiscard]] inline std::optional<ControllerKind> controller_kind(std::string_view name) noexcept {
+  for (const auto& n : kControllerKindNames) {
+    if (name == n.name) return n.value;
+  }
+  return std::nullopt;
+}
+
+/// The table of a scenario file that holds the controller's settings: the name with '_' for '-'
+/// (a TOML bare key may hold either; the files have always used "fuzzy_pid").
+[[nodiscard]] constexpr const char* settings_table(ControllerKind kind) noexcept {
+  switch (kind) {
+    case ControllerKind::kMpc: return "mpc";
+    case ControllerKind::kPid: return "pid";
+    case ControllerKind::kFuzzyPid: return "fuzzy_pid";
+    case ControllerKind::kLqr: return "lqr";
+  }
+  return "?";
+}
 
 struct Scenario {
   std::string file;          ///< where it was read from ("" when built in code)
