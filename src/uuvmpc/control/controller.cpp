@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "uuvmpc/core/settings.hpp"
+#include "uuvmpc/model/discretise.hpp"
 
 namespace uuvmpc {
 
@@ -22,7 +23,7 @@ const char* to_string(StepStatus s) noexcept {
 
 Controller::Controller(std::shared_ptr<const VehicleModel> model, double Ts) : model_(std::move(model)), Ts_(Ts) {
   if (!model_) throw std::invalid_argument("controller: no vehicle model");
-  SettingsValidator().number("sample_time", Ts, Range::positive(), "s");
+  SettingsValidator().number("sample_time", Ts, kSampleTimeRange, "s");
 }
 
 void Controller::reset(const Vec8& x0, const Vec4& u0) {

@@ -137,7 +137,7 @@ class Controller {
   virtual void set_thruster_health(std::span<const double> /*efficiency*/) noexcept {}
 
  protected:
-  /// Throws SettingError for a null model or Ts not > 0 (key "sample_time").
+  /// Throws SettingError for a null model or Ts outside kSampleTimeRange (key "sample_time").
   Controller(std::shared_ptr<const VehicleModel> model, double Ts);
 
   /// The controller's own reset; returns the command it considers applied (u0, clipped to

@@ -67,7 +67,7 @@ Estimator::Estimator(const EstimatorSettings& settings, const ThrusterLimits& li
   } catch (const SettingError& e) {
     throw e.prefixed("estimator");
   }
-  SettingsValidator().number("sample_time", Ts, Range::positive(), "s");
+  SettingsValidator().number("sample_time", Ts, kSampleTimeRange, "s");
   for (int i = 0; i < 4; ++i) limit_[i] = std::max(limits.max[i], -limits.min[i]);
   gate_ = gate_thresholds(settings_.gate_sigma);
   // E7: the present sample, the one before (the MPC's increment), and every sample a reading may

@@ -46,15 +46,19 @@ namespace uuvmpc {
 /// The wrench MPC's settings (MpcSettings: horizons, Q, R, solver, estimator, ...) plus what is
 /// specific to the thruster-level MPC. rate_limit (per DOF) does not apply: each thruster has its
 /// own rate (rate_full_range_s applies to thrusters without one).
+/// The thruster MPC's own defaults (ThrusterMpcSettings; a scenario's [actuation] takes them).
+inline constexpr int kThrusterMpcNc = 3;
+inline constexpr double kThrusterMpcWeight = 0.005;
+
 struct ThrusterMpcSettings : MpcSettings {
   /// Every default is the wrench MPC's but the control horizon: Nc = 3 (7 x 3 = 21 QP unknowns,
   /// about the wrench MPC's 20) instead of 5 (35 unknowns). Measured in mpc_bench on the hover
   /// (docs/benchmarks.md): step median 2.3x the wrench MPC's with Nc = 5, 1.09x with Nc = 3.
-  ThrusterMpcSettings() { Nc = 3; }
+  ThrusterMpcSettings() { Nc = kThrusterMpcNc; }
 
   /// Cost of moving one thruster by its full capacity within a sample (Rv above). 0 is allowed
   /// only when B has full column rank (no redundant thrusters).
-  double thruster_weight = 0.005;
+  double thruster_weight = kThrusterMpcWeight;
 
   template <class Self, class V>
   static void fields(Self& s, V& v) {

@@ -333,7 +333,7 @@ Scenario read_scenario(const toml::table& root_table, const std::string& path, S
   sc.vehicle_file = resolve(root.string("vehicle"));
   sc.vehicle = vehicle_at(sc.vehicle_file, "vehicle");
   sc.duration = root.number("duration", Range::left_open(0.0, 1e6));
-  sc.sample_time = root.number_or("sample_time", sc.sample_time, Range::left_open(0.0, 60.0));
+  sc.sample_time = root.number_or("sample_time", sc.sample_time, kSampleTimeRange);
   if (sc.sample_time > sc.duration) root.fail("sample_time", "must not exceed duration");
   sc.controller = root.choice_or("controller", "mpc", kControllerNames);
 

@@ -2,10 +2,15 @@
 // The vehicle's discrete-time models for the controllers and observers: its quasi-LPV model
 // (eq. 5) discretised exactly over one sample (zero-order hold, model/zoh.hpp), without and with
 // the thrusters' first-order lag. Implemented in model/discretise.cpp.
+#include "uuvmpc/core/settings.hpp"
 #include "uuvmpc/model/dynamics.hpp"
 #include "uuvmpc/model/types.hpp"
 
 namespace uuvmpc {
+
+/// The sample times (s) a controller, its estimator and a scenario take: one range for all, so
+/// that a scenario accepts exactly the sample times its controllers do.
+inline constexpr Range kSampleTimeRange = Range::left_open(0.0, 60.0);
 
 /// Discrete-time model of the vehicle for one sample: x(k+1) = Ad x(k) + Bd u(k) + dd.
 struct DiscreteModel {

@@ -18,6 +18,7 @@
 #include <array>
 
 #include "uuvmpc/control/thrust_allocation.hpp"
+#include "uuvmpc/control/thruster_mpc.hpp"
 #include "uuvmpc/core/settings.hpp"
 
 namespace uuvmpc {
@@ -35,8 +36,8 @@ struct ActuationSettings {
   /// mode thruster-mpc: the MPC takes every setting of [mpc] but its control horizon, which is
   /// this one (7 thrusters x Nc unknowns; 3 keeps its step near the wrench MPC's,
   /// docs/benchmarks.md), and the cost of moving a thruster by its full capacity in a sample (docs/mpc.md).
-  int thruster_mpc_Nc = 3;
-  double thruster_weight = 0.005;
+  int thruster_mpc_Nc = kThrusterMpcNc;
+  double thruster_weight = kThrusterMpcWeight;
 
   template <class Self, class V>
   static void fields(Self& s, V& v) {
