@@ -87,8 +87,8 @@ double wrong_way(const ClosedLoopResult& r, int out, double from, double to, dou
   return worst;
 }
 
-// A previewed step never moves the output the wrong way by more than 0.5 % of the step (issue 33,
-// item 1): a dive 0 -> 5 m with the step back to 2 m at 90 s, a turn 0 -> 30 deg with the turn
+// A previewed step never moves the output the wrong way by more than 0.5 % of the step:
+// a dive 0 -> 5 m with the step back to 2 m at 90 s, a turn 0 -> 30 deg with the turn
 // back at 70 s. With the whole horizon previewed (preview_time = Np Ts, as before) the dive went
 // 27 cm (9.5 %) and the turn 5.4 deg (18 %) the wrong way first; with the fitted preview_time
 // 0.01 % and 0.05 %. The preview still pays (the IAE tests above).

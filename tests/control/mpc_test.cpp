@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <cstdio>
 #include <memory>
 #include <utility>
@@ -211,7 +212,7 @@ void expect_limits_respected(const LoopCheck& c) {
 }
 
 TEST(Mpc, HoverTargetIsReachedWithinLimitsAndWithoutSteadyStateError) {
-  const Vec4 target(2.0, 1.0, 1.0, 10.0 * M_PI / 180.0);
+  const Vec4 target(2.0, 1.0, 1.0, 10.0 * std::numbers::pi / 180.0);
   const LoopCheck c = hover_run(MpcSettings{}, Current::Zero(), 150.0, target);
   expect_limits_respected(c);
   const LoggedSample& last = c.result.samples.back();
@@ -246,7 +247,7 @@ TEST(Mpc, UnderNoiseTheNoiseBudgetCalmsTheThrusters) {
   // 5 % of each limit: the thrust activity falls by more than half and the hover still holds.
   MpcSettings loud, calm;
   loud.noise_budget = 0.0;
-  const Vec4 target(2.0, 1.0, 1.0, 0.17), noise(0.05, 0.05, 0.01, 0.2 * M_PI / 180.0);
+  const Vec4 target(2.0, 1.0, 1.0, 0.17), noise(0.05, 0.05, 0.01, 0.2 * std::numbers::pi / 180.0);
   const LoopCheck a = hover_run(loud, Current::Zero(), 120.0, target, noise);
   const LoopCheck b = hover_run(calm, Current::Zero(), 120.0, target, noise);
   expect_limits_respected(a);
@@ -286,7 +287,7 @@ TEST(Mpc, WarmStartsChangeTheWorkNotTheAnswer) {
   // this transient (30 s): 78 working-set changes from the previous multipliers, 191 from the
   // shifted ones and 226 cold (the shift moves every active rate and thrust limit one move
   // earlier, while the receding plan mostly keeps them where they were).
-  const Vec4 target(2.0, 1.0, 1.0, 10.0 * M_PI / 180.0);
+  const Vec4 target(2.0, 1.0, 1.0, 10.0 * std::numbers::pi / 180.0);
   std::vector<LoopCheck> runs;
   std::vector<long> changes;
   for (const WarmStart w : {WarmStart::kPrevious, WarmStart::kShifted, WarmStart::kNone}) {
@@ -320,7 +321,7 @@ ClosedLoopResult hover_loop(const MpcSettings& s, double duration, bool prepare)
   mpc.reset(Vec8::Zero(), Vec4::Zero());
   Plant plant(model, test::open_water(), Vec8::Zero());
   ReferenceSchedule ref;
-  ref.initial = Vec4(2.0, 1.0, 1.0, 10.0 * M_PI / 180.0);
+  ref.initial = Vec4(2.0, 1.0, 1.0, 10.0 * std::numbers::pi / 180.0);
   ClosedLoopOptions o;
   o.prepare = prepare;
   return run_closed_loop(plant, mpc, ref, duration, o);

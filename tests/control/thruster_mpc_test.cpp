@@ -1,9 +1,6 @@
 // The thruster-level MPC (control/thruster_mpc.hpp): the wrench MPC's equal on an identity
 // layout, closed loops on Jiao-long's seven thrusters through the thruster plant, thruster
 // limits and rate limits at every step, reconfiguration after a lost thruster, real time.
-#ifndef EIGEN_RUNTIME_NO_MALLOC
-#define EIGEN_RUNTIME_NO_MALLOC
-#endif
 #include <gtest/gtest.h>
 
 #include <algorithm>

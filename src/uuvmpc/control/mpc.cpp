@@ -5,6 +5,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <Eigen/Cholesky>
+
 #include "uuvmpc/control/default_tuning.hpp"
 #include "uuvmpc/control/linear_loop.hpp"
 #include "uuvmpc/model/kinematics.hpp"

@@ -10,6 +10,7 @@
 // Settings structs that describe their fields (core/settings.hpp) are read by read_settings():
 // the keys, ranges and units come from that one description.
 #include <initializer_list>
+#include <numbers>
 #include <optional>
 #include <set>
 #include <stdexcept>
@@ -29,10 +30,26 @@ namespace uuvmpc::io {
 std::string one_line(std::string_view text);
 
 /// Bad input in a file: what() is one line naming the file and the key (control characters of
-/// the input are replaced, so the message never spans lines).
+/// the input are replaced, so the message never spans lines). The file and the dotted key are
+/// kept as data too, so that a caller (a campaign naming its own key) need not read them back
+/// out of the message.
 class ConfigError : public std::runtime_error {
  public:
+  /// An error of a whole file or of the command line (no such file, TOML syntax): no key.
   explicit ConfigError(const std::string& what) : std::runtime_error(one_line(what)) {}
+  /// An error about one key: what() is "file: key 'key': problem".
+  ConfigError(std::string file, std::string key, std::string problem);
+  /// An error about one key with a message of its own ("file: unknown key 'x' (did you mean ...)").
+  static ConfigError about(const std::string& what, std::string file, std::string key);
+
+  [[nodiscard]] const std::string& file() const noexcept { return file_; }
+  /// The dotted key the error is about ("mpc.Nc"); empty for an error of the whole file.
+  [[nodiscard]] const std::string& key() const noexcept { return key_; }
+  /// What is wrong with the key ("must be an integer in [1, 50] (got 0)"); empty without a key.
+  [[nodiscard]] const std::string& problem() const noexcept { return problem_; }
+
+ private:
+  std::string file_, key_, problem_;
 };
 
 /// Parses a TOML file; syntax errors become ConfigError with line and column.
@@ -167,7 +184,7 @@ class SettingsReader {
   void boolean(const char* key, bool& x) { x = t_.boolean_or(key, x); }
   /// An angle in degrees in the file, radians in `x`; the range is in radians.
   void angle(const char* key, double& x, Range range, const char* /*unit*/ = "") {
-    constexpr double kDegree = 3.14159265358979323846 / 180.0;
+    constexpr double kDegree = std::numbers::pi / 180.0;
     const Range in_degrees{range.lo / kDegree, range.hi / kDegree, range.lo_open, range.hi_open};
     if (t_.has(key)) x = t_.number(key, in_degrees) * kDegree;
     else (void)t_.has_declared(key);
@@ -201,7 +218,7 @@ class SettingsReader {
       return;
     }
     vector(key, x, range, unit);
-    x[3] *= 3.14159265358979323846 / 180.0;
+    x[3] *= std::numbers::pi / 180.0;
   }
   template <class E, std::size_t K>
   void choice(const char* key, E& x, const std::array<ChoiceName<E>, K>& names) {

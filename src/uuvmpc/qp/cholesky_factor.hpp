@@ -1,8 +1,5 @@
 #pragma once
 // The Cholesky factor H = L L^T of the solvers' Hessian, and the inverse of its transpose.
-// Eigen/Cholesky is not needed here; control/mpc.cpp still gets Eigen::LDLT through this header
-// (it was in qp_types.hpp) and should include it itself.
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 namespace uuvmpc::qp {
