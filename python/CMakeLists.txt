@@ -2,7 +2,7 @@
 # consumer of the library (uuvmpc::uuvmpc), like the command line. Built into
 # build/<preset>/python/ (PYTHONPATH=build/default/python), installed by `cmake --install` into
 # <prefix>/${UUVMPC_PYTHON_INSTALL_DIR}.
-pybind11_add_module(uuvmpc_python MODULE uuvmpc_module.cpp)
+pybind11_add_module(uuvmpc_python MODULE uuvmpc_module.cpp qp_binding.cpp)
 set_target_properties(uuvmpc_python PROPERTIES OUTPUT_NAME uuvmpc
                                                LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(uuvmpc_python PRIVATE uuvmpc::uuvmpc uuvmpc_warnings)
