@@ -141,6 +141,8 @@ struct MpcSettings {
   /// (mpc_default_horizon, control/default_tuning.hpp), at least Nc.
   int Np = 0;
   int Nc = 5;             ///< control horizon, samples (1 <= Nc <= Np)
+  /// The longest control horizon any MPC takes (the thruster-level MPC's too).
+  static constexpr int kMaxNc = 50;
   /// Output weights on [xi eta zeta psi] (m^-2, rad^-2). Absent (the default): 1 / D^2 with D the
   /// nominal step (1 m, 20 deg; mpc_default_output_weight), lowered per output by the noise
   /// budget below. The paper prints Q = I with its own Rbar.
@@ -242,7 +244,7 @@ struct MpcSettings {
   template <class Self, class V>
   static void fields(Self& s, V& v) {
     v.integer("Np", s.Np, 0, 400, "samples (0: from the braking time)");
-    v.integer("Nc", s.Nc, 1, 50, "samples");
+    v.integer("Nc", s.Nc, 1, kMaxNc, "samples");
     v.optional_vector("Q", s.Q, Range::non_negative(), "m^-2, rad^-2");
     v.optional_vector("R", s.R, Range::positive(), "N^-2, (N*m)^-2");
     v.number("noise_budget", s.noise_budget, Range::closed(0.0, 1.0), "of u_max");

@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <limits>
-#include <numbers>
 
 namespace uuvmpc {
 
@@ -36,7 +35,7 @@ std::uint8_t SensorFaultInjector::apply(Measurement& m) noexcept {
           m.valid[i] = false;
           break;
         case SensorFaultKind::kJump:
-          m.y[i] += i == 3 ? f.value * (std::numbers::pi / 180.0) : f.value;
+          m.y[i] += f.offset()[i];
           m.valid[i] = false;
           break;
       }
@@ -74,7 +73,7 @@ std::uint8_t SensorFaultInjector::apply(Measurement& m) noexcept {
             r.valid = false;
             break;
           case SensorFaultKind::kJump:
-            r.value[c] += i == 3 ? f.value * (std::numbers::pi / 180.0) : f.value;
+            r.value[c] += f.offset()[i];
             r.valid = false;
             break;
         }

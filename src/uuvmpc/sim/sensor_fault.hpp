@@ -6,13 +6,15 @@
 //                     notice the non-finite value itself)
 //   kind = "dropout"  no measurement: the value is NaN and the channel is flagged invalid
 //   kind = "frozen"   the sensor repeats its last value before the fault, flagged invalid (stale)
-//   kind = "jump"     an outlier: the value is offset by `value` (m; deg for psi in files),
-//                     flagged invalid by the sensor's quality check
+//   kind = "jump"     an outlier: the value is offset by `value` (m; rad for psi, deg in files),
+//                     flagged invalid by the sensor's quality check; with output = "all" the one
+//                     number is metres on xi, eta, zeta and degrees on psi, as in files
 //
 // Controllers predict (observer) or hold invalid channels (control/controller.hpp); the closed
 // loop logs which channels were faulted at each sample.
 #include <array>
 #include <cstdint>
+#include <numbers>
 #include <vector>
 
 #include "uuvmpc/core/settings.hpp"
@@ -23,11 +25,14 @@ namespace uuvmpc {
 enum class SensorFaultKind { kNan, kDropout, kFrozen, kJump };
 
 struct SensorFault {
+  static constexpr double kDegree = std::numbers::pi / 180.0;
   SensorFaultKind kind = SensorFaultKind::kDropout;
   double time = 0.0;      ///< s, start
   double duration = 0.0;  ///< s, > 0: the fault acts for time <= t < time + duration
   int output = -1;        ///< 0..3 = xi, eta, zeta, psi; -1 = all four
-  double value = 0.0;     ///< jump offset: m on xi, eta, zeta and deg on psi (as in files, also for "all")
+  /// Jump offset: m on xi, eta or zeta; rad on psi (degrees in files). For output "all" the
+  /// file's one number, used as metres on xi, eta, zeta and as degrees on psi (offset()).
+  double value = 0.0;
 
   static constexpr std::array<ChoiceName<SensorFaultKind>, 4> kKindNames{{{"nan", SensorFaultKind::kNan},
                                                                           {"dropout", SensorFaultKind::kDropout},
@@ -41,8 +46,23 @@ struct SensorFault {
     v.choice("kind", s.kind, kKindNames);
     v.required_number("time", s.time, Range::closed(0.0, 1e9), "s");
     v.required_number("duration", s.duration, Range::left_open(0.0, 1e9), "s");
-    v.choice("output", s.output, kOutputNames);
-    v.number("value", s.value, Range::closed(-1e6, 1e6), "m (deg for psi in files)");
+    v.choice("output", s.output, kOutputNames);  // before value: its unit depends on the output
+    if (s.output == 3) {
+      v.angle("value", s.value, Range::closed(-1e6 * kDegree, 1e6 * kDegree), "rad (deg in files)");
+    } else {
+      v.number("value", s.value, Range::closed(-1e6, 1e6), "m (for \"all\": deg on psi)");
+    }
+  }
+  /// The jump's offset of each output [xi eta zeta psi] (m, rad); zero on outputs it does not affect.
+  [[nodiscard]] Vec4 offset() const noexcept {
+    Vec4 o = Vec4::Zero();
+    if (output >= 0) {
+      o[output] = value;
+    } else {
+      o.setConstant(value);
+      o[3] = value * kDegree;
+    }
+    return o;
   }
   /// Throws SettingError ("value" for a jump of 0).
   void validate() const;

@@ -44,7 +44,7 @@ struct ActuationSettings {
     v.choice("mode", s.mode, kActuationModeNames);
     v.number("detect_after", s.detect_after, Range::closed(0.0, 1e6), "s");
     AllocationSettings::fields(s.allocation, v);
-    v.integer("thruster_mpc_Nc", s.thruster_mpc_Nc, 1, 50);
+    v.integer("thruster_mpc_Nc", s.thruster_mpc_Nc, 1, MpcSettings::kMaxNc);
     v.number("thruster_weight", s.thruster_weight, Range::closed(0.0, 1e9));
   }
   /// Ranges and the allocator's settings. Throws SettingError.
