@@ -4,12 +4,14 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <type_traits>
 
 #include <fmt/format.h>
 
 #include "conversions.hpp"
 #include "uuvmpc/qp/active_set.hpp"
 #include "uuvmpc/qp/hildreth.hpp"
+#include "uuvmpc/qp/result_fields.hpp"
 #include "uuvmpc/qp/qp_types.hpp"
 
 namespace uuvmpc::python {
@@ -127,28 +129,16 @@ py::dict solve_qp(const py::object& H_in, const py::object& f_in, const py::obje
   }
   const qp::QpResult& r = solver->result();
   if (st == qp::QpStatus::kInvalid && r.defect != qp::QpDefect::kNumericalFailure) {
-    throw py::value_error(fmt::format("solve_qp: key 'H': {} ({})", qp::to_string(r.defect),
-                                      hildreth ? "Hildreth needs H symmetric positive definite; solver='active-set' "
-                                                 "also takes a positive semidefinite H"
-                                      : r.defect == qp::QpDefect::kNotSemidefinite
-                                          ? "H must be symmetric positive semidefinite: H + 1e-6 max(H_ii) I is "
-                                            "still not_positive_definite"
-                                          : "H must be symmetric positive semidefinite"));
+    throw py::value_error(fmt::format("solve_qp: key 'H': {}", qp::hessian_refusal(r.defect, hildreth, "solver='active-set'")));
   }
   py::dict out;
-  out["solver"] = solver->name();
-  out["status"] = qp::to_string(st);
-  if (st == qp::QpStatus::kInvalid) out["defect"] = qp::to_string(r.defect);  // numerical_failure
-  out["x"] = to_numpy(r.x);
-  out["lambda"] = to_numpy(r.lambda);
-  out["lambda_eq"] = to_numpy(r.lambda_eq);
-  out["lambda_bounds"] = to_numpy(r.lambda_bounds);
-  out["iterations"] = r.iterations;
-  out["objective"] = r.objective;
-  out["max_violation"] = r.max_violation;
-  out["kkt_residual"] = r.kkt_residual;
-  out["active_constraints"] = r.active_constraints;
-  out["degenerate_rows"] = r.degenerate_rows;
+  qp::put_result_fields(solver->name(), st, r, [&](const char* key, const auto& value) {
+    if constexpr (std::is_same_v<std::decay_t<decltype(value)>, Eigen::VectorXd>) {
+      out[key] = to_numpy(value);
+    } else {
+      out[key] = value;
+    }
+  });
   return out;
 }
 

@@ -34,6 +34,7 @@
 #include "uuvmpc/qp/hildreth.hpp"
 #include "uuvmpc/qp/active_set.hpp"
 #include "uuvmpc/qp/qp_problem.hpp"
+#include "uuvmpc/qp/result_fields.hpp"
 
 // analysis: step-response metrics, signal statistics, limit cycles
 #include "uuvmpc/analysis/checks.hpp"

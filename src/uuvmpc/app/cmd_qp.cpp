@@ -3,6 +3,7 @@
 #include <cmath>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <fmt/core.h>
@@ -13,6 +14,7 @@
 #include "uuvmpc/io/qp_file.hpp"
 #include "uuvmpc/qp/active_set.hpp"
 #include "uuvmpc/qp/hildreth.hpp"
+#include "uuvmpc/qp/result_fields.hpp"
 
 namespace uuvmpc::app {
 
@@ -65,29 +67,16 @@ void add_qp_command(CLI::App& app) {
     const qp::QpStatus st = solver->solve(qp::QpData{p.H, p.f, p.A, p.b, p.Aeq, p.beq, p.lb, p.ub});
     const qp::QpResult& r = solver->result();
     if (st == qp::QpStatus::kInvalid && r.defect != qp::QpDefect::kNumericalFailure) {
-      throw UsageError(fmt::format("{}: key 'H': {} ({})", o->file, qp::to_string(r.defect),
-                                   hildreth ? "Hildreth needs H symmetric positive definite; --solver active-set also "
-                                              "takes a positive semidefinite H"
-                                   : r.defect == qp::QpDefect::kNotSemidefinite
-                                       ? "H must be symmetric positive semidefinite: H + 1e-6 max(H_ii) I is "
-                                         "still not_positive_definite"
-                                       : "H must be symmetric positive semidefinite"));
+      throw UsageError(fmt::format("{}: key 'H': {}", o->file, qp::hessian_refusal(r.defect, hildreth, "--solver active-set")));
     }
     nlohmann::json out;
-    out["solver"] = solver->name();
-    out["status"] = qp::to_string(st);
-    if (st == qp::QpStatus::kInvalid) out["defect"] = qp::to_string(r.defect);  // numerical_failure
-    const auto list = [](const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); };
-    out["x"] = list(r.x);
-    out["lambda"] = list(r.lambda);
-    out["lambda_eq"] = list(r.lambda_eq);
-    out["lambda_bounds"] = list(r.lambda_bounds);
-    out["iterations"] = r.iterations;
-    out["objective"] = r.objective;
-    out["max_violation"] = r.max_violation;
-    out["kkt_residual"] = r.kkt_residual;
-    out["active_constraints"] = r.active_constraints;
-    out["degenerate_rows"] = r.degenerate_rows;
+    qp::put_result_fields(solver->name(), st, r, [&](const char* key, const auto& value) {
+      if constexpr (std::is_same_v<std::decay_t<decltype(value)>, Eigen::VectorXd>) {
+        out[key] = std::vector<double>(value.data(), value.data() + value.size());
+      } else {
+        out[key] = value;
+      }
+    });
     fmt::print("{}\n", out.dump(2));
   });
 }

@@ -168,7 +168,6 @@ qp::QpStatus ThrustAllocator::solve_min_norm() noexcept {
   H_.setIdentity();
   g_.setZero();
   build_constraints();
-  ++qp_solves_;
   return solver_.solve(H_, g_, A_, b_);
 }
 
@@ -187,7 +186,6 @@ qp::QpStatus ThrustAllocator::solve_least_squares(int level) noexcept {
   const double eps = settings_.regularisation * (largest > 0.0 ? largest : 1.0);
   H_.diagonal().array() += eps;
   build_constraints();
-  ++qp_solves_;
   return solver_.solve(H_, g_, A_, b_);
 }
 
@@ -195,14 +193,10 @@ bool ThrustAllocator::reachable(const Eigen::Ref<const Eigen::VectorXd>& wrench)
   if (wrench.size() != r_ || !wrench.allFinite()) return false;
   mask_.setOnes();
   target_ = wrench;
-  const int solves = qp_solves_;
-  const bool ok = solve_min_norm() == qp::QpStatus::kSolved;
-  qp_solves_ = solves;
-  return ok;
+  return solve_min_norm() == qp::QpStatus::kSolved;
 }
 
 AllocationStatus ThrustAllocator::allocate(const Eigen::Ref<const Eigen::VectorXd>& wrench) noexcept {
-  qp_solves_ = 0;
   auto fail = [&] {
     thrust_.setZero();
     achieved_.setZero();

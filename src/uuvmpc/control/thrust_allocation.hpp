@@ -113,8 +113,6 @@ class ThrustAllocator {
   [[nodiscard]] const AllocationSettings& settings() const noexcept { return settings_; }
   [[nodiscard]] Eigen::Index num_thrusters() const noexcept { return n_; }
   [[nodiscard]] Eigen::Index num_rows() const noexcept { return r_; }
-  /// QP solves of the last allocate().
-  [[nodiscard]] int qp_solves() const noexcept { return qp_solves_; }
 
  private:
   /// Equality rows: row j of B is held at target(j) when mask_(j) != 0.
@@ -148,7 +146,6 @@ class ThrustAllocator {
   Eigen::VectorXi fixed_;      // r
   qp::ActiveSetSolver solver_;
   Eigen::VectorXd thrust_, achieved_, error_, wrench_;
-  int qp_solves_ = 0;
 };
 
 /// Today's common practice, for comparison: f = B^+ tau (Moore-Penrose pseudo-inverse of the

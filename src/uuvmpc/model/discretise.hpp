@@ -53,14 +53,6 @@ struct ActuatedModel {
   /// the lag it is Bd (the thrust is such a force then).
   Mat12x4 Bf = Mat12x4::Zero();
   bool lag = false;  ///< the T states carry the lag (else they are decoupled zeros)
-  /// The 8-state block (exactly discretise_vehicle's when !lag).
-  [[nodiscard]] DiscreteModel vehicle_part() const noexcept {
-    DiscreteModel m;
-    m.Ad = Ad.topLeftCorner<8, 8>();
-    m.Bd = lag ? Mat84(Ad.topRightCorner<8, 4>()) : Mat84(Bd.topRows<8>());
-    m.dd = dd.head<8>();
-    return m;
-  }
 };
 
 /// Embeds an 8-state model without lag (T states decoupled zeros).

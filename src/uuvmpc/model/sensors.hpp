@@ -80,8 +80,6 @@ struct NavigationSensor {
   Noise noise_std = Noise::Zero();
   Noise outlier_std = Noise::Zero();  ///< the extra error of an outlier, 1 sigma per axis
   SensorTiming timing;
-
-  [[nodiscard]] bool every_sample() const noexcept { return timing.rate == 0.0 && timing.every == 1; }
 };
 
 struct PositionSensor : NavigationSensor<1> {
@@ -194,8 +192,6 @@ struct SensorSuite {
   [[nodiscard]] bool any_declared() const noexcept {
     return position.enabled || depth.enabled || heading.enabled || dvl.enabled || gyro.enabled;
   }
-  /// Whether any velocity sensor (DVL, gyro) is declared.
-  [[nodiscard]] bool any_velocity() const noexcept { return dvl.enabled || gyro.enabled; }
 };
 
 /// The suite a controller's estimator is told about: `declared` with every output that no

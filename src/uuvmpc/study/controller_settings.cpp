@@ -1,27 +1,32 @@
 #include "uuvmpc/study/controller_settings.hpp"
 
+#include "uuvmpc/study/scenario.hpp"
+
 namespace uuvmpc {
+namespace {
+
+/// Records the settings of `c` if it is a C, under the scenario table `table`.
+template <class C>
+bool record_if(const Controller& c, const char* table, ControllerSettingsRecord& r) {
+  const auto* typed = dynamic_cast<const C*>(&c);
+  if (typed == nullptr) return false;
+  r.table = table;
+  r.settings = typed->settings();
+  return true;
+}
+
+}  // namespace
 
 ControllerSettingsRecord controller_settings_record(const Controller& c) {
   ControllerSettingsRecord r;
   r.sample_time = c.sample_time();
   if (const Estimator* e = c.state_estimator()) r.estimator = e->settings();
-  if (const auto* mpc = dynamic_cast<const MpcController*>(&c)) {
-    r.table = "mpc";
-    r.settings = mpc->settings();
-  } else if (const auto* tmpc = dynamic_cast<const ThrusterMpcController*>(&c)) {
-    r.table = "mpc";
-    r.settings = tmpc->settings();
-  } else if (const auto* pid = dynamic_cast<const PidController*>(&c)) {
-    r.table = "pid";
-    r.settings = pid->settings();
-  } else if (const auto* fuzzy = dynamic_cast<const FuzzyPidController*>(&c)) {
-    r.table = "fuzzy_pid";
-    r.settings = fuzzy->settings();
-  } else if (const auto* lqr = dynamic_cast<const LqrController*>(&c)) {
-    r.table = "lqr";
-    r.settings = lqr->settings();
-  }
+  // The thruster-level MPC takes the [mpc] table too (its Nc and weight from [actuation]).
+  (void)(record_if<MpcController>(c, settings_table(ControllerKind::kMpc), r) ||
+         record_if<ThrusterMpcController>(c, settings_table(ControllerKind::kMpc), r) ||
+         record_if<PidController>(c, settings_table(ControllerKind::kPid), r) ||
+         record_if<FuzzyPidController>(c, settings_table(ControllerKind::kFuzzyPid), r) ||
+         record_if<LqrController>(c, settings_table(ControllerKind::kLqr), r));
   return r;
 }
 

@@ -86,19 +86,6 @@ struct ReferenceSchedule {
     return r;
   }
 
-  /// Times at which a new leg starts (each step, each via-point's segment start). The legs of a
-  /// waypoint path are found by the guidance at run time.
-  [[nodiscard]] std::vector<double> event_times() const {
-    std::vector<double> e;
-    for (const Step& s : steps) e.push_back(s.time);
-    double prev = 0.0;
-    for (const Point& p : points) {
-      e.push_back(prev);
-      prev = p.time;
-    }
-    return e;
-  }
-
  private:
   [[nodiscard]] Vec4 point_at(double t) const noexcept {
     if (t >= points.back().time) return points.back().value;
