@@ -1,7 +1,9 @@
 include(GoogleTest)
 
 # One test program per layer (tests/<layer>/*_test.cpp), so that a layer's tests build
-# against that layer and what it needs only.
+# against that layer and what it needs only: DEPS names the layer and the support libraries of
+# its layer and below (tests/support/CMakeLists.txt). The folders mirror src/uuvmpc/, and
+# tests/architecture/layering_test.cpp checks that a test includes nothing from above its layer.
 function(uuvmpc_tests layer)
   cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*_test.cpp)
@@ -10,7 +12,9 @@ function(uuvmpc_tests layer)
   endif()
   add_executable(uuvmpc_${layer}_tests ${sources})
   target_include_directories(uuvmpc_${layer}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(uuvmpc_${layer}_tests PRIVATE ${ARG_DEPS} uuvmpc_test_support GTest::gtest GTest::gtest_main uuvmpc_warnings)
+  # Eigen for the precompiled header below, in the programs of no layer too.
+  target_link_libraries(uuvmpc_${layer}_tests PRIVATE ${ARG_DEPS} uuvmpc_test_common Eigen3::Eigen
+                                                      GTest::gtest GTest::gtest_main uuvmpc_warnings)
   # Tests find the project's own data files (vehicles/, scenarios/) and the CLI through these.
   target_compile_definitions(uuvmpc_${layer}_tests PRIVATE
     UUVMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -33,14 +37,14 @@ function(uuvmpc_tests layer)
 endfunction()
 
 uuvmpc_tests(architecture)
-uuvmpc_tests(model DEPS uuvmpc::io)
-uuvmpc_tests(qp DEPS uuvmpc::qp)
+uuvmpc_tests(model DEPS uuvmpc::model uuvmpc_test_vehicles)
+uuvmpc_tests(qp DEPS uuvmpc::qp uuvmpc_test_support)
 uuvmpc_tests(analysis DEPS uuvmpc::analysis)
-uuvmpc_tests(sim DEPS uuvmpc::io)
-uuvmpc_tests(control DEPS uuvmpc::io)
-uuvmpc_tests(study DEPS uuvmpc::io)
-uuvmpc_tests(io DEPS uuvmpc::io)
-uuvmpc_tests(app DEPS uuvmpc::io)
+uuvmpc_tests(sim DEPS uuvmpc::sim uuvmpc_test_vehicles)
+uuvmpc_tests(control DEPS uuvmpc::control uuvmpc_test_vehicles uuvmpc_test_support)
+uuvmpc_tests(study DEPS uuvmpc::study uuvmpc_test_vehicles uuvmpc_test_support)
+uuvmpc_tests(io DEPS uuvmpc::io uuvmpc_test_vehicles uuvmpc_test_support)
+uuvmpc_tests(app DEPS uuvmpc::io uuvmpc_test_vehicles uuvmpc_test_support)
 
 # The installed package, as an outside project sees it: install this build into a temporary
 # prefix, then configure, build and run examples/ against it (find_package(uuvmpc CONFIG REQUIRED)

@@ -7,9 +7,8 @@
 #include <string>
 
 #include "support/test_names.hpp"
-#include "support/test_paths.hpp"
+#include "support/vehicles.hpp"
 #include "uuvmpc/control/mpc.hpp"
-#include "uuvmpc/io/vehicle_file.hpp"
 
 namespace uuvmpc {
 namespace {
@@ -25,7 +24,7 @@ struct EdgeCase {
 class MpcRandomInputs : public ::testing::TestWithParam<EdgeCase> {};
 
 TEST_P(MpcRandomInputs, OkOnlyWhenVerifiedAndCommandsWithinLimits) {
-  const VehicleModel model(io::load_vehicle(test::source_path("vehicles/jiaolong.toml")));
+  const VehicleModel model(test::jiaolong());
   MpcSettings s;
   s.solver = GetParam().solver;
   if (GetParam().textbook) s.hildreth = qp::HildrethSettings::textbook();

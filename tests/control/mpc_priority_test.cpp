@@ -11,9 +11,8 @@
 
 #include <Eigen/Dense>
 
-#include "support/test_paths.hpp"
+#include "support/vehicles.hpp"
 #include "uuvmpc/control/mpc.hpp"
-#include "uuvmpc/io/vehicle_file.hpp"
 #include "uuvmpc/qp/active_set.hpp"
 
 namespace uuvmpc {
@@ -25,7 +24,7 @@ struct Core {
   VehicleModel model;
   IncrementalMpc mpc;
   explicit Core(const MpcSettings& s)
-      : model(io::load_vehicle(test::source_path("vehicles/jiaolong.toml"))), mpc(model, kTs, s, 4) {
+      : model(test::jiaolong()), mpc(model, kTs, s, 4) {
     const ThrusterLimits& lim = model.vehicle().thrusters;
     mpc.set_limits(Eigen::VectorXd(lim.min), Eigen::VectorXd(lim.max),
                    Eigen::VectorXd((lim.max - lim.min) * (kTs / s.rate_full_range_s)));

@@ -10,16 +10,12 @@
 #include <Eigen/Dense>
 
 #include "support/test_names.hpp"
-#include "support/test_paths.hpp"
+#include "support/vehicles.hpp"
 #include "uuvmpc/control/attainable_set.hpp"
 #include "uuvmpc/control/thrust_allocation.hpp"
-#include "uuvmpc/io/vehicle_file.hpp"
 
 namespace uuvmpc {
 namespace {
-
-ThrusterLayout layout_of(const std::string& file) { return io::load_vehicle(test::source_path(file)).thruster_layout; }
-ThrusterLayout jiaolong() { return layout_of("vehicles/jiaolong.toml"); }
 
 Eigen::VectorXd wrench(double x, double y, double z, double n) { return (Eigen::VectorXd(4) << x, y, z, n).finished(); }
 
@@ -97,10 +93,10 @@ double weighted_error(const ThrustAllocator& a, const Eigen::VectorXd& err, cons
   return s;
 }
 
-class AllocationVehicles : public ::testing::TestWithParam<std::string> {};
+class AllocationVehicles : public ::testing::TestWithParam<test::ShippedVehicle> {};
 
 TEST_P(AllocationVehicles, AttainableWrenchesAreExactWithinLimitsAndOptimal) {
-  ThrustAllocator a(layout_of(GetParam()));
+  ThrustAllocator a(GetParam().make().thruster_layout);
   std::mt19937 rng(7);
   const Eigen::MatrixXd& B = a.matrix();
   const Eigen::Index n = a.num_thrusters();
@@ -158,7 +154,7 @@ TEST_P(AllocationVehicles, AttainableWrenchesAreExactWithinLimitsAndOptimal) {
 }
 
 TEST_P(AllocationVehicles, UnattainableWrenchesHoldHeaveAndYawFirst) {
-  ThrustAllocator a(layout_of(GetParam()));
+  ThrustAllocator a(GetParam().make().thruster_layout);
   std::mt19937 rng(11);
   const Eigen::MatrixXd& B = a.matrix();
   const Eigen::Index n = a.num_thrusters();
@@ -201,7 +197,7 @@ TEST_P(AllocationVehicles, UnattainableWrenchesHoldHeaveAndYawFirst) {
 }
 
 TEST_P(AllocationVehicles, FailedThrustersGetZeroAndTheRestDeliver) {
-  ThrustAllocator a(layout_of(GetParam()));
+  ThrustAllocator a(GetParam().make().thruster_layout);
   std::mt19937 rng(3);
   for (Eigen::Index failed = 0; failed < a.num_thrusters(); ++failed) {
     a.reset_health();
@@ -222,12 +218,10 @@ TEST_P(AllocationVehicles, FailedThrustersGetZeroAndTheRestDeliver) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Vehicles, AllocationVehicles,
-                         ::testing::Values("vehicles/jiaolong.toml", "vehicles/bluerov2-heavy.toml",
-                                           "vehicles/rexrov.toml", "vehicles/small-rov.toml"),
-                         test::FileParamName{});
+                         ::testing::ValuesIn(test::kShippedVehicles), test::FileMemberParamName{});
 
 TEST(Allocation, JiaolongLayoutGivesThePerDofBox) {
-  ThrustAllocator a(jiaolong());
+  ThrustAllocator a(test::jiaolong().thruster_layout);
   const auto e = attainable_axis_extents(a);
   const double box[4] = {3490, 870, 1750, 2790};
   for (int j = 0; j < 4; ++j) {
@@ -244,7 +238,7 @@ TEST(Allocation, JiaolongLayoutGivesThePerDofBox) {
 double bow_share(double e0) { return 4 * 870.0 * 870.0 * e0 / (3490.0 * 3490.0 + 16 * 870.0 * 870.0); }
 
 TEST(Allocation, JiaolongSurgeAndYawShareTheSternThrusters) {
-  ThrustAllocator a(jiaolong());
+  ThrustAllocator a(test::jiaolong().thruster_layout);
   // Full surge and 1000 N m of yaw: not attainable (the X-N slice is the diamond
   // |X|/3490 + |N|/2792 <= 1). Yaw (level 1) is held; without the bow, surge would get
   // 3490 (1 - 1000/2792) = 2240 N; e0 = 1250 N.
@@ -260,7 +254,7 @@ TEST(Allocation, JiaolongSurgeAndYawShareTheSternThrusters) {
 }
 
 TEST(Allocation, JiaolongBowSwayWithYawAgainstIt) {
-  ThrustAllocator a(jiaolong());
+  ThrustAllocator a(test::jiaolong().thruster_layout);
   // Full bow sway makes 3.2 m x 870 N = 2784 N m of yaw; asking for -500 N m on top needs 3284 N m
   // from the stern (it has 2792). Yaw is held; sway drops to (2792 - 500) / 3.2 = 716.25 N.
   const Eigen::VectorXd tau = wrench(0, 870, 0, -500);
@@ -282,7 +276,7 @@ TEST(Allocation, PseudoInverseClippingFailsOnAttainableWrenchesWithAsymmetricThr
   // pair pushes harder than the reverse pair: up to 0.7071 (2 x 51.5 + 2 x 40.2) = 129.7 N), but
   // the pseudo-inverse splits it equally (44.2 N each) and clipping the reverse pair to 40.2 N
   // loses 5.7 N of surge.
-  ThrustAllocator a(layout_of("vehicles/bluerov2-heavy.toml"));
+  ThrustAllocator a(test::bluerov2_heavy().thruster_layout);
   const Eigen::VectorXd tau = wrench(125, 0, 0, 0);
   ASSERT_EQ(a.allocate(tau), AllocationStatus::kExact);
   EXPECT_LE(a.error().cwiseAbs().maxCoeff(), 1e-9 * 125);
@@ -292,7 +286,7 @@ TEST(Allocation, PseudoInverseClippingFailsOnAttainableWrenchesWithAsymmetricThr
 }
 
 TEST(Allocation, OneSternThrusterLostKeepsYawAndTradesSurgeForSway) {
-  ThrusterLayout layout = jiaolong();
+  ThrusterLayout layout = test::jiaolong().thruster_layout;
   ThrustAllocator a(layout);
   a.set_efficiency(*layout.index("stern_port_upper"), 0.0);
   // Port side: one thruster left, starboard: two. N = 0 needs equal port and starboard thrust, so
@@ -316,7 +310,7 @@ TEST(Allocation, OneSternThrusterLostKeepsYawAndTradesSurgeForSway) {
 }
 
 TEST(Allocation, RateLimitFromTheTimeConstant) {
-  ThrustAllocator a(jiaolong());
+  ThrustAllocator a(test::jiaolong().thruster_layout);
   const double dt = 0.05;
   const double rate = (872.5 + 872.5) / 0.3;  // full forward to full reverse within one time constant
   ASSERT_TRUE(a.set_previous(Eigen::VectorXd::Zero(7), dt));
@@ -329,7 +323,7 @@ TEST(Allocation, RateLimitFromTheTimeConstant) {
   a.clear_previous();
   ASSERT_EQ(a.allocate(wrench(3490, 0, 0, 0)), AllocationStatus::kExact);
   // An explicit rate_limit replaces the derived one.
-  ThrusterLayout l = jiaolong();
+  ThrusterLayout l = test::jiaolong().thruster_layout;
   for (Thruster& t : l.thrusters) t.rate_limit = 100.0;
   ThrustAllocator b(l);
   ASSERT_TRUE(b.set_previous(Eigen::VectorXd::Constant(7, 500.0), 1.0));
@@ -338,7 +332,7 @@ TEST(Allocation, RateLimitFromTheTimeConstant) {
 }
 
 TEST(Allocation, AllocatesNothingInTheLoop) {
-  ThrusterLayout layout = jiaolong();
+  ThrusterLayout layout = test::jiaolong().thruster_layout;
   ThrustAllocator a(layout);
   const std::vector<Eigen::VectorXd> wrenches = {wrench(1000, 200, 300, 400), wrench(3490, 870, 1750, 2790),
                                                  wrench(0, 870, 0, -500), wrench(-5000, 0, 0, 0)};
@@ -363,20 +357,20 @@ TEST(Allocation, AllocatesNothingInTheLoop) {
 }
 
 TEST(Allocation, BadInputFailsWithoutThrowing) {
-  ThrustAllocator a(jiaolong());
+  ThrustAllocator a(test::jiaolong().thruster_layout);
   EXPECT_EQ(a.allocate(Eigen::VectorXd::Zero(3)), AllocationStatus::kFailed);
   EXPECT_EQ(a.allocate(wrench(std::nan(""), 0, 0, 0)), AllocationStatus::kFailed);
   EXPECT_EQ(a.thrust().cwiseAbs().maxCoeff(), 0.0);
   EXPECT_THROW(ThrustAllocator(ThrusterLayout{}), SettingError);
-  EXPECT_THROW(ThrustAllocator(jiaolong(), std::vector<int>{0, 0}), SettingError);
+  EXPECT_THROW(ThrustAllocator(test::jiaolong().thruster_layout, std::vector<int>{0, 0}), SettingError);
   AllocationSettings s;
   s.priority[0] = 1.5;
-  EXPECT_THROW(ThrustAllocator(jiaolong(), s), SettingError);
+  EXPECT_THROW(ThrustAllocator(test::jiaolong().thruster_layout, s), SettingError);
 }
 
 TEST(Allocation, SixRowsHoldRollAndPitchOnBlueRov) {
   // All six rows: BlueROV2 Heavy's 8 thrusters control roll and pitch too.
-  ThrustAllocator a(layout_of("vehicles/bluerov2-heavy.toml"), std::vector<int>{0, 1, 2, 3, 4, 5});
+  ThrustAllocator a(test::bluerov2_heavy().thruster_layout, std::vector<int>{0, 1, 2, 3, 4, 5});
   Eigen::VectorXd tau(6);
   tau << 20, -10, 30, 1.5, -2.0, 3.0;
   ASSERT_EQ(a.allocate(tau), AllocationStatus::kExact);
@@ -384,8 +378,8 @@ TEST(Allocation, SixRowsHoldRollAndPitchOnBlueRov) {
 }
 
 TEST(AttainableSet, BoundaryPointsAreReachableAndOnePercentOutsideAreNot) {
-  for (const char* file : test::kVehicleFiles) {
-    ThrustAllocator a(layout_of(file));
+  for (const test::ShippedVehicle& vehicle : test::kShippedVehicles) {
+    ThrustAllocator a(vehicle.make().thruster_layout);
     for (int other = 0; other < 3; ++other) {
       const AttainableSlice s = attainable_slice(a, other, 3, 48);
       ASSERT_EQ(s.boundary.size(), 48u);
@@ -393,15 +387,15 @@ TEST(AttainableSet, BoundaryPointsAreReachableAndOnePercentOutsideAreNot) {
         Eigen::VectorXd w = Eigen::VectorXd::Zero(4);
         w[other] = p.x();
         w[3] = p.y();
-        EXPECT_TRUE(a.reachable(w * (1 - 1e-9))) << file << " " << p.transpose();
-        EXPECT_FALSE(a.reachable(w * 1.01)) << file << " " << p.transpose();
+        EXPECT_TRUE(a.reachable(w * (1 - 1e-9))) << vehicle.file << " " << p.transpose();
+        EXPECT_FALSE(a.reachable(w * 1.01)) << vehicle.file << " " << p.transpose();
       }
     }
   }
 }
 
 TEST(AttainableSet, JiaolongSlicesHaveTheirClosedForms) {
-  ThrustAllocator a(jiaolong());
+  ThrustAllocator a(test::jiaolong().thruster_layout);
   // X-N: the diamond |X|/3490 + |N|/2792 = 1; Y-N: |Y| <= 870, |N - 3.2 Y| <= 2792; Z-N: the box.
   const AttainableSlice xn = attainable_slice(a, 0, 3, 72);
   for (const auto& p : xn.boundary) EXPECT_NEAR(std::abs(p.x()) / 3490 + std::abs(p.y()) / 2792, 1.0, 1e-9);

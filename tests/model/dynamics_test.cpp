@@ -5,28 +5,11 @@
 #include <random>
 
 #include "support/test_names.hpp"
-#include "support/test_paths.hpp"
-#include "uuvmpc/io/vehicle_file.hpp"
+#include "support/vehicles.hpp"
 #include "uuvmpc/model/dynamics.hpp"
 
 namespace uuvmpc {
 namespace {
-
-Vehicle load(const std::string& rel) { return io::load_vehicle(test::source_path(rel)); }
-
-// A vehicle with every optional term non-zero, to exercise the whole factorisation.
-Vehicle fully_coupled() {
-  Vehicle v = load("vehicles/jiaolong.toml");
-  HydroCoefficients& h = v.hydro;
-  h.Yrdot = h.Nvdot = -3000.0;
-  h.Xrr = -500; h.Xvr = 800; h.Xvv = -300; h.Xww = -250;
-  h.Yur = 1200; h.Yrr = -900; h.Yuv = -2500; h.Yvw = 150;
-  h.Zrr = -100; h.Zvr = 60; h.Zuw = -1800; h.Zuaw = -700; h.Zvv = 40;
-  h.Nur = -4000; h.Nuv = -9000; h.Nvv = 300; h.Nvw = -200;
-  v.net_buoyancy = 150.0;
-  v.munk_moment = true;
-  return v;
-}
 
 Vec8 random_state(std::mt19937& rng, double speed) {
   std::uniform_real_distribution<double> U(-1.0, 1.0);
@@ -38,11 +21,11 @@ Vec8 random_state(std::mt19937& rng, double speed) {
   return x;
 }
 
-class EachVehicle : public ::testing::TestWithParam<const char*> {};
+class EachVehicle : public ::testing::TestWithParam<test::ShippedVehicle> {};
 
 TEST_P(EachVehicle, LpvFormReproducesTheNonlinearRightHandSideExactly) {
   for (bool munk : {false, true}) {
-    Vehicle v = load(GetParam());
+    Vehicle v = GetParam().make();
     v.munk_moment = munk;
     const VehicleModel model(v);
     std::mt19937 rng(7);
@@ -60,7 +43,7 @@ TEST_P(EachVehicle, LpvFormReproducesTheNonlinearRightHandSideExactly) {
 }
 
 TEST_P(EachVehicle, MassMatrixIsSymmetricPositiveDefinite) {
-  const VehicleModel model(load(GetParam()));
+  const VehicleModel model(GetParam().make());
   const Mat4& M = model.mass_matrix();
   EXPECT_EQ((M - M.transpose()).norm(), 0.0);
   const Eigen::SelfAdjointEigenSolver<Mat4> eig(M);
@@ -69,7 +52,7 @@ TEST_P(EachVehicle, MassMatrixIsSymmetricPositiveDefinite) {
 }
 
 TEST_P(EachVehicle, BIsTheInverseMassMatrixAndDiagonalWithoutCoupling) {
-  const VehicleModel model(load(GetParam()));
+  const VehicleModel model(GetParam().make());
   LpvModel lpv;
   model.lpv(Vec8::Zero(), lpv);
   const Vehicle& v = model.vehicle();
@@ -80,10 +63,10 @@ TEST_P(EachVehicle, BIsTheInverseMassMatrixAndDiagonalWithoutCoupling) {
   EXPECT_EQ(lpv.B.bottomRows<4>().norm(), 0.0);
 }
 
-INSTANTIATE_TEST_SUITE_P(Vehicles, EachVehicle, ::testing::ValuesIn(test::kVehicleFiles), test::FileParamName());
+INSTANTIATE_TEST_SUITE_P(Vehicles, EachVehicle, ::testing::ValuesIn(test::kShippedVehicles), test::FileMemberParamName());
 
 TEST(Dynamics, LpvIdentityHoldsWithEveryTermCouplingAndNetBuoyancy) {
-  const Vehicle v = fully_coupled();
+  const Vehicle v = test::fully_coupled_jiaolong();
   const VehicleModel model(v);
   std::mt19937 rng(11);
   LpvModel lpv;
@@ -101,7 +84,7 @@ TEST(Dynamics, LpvIdentityHoldsWithEveryTermCouplingAndNetBuoyancy) {
 }
 
 TEST(Dynamics, CouplingMustBeSymmetricAndMassPositiveDefinite) {
-  Vehicle v = load("vehicles/jiaolong.toml");
+  Vehicle v = test::jiaolong();
   v.hydro.Yrdot = -100.0;
   v.hydro.Nvdot = -200.0;
   EXPECT_THROW(VehicleModel{v}, std::invalid_argument);
@@ -110,7 +93,7 @@ TEST(Dynamics, CouplingMustBeSymmetricAndMassPositiveDefinite) {
 }
 
 TEST(Dynamics, KinematicsFollowEquation3) {
-  const VehicleModel model(load("vehicles/jiaolong.toml"));
+  const VehicleModel model(test::jiaolong());
   Vec8 x = Vec8::Zero();
   x.head<4>() << 1.0, 0.5, 0.2, 0.03;
   x[kPsi] = 0.7;
@@ -122,7 +105,7 @@ TEST(Dynamics, KinematicsFollowEquation3) {
 }
 
 TEST(Dynamics, DragOpposesMotionInBothDirections) {
-  const VehicleModel model(load("vehicles/jiaolong.toml"));
+  const VehicleModel model(test::jiaolong());
   for (int dof = 0; dof < 4; ++dof) {
     for (double s : {-0.5, 0.5}) {
       Vec8 x = Vec8::Zero();
@@ -134,7 +117,7 @@ TEST(Dynamics, DragOpposesMotionInBothDirections) {
 }
 
 TEST(Dynamics, CurrentActsThroughTheRelativeVelocity) {
-  const VehicleModel model(load("vehicles/jiaolong.toml"));
+  const VehicleModel model(test::jiaolong());
   // Moving with the water (no relative velocity) means no hydrodynamic force.
   Vec8 x = Vec8::Zero();
   x[kPsi] = 0.4;

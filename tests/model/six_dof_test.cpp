@@ -7,28 +7,17 @@
 
 #include <Eigen/Geometry>
 
-#include "support/test_paths.hpp"
-#include "uuvmpc/io/vehicle_file.hpp"
+#include "support/vehicles.hpp"
 #include "uuvmpc/model/kinematics.hpp"
 #include "uuvmpc/model/six_dof.hpp"
 
 namespace uuvmpc {
 namespace {
 
-Vehicle load(const std::string& rel) { return io::load_vehicle(test::source_path(rel)); }
-
 // Every optional term of eq. 4 non-zero, sway-yaw added-mass coupling, the Munk terms on.
 Vehicle fully_coupled() {
-  Vehicle v = load("vehicles/jiaolong.toml");
-  HydroCoefficients& h = v.hydro;
-  h.Yrdot = h.Nvdot = -3000.0;
-  h.Xrr = -500; h.Xvr = 800; h.Xvv = -300; h.Xww = -250;
-  h.Yur = 1200; h.Yrr = -900; h.Yuv = -2500; h.Yvw = 150;
-  h.Zrr = -100; h.Zvr = 60; h.Zuw = -1800; h.Zuaw = -700; h.Zvv = 40;
-  h.Nur = -4000; h.Nuv = -9000; h.Nvv = 300; h.Nvw = -200;
-  h.Zwdot = -30000.0;  // Yvdot != Zwdot: the Munk roll moment (Zwdot - Yvdot) v w is not zero
-  v.net_buoyancy = 150.0;
-  v.munk_moment = true;
+  Vehicle v = test::fully_coupled_jiaolong();
+  v.hydro.Zwdot = -30000.0;  // Yvdot != Zwdot: the Munk roll moment (Zwdot - Yvdot) v w is not zero
   return v;
 }
 
@@ -49,7 +38,7 @@ Vec12 random_state(std::mt19937& rng, bool roll_pitch) {
 }
 
 TEST(SixDof, JiaolongHasRollAndPitchData) {
-  const Vehicle v = load("vehicles/jiaolong.toml");
+  const Vehicle v = test::jiaolong();
   EXPECT_GT(v.Ix, 0.0);
   EXPECT_GT(v.Iy, 0.0);
   EXPECT_GT(v.zG, 0.0);
@@ -57,7 +46,7 @@ TEST(SixDof, JiaolongHasRollAndPitchData) {
 }
 
 TEST(SixDof, NeedsRollAndPitchInertias) {
-  Vehicle v = load("vehicles/jiaolong.toml");
+  Vehicle v = test::jiaolong();
   v.Ix = 0.0;
   try {
     SixDofModel m(v);
@@ -139,7 +128,7 @@ TEST(SixDof, EnergyRateIsThePowerOfTheDamping) {
 
 // Jiao-long's damping (no cross terms) only dissipates, in every DOF.
 TEST(SixDof, JiaolongDampingDissipates) {
-  const SixDofModel six(load("vehicles/jiaolong.toml"));
+  const SixDofModel six(test::jiaolong());
   std::mt19937 rng(9);
   for (int trial = 0; trial < 200; ++trial) {
     const Vec6 nu = random_state(rng, true).head<6>();
@@ -152,7 +141,7 @@ TEST(SixDof, JiaolongDampingDissipates) {
 // The restoring moments: W zG sin(phi) in roll, W zG sin(theta) in pitch, opposing the angle, and
 // the net buoyancy along the earth's vertical seen in the body frame.
 TEST(SixDof, RestoringForcesAreGravityAndBuoyancyInTheBodyFrame) {
-  Vehicle v = load("vehicles/jiaolong.toml");
+  Vehicle v = test::jiaolong();
   v.net_buoyancy = 250.0;
   const SixDofModel six(v);
   const double W = v.mass * kGravity;

@@ -5,8 +5,7 @@
 #include <random>
 #include <unsupported/Eigen/MatrixFunctions>
 
-#include "support/test_paths.hpp"
-#include "uuvmpc/io/vehicle_file.hpp"
+#include "support/vehicles.hpp"
 #include "uuvmpc/model/discretise.hpp"
 #include "uuvmpc/model/zoh.hpp"
 #include "uuvmpc/model/zoh_integrating.hpp"
@@ -95,7 +94,7 @@ TEST(ZohIntegrating, DoubleIntegratorIsExact) {
 // thrusters' lag) at states across the envelope; this also checks the permutation between z's
 // order [nu; eta; T] and the [w; q] of the structured form.
 TEST(ZohIntegrating, VehicleModelsMatchTheFullExponential) {
-  const VehicleModel model(io::load_vehicle(test::source_path("vehicles/jiaolong.toml")));
+  const VehicleModel model(test::jiaolong());
   const double tau = model.vehicle().thrusters.time_constant;
   ASSERT_GT(tau, 0.0);
   std::mt19937 rng(3);
@@ -131,7 +130,7 @@ TEST(ZohIntegrating, VehicleModelsMatchTheFullExponential) {
 // A model whose eta columns are not zero (not the vehicle's quasi-LPV form) takes the full
 // exponential: the result is exactly discretise_zoh's.
 TEST(ZohIntegrating, AModelOutsideThePatternTakesTheFullExponential) {
-  const VehicleModel model(io::load_vehicle(test::source_path("vehicles/jiaolong.toml")));
+  const VehicleModel model(test::jiaolong());
   LpvModel lpv;
   model.lpv(Vec8::Constant(0.3), lpv);
   lpv.A(0, 7) = 0.01;  // surge depending on heading
@@ -145,7 +144,7 @@ TEST(ZohIntegrating, AModelOutsideThePatternTakesTheFullExponential) {
 }
 
 TEST(ZohIntegrating, AllocatesNothing) {
-  const VehicleModel model(io::load_vehicle(test::source_path("vehicles/jiaolong.toml")));
+  const VehicleModel model(test::jiaolong());
   LpvModel lpv;
   model.lpv(Vec8::Constant(0.3), lpv);
   ActuatedModel m;

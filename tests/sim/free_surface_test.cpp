@@ -6,14 +6,11 @@
 #include <algorithm>
 #include <cmath>
 
-#include "support/test_paths.hpp"
-#include "uuvmpc/io/vehicle_file.hpp"
+#include "support/vehicles.hpp"
 #include "uuvmpc/sim/plant.hpp"
 
 namespace uuvmpc {
 namespace {
-
-Vehicle load(const std::string& rel) { return io::load_vehicle(test::source_path(rel)); }
 
 PlantSettings settings(PlantModel model, bool surface, double dt = 0.01) {
   PlantSettings ps;
@@ -46,7 +43,7 @@ TEST(FreeSurface, EmergedFractionIsThePartOfThePrismAboveZetaZero) {
 }
 
 TEST(FreeSurface, DefaultHeightIsHalfTheLength) {
-  Vehicle v = load("vehicles/small-rov.toml");
+  Vehicle v = test::small_rov();
   EXPECT_EQ(v.hull_height(), 0.40);  // the file's body.height
   v.height.reset();
   EXPECT_DOUBLE_EQ(v.hull_height(), Vehicle::kDefaultHeightRatio * v.length);
@@ -76,7 +73,7 @@ Rise rise(const Vehicle& v, PlantModel model, double zeta0, double duration, dou
 class BuoyantHull : public ::testing::TestWithParam<PlantModel> {};
 
 TEST_P(BuoyantHull, RisesFromTwoMetresAndFloatsWithTheEmergedFractionThatBalancesItsWeight) {
-  const Vehicle v = load("vehicles/small-rov.toml");  // 3 N buoyant, h = 0.40 m
+  const Vehicle v = test::small_rov();  // 3 N buoyant, h = 0.40 m
   ASSERT_LT(v.net_buoyancy, 0.0);
   const double W = v.mass * kGravity, B = W - v.net_buoyancy, h = *v.height;
   // At rest (W - B) + f B = 0: f* = (B - W) / B, zeta* = h (1/2 - f*).
@@ -107,7 +104,7 @@ INSTANTIATE_TEST_SUITE_P(Models, BuoyantHull, ::testing::Values(PlantModel::k4Do
 TEST(FreeSurface, ABuoyantHullThrownUpwardsComesBackAndFloats) {
   // 2 m/s upwards from 1 m: it breaches (the kinetic energy lifts it partly out), falls back and
   // settles at the same zeta*: the surface force is continuous, with nothing to jump over.
-  Vehicle v = load("vehicles/small-rov.toml");
+  Vehicle v = test::small_rov();
   Vec8 x0 = at_depth(1.0);
   x0[kW] = -2.0;
   Plant plant(VehicleModel(v), settings(PlantModel::k4Dof, true), x0);
@@ -125,7 +122,7 @@ TEST(FreeSurface, TheKinksNeedNoSmoothing) {
   // spring after it. RK4 at dt = 0.01 s against dt = 0.001 s, before and after: measured 6e-13 m
   // before, 2.5e-7 m and 7.3e-7 m/s after (1e-5 of the 2 cm overshoot): the kink costs RK4 its
   // order in one step, which a smoothing could not usefully buy back.
-  const Vehicle v = load("vehicles/small-rov.toml");
+  const Vehicle v = test::small_rov();
   for (PlantModel m : {PlantModel::k4Dof, PlantModel::k6Dof}) {
     Plant coarse(VehicleModel(v), settings(m, true, 0.01), at_depth(2.0));
     Plant fine(VehicleModel(v), settings(m, true, 0.001), at_depth(2.0));
@@ -142,7 +139,7 @@ TEST(FreeSurface, TheKinksNeedNoSmoothing) {
 }
 
 TEST(FreeSurface, AHeavyHullAtTheSurfaceSinksAsBefore) {
-  Vehicle v = load("vehicles/small-rov.toml");
+  Vehicle v = test::small_rov();
   v.net_buoyancy = 3.0;  // 3 N heavy
   const VehicleModel model(v);
   const double W = v.mass * kGravity, B = W - v.net_buoyancy, M33 = model.mass_matrix()(kHeave, kHeave);
@@ -171,7 +168,7 @@ TEST(FreeSurface, AHeavyHullAtTheSurfaceSinksAsBefore) {
 TEST(FreeSurface, ARunThatStaysSubmergedIsBitForBitTheSame) {
   // Jiao-long (h = 3.4 m) manoeuvring between 5 and 12 m: with or without the surface, in
   // each plant model and with the thruster-level actuation, every state bit for bit equal.
-  const Vehicle v = load("vehicles/jiaolong.toml");
+  const Vehicle v = test::jiaolong();
   const auto model = std::make_shared<const VehicleModel>(v);
   Vec8 x0 = at_depth(5.0);
   x0[kU] = 0.3;
@@ -203,7 +200,7 @@ TEST(FreeSurface, ARunThatStaysSubmergedIsBitForBitTheSame) {
 }
 
 TEST(FreeSurface, AHullOfAbsurdlySmallHeightIsRefusedForTheRk4Step) {
-  Vehicle v = load("vehicles/small-rov.toml");
+  Vehicle v = test::small_rov();
   v.height = 1e-5;  // a 10 micron hull bobs at sqrt(297 / 1e-5 / 69.2) = 655 rad/s
   try {
     Plant p(VehicleModel(v), settings(PlantModel::k4Dof, true), at_depth(2.0));

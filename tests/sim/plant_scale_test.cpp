@@ -6,29 +6,20 @@
 
 #include <cmath>
 
-#include "support/test_paths.hpp"
-#include "uuvmpc/io/vehicle_file.hpp"
+#include "support/vehicles.hpp"
 #include "uuvmpc/sim/plant.hpp"
 
 namespace uuvmpc {
 namespace {
 
-Vehicle jiaolong() { return io::load_vehicle(test::source_path("vehicles/jiaolong.toml")); }
-
-// Speed at which linear + quadratic damping balances a thrust T > 0: a s^2 + b s = T.
-double terminal_speed(double quad, double lin, double T) {
-  const double a = -quad, b = -lin;
-  return a > 0 ? (-b + std::sqrt(b * b + 4 * a * T)) / (2 * a) : T / b;
-}
-
 TEST(PlantScale, IdentityScaleKeepsTheGivenModel) {
-  const auto model = std::make_shared<const VehicleModel>(jiaolong());
+  const auto model = std::make_shared<const VehicleModel>(test::jiaolong());
   const Plant plant(model, PlantSettings{}, Vec8::Zero());
   EXPECT_EQ(&plant.model(), model.get());
 }
 
 TEST(PlantScale, MassAndAddedMassSetTheInitialAcceleration) {
-  const Vehicle v = jiaolong();
+  const Vehicle v = test::jiaolong();
   const auto model = std::make_shared<const VehicleModel>(v);
   const double m[4] = {v.mass, v.mass, v.mass, v.Iz};
   const double ma[4] = {-v.hydro.Xudot, -v.hydro.Yvdot, -v.hydro.Zwdot, -v.hydro.Nrdot};
@@ -54,7 +45,7 @@ TEST(PlantScale, MassAndAddedMassSetTheInitialAcceleration) {
 }
 
 TEST(PlantScale, DampingSetsTheTerminalSpeed) {
-  const Vehicle v = jiaolong();
+  const Vehicle v = test::jiaolong();
   const HydroCoefficients& h = v.hydro;
   const double quad[4] = {h.Xuu, h.Yvv, h.Zww, h.Nrr};
   const double lin[4] = {h.Xu, h.Yv, h.Zw, h.Nr};
@@ -66,16 +57,16 @@ TEST(PlantScale, DampingSetsTheTerminalSpeed) {
       tau[dof] = 0.8 * v.thrusters.max[dof];
       Plant plant(VehicleModel(v), ps, Vec8::Zero());
       plant.advance(tau, 300.0);
-      const double expected = terminal_speed(s * quad[dof], s * lin[dof], tau[dof]);
+      const double expected = test::terminal_speed(s * quad[dof], s * lin[dof], tau[dof]);
       EXPECT_NEAR(plant.state()[dof], expected, 1e-4 * expected) << "damping x" << s << " dof " << dof;
       // and it differs from the unscaled vehicle's by much more than that tolerance
-      EXPECT_GT(std::abs(expected - terminal_speed(quad[dof], lin[dof], tau[dof])), 0.05 * expected);
+      EXPECT_GT(std::abs(expected - test::terminal_speed(quad[dof], lin[dof], tau[dof])), 0.05 * expected);
     }
   }
 }
 
 TEST(PlantScale, ThrusterLagScalesTheTimeConstant) {
-  const Vehicle v = jiaolong();
+  const Vehicle v = test::jiaolong();
   for (double s : {0.5, 2.0}) {
     PlantSettings ps;
     ps.scale.thruster_lag = s;
@@ -88,18 +79,18 @@ TEST(PlantScale, ThrusterLagScalesTheTimeConstant) {
 }
 
 TEST(PlantScale, AddedNetBuoyancySinksAtTheHeaveTerminalSpeed) {
-  const Vehicle v = jiaolong();
+  const Vehicle v = test::jiaolong();
   PlantSettings ps;
   ps.scale.net_buoyancy = 400.0;  // N heavier: sinks (+zeta)
   Plant plant(VehicleModel(v), ps, Vec8::Zero());
   plant.advance(Vec4::Zero(), 300.0);
-  const double expected = terminal_speed(v.hydro.Zww, v.hydro.Zw, 400.0);
+  const double expected = test::terminal_speed(v.hydro.Zww, v.hydro.Zw, 400.0);
   EXPECT_NEAR(plant.state()[kW], expected, 1e-4 * expected);
   EXPECT_DOUBLE_EQ(plant.model().vehicle().net_buoyancy, v.net_buoyancy + 400.0);
 }
 
 TEST(PlantScale, EveryHydrodynamicCoefficientIsScaledByItsKind) {
-  Vehicle v = jiaolong();
+  Vehicle v = test::jiaolong();
   v.hydro.Yrdot = v.hydro.Nvdot = -100.0;
   v.hydro.Xvr = 12.0;  // a cross term: scaled as damping
   VehicleScale s;
@@ -114,7 +105,7 @@ TEST(PlantScale, EveryHydrodynamicCoefficientIsScaledByItsKind) {
 }
 
 TEST(PlantScale, OutOfRangeMultipliersAreRefusedNamingTheKey) {
-  const Vehicle v = jiaolong();
+  const Vehicle v = test::jiaolong();
   auto key_of = [&](auto set) -> std::string {
     PlantSettings ps;
     set(ps.scale);

@@ -6,14 +6,11 @@
 #include <numbers>
 #include <vector>
 
-#include "support/test_paths.hpp"
-#include "uuvmpc/io/vehicle_file.hpp"
+#include "support/vehicles.hpp"
 #include "uuvmpc/sim/plant.hpp"
 
 namespace uuvmpc {
 namespace {
-
-Vehicle jiaolong() { return io::load_vehicle(test::source_path("vehicles/jiaolong.toml")); }
 
 PlantSettings six_dof() {
   PlantSettings ps;
@@ -24,7 +21,7 @@ PlantSettings six_dof() {
 // A command sequence that moves every DOF both ways, with a current that steps: the states of the
 // two plants must agree to 1e-9 over the whole run (zG = 0: nothing drives roll or pitch).
 TEST(PlantSixDof, ReproducesTheFourDofPlantWithoutRollOrPitchExcitation) {
-  Vehicle v = jiaolong();
+  Vehicle v = test::jiaolong();
   v.zG = 0.0;
   const auto model = std::make_shared<const VehicleModel>(v);
   PlantSettings p4;
@@ -88,7 +85,7 @@ Decay free_decay(const Vehicle& v, int index, double angle, double duration) {
 // A heel decays, oscillating at T = 2 pi sqrt((Ix - Kpdot) / (W GM_T)) (GM_T = zG submerged); the
 // sway coupling m zG of M_RB and the light damping shift it by well under 2 %.
 TEST(PlantSixDof, HeelDecaysAtTheNaturalRollPeriod) {
-  const Vehicle v = jiaolong();
+  const Vehicle v = test::jiaolong();
   const double W = v.mass * 9.80665;
   const double T_roll = 2.0 * std::numbers::pi * std::sqrt((v.Ix - v.hydro.Kpdot) / (W * v.zG));
   const Decay d = free_decay(v, 2, 5.0 * std::numbers::pi / 180.0, 12.0 * T_roll);
@@ -103,7 +100,7 @@ TEST(PlantSixDof, HeelDecaysAtTheNaturalRollPeriod) {
 }
 
 TEST(PlantSixDof, TrimDecaysAtTheNaturalPitchPeriod) {
-  const Vehicle v = jiaolong();
+  const Vehicle v = test::jiaolong();
   const double W = v.mass * 9.80665;
   const double T_pitch = 2.0 * std::numbers::pi * std::sqrt((v.Iy - v.hydro.Mqdot) / (W * v.zG));
   const Decay d = free_decay(v, 3, 3.0 * std::numbers::pi / 180.0, 8.0 * T_pitch);
@@ -119,7 +116,7 @@ TEST(PlantSixDof, TrimDecaysAtTheNaturalPitchPeriod) {
 TEST(PlantSixDof, EnergyIsConservedWithoutDampingAndDecreasesWithIt) {
   for (bool damped : {false, true}) {
     for (bool munk : {false, true}) {
-      Vehicle v = jiaolong();
+      Vehicle v = test::jiaolong();
       v.munk_moment = munk;
       v.net_buoyancy = 200.0;
       if (!damped) {
@@ -163,7 +160,7 @@ TEST(PlantSixDof, StepsAllocateNothing) {
   PlantSettings ps = six_dof();
   ps.disturbance.current.before = Current(0.1, 0.2, 0.0);
   ps.disturbance.noise_std = Vec4(0.01, 0.01, 0.01, 0.001);
-  Plant plant(VehicleModel(jiaolong()), ps, Vec8::Zero());
+  Plant plant(VehicleModel(test::jiaolong()), ps, Vec8::Zero());
   plant.set_roll_pitch(Vec4(0.0, 0.0, 0.05, 0.02));
   Eigen::internal::set_is_malloc_allowed(false);
   plant.advance(Vec4(1000.0, -300.0, 500.0, 200.0), 5.0);
@@ -175,16 +172,16 @@ TEST(PlantSixDof, StepsAllocateNothing) {
 }
 
 TEST(PlantSixDof, FourDofPlantHasNoRollOrPitch) {
-  Plant plant(VehicleModel(jiaolong()), PlantSettings{}, Vec8::Zero());
+  Plant plant(VehicleModel(test::jiaolong()), PlantSettings{}, Vec8::Zero());
   EXPECT_EQ(plant.roll_pitch(), Vec4::Zero());
   EXPECT_EQ(plant.six_dof_model(), nullptr);
   EXPECT_THROW(plant.set_roll_pitch(Vec4(0, 0, 0.1, 0)), std::invalid_argument);
-  Plant six(VehicleModel(jiaolong()), six_dof(), Vec8::Zero());
+  Plant six(VehicleModel(test::jiaolong()), six_dof(), Vec8::Zero());
   EXPECT_THROW(six.set_roll_pitch(Vec4(0, 0, 0, 1.5)), std::invalid_argument);
 }
 
 TEST(PlantSixDof, NeedsTheRollAndPitchInertias) {
-  Vehicle v = jiaolong();
+  Vehicle v = test::jiaolong();
   v.Iy = 0.0;
   try {
     Plant plant(VehicleModel(v), six_dof(), Vec8::Zero());

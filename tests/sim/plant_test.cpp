@@ -5,20 +5,17 @@
 #include <random>
 
 #include "support/test_names.hpp"
-#include "support/test_paths.hpp"
-#include "uuvmpc/io/vehicle_file.hpp"
+#include "support/vehicles.hpp"
 #include "uuvmpc/sim/plant.hpp"
 
 namespace uuvmpc {
 namespace {
 
-Vehicle load(const std::string& rel) { return io::load_vehicle(test::source_path(rel)); }
-
-class EachVehicle : public ::testing::TestWithParam<const char*> {};
+class EachVehicle : public ::testing::TestWithParam<test::ShippedVehicle> {};
 
 TEST_P(EachVehicle, KineticEnergyNeverIncreasesWithoutThrustOrCurrent) {
   for (bool munk : {false, true}) {
-    Vehicle v = load(GetParam());
+    Vehicle v = GetParam().make();
     v.munk_moment = munk;  // the added-mass Coriolis terms conserve energy: still no increase
     v.net_buoyancy = 0.0;  // W - B (a trimmed vehicle's few newtons) is an external force that does work
     const VehicleModel model(v);
@@ -43,14 +40,8 @@ TEST_P(EachVehicle, KineticEnergyNeverIncreasesWithoutThrustOrCurrent) {
   }
 }
 
-// Speed at which linear + quadratic damping balances a thrust T > 0: a s^2 + b s = T.
-double terminal_speed(double quad, double lin, double T) {
-  const double a = -quad, b = -lin;
-  return a > 0 ? (-b + std::sqrt(b * b + 4 * a * T)) / (2 * a) : T / b;
-}
-
 TEST_P(EachVehicle, ConstantThrustInOneDofReachesTheTerminalSpeed) {
-  const Vehicle v = load(GetParam());
+  const Vehicle v = GetParam().make();
   const VehicleModel model(v);
   const HydroCoefficients& h = v.hydro;
   const double quad[4] = {h.Xuu, h.Yvv, h.Zww, h.Nrr};
@@ -65,17 +56,17 @@ TEST_P(EachVehicle, ConstantThrustInOneDofReachesTheTerminalSpeed) {
       plant.advance(tau, 300.0);
       // In heave the net buoyancy W - B (> 0 heavy: +zeta) adds to the thrust.
       const double force = tau[dof] + (dof == 2 ? v.net_buoyancy : 0.0);
-      const double expected = std::copysign(terminal_speed(quad[dof], lin[dof], std::abs(force)), force);
-      EXPECT_NEAR(plant.state()[dof], expected, 0.005 * std::abs(expected)) << GetParam() << " dof " << dof;
+      const double expected = std::copysign(test::terminal_speed(quad[dof], lin[dof], std::abs(force)), force);
+      EXPECT_NEAR(plant.state()[dof], expected, 0.005 * std::abs(expected)) << GetParam().file << " dof " << dof;
     }
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Vehicles, EachVehicle, ::testing::ValuesIn(test::kVehicleFiles), test::FileParamName());
+INSTANTIATE_TEST_SUITE_P(Vehicles, EachVehicle, ::testing::ValuesIn(test::kShippedVehicles), test::FileMemberParamName());
 
 TEST(Plant, JiaolongFullThrustSpeedsMatchTheDataSheet) {
   // Data sheet: surge 1.24 m/s, sway 0.25, heave 0.39, yaw 0.10 rad/s at full thrust from rest.
-  const Vehicle v = load("vehicles/jiaolong.toml");
+  const Vehicle v = test::jiaolong();
   const VehicleModel model(v);
   const double sheet[4] = {1.24, 0.25, 0.39, 0.10};
   for (int dof = 0; dof < 4; ++dof) {
@@ -88,7 +79,7 @@ TEST(Plant, JiaolongFullThrustSpeedsMatchTheDataSheet) {
 }
 
 TEST(Plant, ThrustIsSaturatedAndLaggedFirstOrder) {
-  const Vehicle v = load("vehicles/jiaolong.toml");
+  const Vehicle v = test::jiaolong();
   const VehicleModel model(v);
   Plant plant(model, PlantSettings{}, Vec8::Zero());
   const double tau = v.thrusters.time_constant;
@@ -103,7 +94,7 @@ TEST(Plant, ThrustIsSaturatedAndLaggedFirstOrder) {
 }
 
 TEST(Plant, IdealThrustersDeliverTheSaturatedCommandAtOnce) {
-  const Vehicle v = load("vehicles/jiaolong.toml");
+  const Vehicle v = test::jiaolong();
   const VehicleModel model(v);
   PlantSettings ps;
   ps.thruster_lag = false;
@@ -113,7 +104,7 @@ TEST(Plant, IdealThrustersDeliverTheSaturatedCommandAtOnce) {
 }
 
 TEST(Plant, ThrusterFaultScalesOneDofFromItsTime) {
-  const Vehicle v = load("vehicles/jiaolong.toml");
+  const Vehicle v = test::jiaolong();
   const VehicleModel model(v);
   PlantSettings ps;
   ps.thruster_lag = false;
@@ -126,7 +117,7 @@ TEST(Plant, ThrusterFaultScalesOneDofFromItsTime) {
 }
 
 TEST(Plant, AnUnpoweredVehicleIsCarriedByTheCurrent) {
-  const VehicleModel model(load("vehicles/jiaolong.toml"));
+  const VehicleModel model(test::jiaolong());
   PlantSettings ps;
   ps.disturbance.current.before = Current::Zero();
   ps.disturbance.current.after = Current(0.2, 0.1, 0.0);
@@ -143,7 +134,7 @@ TEST(Plant, AnUnpoweredVehicleIsCarriedByTheCurrent) {
 }
 
 TEST(Plant, MeasurementNoiseIsSeededWithTheGivenSpread) {
-  const VehicleModel model(load("vehicles/jiaolong.toml"));
+  const VehicleModel model(test::jiaolong());
   PlantSettings ps;
   ps.disturbance.noise_std = Vec4(0.1, 0.0, 0.02, 0.001);
   ps.disturbance.seed = 42;
@@ -163,7 +154,7 @@ TEST(Plant, MeasurementNoiseIsSeededWithTheGivenSpread) {
 }
 
 TEST(Plant, InvalidSettingsAreRefused) {
-  const VehicleModel model(load("vehicles/jiaolong.toml"));
+  const VehicleModel model(test::jiaolong());
   PlantSettings ps;
   ps.dt = 0.0;
   EXPECT_THROW(Plant(model, ps, Vec8::Zero()), std::invalid_argument);
@@ -184,7 +175,7 @@ namespace {
 
 // Stiff damping: sub-stepped, refused, or stopped with a reason (never a NaN state).
 TEST(StiffDamping, JiaolongAtFullThrustNeedsNoSubsteps) {
-  const VehicleModel model(load("vehicles/jiaolong.toml"));
+  const VehicleModel model(test::jiaolong());
   Plant plant(model, PlantSettings{}, Vec8::Zero());
   plant.advance(model.vehicle().thrusters.max, 120.0);  // every DOF at full thrust: top speeds
   EXPECT_EQ(plant.max_substeps(), 1);
@@ -192,7 +183,7 @@ TEST(StiffDamping, JiaolongAtFullThrustNeedsNoSubsteps) {
 }
 
 TEST(StiffDamping, StiffLinearDampingIsSubsteppedAndMatchesAFineStep) {
-  Vehicle v = load("vehicles/jiaolong.toml");
+  Vehicle v = test::jiaolong();
   v.hydro.Yv = -1e8;  // sway time constant of a few 1e-4 s against dt = 0.01 s
   const VehicleModel model(v);
   Vec8 x0 = Vec8::Zero();
@@ -214,7 +205,7 @@ TEST(StiffDamping, StiffLinearDampingIsSubsteppedAndMatchesAFineStep) {
 }
 
 TEST(StiffDamping, LinearDampingBeyondTheSubstepBudgetIsRefusedNamingDt) {
-  Vehicle v = load("vehicles/jiaolong.toml");
+  Vehicle v = test::jiaolong();
   v.hydro.Yv = -1e11;  // needs about 4000 sub-steps of dt = 0.01 s
   PlantSettings ps;
   try {
@@ -229,7 +220,7 @@ TEST(StiffDamping, LinearDampingBeyondTheSubstepBudgetIsRefusedNamingDt) {
 }
 
 TEST(StiffDamping, ExtremeQuadraticDampingStopsThePlantWithAReason) {
-  Vehicle v = load("vehicles/jiaolong.toml");
+  Vehicle v = test::jiaolong();
   v.hydro.Yvv = -1e308;
   const VehicleModel model(v);
   Vec8 x0 = Vec8::Zero();

@@ -7,14 +7,11 @@
 #include <random>
 #include <vector>
 
-#include "support/test_paths.hpp"
-#include "uuvmpc/io/vehicle_file.hpp"
+#include "support/vehicles.hpp"
 #include "uuvmpc/sim/plant.hpp"
 
 namespace uuvmpc {
 namespace {
-
-VehicleModel jiaolong() { return VehicleModel(io::load_vehicle(test::source_path("vehicles/jiaolong.toml"))); }
 
 Vec8 moving() {
   Vec8 x0 = Vec8::Zero();
@@ -40,7 +37,7 @@ TEST(PlantSensors, ShorthandIsThePapersMeasurementDrawnAsBefore) {
   PlantSettings ps;
   ps.disturbance.noise_std << 0.05, 0.0, 0.02, 0.01;
   ps.disturbance.seed = 11;
-  Plant plant(jiaolong(), ps, moving());
+  Plant plant(test::jiaolong_model(), ps, moving());
   std::mt19937_64 rng(11);
   std::normal_distribution<double> normal(0.0, 1.0);
   for (int k = 0; k < 50; ++k) {
@@ -67,7 +64,7 @@ TEST(PlantSensors, RateGivesReadingsBetweenSamplesOfTheStateThen) {
   PlantSettings ps;
   ps.sensors.depth.enabled = true;
   ps.sensors.depth.timing.rate = 10.0;
-  Plant plant(jiaolong(), ps, moving());
+  Plant plant(test::jiaolong_model(), ps, moving());
   (void)plant.measure();  // t = 0: the first reading
   for (int k = 1; k <= 6; ++k) {
     std::vector<double> truth;
@@ -95,7 +92,7 @@ TEST(PlantSensors, LatencyDelaysEachFixByItsOwnTime) {
   ps.sensors.position.timing.rate = 1.0;
   ps.sensors.position.timing.latency = 1.5;
   const Vec8 x0 = moving();
-  Plant plant(jiaolong(), ps, x0);
+  Plant plant(test::jiaolong_model(), ps, x0);
   std::vector<Eigen::Vector2d> truth;  // xi eta at t = 0, 0.5, 1.0, ...
   int fixes = 0;
   for (int k = 0; k < 20; ++k) {
@@ -134,7 +131,7 @@ TEST(PlantSensors, NoiseOutliersAndDropoutsHaveTheirStatistics) {
   ps.sensors.depth.outlier_std[0] = 1.0;
   ps.sensors.depth.timing.outlier_probability = 0.1;
   ps.scale.sensor_noise = 2.0;
-  Plant plant(jiaolong(), ps, moving());
+  Plant plant(test::jiaolong_model(), ps, moving());
   constexpr int n = 4000;
   double head_sq = 0.0;
   Vec3 dvl_sq = Vec3::Zero();
@@ -168,7 +165,7 @@ TEST(PlantSensors, DeclaringOneSensorLeavesTheOthersUnchanged) {
   PlantSettings b = a;
   b.sensors.dvl.enabled = true;
   b.sensors.dvl.noise_std << 0.01, 0.02, 0.03;
-  Plant pa(jiaolong(), a, moving()), pb(jiaolong(), b, moving());
+  Plant pa(test::jiaolong_model(), a, moving()), pb(test::jiaolong_model(), b, moving());
   for (int k = 0; k < 100; ++k) {
     const Measurement ma = pa.measure(), mb = pb.measure();
     ASSERT_EQ(ma.y, mb.y) << k;
@@ -187,7 +184,7 @@ TEST(PlantSensors, EveryKthSampleForTheOlderKey) {
   ps.sensors.dvl.timing.every = 3;
   ps.sensors.gyro.enabled = true;
   ps.sensors.gyro.timing.every = 2;
-  Plant plant(jiaolong(), ps, moving());
+  Plant plant(test::jiaolong_model(), ps, moving());
   for (int k = 0; k < 30; ++k) {
     const Measurement m = plant.measure();
     EXPECT_EQ(m.velocity_measured(0), k % 3 == 0) << k;

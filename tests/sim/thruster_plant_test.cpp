@@ -4,17 +4,14 @@
 
 #include <cmath>
 
-#include "support/test_paths.hpp"
-#include "uuvmpc/io/vehicle_file.hpp"
+#include "support/vehicles.hpp"
 #include "uuvmpc/sim/thruster_plant.hpp"
 
 namespace uuvmpc {
 namespace {
 
-ThrusterLayout jiaolong() { return io::load_vehicle(test::source_path("vehicles/jiaolong.toml")).thruster_layout; }
-
 TEST(ThrusterPlant, EachThrusterLagsWithItsTimeConstant) {
-  ThrusterPlant p(jiaolong());
+  ThrusterPlant p(test::jiaolong().thruster_layout);
   const Eigen::VectorXd c = Eigen::VectorXd::Constant(7, 500.0);
   const double dt = 0.01;
   for (int k = 0; k < 30; ++k) ASSERT_TRUE(p.step(c, dt));  // 0.3 s = one time constant
@@ -25,7 +22,7 @@ TEST(ThrusterPlant, EachThrusterLagsWithItsTimeConstant) {
 // of the delivered wrench over 10^4 sub-steps of the same held command (midpoint rule, relative
 // error ~1e-9), from a non-zero start and with one thruster at half health.
 TEST(ThrusterPlant, MeanWrenchIsTheLagsAverageOverTheStep) {
-  ThrusterPlant coarse(jiaolong()), fine(jiaolong());
+  ThrusterPlant coarse(test::jiaolong().thruster_layout), fine(test::jiaolong().thruster_layout);
   Eigen::VectorXd c0(7), c(7);
   c0 << 100, -200, 300, -400, 500, -600, 700;
   c << 800, 600, -400, 200, -700, 300, -100;
@@ -48,7 +45,7 @@ TEST(ThrusterPlant, MeanWrenchIsTheLagsAverageOverTheStep) {
 }
 
 TEST(ThrusterPlant, LimitsDeadBandRateAndHealth) {
-  ThrusterLayout l = jiaolong();
+  ThrusterLayout l = test::jiaolong().thruster_layout;
   for (Thruster& t : l.thrusters) {
     t.time_constant = 0.0;
     t.dead_band = 20.0;
@@ -73,7 +70,7 @@ TEST(ThrusterPlant, LimitsDeadBandRateAndHealth) {
 }
 
 TEST(ThrusterPlant, WrenchIsTheSumOfForcesAndMoments) {
-  ThrusterLayout l = jiaolong();
+  ThrusterLayout l = test::jiaolong().thruster_layout;
   for (Thruster& t : l.thrusters) t.time_constant = 0.0;
   ThrusterPlant p(l);
   Eigen::VectorXd c(7);
@@ -88,7 +85,7 @@ TEST(ThrusterPlant, WrenchIsTheSumOfForcesAndMoments) {
 }
 
 TEST(ThrusterPlant, StepAllocatesNothing) {
-  ThrusterPlant p(jiaolong());
+  ThrusterPlant p(test::jiaolong().thruster_layout);
   const Eigen::VectorXd c = Eigen::VectorXd::Constant(7, 100.0);
   Eigen::internal::set_is_malloc_allowed(false);
   bool ok = true;

@@ -8,30 +8,24 @@
 #include <gtest/gtest.h>
 
 #include "support/open_water.hpp"
-#include "support/test_paths.hpp"
 
 #include "support/test_names.hpp"
+#include "support/vehicles.hpp"
 #include "uuvmpc/analysis/step_metrics.hpp"
 #include "uuvmpc/control/fuzzy_pid.hpp"
 #include "uuvmpc/control/lqr.hpp"
 #include "uuvmpc/control/pid.hpp"
-#include "uuvmpc/io/vehicle_file.hpp"
 #include "uuvmpc/study/closed_loop.hpp"
 
 namespace uuvmpc {
 namespace {
 
-const VehicleModel& jiaolong() {
-  static const VehicleModel model(io::load_vehicle(test::source_path("vehicles/jiaolong.toml")));
-  return model;
-}
-
 constexpr double kTs = 0.2;
 
 std::unique_ptr<Controller> make(const std::string& kind) {
-  if (kind == "pid") return std::make_unique<PidController>(jiaolong(), kTs);
-  if (kind == "fuzzy-pid") return std::make_unique<FuzzyPidController>(jiaolong(), kTs);
-  return std::make_unique<LqrController>(jiaolong(), kTs);
+  if (kind == "pid") return std::make_unique<PidController>(test::jiaolong_model(), kTs);
+  if (kind == "fuzzy-pid") return std::make_unique<FuzzyPidController>(test::jiaolong_model(), kTs);
+  return std::make_unique<LqrController>(test::jiaolong_model(), kTs);
 }
 
 struct RunLog {
@@ -40,12 +34,12 @@ struct RunLog {
 };
 
 RunLog run(Controller& c, const Vec4& target, double duration, const PlantSettings& ps) {
-  Plant plant(jiaolong(), ps, Vec8::Zero());
+  Plant plant(test::jiaolong_model(), ps, Vec8::Zero());
   c.reset(Vec8::Zero(), Vec4::Zero());
   ReferenceSchedule ref;
   ref.steps.push_back({0.0, target});
   RunLog r{run_closed_loop(plant, c, ref, duration), true};
-  const ThrusterLimits& lim = jiaolong().vehicle().thrusters;
+  const ThrusterLimits& lim = test::jiaolong_model().vehicle().thrusters;
   for (const LoggedSample& s : r.result.samples) {
     for (int i = 0; i < 4; ++i) {
       if (s.command(i) > lim.max(i) || s.command(i) < lim.min(i)) r.within_limits = false;
@@ -222,16 +216,16 @@ TEST(PidNavigation, AutoReadsTheFilterOnceASensorIsDeclared) {
   EXPECT_NO_THROW(orphan.validate());  // a file's "filter" is valid: the run gives it the filter
   EXPECT_TRUE(with_navigation(orphan, SensorSuite{}, est, kTs).navigation_filter.has_value());
   try {
-    PidController bare(jiaolong(), kTs, orphan);
+    PidController bare(test::jiaolong_model(), kTs, orphan);
     FAIL() << "navigation = filter without the filter's settings";
   } catch (const SettingError& e) {
     EXPECT_EQ(e.key(), "navigation");
   }
 
-  PidController pid(jiaolong(), kTs, filter);
+  PidController pid(test::jiaolong_model(), kTs, filter);
   FuzzyPidSettings fs;
   fs.pid = filter;
-  FuzzyPidController fuzzy(jiaolong(), kTs, fs);
+  FuzzyPidController fuzzy(test::jiaolong_model(), kTs, fs);
   for (Controller* c : std::initializer_list<Controller*>{&pid, &fuzzy}) {
     ASSERT_NE(c->state_estimator(), nullptr) << c->name();
     const auto [r1, r2] = two_steps_without_allocation(*c);
@@ -239,13 +233,13 @@ TEST(PidNavigation, AutoReadsTheFilterOnceASensorIsDeclared) {
     EXPECT_EQ(r2.info.status, StepStatus::kOk) << c->name();
     EXPECT_TRUE(r2.command.allFinite());
   }
-  EXPECT_EQ(PidController(jiaolong(), kTs).state_estimator(), nullptr);
+  EXPECT_EQ(PidController(test::jiaolong_model(), kTs).state_estimator(), nullptr);
 }
 
 // The LQR's targets (docs/baselines.md): <= 5 % overshoot and <= 40 s settling on every axis,
 // zero steady-state error, no limit violation, at Ts = 0.2 s and at the scenarios' 0.5 s.
 void expect_lqr_hover(double Ts, const Vec4& target) {
-  LqrController c(jiaolong(), Ts);
+  LqrController c(test::jiaolong_model(), Ts);
   const RunLog r = run(c, target, 150.0);
   EXPECT_TRUE(r.within_limits);
   EXPECT_EQ(r.result.count(StepStatus::kOk), static_cast<int>(r.result.samples.size()) - 1);
@@ -267,7 +261,7 @@ TEST(Lqr, ReachesHoverOffsetAtHalfSecondSample) {
 
 TEST(Lqr, DepthAndHeadingAtHalfSecondSample) {  // scenarios/depth.toml, heading.toml
   for (int out : {2, 3}) {
-    LqrController c(jiaolong(), 0.5);
+    LqrController c(test::jiaolong_model(), 0.5);
     Vec4 target = Vec4::Zero();
     target(out) = out == 2 ? 1.0 : 20.0 * std::numbers::pi / 180.0;
     const RunLog r = run(c, target, 120.0);
@@ -292,8 +286,8 @@ TEST(Lqr, DefaultIntegralWeightIsBrysonOnTheIntegratedError) {
 // near zero on a nominal step and only takes up what the model does not explain (a current).
 TEST(Lqr, IntegralActsOnlyOnTheResidual) {
   const Vec4 target(2.0, 1.0, 1.0, 20.0 * std::numbers::pi / 180.0);
-  LqrController nominal(jiaolong(), kTs);
-  Plant plant(jiaolong(), test::open_water(), Vec8::Zero());
+  LqrController nominal(test::jiaolong_model(), kTs);
+  Plant plant(test::jiaolong_model(), test::open_water(), Vec8::Zero());
   nominal.reset(Vec8::Zero(), Vec4::Zero());
   Vec4 q_max = Vec4::Zero();
   for (int k = 0; k < 750; ++k) {  // 150 s
@@ -308,7 +302,7 @@ TEST(Lqr, IntegralActsOnlyOnTheResidual) {
   const Vec8& xm = nominal.reference_state();
   for (int i = 0; i < 4; ++i) EXPECT_NEAR(xm(4 + i), target(i), 1e-3 * std::abs(target(i))) << kOutputNames[i];
 
-  LqrController drifting(jiaolong(), kTs);
+  LqrController drifting(test::jiaolong_model(), kTs);
   PlantSettings current = test::open_water();
   current.disturbance.current.before = Current(0.05, -0.05, 0.02);
   current.disturbance.current.after = current.disturbance.current.before;
@@ -323,11 +317,11 @@ TEST(Lqr, IntegralActsOnlyOnTheResidual) {
 }
 
 TEST(FuzzyPid, GainsStayWithinDocumentedBounds) {
-  FuzzyPidController c(jiaolong(), kTs);
+  FuzzyPidController c(test::jiaolong_model(), kTs);
   const PidGains lo = c.gain_lower_bound(), hi = c.gain_upper_bound();
   PlantSettings ps = test::open_water();
   ps.disturbance.noise_std << 0.01, 0.003, 0.01, 0.001;
-  Plant plant(jiaolong(), ps, Vec8::Zero());
+  Plant plant(test::jiaolong_model(), ps, Vec8::Zero());
   c.reset(Vec8::Zero(), Vec4::Zero());
   const Vec4 ref(1.0, -1.0, 1.0, 0.35);
   bool varied = false;
@@ -363,7 +357,7 @@ TEST(Baselines, SettingsValidationNamesField) {
   PidSettings p;
   p.kd = Vec4(1.0, 1.0, -1.0, 1.0);
   try {
-    PidController c(jiaolong(), kTs, p);
+    PidController c(test::jiaolong_model(), kTs, p);
     FAIL();
   } catch (const SettingError& e) {
     EXPECT_EQ(e.key(), "kd[2]") << e.what();
@@ -371,7 +365,7 @@ TEST(Baselines, SettingsValidationNamesField) {
   LqrSettings l;
   l.input_weight = Vec4(1.0, 0.0, 1.0, 1.0);
   try {
-    LqrController c(jiaolong(), kTs, l);
+    LqrController c(test::jiaolong_model(), kTs, l);
     FAIL();
   } catch (const SettingError& e) {
     EXPECT_EQ(e.key(), "input_weight[1]") << e.what();
@@ -379,15 +373,15 @@ TEST(Baselines, SettingsValidationNamesField) {
   l = LqrSettings{};
   l.estimator.force_fraction = -1.0;
   try {
-    LqrController c(jiaolong(), kTs, l);
+    LqrController c(test::jiaolong_model(), kTs, l);
     FAIL();
   } catch (const SettingError& e) {
     EXPECT_EQ(e.key(), "estimator.force_fraction") << e.what();
   }
   FuzzyPidSettings f;
   f.kp_scale_fraction = 2.0;
-  EXPECT_THROW(FuzzyPidController(jiaolong(), kTs, f), std::invalid_argument);
-  EXPECT_THROW(PidController(jiaolong(), 0.0), std::invalid_argument);
+  EXPECT_THROW(FuzzyPidController(test::jiaolong_model(), kTs, f), std::invalid_argument);
+  EXPECT_THROW(PidController(test::jiaolong_model(), 0.0), std::invalid_argument);
 }
 
 }  // namespace

@@ -11,9 +11,8 @@
 #include <Eigen/Cholesky>
 
 #include "support/open_water.hpp"
-#include "support/test_paths.hpp"
+#include "support/vehicles.hpp"
 #include "uuvmpc/control/estimator.hpp"
-#include "uuvmpc/io/vehicle_file.hpp"
 #include "uuvmpc/model/kinematics.hpp"
 #include "uuvmpc/sim/plant.hpp"
 
@@ -22,11 +21,6 @@ namespace {
 
 constexpr double kTs = 0.5;
 constexpr double kDeg = std::numbers::pi / 180.0;
-
-const VehicleModel& jiaolong() {
-  static const VehicleModel m(io::load_vehicle(test::source_path("vehicles/jiaolong.toml")));
-  return m;
-}
 
 /// Position, depth and heading every sample with the given noise; optionally a DVL and a gyro.
 EstimatorSettings settings(double position, double depth, double heading_deg, bool velocities = false) {
@@ -65,8 +59,8 @@ SensorReading reading(SensorKind k, double time, const Vec3& value) {
 TEST(Estimator, EqualsTheTextbookKalmanFilterForReadingsEverySample) {
   EstimatorSettings s = settings(0.1, 0.02, 0.5);
   s.gate_sigma = 1e3;  // the textbook filter has no gate
-  Estimator est(s, jiaolong().vehicle().thrusters, kTs);
-  const ActuatedModel model = discretise_actuated(jiaolong(), Vec8::Zero(), kTs, true);
+  Estimator est(s, test::jiaolong_model().vehicle().thrusters, kTs);
+  const ActuatedModel model = discretise_actuated(test::jiaolong_model(), Vec8::Zero(), kTs, true);
   est.reset(Vec8::Zero(), Vec4::Zero(), model);
   Vec16 z = est.estimate();
   Mat16 P = est.covariance();
@@ -103,8 +97,8 @@ TEST(Estimator, EqualsTheTextbookKalmanFilterForReadingsEverySample) {
 
 // A sensor that does not report leaves the estimate at the model's prediction exactly.
 TEST(Estimator, NoReadingNoUpdate) {
-  Estimator est(settings(0.1, 0.02, 0.5), jiaolong().vehicle().thrusters, kTs);
-  const ActuatedModel model = discretise_actuated(jiaolong(), Vec8::Zero(), kTs, true);
+  Estimator est(settings(0.1, 0.02, 0.5), test::jiaolong_model().vehicle().thrusters, kTs);
+  const ActuatedModel model = discretise_actuated(test::jiaolong_model(), Vec8::Zero(), kTs, true);
   est.reset(Vec8::Zero(), Vec4::Zero(), model);
   ASSERT_EQ(est.predict(model, Vec4(500.0, 0.0, 0.0, 0.0)), EstimatorStatus::kOk);
   const Vec16 prior = est.estimate();
@@ -127,10 +121,10 @@ TEST(Estimator, ALateFixIsFusedAtTheTimeItDescribes) {
   EstimatorSettings s = settings(0.2, 0.02, 0.5);
   s.model_error = 0.0;
   s.sensors.position.timing.latency = 1.5;
-  Estimator late(s, jiaolong().vehicle().thrusters, kTs), on_time(s, jiaolong().vehicle().thrusters, kTs),
-      naive(s, jiaolong().vehicle().thrusters, kTs);
+  Estimator late(s, test::jiaolong_model().vehicle().thrusters, kTs), on_time(s, test::jiaolong_model().vehicle().thrusters, kTs),
+      naive(s, test::jiaolong_model().vehicle().thrusters, kTs);
   EXPECT_GE(late.buffer_samples(), 4);
-  const ActuatedModel model = discretise_actuated(jiaolong(), Vec8::Zero(), kTs, true);
+  const ActuatedModel model = discretise_actuated(test::jiaolong_model(), Vec8::Zero(), kTs, true);
   for (Estimator* e : {&late, &on_time, &naive}) e->reset(Vec8::Zero(), Vec4::Zero(), model);
   const Vec3 fix(0.4, -0.3, 0.0);
   for (int k = 0; k <= 6; ++k) {
@@ -170,16 +164,16 @@ TEST(Estimator, ALateFixIsFusedAtTheTimeItDescribes) {
 // t_j contradicts the estimate by the 7.5 cm travelled.
 TEST(Estimator, AReadingBetweenSamplesIsTakenAtItsTime) {
   EstimatorSettings s = settings(0.01, 0.01, 0.1);
-  Estimator est(s, jiaolong().vehicle().thrusters, kTs);
+  Estimator est(s, test::jiaolong_model().vehicle().thrusters, kTs);
   Vec8 x0 = Vec8::Zero();
   x0[kU] = 0.5;
-  const ActuatedModel model = discretise_actuated(jiaolong(), x0, kTs, true);
+  const ActuatedModel model = discretise_actuated(test::jiaolong_model(), x0, kTs, true);
   est.reset(x0, Vec4::Zero(), model);
   Measurement m0 = outputs(0.0, x0.tail<4>());
   ASSERT_EQ(est.correct(m0), EstimatorStatus::kOk);
   ASSERT_EQ(est.predict(model, Vec4::Zero()), EstimatorStatus::kOk);
   // The model's own motion from 0 to 0.3 Ts, the reading's truth.
-  const ActuatedModel part = discretise_actuated(jiaolong(), x0, 0.3 * kTs, true);
+  const ActuatedModel part = discretise_actuated(test::jiaolong_model(), x0, 0.3 * kTs, true);
   Vec12 z0 = Vec12::Zero();
   z0.head<8>() = x0;
   const Vec12 z_at = part.Ad * z0 + part.dd;
@@ -193,7 +187,7 @@ TEST(Estimator, AReadingBetweenSamplesIsTakenAtItsTime) {
   // The same value as a reading of t = 0 contradicts the estimate by 0.075 m (beyond the gate of
   // 1 cm fixes: opened here, so that the fix is taken).
   s.gate_sigma = 1e3;
-  Estimator est2(s, jiaolong().vehicle().thrusters, kTs);
+  Estimator est2(s, test::jiaolong_model().vehicle().thrusters, kTs);
   est2.reset(x0, Vec4::Zero(), model);
   ASSERT_EQ(est2.correct(m0), EstimatorStatus::kOk);
   ASSERT_EQ(est2.predict(model, Vec4::Zero()), EstimatorStatus::kOk);
@@ -209,8 +203,8 @@ TEST(Estimator, AReadingBetweenSamplesIsTakenAtItsTime) {
 TEST(Estimator, TheGateRejectsOutliersAndReacquiresALostVehicle) {
   EstimatorSettings s = settings(0.1, 0.02, 0.5);
   s.reacquire_after = 3;
-  Estimator est(s, jiaolong().vehicle().thrusters, kTs);
-  const ActuatedModel model = discretise_actuated(jiaolong(), Vec8::Zero(), kTs, true);
+  Estimator est(s, test::jiaolong_model().vehicle().thrusters, kTs);
+  const ActuatedModel model = discretise_actuated(test::jiaolong_model(), Vec8::Zero(), kTs, true);
   est.reset(Vec8::Zero(), Vec4::Zero(), model);
   EXPECT_DOUBLE_EQ(est.gate(1), 25.0);
   EXPECT_NEAR(est.gate(2), -2.0 * std::log(std::erfc(5.0 / std::sqrt(2.0))), 1e-9);
@@ -239,16 +233,16 @@ TEST(Estimator, TheGateRejectsOutliersAndReacquiresALostVehicle) {
 // offset-free and the disturbance states take it up.
 TEST(Estimator, TheDisturbanceStatesMakeTheEstimateOffsetFree) {
   const EstimatorSettings s = settings(0.001, 0.001, 0.01);
-  Estimator est(s, jiaolong().vehicle().thrusters, kTs);
+  Estimator est(s, test::jiaolong_model().vehicle().thrusters, kTs);
   PlantSettings ps = test::open_water();
   ps.scale.net_buoyancy = 300.0;  // 300 N heavy: the model thinks it is neutral
-  Plant plant(jiaolong(), ps, Vec8::Zero());
-  const ActuatedModel model = discretise_actuated(jiaolong(), Vec8::Zero(), kTs, true);
+  Plant plant(test::jiaolong_model(), ps, Vec8::Zero());
+  const ActuatedModel model = discretise_actuated(test::jiaolong_model(), Vec8::Zero(), kTs, true);
   est.reset(Vec8::Zero(), Vec4::Zero(), model);
   const Vec4 u(0.0, 0.0, -300.0, 0.0);  // holds it: the plant stays put
   for (int k = 0; k < 1200; ++k) {
     ASSERT_EQ(est.correct(plant.measure()), EstimatorStatus::kOk);
-    ASSERT_EQ(est.predict(discretise_actuated(jiaolong(), est.vehicle_state(), kTs, true), u), EstimatorStatus::kOk);
+    ASSERT_EQ(est.predict(discretise_actuated(test::jiaolong_model(), est.vehicle_state(), kTs, true), u), EstimatorStatus::kOk);
     plant.advance(u, kTs);
   }
   EXPECT_NEAR(est.disturbance()[2], 300.0, 10.0);
@@ -259,10 +253,10 @@ TEST(Estimator, TheDisturbanceStatesMakeTheEstimateOffsetFree) {
 // The heading's innovation is wrapped: a compass at +179 deg with the estimate at -179 deg is 2 deg
 // away, not 358.
 TEST(Estimator, HeadingInnovationIsWrapped) {
-  Estimator est(settings(0.1, 0.02, 0.5), jiaolong().vehicle().thrusters, kTs);
+  Estimator est(settings(0.1, 0.02, 0.5), test::jiaolong_model().vehicle().thrusters, kTs);
   Vec8 x0 = Vec8::Zero();
   x0[kPsi] = -179.0 * kDeg;
-  est.reset(x0, Vec4::Zero(), discretise_actuated(jiaolong(), x0, kTs, true));
+  est.reset(x0, Vec4::Zero(), discretise_actuated(test::jiaolong_model(), x0, kTs, true));
   Vec4 y = x0.tail<4>();
   y[3] = 179.0 * kDeg;
   ASSERT_EQ(est.correct(outputs(0.0, y)), EstimatorStatus::kOk);
@@ -272,8 +266,8 @@ TEST(Estimator, HeadingInnovationIsWrapped) {
 }
 
 TEST(Estimator, InvalidAndNonFiniteReadingsAreCountedNotFused) {
-  Estimator est(settings(0.1, 0.02, 0.5), jiaolong().vehicle().thrusters, kTs);
-  est.reset(Vec8::Zero(), Vec4::Zero(), discretise_actuated(jiaolong(), Vec8::Zero(), kTs, true));
+  Estimator est(settings(0.1, 0.02, 0.5), test::jiaolong_model().vehicle().thrusters, kTs);
+  est.reset(Vec8::Zero(), Vec4::Zero(), discretise_actuated(test::jiaolong_model(), Vec8::Zero(), kTs, true));
   const Vec16 before = est.estimate();
   Measurement m;
   m.t = 0.0;
@@ -296,7 +290,7 @@ TEST(Estimator, SettingsAreCheckedByKey) {
   EstimatorSettings s;
   s.gate_sigma = 0.0;
   try {
-    Estimator est(s, jiaolong().vehicle().thrusters, kTs);
+    Estimator est(s, test::jiaolong_model().vehicle().thrusters, kTs);
     FAIL();
   } catch (const SettingError& e) {
     EXPECT_EQ(e.key(), "estimator.gate_sigma") << e.what();
@@ -310,8 +304,8 @@ TEST(Estimator, SettingsAreCheckedByKey) {
 }
 
 TEST(Estimator, StateRestoresBitForBit) {
-  Estimator est(settings(0.1, 0.02, 0.5, true), jiaolong().vehicle().thrusters, kTs);
-  const ActuatedModel model = discretise_actuated(jiaolong(), Vec8::Zero(), kTs, true);
+  Estimator est(settings(0.1, 0.02, 0.5, true), test::jiaolong_model().vehicle().thrusters, kTs);
+  const ActuatedModel model = discretise_actuated(test::jiaolong_model(), Vec8::Zero(), kTs, true);
   est.reset(Vec8::Zero(), Vec4::Zero(), model);
   const Estimator::State saved = est.state();
   auto run = [&] {
@@ -333,8 +327,8 @@ TEST(Estimator, StateRestoresBitForBit) {
 TEST(Estimator, UpdatesDoNotAllocate) {
   EstimatorSettings s = settings(0.2, 0.02, 0.5, true);
   s.sensors.position.timing.latency = 1.0;
-  Estimator est(s, jiaolong().vehicle().thrusters, kTs);
-  const ActuatedModel model = discretise_actuated(jiaolong(), Vec8::Zero(), kTs, true);
+  Estimator est(s, test::jiaolong_model().vehicle().thrusters, kTs);
+  const ActuatedModel model = discretise_actuated(test::jiaolong_model(), Vec8::Zero(), kTs, true);
   est.reset(Vec8::Zero(), Vec4::Zero(), model);
   Measurement m;
   Eigen::internal::set_is_malloc_allowed(false);

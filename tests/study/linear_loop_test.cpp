@@ -9,11 +9,10 @@
 #include <random>
 
 #include "support/open_water.hpp"
-#include "support/test_paths.hpp"
+#include "support/vehicles.hpp"
 #include "uuvmpc/control/linear_loop.hpp"
 #include "uuvmpc/control/lqr.hpp"
 #include "uuvmpc/control/mpc.hpp"
-#include "uuvmpc/io/vehicle_file.hpp"
 #include "uuvmpc/sim/plant.hpp"
 #include "uuvmpc/study/closed_loop.hpp"
 
@@ -58,11 +57,6 @@ TEST(LinearLoop, AnalysisOfALoopKnownInClosedForm) {
   EXPECT_TRUE(std::isinf(b.thrust_std[0]));
 }
 
-const VehicleModel& jiaolong() {
-  static const VehicleModel m(io::load_vehicle(test::source_path("vehicles/jiaolong.toml")));
-  return m;
-}
-
 SensorSuite noisy_suite(bool multirate) {
   SensorSuite s;
   s.position.enabled = s.depth.enabled = s.heading.enabled = s.dvl.enabled = s.gyro.enabled = true;
@@ -86,7 +80,7 @@ Vec4 simulated_thrust_std(Controller& c, const SensorSuite& sensors) {
   PlantSettings ps = test::open_water();
   ps.sensors = sensors;
   ps.sensors.seed = 7;
-  Plant plant(jiaolong(), ps, Vec8::Zero());
+  Plant plant(test::jiaolong_model(), ps, Vec8::Zero());
   ReferenceSchedule ref;
   ref.initial = Vec4::Zero();
   ClosedLoopOptions o;
@@ -115,14 +109,14 @@ TEST_P(LoopAgainstSimulation, PredictedThrustNoiseMatchesASimulatedHold) {
   est.sensors = noisy_suite(GetParam());
   MpcSettings ms;
   ms.estimator = est;
-  MpcController mpc(jiaolong(), Ts, ms);
+  MpcController mpc(test::jiaolong_model(), Ts, ms);
   const IncrementalMpc& probe = mpc.core();
-  const ActuatedModel prediction = discretise_actuated(jiaolong(), Vec8::Zero(), Ts, probe.models_lag());
+  const ActuatedModel prediction = discretise_actuated(test::jiaolong_model(), Vec8::Zero(), Ts, probe.models_lag());
   const LoopAnalysis am =
-      analyse_loop(mpc_loop(probe, prediction, loop_plant(jiaolong(), Vec8::Zero(), Ts), Vec8::Zero(), *probe.settings().Q), Ts);
+      analyse_loop(mpc_loop(probe, prediction, loop_plant(test::jiaolong_model(), Vec8::Zero(), Ts), Vec8::Zero(), *probe.settings().Q), Ts);
   LqrSettings ls;
   ls.estimator = est;
-  LqrController lqr(jiaolong(), Ts, ls);
+  LqrController lqr(test::jiaolong_model(), Ts, ls);
   const LoopAnalysis al = analyse_loop(lqr_loop(lqr, Vec8::Zero()), Ts);
   const Vec4 sm = simulated_thrust_std(mpc, est.sensors), sl = simulated_thrust_std(lqr, est.sensors);
   for (int i = 0; i < 4; ++i) {
@@ -136,8 +130,8 @@ TEST_P(LoopAgainstSimulation, PredictedThrustNoiseMatchesASimulatedHold) {
   // The MPC's Q was lowered to its noise budget: the predicted command noise within it, or the
   // weight at its floor (sway here: its noise falls only slowly with the weight, 52 N at 1e-3 of
   // it, and the finite horizon's loop goes unstable below about 1e-4; review says so).
-  const Vec4 u_max = jiaolong().vehicle().thrusters.max;
-  const Vec4 start = *ms.resolved(jiaolong(), Ts).Q, q = *mpc.settings().Q;
+  const Vec4 u_max = test::jiaolong_model().vehicle().thrusters.max;
+  const Vec4 start = *ms.resolved(test::jiaolong_model(), Ts).Q, q = *mpc.settings().Q;
   for (int i = 0; i < 4; ++i) {
     const bool within = am.command_std[i] <= 1.0001 * ms.noise_budget * u_max[i];
     const bool floor = q[i] <= 1.0001 * IncrementalMpc::kNoiseFitFloor * start[i];
@@ -155,7 +149,7 @@ TEST(LinearLoop, TheNoiseBudgetLowersOnlyWhatTheNoiseNeeds) {
   MpcSettings quiet, noisy;
   quiet.estimator.sensors = with_shorthand(SensorSuite{}, Vec4::Zero());
   noisy.estimator.sensors = with_shorthand(SensorSuite{}, Vec4(0.0, 0.0, 0.05, 0.0));  // 5 cm depth noise only
-  const MpcController a(jiaolong(), Ts, quiet), b(jiaolong(), Ts, noisy);
+  const MpcController a(test::jiaolong_model(), Ts, quiet), b(test::jiaolong_model(), Ts, noisy);
   const Vec4 qa = *a.settings().Q, qb = *b.settings().Q;
   EXPECT_EQ(qa[0], qb[0]);
   EXPECT_EQ(qa[1], qb[1]);
@@ -174,14 +168,14 @@ TEST(LinearLoop, MpcLoopDoesNotDependOnTheHeadingItHolds) {
   est.sensors = noisy_suite(true);
   MpcSettings ms;
   ms.estimator = est;
-  MpcController mpc(jiaolong(), Ts, ms);
+  MpcController mpc(test::jiaolong_model(), Ts, ms);
   std::array<LoopAnalysis, 2> a;
   for (int k = 0; k < 2; ++k) {
     Vec8 x = Vec8::Zero();
     x(kPsi) = k == 0 ? 0.0 : 0.25 * std::numbers::pi;
     const IncrementalMpc& probe = mpc.core();
-    const ActuatedModel prediction = discretise_actuated(jiaolong(), x, Ts, probe.models_lag());
-    a[k] = analyse_loop(mpc_loop(probe, prediction, loop_plant(jiaolong(), x, Ts), x, *probe.settings().Q), Ts);
+    const ActuatedModel prediction = discretise_actuated(test::jiaolong_model(), x, Ts, probe.models_lag());
+    a[k] = analyse_loop(mpc_loop(probe, prediction, loop_plant(test::jiaolong_model(), x, Ts), x, *probe.settings().Q), Ts);
   }
   ASSERT_TRUE(a[0].stable);
   EXPECT_TRUE(a[1].stable);

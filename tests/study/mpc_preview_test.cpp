@@ -9,9 +9,8 @@
 #include <string>
 
 #include "support/open_water.hpp"
-#include "support/test_paths.hpp"
+#include "support/vehicles.hpp"
 #include "uuvmpc/control/mpc.hpp"
-#include "uuvmpc/io/vehicle_file.hpp"
 #include "uuvmpc/study/closed_loop.hpp"
 
 namespace uuvmpc {
@@ -19,15 +18,10 @@ namespace {
 
 constexpr double kTs = 0.5;
 
-const VehicleModel& jiaolong() {
-  static const VehicleModel m(io::load_vehicle(test::source_path("vehicles/jiaolong.toml")));
-  return m;
-}
-
 ClosedLoopResult run(const ReferenceSchedule& ref, const MpcSettings& s, double duration, const Vec8& x0 = Vec8::Zero()) {
-  MpcController mpc(jiaolong(), kTs, s);
+  MpcController mpc(test::jiaolong_model(), kTs, s);
   mpc.reset(x0, Vec4::Zero());
-  Plant plant(jiaolong(), test::open_water(), x0);
+  Plant plant(test::jiaolong_model(), test::open_water(), x0);
   return run_closed_loop(plant, mpc, ref, duration);
 }
 
@@ -117,7 +111,7 @@ TEST(MpcPreview, APreviewedStepNeverMovesTheWrongWay) {
 // The fitted preview lead: shorter than the horizon, at least the control horizon, and given
 // back as MpcSettings::preview_time; a given preview_time is kept.
 TEST(MpcPreview, PreviewTimeIsFittedWithinTheHorizon) {
-  const MpcController mpc(jiaolong(), kTs, MpcSettings{});
+  const MpcController mpc(test::jiaolong_model(), kTs, MpcSettings{});
   const MpcSettings& s = mpc.settings();
   ASSERT_TRUE(s.preview_time.has_value());
   for (int d = 0; d < 4; ++d) {
@@ -126,7 +120,7 @@ TEST(MpcPreview, PreviewTimeIsFittedWithinTheHorizon) {
   }
   MpcSettings given;
   given.preview_time = Vec4(1.0, 2.0, 3.0, 4.0);
-  EXPECT_EQ(*MpcController(jiaolong(), kTs, given).settings().preview_time, Vec4(1.0, 2.0, 3.0, 4.0));
+  EXPECT_EQ(*MpcController(test::jiaolong_model(), kTs, given).settings().preview_time, Vec4(1.0, 2.0, 3.0, 4.0));
 }
 
 TEST(MpcPreview, AConstantReferenceGivesTheSameCommandsAsWithout) {
@@ -138,7 +132,7 @@ TEST(MpcPreview, AConstantReferenceGivesTheSameCommandsAsWithout) {
 }
 
 TEST(MpcPreview, StepWithPreviewAllocatesNothingAndRefusesShortOrNonFinitePreviews) {
-  MpcController mpc(jiaolong(), kTs, MpcSettings{});
+  MpcController mpc(test::jiaolong_model(), kTs, MpcSettings{});
   mpc.reset(Vec8::Zero(), Vec4::Zero());
   ASSERT_EQ(mpc.preview_samples(), mpc.settings().Np);  // the horizon from the vehicle's braking time
   ReferencePreview preview(4, mpc.preview_samples());

@@ -11,16 +11,13 @@
 #include <Eigen/Dense>
 
 #include "support/open_water.hpp"
-#include "support/test_paths.hpp"
+#include "support/vehicles.hpp"
 #include "uuvmpc/control/mpc.hpp"
-#include "uuvmpc/io/vehicle_file.hpp"
 #include "uuvmpc/model/kinematics.hpp"
 #include "uuvmpc/study/closed_loop.hpp"
 
 namespace uuvmpc {
 namespace {
-
-Vehicle jiaolong() { return io::load_vehicle(test::source_path("vehicles/jiaolong.toml")); }
 
 constexpr double kTs = 0.5;  // s, the paper scenarios' sample time
 
@@ -31,7 +28,7 @@ std::string actuator_name(const ::testing::TestParamInfo<ActuatorModel>& info) {
 }
 
 TEST_P(MpcActuator, PredictionMatchesTheAugmentedModelRolledForward) {
-  const VehicleModel model(jiaolong());
+  const VehicleModel model(test::jiaolong());
   MpcSettings s;
   s.Np = 12;
   s.Nc = 3;
@@ -76,7 +73,7 @@ TEST_P(MpcActuator, PredictionMatchesTheAugmentedModelRolledForward) {
 // of eqs. 8-10. (Jiao-long's lag model with couplings added by hand in each block the pattern
 // leaves out: nu rows in eta columns, the eta block, T rows in nu and eta columns, T off-diagonal.)
 TEST(Mpc, PredictionOfAModelOutsideTheVehiclePatternMatchesTheRolledForwardModel) {
-  const VehicleModel model(jiaolong());
+  const VehicleModel model(test::jiaolong());
   MpcSettings s;
   s.Np = 12;
   s.Nc = 3;
@@ -108,7 +105,7 @@ TEST(Mpc, PredictionOfAModelOutsideTheVehiclePatternMatchesTheRolledForwardModel
 }
 
 TEST(Mpc, UnconstrainedMoveEqualsEquation14) {
-  Vehicle v = jiaolong();
+  Vehicle v = test::jiaolong();
   v.thrusters.max *= 1e4;  // limits far away: the QP's optimum is the unconstrained one
   v.thrusters.min *= 1e4;
   const VehicleModel model(v);
@@ -155,7 +152,7 @@ TEST(Mpc, UnconstrainedMoveEqualsEquation14) {
 }
 
 TEST(Mpc, ConstraintRowsAreEquation15) {
-  const VehicleModel model(jiaolong());
+  const VehicleModel model(test::jiaolong());
   MpcSettings s;
   s.Nc = 3;
   MpcController mpc(model, kTs, s);
@@ -181,7 +178,7 @@ struct LoopCheck {
 
 LoopCheck hover_run(const MpcSettings& settings, const Current& current, double duration, const Vec4& target,
                     const Vec4& noise_std = Vec4::Zero()) {
-  static const VehicleModel model(jiaolong());
+  static const VehicleModel model(test::jiaolong());
   MpcSettings s = settings;
   s.estimator.sensors = with_shorthand(SensorSuite{}, noise_std);  // the estimator is told the noise
   MpcController mpc(model, kTs, s);
@@ -316,7 +313,7 @@ TEST(Mpc, WarmStartsChangeTheWorkNotTheAnswer) {
 
 /// The closed loop of hover_run with or without Controller::prepare() between the samples.
 ClosedLoopResult hover_loop(const MpcSettings& s, double duration, bool prepare) {
-  static const VehicleModel model(jiaolong());
+  static const VehicleModel model(test::jiaolong());
   MpcController mpc(model, kTs, s);
   mpc.reset(Vec8::Zero(), Vec4::Zero());
   Plant plant(model, test::open_water(), Vec8::Zero());
@@ -389,7 +386,7 @@ TEST(Mpc, PrepareBetweenSamplesChangesNothingButWhereTheTimeGoes) {
 TEST(Mpc, APreparedStepSurvivesStateAndRestore) {
   // The run state saved after prepare() restores to the same next step (the re-linearisation
   // prepare() did is still reported by that step); reset() forgets the preparation.
-  const VehicleModel model(jiaolong());
+  const VehicleModel model(test::jiaolong());
   MpcController a(model, kTs), b(model, kTs), c(model, kTs);
   for (MpcController* mpc : {&a, &b, &c}) mpc->reset(Vec8::Zero(), Vec4::Zero());
   const Vec4 r(2.0, 1.0, 1.0, 0.2);
@@ -426,7 +423,7 @@ TEST(Mpc, APreparedStepSurvivesStateAndRestore) {
 }
 
 TEST_P(MpcActuator, StepAllocatesNothing) {
-  const VehicleModel model(jiaolong());
+  const VehicleModel model(test::jiaolong());
   for (QpSolverChoice solver : {QpSolverChoice::kHildreth, QpSolverChoice::kActiveSet}) {
     MpcSettings s;
     s.solver = solver;
@@ -457,7 +454,7 @@ TEST_P(MpcActuator, StepAllocatesNothing) {
 }
 
 TEST(Mpc, InvalidReferenceHoldsTheLastCommand) {
-  const VehicleModel model(jiaolong());
+  const VehicleModel model(test::jiaolong());
   MpcController mpc(model, kTs);
   mpc.reset(Vec8::Zero(), Vec4(10, 0, 0, 0));
   const StepResult res = mpc.step(Measurement{}, Vec4(0, 0, std::numeric_limits<double>::infinity(), 0));
@@ -471,7 +468,7 @@ TEST(Mpc, InvalidReferenceHoldsTheLastCommand) {
 // A NaN or flagged channel is replaced by the observer's prediction: the step is
 // measurement_fault with a finite command, and the estimate is not corrected on that channel.
 TEST(Mpc, InvalidMeasurementChannelIsPredictedThrough) {
-  const VehicleModel model(jiaolong());
+  const VehicleModel model(test::jiaolong());
   MpcController mpc(model, kTs);
   mpc.reset(Vec8::Zero(), Vec4::Zero());
   Measurement m;
@@ -502,8 +499,8 @@ TEST(Mpc, InvalidMeasurementChannelIsPredictedThrough) {
 // A controller keeps its model alive: built from a temporary (it owns a copy) or from a shared
 // model (it shares it), it never holds a reference the caller could destroy.
 TEST(Mpc, OwnsOrSharesItsModel) {
-  MpcController from_temporary(VehicleModel(jiaolong()), kTs);
-  auto shared = std::make_shared<const VehicleModel>(jiaolong());
+  MpcController from_temporary(VehicleModel(test::jiaolong()), kTs);
+  auto shared = std::make_shared<const VehicleModel>(test::jiaolong());
   MpcController from_shared(shared, kTs);
   EXPECT_EQ(shared.use_count(), 2);
   EXPECT_EQ(&from_shared.model(), shared.get());
@@ -514,13 +511,13 @@ TEST(Mpc, OwnsOrSharesItsModel) {
     const StepResult r = c->step(m, Vec4(0.0, 0.0, 1.0, 0.0));
     EXPECT_EQ(r.info.status, StepStatus::kOk);
     EXPECT_GT(r.command[kHeave], 0.0);  // pushes down towards the deeper reference
-    EXPECT_EQ(c->model().vehicle().name, jiaolong().name);
+    EXPECT_EQ(c->model().vehicle().name, test::jiaolong().name);
   }
 }
 
 // The run state is a value: saved, stepped on, restored, the controller repeats itself exactly.
 TEST(Mpc, RestoredStateRepeatsTheSameSteps) {
-  MpcController mpc(VehicleModel(jiaolong()), kTs);
+  MpcController mpc(VehicleModel(test::jiaolong()), kTs);
   Measurement m;
   const Vec4 r(1.0, 0.5, 1.0, 0.2);
   for (int k = 0; k < 5; ++k) (void)mpc.step(m, r);
@@ -538,12 +535,12 @@ TEST(Mpc, RestoredStateRepeatsTheSameSteps) {
   }
   MpcSettings other;
   other.Nc = 3;
-  MpcController smaller(VehicleModel(jiaolong()), kTs, other);
+  MpcController smaller(VehicleModel(test::jiaolong()), kTs, other);
   EXPECT_FALSE(smaller.restore(saved));  // a state of other sizes is refused
 }
 
 TEST(Mpc, BadSettingsAreRefusedByName) {
-  const VehicleModel model(jiaolong());
+  const VehicleModel model(test::jiaolong());
   MpcSettings s;
   s.Nc = 50;
   s.Np = 10;

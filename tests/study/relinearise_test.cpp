@@ -10,20 +10,14 @@
 #include <Eigen/Dense>
 
 #include "support/open_water.hpp"
-#include "support/test_paths.hpp"
+#include "support/vehicles.hpp"
 #include "uuvmpc/control/mpc.hpp"
-#include "uuvmpc/io/vehicle_file.hpp"
 #include "uuvmpc/study/closed_loop.hpp"
 
 namespace uuvmpc {
 namespace {
 
 constexpr double kTs = 0.5;  // s
-
-const VehicleModel& jiaolong() {
-  static const VehicleModel model(io::load_vehicle(test::source_path("vehicles/jiaolong.toml")));
-  return model;
-}
 
 Vec4 hover_target() { return Vec4(2.0, 1.0, 1.0, 10.0 * std::numbers::pi / 180.0); }
 
@@ -38,9 +32,9 @@ struct Trace {
 };
 
 Trace hover_trace(const MpcSettings& s, double duration) {
-  MpcController mpc(jiaolong(), kTs, s);
+  MpcController mpc(test::jiaolong_model(), kTs, s);
   mpc.reset(Vec8::Zero(), Vec4::Zero());
-  Plant plant(jiaolong(), test::open_water(), Vec8::Zero());
+  Plant plant(test::jiaolong_model(), test::open_water(), Vec8::Zero());
   Trace t;
   const int steps = static_cast<int>(duration / kTs);
   for (int k = 0; k < steps; ++k) {
@@ -59,8 +53,8 @@ Trace hover_trace(const MpcSettings& s, double duration) {
 
 double model_change(const Vec8& x, const Vec8& x_lin) {
   LpvModel a, b;
-  jiaolong().lpv(x, a);
-  jiaolong().lpv(x_lin, b);
+  test::jiaolong_model().lpv(x, a);
+  test::jiaolong_model().lpv(x_lin, b);
   return kTs * (a.A - b.A).cwiseAbs().maxCoeff();
 }
 
@@ -115,9 +109,9 @@ TEST(Relinearise, DefaultFollowsTheEverySampleControllerClosely) {
 }
 
 TEST(Relinearise, KeptModelStepsAllocateNothingAndRestoreRepeatsThem) {
-  MpcController mpc(jiaolong(), kTs);
+  MpcController mpc(test::jiaolong_model(), kTs);
   mpc.reset(Vec8::Zero(), Vec4::Zero());
-  Plant plant(jiaolong(), test::open_water(), Vec8::Zero());
+  Plant plant(test::jiaolong_model(), test::open_water(), Vec8::Zero());
   std::vector<Measurement> ms;
   for (int k = 0; k < 160; ++k) {  // 80 s: settled
     ms.push_back(plant.measure());
@@ -145,13 +139,13 @@ TEST(Relinearise, ToleranceOutOfRangeIsRefusedByName) {
   MpcSettings s;
   s.relinearise_tolerance = -1e-3;
   try {
-    MpcController mpc(jiaolong(), kTs, s);
+    MpcController mpc(test::jiaolong_model(), kTs, s);
     FAIL();
   } catch (const SettingError& e) {
     EXPECT_EQ(e.key(), "relinearise_tolerance") << e.what();
   }
   s.relinearise_tolerance = std::nan("");
-  EXPECT_THROW(MpcController(jiaolong(), kTs, s), SettingError);
+  EXPECT_THROW(MpcController(test::jiaolong_model(), kTs, s), SettingError);
 }
 
 }  // namespace

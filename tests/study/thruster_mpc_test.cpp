@@ -14,10 +14,9 @@
 #include <Eigen/Dense>
 
 #include "support/open_water.hpp"
-#include "support/test_paths.hpp"
+#include "support/vehicles.hpp"
 #include "uuvmpc/control/mpc.hpp"
 #include "uuvmpc/control/thruster_mpc.hpp"
-#include "uuvmpc/io/vehicle_file.hpp"
 #include "uuvmpc/sim/plant.hpp"
 #include "uuvmpc/sim/thruster_plant.hpp"
 
@@ -27,12 +26,6 @@ namespace {
 constexpr double kTs = 0.5;   // s, the paper scenarios' sample time
 constexpr double kDt = 0.01;  // s, plant step
 constexpr double kDeg = std::numbers::pi / 180.0;
-
-const std::shared_ptr<const VehicleModel>& jiaolong() {
-  static const auto model =
-      std::make_shared<const VehicleModel>(io::load_vehicle(test::source_path("vehicles/jiaolong.toml")));
-  return model;
-}
 
 /// One closed loop: rigid-body plant (its own per-DOF saturation and lag off) driven by the
 /// thruster plant's wrench B f, the thruster plant driven by the controller's f.
@@ -54,12 +47,12 @@ ThrusterRun run_thrusters(ThrusterMpcController& c, const Vec4& target, double d
   PlantSettings ps = test::open_water();
   ps.saturate = false;      // the thruster plant limits each thruster
   ps.thruster_lag = false;  // and lags it
-  Plant plant(jiaolong(), ps, Vec8::Zero());
-  ThrusterPlant thrusters(jiaolong()->vehicle().thruster_layout);
+  Plant plant(test::shared_jiaolong_model(), ps, Vec8::Zero());
+  ThrusterPlant thrusters(test::shared_jiaolong_model()->vehicle().thruster_layout);
   c.reset(Vec8::Zero(), Vec4::Zero());
   const Eigen::Index n = c.num_thrusters();
-  const Eigen::VectorXd lo = jiaolong()->vehicle().thruster_layout.lower_limits();
-  const Eigen::VectorXd hi = jiaolong()->vehicle().thruster_layout.upper_limits();
+  const Eigen::VectorXd lo = test::shared_jiaolong_model()->vehicle().thruster_layout.lower_limits();
+  const Eigen::VectorXd hi = test::shared_jiaolong_model()->vehicle().thruster_layout.upper_limits();
   Eigen::VectorXd f_prev = Eigen::VectorXd::Zero(n);
   ThrusterRun run;
   const int samples = static_cast<int>(std::lround(duration / kTs));
@@ -128,8 +121,8 @@ void expect_within_limits(const ThrusterRun& run) {
 }
 
 TEST(ThrusterMpc, BuildsFromTheLayoutWithItsLimitsRatesAndLag) {
-  ThrusterMpcController c(jiaolong(), kTs);
-  const ThrusterLayout& layout = jiaolong()->vehicle().thruster_layout;
+  ThrusterMpcController c(test::shared_jiaolong_model(), kTs);
+  const ThrusterLayout& layout = test::shared_jiaolong_model()->vehicle().thruster_layout;
   ASSERT_EQ(c.num_thrusters(), 7);
   EXPECT_TRUE(c.models_lag());  // every thruster 0.3 s: the wrench lag is exact
   EXPECT_TRUE(c.thrusters().equal_time_constants());
@@ -152,13 +145,13 @@ TEST(ThrusterMpc, BuildsFromTheLayoutWithItsLimitsRatesAndLag) {
   EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Rv).eigenvalues().minCoeff(), 0.0);
   EXPECT_NEAR(Rv(4, 4) - c.allocation_matrix().col(4).cwiseAbs2().dot(*c.settings().R), 0.005 / (875.0 * 875.0), 1e-20);
   // The command is empty for a wrench controller, f for this one.
-  MpcController wrench(jiaolong(), kTs);
+  MpcController wrench(test::shared_jiaolong_model(), kTs);
   EXPECT_TRUE(wrench.thruster_command().empty());
   EXPECT_EQ(c.thruster_command().size(), 7U);
 }
 
 TEST(ThrusterMpc, RefusesAVehicleWithoutThrustersAndAZeroWeightWithRedundantOnes) {
-  Vehicle v = jiaolong()->vehicle();
+  Vehicle v = test::shared_jiaolong_model()->vehicle();
   v.thruster_layout.thrusters.clear();
   try {
     ThrusterMpcController c(VehicleModel(v), kTs);
@@ -169,18 +162,18 @@ TEST(ThrusterMpc, RefusesAVehicleWithoutThrustersAndAZeroWeightWithRedundantOnes
   ThrusterMpcSettings s;
   s.thruster_weight = 0.0;
   try {
-    ThrusterMpcController c(jiaolong(), kTs, s);
+    ThrusterMpcController c(test::shared_jiaolong_model(), kTs, s);
     FAIL();
   } catch (const SettingError& e) {
     EXPECT_EQ(e.key(), "thruster_weight") << e.what();
   }
   s = {};
   s.thruster_weight = -1.0;
-  EXPECT_THROW(ThrusterMpcController(jiaolong(), kTs, s), SettingError);
+  EXPECT_THROW(ThrusterMpcController(test::shared_jiaolong_model(), kTs, s), SettingError);
   s = {};
   s.Nc = 0;  // the MPC's own settings are validated as the wrench MPC's
   try {
-    ThrusterMpcController c(jiaolong(), kTs, s);
+    ThrusterMpcController c(test::shared_jiaolong_model(), kTs, s);
     FAIL();
   } catch (const SettingError& e) {
     EXPECT_EQ(e.key(), "Nc") << e.what();
@@ -191,7 +184,7 @@ TEST(ThrusterMpc, RefusesAVehicleWithoutThrustersAndAZeroWeightWithRedundantOnes
 // and the wrench MPC's rate, the thruster MPC's QP is the wrench MPC's: same commands, same
 // statuses, through a constrained hover transient and its settling (identical to 1e-6 N).
 TEST(ThrusterMpc, OnAnIdentityLayoutItIsTheWrenchMpc) {
-  const Vehicle& v = jiaolong()->vehicle();
+  const Vehicle& v = test::shared_jiaolong_model()->vehicle();
   ThrusterSet identity;
   identity.B = Eigen::Matrix4d::Identity();
   identity.lower = v.thrusters.min;
@@ -203,10 +196,10 @@ TEST(ThrusterMpc, OnAnIdentityLayoutItIsTheWrenchMpc) {
     ts.solver = solver;
     ts.thruster_weight = 0.0;  // B has full rank: no regularisation needed
     MpcSettings ws = ts;
-    ThrusterMpcController thr(jiaolong(), kTs, identity, ts);
-    MpcController wrench(jiaolong(), kTs, ws);
+    ThrusterMpcController thr(test::shared_jiaolong_model(), kTs, identity, ts);
+    MpcController wrench(test::shared_jiaolong_model(), kTs, ws);
     ASSERT_EQ(thr.df_max(), Eigen::VectorXd(wrench.du_max()));
-    Plant plant(jiaolong(), test::open_water(), Vec8::Zero());
+    Plant plant(test::shared_jiaolong_model(), test::open_water(), Vec8::Zero());
     const Vec4 target(2.0, 1.0, 1.0, 10.0 * kDeg);
     double worst = 0.0;
     int constrained = 0;
@@ -228,7 +221,7 @@ TEST(ThrusterMpc, OnAnIdentityLayoutItIsTheWrenchMpc) {
 }
 
 TEST(ThrusterMpc, DepthStepSettlesWithEveryThrusterInsideItsLimits) {
-  ThrusterMpcController c(jiaolong(), kTs);
+  ThrusterMpcController c(test::shared_jiaolong_model(), kTs);
   const double depth = 10.0;
   const ThrusterRun run = run_thrusters(c, Vec4(0.0, 0.0, depth, 0.0), 120.0);
   expect_within_limits(run);
@@ -241,7 +234,7 @@ TEST(ThrusterMpc, DepthStepSettlesWithEveryThrusterInsideItsLimits) {
 }
 
 TEST(ThrusterMpc, HeadingStepSettlesWithEveryThrusterInsideItsLimits) {
-  ThrusterMpcController c(jiaolong(), kTs);
+  ThrusterMpcController c(test::shared_jiaolong_model(), kTs);
   const double psi = 30.0 * kDeg;
   const ThrusterRun run = run_thrusters(c, Vec4(0.0, 0.0, 0.0, psi), 120.0);
   expect_within_limits(run);
@@ -254,9 +247,9 @@ TEST(ThrusterMpc, HeadingStepSettlesWithEveryThrusterInsideItsLimits) {
 }
 
 TEST(ThrusterMpc, HoverReachesItsTargetAfterLosingASternThruster) {
-  ThrusterMpcController c(jiaolong(), kTs);
+  ThrusterMpcController c(test::shared_jiaolong_model(), kTs);
   const Vec4 target(2.0, 1.0, 1.0, 10.0 * kDeg);
-  const Eigen::Index lost = *jiaolong()->vehicle().thruster_layout.index("stern_port_upper");
+  const Eigen::Index lost = *test::shared_jiaolong_model()->vehicle().thruster_layout.index("stern_port_upper");
   constexpr double kFault = 10.0, kDetect = 2.0;  // s: mid-manoeuvre, then a detection delay
   bool told = false;
   const ThrusterRun run = run_thrusters(c, target, 150.0, [&](double t, ThrusterMpcController& ctrl, ThrusterPlant& tp) {
@@ -291,10 +284,10 @@ TEST(ThrusterMpc, PrepareBetweenSamplesChangesNoThrust) {
   // the step must still answer exactly as without preparation (the health change drops the
   // prepared prediction and Hessian, not the model).
   const Vec4 target(2.0, 1.0, 1.0, 10.0 * kDeg);
-  const Eigen::Index lost = *jiaolong()->vehicle().thruster_layout.index("stern_port_upper");
+  const Eigen::Index lost = *test::shared_jiaolong_model()->vehicle().thruster_layout.index("stern_port_upper");
   std::vector<ThrusterRun> runs;
   for (const bool prepare : {false, true}) {
-    ThrusterMpcController c(jiaolong(), kTs);
+    ThrusterMpcController c(test::shared_jiaolong_model(), kTs);
     bool told = false;
     runs.push_back(run_thrusters(c, target, 30.0, [&](double t, ThrusterMpcController& ctrl, ThrusterPlant& tp) {
       if (t >= 5.0) tp.set_efficiency(lost, 0.0);
@@ -315,7 +308,7 @@ TEST(ThrusterMpc, PrepareBetweenSamplesChangesNoThrust) {
 }
 
 TEST(ThrusterMpc, PartialEfficiencyScalesItsColumnAndBadHealthIsIgnored) {
-  ThrusterMpcController c(jiaolong(), kTs);
+  ThrusterMpcController c(test::shared_jiaolong_model(), kTs);
   const Eigen::MatrixXd B = c.allocation_matrix();
   std::vector<double> health(7, 1.0);
   health[6] = 0.5;
@@ -333,7 +326,7 @@ TEST(ThrusterMpc, PartialEfficiencyScalesItsColumnAndBadHealthIsIgnored) {
 }
 
 TEST(ThrusterMpc, StepAndHealthChangesAllocateNothing) {
-  ThrusterMpcController c(jiaolong(), kTs);
+  ThrusterMpcController c(test::shared_jiaolong_model(), kTs);
   Measurement m;
   m.y = Vec4(0.1, -0.1, 0.2, 0.05);
   std::vector<double> health(7, 1.0);
@@ -357,7 +350,7 @@ TEST(ThrusterMpc, StepAndHealthChangesAllocateNothing) {
 }
 
 TEST(ThrusterMpc, RestoredStateRepeatsTheSameSteps) {
-  ThrusterMpcController c(jiaolong(), kTs);
+  ThrusterMpcController c(test::shared_jiaolong_model(), kTs);
   Measurement m;
   const Vec4 r(1.0, 0.5, 1.0, 0.2);
   for (int k = 0; k < 5; ++k) (void)c.step(m, r);
@@ -373,7 +366,7 @@ TEST(ThrusterMpc, RestoredStateRepeatsTheSameSteps) {
   for (std::size_t k = 0; k < first.size(); ++k) {
     for (int i = 0; i < 4; ++i) EXPECT_NEAR(first[k][i], second[k][i], 1e-9 * (1.0 + std::abs(first[k][i]))) << k << " " << i;
   }
-  MpcController wrench(jiaolong(), kTs);
+  MpcController wrench(test::shared_jiaolong_model(), kTs);
   EXPECT_FALSE(wrench.restore(saved));  // 7 inputs, not 4
 }
 

@@ -51,6 +51,15 @@ struct FileParamName {
   }
 };
 
+/// Name generator for a suite whose parameter is a struct with a `file` member (a path):
+/// {"vehicles/small-rov.toml", ...} -> "small_rov", as FileParamName names the path itself.
+struct FileMemberParamName {
+  template <class P>
+  std::string operator()(const ::testing::TestParamInfo<P>& info) const {
+    return file_test_name(info.param.file);
+  }
+};
+
 /// Name generator for a suite whose parameter is a struct with a `name` member.
 struct NameMemberParamName {
   template <class P>
