@@ -20,14 +20,8 @@ using uuvmpc::test::run;
 
 std::string jiaolong() { return uuvmpc::test::source_path("vehicles/jiaolong.toml"); }
 
-std::filesystem::path fresh_dir(const std::string& name) {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  std::string id = std::string(info->test_suite_name()) + "." + info->name();
-  std::replace(id.begin(), id.end(), '/', '_');
-  const auto d = std::filesystem::temp_directory_path() / "uuvmpc-cli-test" / id / name;
-  std::filesystem::remove_all(d);
-  return d;
-}
+// One folder per test (ctest runs the tests as parallel processes); the CLI creates it.
+std::filesystem::path fresh_dir(const std::string& name) { return uuvmpc::test::fresh_path("uuvmpc-cli-test", name); }
 
 TEST(AllocateCli, ExactWrenchPrintsThrustPerThruster) {
   const CliRun r = run("allocate --vehicle " + jiaolong() + " --wrench 1000,200,-300,400");

@@ -13,6 +13,7 @@
 
 #include "support/cli.hpp"
 #include "support/test_names.hpp"
+#include "support/temp_files.hpp"
 #include "support/test_paths.hpp"
 
 namespace {
@@ -22,15 +23,8 @@ using uuvmpc::test::run;
 
 std::string jiaolong() { return uuvmpc::test::source_path("vehicles/jiaolong.toml"); }
 
-// One folder per test: ctest runs the tests as parallel processes.
-std::filesystem::path fresh_dir(const std::string& name) {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  std::string id = std::string(info->test_suite_name()) + "." + info->name();
-  std::replace(id.begin(), id.end(), '/', '_');
-  const auto d = std::filesystem::temp_directory_path() / "uuvmpc-cli-test" / id / name;
-  std::filesystem::remove_all(d);
-  return d;
-}
+// One folder per test (ctest runs the tests as parallel processes); the CLI creates it.
+std::filesystem::path fresh_dir(const std::string& name) { return uuvmpc::test::fresh_path("uuvmpc-cli-test", name); }
 
 TEST(Cli, VehiclePrintsResolvedParameters) {
   const CliRun r = run("vehicle " + jiaolong());

@@ -7,16 +7,14 @@
 #include <string>
 
 #include "support/cli.hpp"
+#include "support/temp_files.hpp"
 #include "support/test_paths.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
+std::string slurp(const std::filesystem::path& p) { return uuvmpc::test::read_file(p.string()); }
 
 /// Replaces the (unique) line `duration = ...` of a scenario file.
 void set_duration(const fs::path& scenario, double seconds) {

@@ -8,14 +8,12 @@
 #include <nlohmann/json.hpp>
 
 #include "support/cli.hpp"
+#include "support/temp_files.hpp"
 #include "support/test_paths.hpp"
 
 namespace {
 
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
+std::string slurp(const std::filesystem::path& p) { return uuvmpc::test::read_file(p.string()); }
 
 TEST(PaperCommand, DocsResultsTableIsWhatPaperPrintsToday) {
   const auto dir = std::filesystem::temp_directory_path() / "uuvmpc-paper-test";

@@ -16,6 +16,7 @@
 
 #include "support/cli.hpp"
 #include "support/csv_columns.hpp"
+#include "support/temp_files.hpp"
 #include "support/test_paths.hpp"
 
 namespace {
@@ -23,15 +24,7 @@ namespace {
 using uuvmpc::test::CliRun;
 using uuvmpc::test::run;
 
-std::filesystem::path fresh_dir() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  std::string id = std::string(info->test_suite_name()) + "." + info->name();
-  std::replace(id.begin(), id.end(), '/', '_');
-  const auto d = std::filesystem::temp_directory_path() / "uuvmpc-cli-test" / id;
-  std::filesystem::remove_all(d);
-  std::filesystem::create_directories(d);
-  return d;
-}
+std::filesystem::path fresh_dir() { return uuvmpc::test::fresh_dir("uuvmpc-cli-test", "files"); }
 
 std::string write_scenario(const std::filesystem::path& dir, const std::string& plant_table) {
   const std::string path = (dir / "s.toml").string();

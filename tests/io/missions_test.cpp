@@ -21,18 +21,12 @@ using MissionCase = std::tuple<std::string, std::string>;  // mission file, cont
 
 class Missions : public ::testing::TestWithParam<MissionCase> {};
 
-int unusable_steps(const ExperimentResult& r) {
-  int n = 0;
-  for (int s = 0; s < kStepStatusCount; ++s) n += usable(static_cast<StepStatus>(s)) ? 0 : r.loop.status_counts[s];
-  return n;
-}
-
 TEST_P(Missions, EveryLegIsScoredAndTheMissionIsFlownWithinLimits) {
   const auto& [file, controller] = GetParam();
   const Scenario sc = io::load_scenario(test::source_path(file));
   const ExperimentResult r = run_experiment(sc, controller);
   EXPECT_EQ(r.total_violations(), 0u);
-  EXPECT_EQ(unusable_steps(r), 0);
+  EXPECT_EQ(r.loop.unusable_steps(), 0);
   EXPECT_GT(r.total_effort(), 0.0);  // (Tz may be 0 at constant depth: the vehicle is neutral)
   const bool mpc = controller == "mpc";
   // Every mission ends where its reference ends (measured: within 6 cm and 0.03 deg).

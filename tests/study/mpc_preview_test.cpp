@@ -37,12 +37,6 @@ double max_depth(const ClosedLoopResult& r) {
   return z;
 }
 
-int unusable_steps(const ClosedLoopResult& r) {
-  int n = 0;
-  for (int s = 0; s < kStepStatusCount; ++s) n += usable(static_cast<StepStatus>(s)) ? 0 : r.status_counts[s];
-  return n;
-}
-
 /// Integral of |r - y| of output `out` over the run (trapezoidal rule on the samples).
 double iae(const ClosedLoopResult& r, int out) {
   double s = 0.0;
@@ -101,7 +95,7 @@ TEST(MpcPreview, APreviewedStepNeverMovesTheWrongWay) {
     const double step = std::abs(c.first - c.back);
     const ClosedLoopResult fitted = run(ref, MpcSettings{}, c.duration);
     EXPECT_LE(wrong_way(fitted, c.out, c.first, c.back, c.t_back), 0.005 * step) << "output " << c.out;
-    EXPECT_EQ(unusable_steps(fitted), 0);
+    EXPECT_EQ(fitted.unusable_steps(), 0);
     MpcSettings whole;
     whole.preview_time = Vec4::Constant(1e4);  // clamped to the horizon
     EXPECT_GT(wrong_way(run(ref, whole, c.duration), c.out, c.first, c.back, c.t_back), 0.05 * step) << "output " << c.out;
@@ -178,7 +172,7 @@ TEST(MpcOutputLimits, AFiveMetreDiveWithZetaMaxFiveOhFiveStaysAboveFiveOhSix) {
     RecordProperty(paper_q ? "max_depth_paper_q_with" : "max_depth_with", std::to_string(max_depth(with)));
     RecordProperty(paper_q ? "max_depth_paper_q_without" : "max_depth_without", std::to_string(max_depth(without)));
     EXPECT_LE(max_depth(with), 5.06) << paper_q;
-    EXPECT_EQ(unusable_steps(with), 0);
+    EXPECT_EQ(with.unusable_steps(), 0);
     EXPECT_EQ(with.count(StepStatus::kQpInfeasible), 0);
     EXPECT_NEAR(with.samples.back().x[kZeta], 5.0, 0.01);  // and it still gets there
     if (paper_q) {
@@ -198,7 +192,7 @@ TEST(MpcOutputLimits, SlacksKeepTheQpFeasibleWhenTheVehicleStartsBeyondTheLimit)
   x0[kZeta] = 6.0;  // already 0.95 m below the limit: no move sequence meets it at once
   const ClosedLoopResult r = run(dive(5.0), s, 80.0, x0);
   EXPECT_EQ(r.count(StepStatus::kQpInfeasible), 0);
-  EXPECT_EQ(unusable_steps(r), 0);
+  EXPECT_EQ(r.unusable_steps(), 0);
   EXPECT_LE(r.samples.back().x[kZeta], 5.06);
   EXPECT_GE(r.samples.back().x[kZeta], 1.0);
 }

@@ -16,14 +16,20 @@ inline std::string read_file(const std::string& path) {
   return {std::istreambuf_iterator<char>(in), {}};
 }
 
-/// An empty folder <tmp>/<group>/<suite.test>/<name> of the running test's own (emptied if it
-/// was there).
-inline std::filesystem::path fresh_dir(const std::string& group, const std::string& name) {
+/// The path <tmp>/<group>/<suite.test>/<name> of the running test's own, removed if it was there
+/// (for a folder the program under test must create itself).
+inline std::filesystem::path fresh_path(const std::string& group, const std::string& name) {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
   std::string id = std::string(info->test_suite_name()) + "." + info->name();
   std::replace(id.begin(), id.end(), '/', '_');
   const auto d = std::filesystem::temp_directory_path() / group / id / name;
   std::filesystem::remove_all(d);
+  return d;
+}
+
+/// An empty folder at fresh_path(group, name).
+inline std::filesystem::path fresh_dir(const std::string& group, const std::string& name) {
+  const auto d = fresh_path(group, name);
   std::filesystem::create_directories(d);
   return d;
 }

@@ -112,6 +112,12 @@ struct ClosedLoopResult {
   double feedback_time_median_s = 0.0;
   double feedback_time_max_s = 0.0;
   [[nodiscard]] int count(StepStatus s) const noexcept { return status_counts[static_cast<int>(s)]; }
+  /// Samples whose status was not usable() (the plant was given the held command).
+  [[nodiscard]] int unusable_steps() const noexcept {
+    int n = 0;
+    for (int s = 0; s < kStepStatusCount; ++s) n += usable(static_cast<StepStatus>(s)) ? 0 : status_counts[s];
+    return n;
+  }
 };
 
 /// Called after each sample with (t, duration) so long runs can show progress.
