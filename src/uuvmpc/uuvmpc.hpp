@@ -84,6 +84,7 @@
 
 // io: TOML reading, vehicle and scenario files, reports, output files, figures, campaign files and reports
 #include "uuvmpc/io/config_reader.hpp"
+#include "uuvmpc/io/csv.hpp"
 #include "uuvmpc/io/vehicle_file.hpp"
 #include "uuvmpc/io/thruster_file.hpp"
 #include "uuvmpc/io/attainable_output.hpp"

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "uuvmpc/io/config_reader.hpp"
+#include "uuvmpc/io/csv.hpp"
 #include "uuvmpc/io/scenario_file.hpp"
 
 namespace uuvmpc::io {
@@ -22,13 +23,6 @@ namespace {
 constexpr const char* kAllowedDistributions =
     "uniform(lo, hi), normal(mean, sd), normal(mean, sd, lo, hi), integer(lo, hi), choice(v1, v2, ...), "
     "grid(v1, v2, ...)";
-
-std::string trim(std::string_view s) {
-  const auto a = s.find_first_not_of(" \t\r\n");
-  if (a == std::string_view::npos) return {};
-  const auto b = s.find_last_not_of(" \t\r\n");
-  return std::string(s.substr(a, b - a + 1));
-}
 
 /// Splits at the commas outside quotes and brackets.
 std::vector<std::string> split_args(std::string_view s) {
@@ -149,75 +143,6 @@ std::string campaign_key(const CampaignDefinition& def, const std::string& scena
     }
   }
   return {};
-}
-
-std::string csv_cell(const std::string& s) {
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  std::string q = "\"";
-  for (char c : s) {
-    if (c == '"') q += "\"\"";
-    else if (c == '\n' || c == '\r') q += ' ';
-    else q += c;
-  }
-  return q + "\"";
-}
-
-std::vector<std::vector<std::string>> parse_csv(const std::string& text, const std::string& path) {
-  std::vector<std::vector<std::string>> rows;
-  std::vector<std::string> row;
-  std::string cell;
-  bool quoted = false, any = false;
-  std::size_t line = 1;
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    const char c = text[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') {
-        cell += '"';
-        ++i;
-      } else if (c == '"') {
-        quoted = false;
-      } else if (c == '\n' || c == '\r') {
-        // The writer (csv_cell) keeps every record on one line, so a field that spans lines is
-        // not a table of uuvmpc's; accepting it would not survive a write and a read.
-        throw ConfigError(fmt::format("{}: line {}: a quoted field runs past the end of the line", path, line));
-      } else {
-        cell += c;
-      }
-      continue;
-    }
-    if (c == '"') {
-      quoted = true;
-      any = true;
-    } else if (c == ',') {
-      row.push_back(std::move(cell));
-      cell.clear();
-      any = true;
-    } else if (c == '\n') {
-      row.push_back(std::move(cell));
-      cell.clear();
-      rows.push_back(std::move(row));
-      row.clear();
-      any = false;
-      ++line;
-    } else if (c != '\r') {
-      cell += c;
-      any = true;
-    }
-  }
-  if (quoted) throw ConfigError(fmt::format("{}: line {}: unterminated quoted field", path, line));
-  if (any) {
-    row.push_back(std::move(cell));
-    rows.push_back(std::move(row));
-  }
-  return rows;
-}
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(fmt::format("{}: cannot open the file", path));
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 }  // namespace
@@ -511,24 +436,25 @@ std::string campaign_csv(const CampaignTable& table) {
   header.insert(header.end(), table.metric_columns.begin(), table.metric_columns.end());
   header.emplace_back("note");
   std::string s;
-  for (std::size_t i = 0; i < header.size(); ++i) s += (i ? "," : "") + csv_cell(header[i]);
+  for (std::size_t i = 0; i < header.size(); ++i) s += (i ? "," : "") + csv_field(header[i]);
   s += '\n';
   for (const CampaignRow& r : table.rows) {
     s += fmt::format("{}", r.run);
     if (table.has_grid) s += fmt::format(",{},{}", r.sample, r.grid);
-    s += ',' + csv_cell(r.controller);
-    for (const std::string& p : r.parameters) s += ',' + csv_cell(p);
+    s += ',' + csv_field(r.controller);
+    for (const std::string& p : r.parameters) s += ',' + csv_field(p);
     s += r.failed() ? ",failed," : ",ok,";
-    s += csv_cell(fmt::format("{}", fmt::join(r.reasons, ";")));
+    s += csv_field(fmt::format("{}", fmt::join(r.reasons, ";")));
     for (const auto& m : r.metrics) s += m ? fmt::format(",{}", *m) : std::string(",");
-    s += ',' + csv_cell(r.note);
+    s += ',' + csv_field(r.note);
     s += '\n';
   }
   return s;
 }
 
 CampaignTable read_campaign_csv(const std::string& path) {
-  const auto rows = parse_csv(read_text(path), path);
+  std::vector<std::vector<std::string>> rows;
+  for (CsvRecord& r : parse_csv(read_text_file(path), path)) rows.push_back(std::move(r.fields));
   if (rows.empty()) throw ConfigError(fmt::format("{}: empty file (no header)", path));
   const std::vector<std::string>& h = rows.front();
   auto index_of = [&](const std::string& name) -> std::size_t {
@@ -605,7 +531,7 @@ MergedCampaign merge_campaign_dirs(const std::vector<std::string>& dirs) {
     p.dir = d;
     const std::string jf = (fs::path(d) / "campaign.json").string();
     try {
-      p.json = nlohmann::json::parse(read_text(jf));
+      p.json = nlohmann::json::parse(read_text_file(jf));
       p.shard.index = p.json.at("shard").at("index").get<long long>();
       p.shard.count = p.json.at("shard").at("count").get<long long>();
     } catch (const nlohmann::json::exception& e) {

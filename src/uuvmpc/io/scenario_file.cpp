@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <mutex>
 #include <numbers>
@@ -14,6 +13,7 @@
 #include <fmt/ranges.h>
 
 #include "uuvmpc/io/config_reader.hpp"
+#include "uuvmpc/io/csv.hpp"
 #include "uuvmpc/io/vehicle_file.hpp"
 #include "uuvmpc/study/closed_loop.hpp"
 #include "uuvmpc/study/experiment.hpp"
@@ -60,40 +60,21 @@ void apply_overrides(toml::table& root, const toml::table& overrides, const std:
 }
 
 /// The `trajectory = "file.csv"` of [reference]: columns t,xi,eta,zeta,psi_deg (a header line
-/// naming them is optional), times increasing; errors name the file, line and column.
+/// naming them is optional; blank lines and '#' comments are skipped), times increasing; errors
+/// name the file, line and column.
 std::vector<ReferenceSchedule::Point> read_trajectory_csv(const std::string& file, Interpolation interpolation) {
-  std::ifstream in(file);
-  if (!in) throw ConfigError(fmt::format("{}: no such file", file));
   static const char* names[5] = {"t", "xi", "eta", "zeta", "psi_deg"};
   std::vector<ReferenceSchedule::Point> out;
-  std::string line;
-  int line_no = 0;
-  double last = -1.0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.find_first_not_of(" \t") == std::string::npos || line[line.find_first_not_of(" \t")] == '#') continue;
-    std::vector<std::string> cells;
-    std::size_t start = 0;
-    for (;;) {
-      const auto comma = line.find(',', start);
-      cells.push_back(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-      if (comma == std::string::npos) break;
-      start = comma + 1;
-    }
-    for (std::string& c : cells) {
-      const auto a = c.find_first_not_of(" \t"), b = c.find_last_not_of(" \t");
-      c = a == std::string::npos ? std::string() : c.substr(a, b - a + 1);
-    }
-    if (out.empty() && last < 0.0 && !cells.empty() && !cells[0].empty() &&
-        (std::isalpha(static_cast<unsigned char>(cells[0][0])) != 0)) {  // the header
+  for (const CsvRecord& record : parse_csv(read_text_file(file), file, {.comments = true, .trim_fields = true})) {
+    const std::vector<std::string>& cells = record.fields;
+    const std::size_t line_no = record.line;
+    if (out.empty() && !cells[0].empty() && std::isalpha(static_cast<unsigned char>(cells[0][0])) != 0) {  // the header
       for (std::size_t i = 0; i < 5; ++i) {
         if (i >= cells.size() || cells[i] != names[i]) {
           throw ConfigError(fmt::format("{}:{}:{}: the header must be t,xi,eta,zeta,psi_deg", file, line_no, i + 1));
         }
       }
       if (cells.size() != 5) throw ConfigError(fmt::format("{}:{}:6: the header must be t,xi,eta,zeta,psi_deg", file, line_no));
-      last = -0.5;  // header seen
       continue;
     }
     if (cells.size() != 5) {
@@ -108,10 +89,9 @@ std::vector<ReferenceSchedule::Point> read_trajectory_csv(const std::string& fil
                                       cells[i]));
       }
     }
-    if (v[0] < 0.0 || !(v[0] > last) || (!out.empty() && !(v[0] > out.back().time))) {
+    if (v[0] < 0.0 || (!out.empty() && !(v[0] > out.back().time))) {
       throw ConfigError(fmt::format("{}:{}:1: column 't': times must be >= 0 and increase (got {:g})", file, line_no, v[0]));
     }
-    last = v[0];
     ReferenceSchedule::Point p;
     p.time = v[0];
     p.value = pose_from_file(Vec4(v[1], v[2], v[3], v[4]));
@@ -272,10 +252,6 @@ bool bare_word(const std::string& v) {
 
 void add_override(toml::table& overrides, const std::string& assignment) {
   const auto eq = assignment.find('=');
-  auto trim = [](std::string s) {
-    const auto a = s.find_first_not_of(" \t"), b = s.find_last_not_of(" \t");
-    return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
-  };
   if (eq == std::string::npos) {
     throw ConfigError(fmt::format("--set '{}': expected key=value (e.g. mpc.Np=60)", assignment));
   }
