@@ -11,19 +11,27 @@
 //     v.table("estimator", s.estimator);
 //   }
 //
-// (Self is the struct, const for checking, mutable for reading). SettingsValidator walks that
+// (Self is the struct, const for checking, mutable for reading). Besides numbers, vectors, angles
+// and choices a list may hold strings, file paths (string(), file(): a reader resolves a relative
+// path against the file's folder), arrays of tables (tables(): std::vector<T> of a T with its
+// own fields), and sections (section(key, f): a sub-table whose fields the callable f lists, for
+// a table that is no struct of its own). SettingsValidator walks that
 // list and throws SettingError naming the dotted key, e.g. `estimator.position_std`; the
 // reader of a TOML table walks the same list, so an error in a file names the key the user wrote
 // (`lqr.estimator.position_std`). Relations between fields (Nc <= Np) are checked by the
 // struct's validate() after the field list.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <map>
 #include <optional>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 #include <Eigen/Core>
@@ -163,6 +171,75 @@ class SettingsValidator {
       throw e.prefixed(join_key(prefix_, key));
     }
   }
+  /// A time whose default is +infinity ("never"); a value given is checked like number().
+  void number_or_never(const char* key, double x, Range range, const char* unit = "") const {
+    if (x != std::numeric_limits<double>::infinity()) number(key, x, range, unit);
+  }
+  /// Strings and file paths: a reader checks that a required one is given; nothing else to check.
+  void string(const char* /*key*/, const std::string& /*x*/) const {}
+  void required_string(const char* /*key*/, const std::string& /*x*/) const {}
+  void file(const char* /*key*/, const std::string& /*x*/) const {}
+  void required_file(const char* /*key*/, const std::string& /*x*/) const {}
+  /// A string that must be one of `allowed`.
+  void choice(const char* key, const std::string& x, const std::vector<std::string>& allowed) const {
+    if (std::find(allowed.begin(), allowed.end(), x) == allowed.end()) {
+      std::string list;
+      for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      fail(key, "must be one of " + list + " (got \"" + x + "\")");
+    }
+  }
+  /// A list of values, each one of `names`.
+  template <class E, std::size_t K>
+  void choices(const char* key, const std::vector<E>& xs, const std::array<ChoiceName<E>, K>& names) const {
+    for (std::size_t i = 0; i < xs.size(); ++i) choice((std::string(key) + "[" + std::to_string(i) + "]").c_str(), xs[i], names);
+  }
+  /// An angle a file may leave out; checked when given.
+  void optional_angle(const char* key, const std::optional<double>& x, Range range, const char* unit = "") const {
+    if (x) angle(key, *x, range, unit);
+  }
+  void required_pose(const char* key, const Eigen::Matrix<double, 4, 1>& x, Range range, const char* unit = "") const {
+    pose(key, x, range, unit);
+  }
+  /// A fixed-size array of numbers a file may leave out.
+  template <std::size_t N>
+  void optional_array(const char* key, const std::optional<std::array<double, N>>& x, Range range,
+                      const char* /*unit*/ = "") const {
+    if (!x) return;
+    for (std::size_t i = 0; i < N; ++i) {
+      if (const std::string p = range_problem(range, (*x)[i]); !p.empty()) fail(std::string(key) + "[" + std::to_string(i) + "]", p);
+    }
+  }
+  /// An array of tables: each element's field list (T::fields) and validate(), keys `key[i].`.
+  template <class T>
+  void tables(const char* key, const std::vector<T>& xs) const {
+    tables(key, xs, [](const T& x, const SettingsValidator& v) { T::fields(x, v); });
+  }
+  /// The same with the elements' field list given as `fields(element, visitor)`.
+  template <class T, class Fields>
+  void tables(const char* key, const std::vector<T>& xs, Fields&& fields) const {
+    for (std::size_t i = 0; i < xs.size(); ++i) {
+      const SettingsValidator sub(join_key(prefix_, std::string(key) + "[" + std::to_string(i) + "]"));
+      fields(xs[i], sub);
+      if constexpr (requires { xs[i].validate(); }) sub.table("", xs[i]);
+    }
+  }
+  /// Either a vector (key = [x, y, z]) or an array of tables ([[key]]), whichever is non-empty.
+  template <int N, class T>
+  void vector_or_tables(const char* key, const Eigen::Matrix<double, N, 1>& x, const std::vector<T>& xs, Range range,
+                        const char* unit = "") const {
+    if (xs.empty()) vector(key, x, range, unit);
+    else tables(key, xs);
+  }
+  /// A sub-table whose fields `f(visitor)` lists.
+  template <class F>
+  void section(const char* key, F&& f) const {
+    const SettingsValidator sub(join_key(prefix_, key));
+    f(sub);
+  }
+  template <class F>
+  void required_section(const char* key, F&& f) const {
+    section(key, f);
+  }
 
   [[noreturn]] void fail(const std::string& key, const std::string& problem) const {
     throw SettingError(join_key(prefix_, key), problem);
@@ -177,6 +254,59 @@ template <class S>
 void validate_fields(const S& s) {
   SettingsValidator v;
   S::fields(s, v);
+}
+
+/// The dotted keys a file (and its overrides) gave, e.g. "sensors.dvl.rate", "sensors.dvl" for
+/// the table itself, "reference.step[0].time": what the settings tree remembers of where a value
+/// came from, so that a default derived from another key can be derived again.
+using GivenKeys = std::set<std::string, std::less<>>;
+
+namespace detail {
+
+/// Walks a field list and calls leaf(dotted key, field) for every field (present() under the
+/// table's own key): the field kinds reduced to one call, for copying fields by key.
+template <class Leaf>
+class FieldWalk {
+ public:
+  FieldWalk(Leaf& leaf, std::string prefix) : leaf_(leaf), prefix_(std::move(prefix)) {}
+  template <class T, class... A> void number(const char* k, T& x, A&&...) { leaf_(join_key(prefix_, k), x); }
+  template <class T, class... A> void required_number(const char* k, T& x, A&&...) { leaf_(join_key(prefix_, k), x); }
+  template <class T, class... A> void integer(const char* k, T& x, A&&...) { leaf_(join_key(prefix_, k), x); }
+  template <class T> void boolean(const char* k, T& x) { leaf_(join_key(prefix_, k), x); }
+  template <class T, class... A> void angle(const char* k, T& x, A&&...) { leaf_(join_key(prefix_, k), x); }
+  template <class T> void present(T& x) { leaf_(prefix_, x); }
+  template <class T, class... A> void vector(const char* k, T& x, A&&...) { leaf_(join_key(prefix_, k), x); }
+  template <class T, class... A> void required_vector(const char* k, T& x, A&&...) { leaf_(join_key(prefix_, k), x); }
+  template <class T, class... A> void optional_vector(const char* k, T& x, A&&...) { leaf_(join_key(prefix_, k), x); }
+  template <class T, class... A> void optional_number(const char* k, T& x, A&&...) { leaf_(join_key(prefix_, k), x); }
+  template <class T, class... A> void pose(const char* k, T& x, A&&...) { leaf_(join_key(prefix_, k), x); }
+  template <class T, class... A> void choice(const char* k, T& x, A&&...) { leaf_(join_key(prefix_, k), x); }
+  template <class S> void table(const char* k, S& s) {
+    FieldWalk sub(leaf_, join_key(prefix_, k));
+    std::remove_const_t<S>::fields(s, sub);
+  }
+
+ private:
+  Leaf& leaf_;
+  std::string prefix_;
+};
+
+}  // namespace detail
+
+/// `base` with each field that `given` names (under `prefix`) taken from `from`: e.g. a vehicle's
+/// sensors overridden key by key by a scenario's [sensors] (prefix "sensors"). S::fields must use
+/// the kinds of plain settings (numbers, vectors, choices, tables).
+template <class S>
+void overlay_given(S& base, const S& from, std::string_view prefix, const GivenKeys& given) {
+  std::map<std::string, const void*, std::less<>> source;
+  auto index = [&](const std::string& key, const auto& x) { source.emplace(key, &x); };
+  detail::FieldWalk<decltype(index)> indexer(index, std::string(prefix));
+  S::fields(from, indexer);
+  auto copy = [&](const std::string& key, auto& x) {
+    if (given.contains(key)) x = *static_cast<const std::remove_reference_t<decltype(x)>*>(source.at(key));
+  };
+  detail::FieldWalk<decltype(copy)> copier(copy, std::string(prefix));
+  S::fields(base, copier);
 }
 
 }  // namespace uuvmpc

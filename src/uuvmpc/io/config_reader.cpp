@@ -28,6 +28,12 @@ ConfigError ConfigError::about(const std::string& what, std::string file, std::s
   return e;
 }
 
+std::string resolve_file(const ReadContext* context, const std::string& file) {
+  if (context == nullptr) return file;
+  const std::filesystem::path p(file);
+  return (p.is_absolute() ? p : std::filesystem::path(context->folder) / p).lexically_normal().string();
+}
+
 toml::table parse_toml_file(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) {

@@ -8,7 +8,10 @@
 // line prints it as one line and exits with status 2.
 //
 // Settings structs that describe their fields (core/settings.hpp) are read by read_settings():
-// the keys, ranges and units come from that one description.
+// the keys, ranges and units come from that one description. A whole settings tree (a scenario)
+// is read from its root by walk_settings() with a ReadContext: the folder its relative file paths
+// are resolved against, the keys given (recorded), and, for overrides, a patch that sets only the
+// keys it holds on a tree read before.
 #include <initializer_list>
 #include <numbers>
 #include <optional>
@@ -113,6 +116,8 @@ class TableReader {
   void finish() const;
 
   [[nodiscard]] const std::string& file() const noexcept { return file_; }
+  /// The dotted path of this table ("" for the root).
+  [[nodiscard]] const std::string& where() const noexcept { return where_; }
   [[nodiscard]] std::string path(std::string_view key) const;
   /// Throws a ConfigError about `key` of this table.
   [[noreturn]] void fail(std::string_view key, std::string_view what) const;
@@ -149,10 +154,36 @@ class KeyDeclarer {
   template <class... A> void pose(const char* key, A&&...) { t_.declare({key}); }
   template <class... A> void choice(const char* key, A&&...) { t_.declare({key}); }
   template <class... A> void table(const char* key, A&&...) { t_.declare({key}); }
+  template <class... A> void number_or_never(const char* key, A&&...) { t_.declare({key}); }
+  template <class... A> void string(const char* key, A&&...) { t_.declare({key}); }
+  template <class... A> void required_string(const char* key, A&&...) { t_.declare({key}); }
+  template <class... A> void file(const char* key, A&&...) { t_.declare({key}); }
+  template <class... A> void required_file(const char* key, A&&...) { t_.declare({key}); }
+  template <class... A> void choices(const char* key, A&&...) { t_.declare({key}); }
+  template <class... A> void optional_angle(const char* key, A&&...) { t_.declare({key}); }
+  template <class... A> void optional_array(const char* key, A&&...) { t_.declare({key}); }
+  template <class... A> void required_pose(const char* key, A&&...) { t_.declare({key}); }
+  template <class... A> void tables(const char* key, A&&...) { t_.declare({key}); }
+  template <class... A> void vector_or_tables(const char* key, A&&...) { t_.declare({key}); }
+  template <class... A> void section(const char* key, A&&...) { t_.declare({key}); }
+  template <class... A> void required_section(const char* key, A&&...) { t_.declare({key}); }
 
  private:
   TableReader& t_;
 };
+
+/// How a settings tree is read (walk_settings): where its relative file paths start, where the
+/// keys given are recorded, and whether it is a patch (an override's keys on a tree read before:
+/// a required key may be absent, an array of tables given replaces the whole array).
+struct ReadContext {
+  std::string folder;           ///< relative file paths are resolved against it
+  GivenKeys* given = nullptr;   ///< each key read is added (dotted: "mpc.Np", "reference.step[0].time")
+  bool patch = false;
+};
+
+/// A file path as written, resolved against context.folder (lexically normal); as is without a
+/// context.
+std::string resolve_file(const ReadContext* context, const std::string& file);
 
 /// Declares the keys of S::fields on `t` (KeyDeclarer); `s` is not changed.
 template <class S>
@@ -165,63 +196,69 @@ void declare_fields(TableReader& t, S& s) {
 /// present is read with its type and range; absent keys keep their value.
 class SettingsReader {
  public:
-  explicit SettingsReader(TableReader& table) : t_(table) {}
+  explicit SettingsReader(TableReader& table, const ReadContext* context = nullptr) : t_(table), c_(context) {}
 
   void number(const char* key, double& x, Range range, const char* /*unit*/ = "") {
-    x = t_.number_or(key, x, range);
+    if (given(key)) x = t_.number(key, range);
   }
   void required_number(const char* key, double& x, Range range, const char* /*unit*/ = "") {
-    x = t_.number(key, range);
+    if (given(key) || !patch()) x = t_.number(key, range);
   }
   template <int N>
   void required_vector(const char* key, Eigen::Matrix<double, N, 1>& x, Range range, const char* /*unit*/ = "") {
-    x = t_.vector<N>(key, range);
+    if (given(key) || !patch()) x = t_.vector<N>(key, range);
   }
   template <class T>
   void integer(const char* key, T& x, long long lo, long long hi, const char* /*unit*/ = "") {
-    x = static_cast<T>(t_.integer_or(key, static_cast<long long>(x), lo, hi));
+    if (given(key)) x = static_cast<T>(t_.integer(key, lo, hi));
   }
-  void boolean(const char* key, bool& x) { x = t_.boolean_or(key, x); }
+  void boolean(const char* key, bool& x) {
+    if (given(key)) x = t_.boolean_or(key, x);
+  }
   /// An angle in degrees in the file, radians in `x`; the range is in radians.
   void angle(const char* key, double& x, Range range, const char* /*unit*/ = "") {
-    constexpr double kDegree = std::numbers::pi / 180.0;
-    const Range in_degrees{range.lo / kDegree, range.hi / kDegree, range.lo_open, range.hi_open};
-    if (t_.has(key)) x = t_.number(key, in_degrees) * kDegree;
-    else (void)t_.has_declared(key);
+    if (given(key)) x = t_.number(key, in_degrees(range)) * kDegree;
   }
-  /// The table being read was given: a declared sensor.
-  void present(bool& x) { x = true; }
+  void optional_angle(const char* key, std::optional<double>& x, Range range, const char* /*unit*/ = "") {
+    if (given(key)) x = t_.number(key, in_degrees(range)) * kDegree;
+  }
+  /// The table being read was given: a declared sensor (kept as it was when a patch gives a
+  /// key of a table the tree had: its `enabled = false` stays).
+  void present(bool& x) {
+    if (!(patch() && table_given_before_)) x = true;
+  }
   template <int N>
   void vector(const char* key, Eigen::Matrix<double, N, 1>& x, Range range, const char* /*unit*/ = "") {
-    if (t_.has(key)) x = t_.vector<N>(key, range);
-    else (void)t_.has_declared(key);
+    if (given(key)) x = t_.vector<N>(key, range);
   }
   template <int N>
   void optional_vector(const char* key, std::optional<Eigen::Matrix<double, N, 1>>& x, Range range,
-                       const char* unit = "") {
-    if (t_.has(key)) {
-      Eigen::Matrix<double, N, 1> v;
-      vector(key, v, range, unit);
-      x = v;
-    } else {
-      (void)t_.has_declared(key);
-    }
+                       const char* /*unit*/ = "") {
+    if (given(key)) x = t_.vector<N>(key, range);
+  }
+  template <std::size_t N>
+  void optional_array(const char* key, std::optional<std::array<double, N>>& x, Range range, const char* /*unit*/ = "") {
+    if (!given(key)) return;
+    const std::vector<double> v = t_.numbers(key, range, N, N);
+    std::array<double, N> a{};
+    std::copy(v.begin(), v.end(), a.begin());
+    x = a;
   }
   void optional_number(const char* key, std::optional<double>& x, Range range, const char* /*unit*/ = "") {
-    if (t_.has(key)) x = t_.number(key, range);
-    else (void)t_.has_declared(key);
+    if (given(key)) x = t_.number(key, range);
   }
-  /// [xi eta zeta psi] with psi in degrees in the file.
-  void pose(const char* key, Vec4& x, Range range, const char* unit = "") {
-    if (!t_.has(key)) {
-      (void)t_.has_declared(key);
-      return;
-    }
-    vector(key, x, range, unit);
-    x[3] *= std::numbers::pi / 180.0;
+  /// A file gives a finite value; the default may be +infinity.
+  void number_or_never(const char* key, double& x, Range range, const char* unit = "") { number(key, x, range, unit); }
+  /// [xi eta zeta psi] with psi in degrees in the file (a block of a longer vector too).
+  void pose(const char* key, Eigen::Ref<Vec4> x, Range range, const char* /*unit*/ = "") {
+    if (given(key)) read_pose(key, x, range);
+  }
+  void required_pose(const char* key, Vec4& x, Range range, const char* /*unit*/ = "") {
+    if (given(key) || !patch()) read_pose(key, x, range);
   }
   template <class E, std::size_t K>
   void choice(const char* key, E& x, const std::array<ChoiceName<E>, K>& names) {
+    if (!given(key)) return;
     std::vector<std::string> allowed;
     for (const auto& n : names) allowed.emplace_back(n.name);
     const std::string s = t_.choice_or(key, choice_name(names, x), allowed);
@@ -229,21 +266,132 @@ class SettingsReader {
       if (s == n.name) x = n.value;
     }
   }
+  /// A string that must be one of `allowed`.
+  void choice(const char* key, std::string& x, const std::vector<std::string>& allowed) {
+    if (given(key)) x = t_.choice_or(key, x, allowed);
+  }
+  /// A non-empty array of names, each one of `names`.
+  template <class E, std::size_t K>
+  void choices(const char* key, std::vector<E>& xs, const std::array<ChoiceName<E>, K>& names) {
+    if (!given(key)) return;
+    std::vector<std::string> allowed;
+    for (const auto& n : names) allowed.emplace_back(n.name);
+    xs.clear();
+    for (const std::string& s : t_.strings(key, allowed)) {
+      for (const auto& n : names) {
+        if (s == n.name) xs.push_back(n.value);
+      }
+    }
+  }
+  void string(const char* key, std::string& x) {
+    if (given(key)) x = t_.string(key);
+  }
+  void required_string(const char* key, std::string& x) {
+    if (given(key) || !patch()) x = t_.string(key);
+  }
+  /// A file path, resolved against the context's folder.
+  void file(const char* key, std::string& x) {
+    if (given(key)) x = resolve_file(c_, t_.string(key));
+  }
+  void required_file(const char* key, std::string& x) {
+    if (given(key) || !patch()) x = resolve_file(c_, t_.string(key));
+  }
   template <class S>
   void table(const char* key, S& s) {
-    if (auto sub = t_.table_if(key)) {
-      declare_fields(*sub, s);
-      SettingsReader r(*sub);
-      S::fields(s, r);
-      sub->finish();
+    section(key, [&s](auto& v) { S::fields(s, v); });
+  }
+  /// A sub-table whose fields `f(visitor)` lists; its keys are declared before any is read.
+  template <class F>
+  void section(const char* key, F&& f) {
+    const bool before = c_ != nullptr && c_->given != nullptr && c_->given->contains(t_.path(key));
+    if (!given(key)) return;
+    TableReader sub = t_.table(key);
+    KeyDeclarer declarer(sub);
+    f(declarer);
+    SettingsReader r(sub, c_);
+    r.table_given_before_ = before;
+    f(r);
+    sub.finish();
+  }
+  template <class F>
+  void required_section(const char* key, F&& f) {
+    if (!t_.has(key) && !patch()) (void)t_.table(key);  // "is required (a table)"
+    section(key, f);
+  }
+  /// An array of tables: the elements given replace those held; each element's fields are
+  /// T::fields, or `fields(element, visitor)` when given.
+  template <class T>
+  void tables(const char* key, std::vector<T>& xs) {
+    tables(key, xs, [](T& x, auto& v) { T::fields(x, v); });
+  }
+  template <class T, class Fields>
+  void tables(const char* key, std::vector<T>& xs, Fields&& fields) {
+    if (!given(key)) return;
+    forget_elements(key);
+    xs.clear();
+    for (TableReader& e : t_.tables(key)) {
+      T x;
+      KeyDeclarer declarer(e);
+      fields(x, declarer);
+      SettingsReader r(e, c_);
+      fields(x, r);
+      e.finish();
+      xs.push_back(std::move(x));
+    }
+  }
+  /// A vector (key = [x, y, z]) or an array of tables ([[key]]): the one given replaces the other.
+  template <int N, class T>
+  void vector_or_tables(const char* key, Eigen::Matrix<double, N, 1>& x, std::vector<T>& xs, Range range,
+                        const char* unit = "") {
+    if (t_.has_tables(key)) {
+      tables(key, xs);
+    } else if (t_.has(key)) {
+      vector(key, x, range, unit);
+      forget_elements(key);
+      xs.clear();
     } else {
       (void)t_.has_declared(key);
     }
   }
 
  private:
+  static constexpr double kDegree = std::numbers::pi / 180.0;
+  static constexpr Range in_degrees(Range r) { return {r.lo / kDegree, r.hi / kDegree, r.lo_open, r.hi_open}; }
+  [[nodiscard]] bool patch() const noexcept { return c_ != nullptr && c_->patch; }
+  /// True when `key` is in the table (recorded as given); declares it either way.
+  bool given(const char* key) {
+    if (!t_.has_declared(key)) return false;
+    if (c_ != nullptr && c_->given != nullptr) c_->given->insert(t_.path(key));
+    return true;
+  }
+  /// An array replaced: the keys given of its former elements are not the new ones'.
+  void forget_elements(const char* key) {
+    if (c_ == nullptr || c_->given == nullptr) return;
+    const std::string prefix = t_.path(key) + "[";
+    for (auto it = c_->given->lower_bound(prefix); it != c_->given->end() && it->starts_with(prefix);) {
+      it = c_->given->erase(it);
+    }
+  }
+  void read_pose(const char* key, Eigen::Ref<Vec4> x, Range range) {
+    x = t_.vector<4>(key, range);
+    x[3] *= kDegree;
+  }
+
   TableReader& t_;
+  const ReadContext* c_;
+  bool table_given_before_ = false;  ///< this table was in the tree before the patch
 };
+
+/// Reads a settings tree from its root table `t` (S::fields, from the root down: sub-tables and
+/// arrays of tables included), refuses unknown keys; no validate() (the owner checks the tree
+/// once its files are read). Errors name the file and the dotted key.
+template <class S>
+void walk_settings(TableReader& t, S& s, const ReadContext& context) {
+  declare_fields(t, s);
+  SettingsReader r(t, &context);
+  S::fields(s, r);
+  t.finish();
+}
 
 /// Reads `s` from table `t` (S::fields), refuses unknown keys, then checks the whole struct
 /// (S::validate: ranges and relations between fields); errors name the file and dotted key.
