@@ -368,8 +368,16 @@ TEST(ThrusterLevel, AThrusterMpcHorizonPastNpIsNamedByItsOwnKey) {
     }
     return "";
   };
-  const Scenario tmpc = load("scenarios/depth.toml", {"actuation.mode=\"thruster-mpc\"", "mpc.Np=10",
-                                                      "actuation.thruster_mpc_Nc=11"});
+  try {  // refused as the file is read (Scenario::validate: Nc <= Np for every MPC)
+    (void)load("scenarios/depth.toml", {"actuation.mode=\"thruster-mpc\"", "mpc.Np=10", "actuation.thruster_mpc_Nc=11"});
+    ADD_FAILURE() << "actuation.thruster_mpc_Nc > mpc.Np was accepted";
+  } catch (const io::ConfigError& e) {
+    EXPECT_EQ(e.key(), "actuation.thruster_mpc_Nc");
+    EXPECT_EQ(e.problem(), "must be <= Np = 10 (got 11)");
+  }
+  // ... and by the controller factory, for a scenario changed in code.
+  Scenario tmpc = load("scenarios/depth.toml", {"actuation.mode=\"thruster-mpc\"", "mpc.Np=10"});
+  tmpc.actuation.thruster_mpc_Nc = 11;
   EXPECT_EQ(key_of(tmpc), "actuation.thruster_mpc_Nc");
   try {  // the wrench MPC's Nc is [mpc]'s, refused as the file is read
     (void)load("scenarios/depth.toml", {"mpc.Np=10", "mpc.Nc=11"});

@@ -26,6 +26,11 @@
 //               (with [fuzzy_pid.pid]), [lqr]: the controllers' settings,
 //               keys and ranges as their settings structs describe them (MpcSettings::fields, ...).
 // Angles are in degrees in the file (a person reads them) and radians inside.
+//
+// The reader walks Scenario::fields from the root (config_reader.hpp, walk_settings): every key
+// with its type and range, unknown keys refused; then it loads the vehicle and trajectory files
+// the tree names, derives the defaults that follow other keys (Scenario::derive_defaults) and
+// checks the rules between keys (Scenario::validate), errors naming the file and the dotted key.
 #include <memory>
 #include <string>
 #include <vector>

@@ -55,9 +55,18 @@ namespace uuvmpc {
 /// piecewise-linear interpolation of its (time, value) points (held before the first and after
 /// the last).
 struct CurrentProfile {
+  /// Largest current accepted, m/s per axis (ocean currents stay below about 3 m/s).
+  static constexpr double kMaxCurrent = 20.0;
   struct Point {
     double time = 0.0;
     Current value = Current::Zero();
+
+    /// A point of a scenario's [[disturbance.current]] series (its times increase: the scenario checks).
+    template <class Self, class V>
+    static void fields(Self& s, V& v) {
+      v.required_number("time", s.time, Range::closed(0.0, 1e6), "s");
+      v.required_vector("value", s.value, Range::closed(-kMaxCurrent, kMaxCurrent), "m/s, earth frame");
+    }
   };
   Current before = Current::Zero();
   Current after = Current::Zero();
@@ -125,10 +134,10 @@ struct Disturbances {
   /// [[disturbance.thruster_fault]]: by thruster name (thruster-level actuation only).
   std::vector<ThrusterFaultEvent> thruster_faults;
 
-  /// Largest current accepted, m/s (ocean currents stay below about 3 m/s).
-  static constexpr double kMaxCurrent = 20.0;
+  static constexpr double kMaxCurrent = CurrentProfile::kMaxCurrent;
 
-  /// The current is read by the scenario reader (its step time may be "never" = infinity).
+  /// The current and the fault lists are keys of the scenario's [disturbance] table
+  /// (Scenario::fields; the current's step time may be "never" = infinity).
   template <class Self, class V>
   static void fields(Self& s, V& v) {
     v.pose("noise_std", s.noise_std, Range::non_negative(), "m, m, m, rad (deg in files)");
@@ -158,7 +167,8 @@ struct PlantSettings {
   bool free_surface = true;
   Disturbances disturbance;         ///< current, fault, sensor noise (checked by validate() too)
   /// Drive the rigid body through the vehicle's [[thruster]] layout (advance_thrusters()). Not a
-  /// key of [plant]: a scenario sets it from [actuation] mode (study/actuation.hpp).
+  /// key of [plant]: derived from a scenario's [actuation] mode where its plant is built
+  /// (scenario_plant, study/experiment.hpp).
   bool thruster_level = false;
   /// The navigation sensors (a vehicle's and a scenario's [sensors]; checked by validate() too);
   /// the outputs none of them serves are measured by disturbance.noise_std (sim/sensor_simulator.hpp).

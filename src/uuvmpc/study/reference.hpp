@@ -35,8 +35,17 @@ inline constexpr std::array<ChoiceName<Interpolation>, 2> kInterpolationNames{
 /// (m/s, along the path) and how long the reference stays here after arrival.
 struct Waypoint {
   Vec3 position = Vec3::Zero();  ///< xi, eta, zeta (m)
-  double speed = 0.5;            ///< m/s on the leg to this waypoint
+  double speed = 0.5;            ///< m/s on the leg to this waypoint (a file's default: guidance.speed)
   double hold = 0.0;             ///< s at this waypoint after arrival
+
+  template <class Self, class V>
+  static void fields(Self& s, V& v) {
+    v.required_number("xi", s.position[0], Range::any(), "m");
+    v.required_number("eta", s.position[1], Range::any(), "m");
+    v.required_number("zeta", s.position[2], Range::any(), "m");
+    v.number("speed", s.speed, Range::left_open(0.0, 100.0), "m/s");
+    v.number("hold", s.hold, Range::closed(0.0, 1e6), "s");
+  }
 };
 
 /// Line-of-sight guidance settings (a scenario's [reference.guidance] table).
@@ -55,22 +64,55 @@ struct GuidanceSettings {
 };
 
 struct ReferenceSchedule {
+  /// `time` within the run (its range is the scenario's: [0, duration]).
   struct Step {
     double time = 0.0;
     Vec4 value = Vec4::Zero();
+
+    template <class Self, class V>
+    static void fields(Self& s, V& v, Range time) {
+      v.required_number("time", s.time, time, "s");
+      v.required_pose("value", s.value, Range::any(), "m, rad (deg in files)");
+    }
   };
   /// A via-point: the reference passes through `value` at `time`; `interpolation` is that of
   /// the segment that ends here.
+  /// In a file each component is a key of its own; one not given is the point before's.
   struct Point {
     double time = 0.0;
     Vec4 value = Vec4::Zero();
     Interpolation interpolation = Interpolation::kLinear;
+
+    template <class Self, class V>
+    static void fields(Self& s, V& v, Range time) {
+      v.required_number("time", s.time, time, "s");
+      v.number("xi", s.value[0], Range::any(), "m");
+      v.number("eta", s.value[1], Range::any(), "m");
+      v.number("zeta", s.value[2], Range::any(), "m");
+      v.angle("psi_deg", s.value[3], Range::any(), "rad (deg in files)");
+      v.choice("interpolation", s.interpolation, kInterpolationNames);
+    }
   };
   Vec4 initial = Vec4::Zero();
   std::vector<Step> steps;         ///< sorted by time (piecewise-constant reference)
   std::vector<Point> points;       ///< sorted by time, times > 0 (via-points / trajectory)
   std::vector<Waypoint> waypoints; ///< a path for LOS guidance (from the initial position)
   GuidanceSettings guidance;
+  /// The segments' interpolation where a point names none (a file's [reference] interpolation).
+  Interpolation interpolation = Interpolation::kLinear;
+
+  /// The keys of a scenario's [reference] table for a run of `duration` s (its trajectory file
+  /// is the scenario's key).
+  template <class Self, class V>
+  static void fields(Self& s, V& v, double duration) {
+    const Range in_run = Range::closed(0.0, duration);
+    v.pose("initial", s.initial, Range::any(), "m, rad (deg in files)");
+    v.tables("step", s.steps, [in_run](auto& step, auto& w) { Step::fields(step, w, in_run); });
+    v.tables("point", s.points, [in_run](auto& point, auto& w) { Point::fields(point, w, in_run); });
+    v.tables("waypoint", s.waypoints);
+    v.choice("interpolation", s.interpolation, kInterpolationNames);
+    v.table("guidance", s.guidance);
+  }
 
   [[nodiscard]] bool has_waypoints() const noexcept { return !waypoints.empty(); }
   /// True when at(t) is the reference at every future t (steps, points): the MPC may preview it.

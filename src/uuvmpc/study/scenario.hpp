@@ -1,8 +1,15 @@
 #pragma once
 // A scenario: one experiment that any controller can run (the in-memory form of a scenario file;
 // io/scenario_file.hpp reads it). Everything SI with radians.
+//
+// Scenario::fields describes the whole file from its root down (every table, the arrays of tables
+// included), so the file reader, an override (`--set mpc.Np=60`, a campaign's values, Python
+// keywords) and the checks walk one description. Defaults that follow other keys (a waypoint's
+// speed, the vehicle's sensors under [sensors], ...) are derived by derive_defaults() from what
+// the file gave (Scenario::given); the rules between keys are validate()'s.
 #include <array>
 #include <optional>
+#include <set>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -57,6 +64,13 @@ inline const std::vector<std::string> kControllerNames = [] {
   return "?";
 }
 
+/// The allowed run length, s.
+inline constexpr Range kDurationRange = Range::left_open(0.0, 1e6);
+
+/// The outputs [xi eta zeta psi] by name ([metrics] outputs).
+inline constexpr std::array<ChoiceName<int>, kDof> kEvaluatedOutputNames{
+    {{"xi", 0}, {"eta", 1}, {"zeta", 2}, {"psi", 3}}};
+
 struct Scenario {
   std::string file;          ///< where it was read from ("" when built in code)
   std::string name;
@@ -66,6 +80,9 @@ struct Scenario {
   /// The plant's own vehicle ([plant] vehicle = "..."), before plant.scale; none: `vehicle`.
   std::optional<Vehicle> plant_vehicle;
   std::string plant_vehicle_file;  ///< resolved path of plant_vehicle ("" when none)
+  /// [reference] trajectory = "file.csv": its resolved path; the reader loads its rows into
+  /// reference.points ("" when none).
+  std::string trajectory_file;
   double duration = 0.0;     ///< s
   double sample_time = 0.5;  ///< s, every controller's
   std::string controller = "mpc";
@@ -88,6 +105,86 @@ struct Scenario {
   PidSettings pid;
   FuzzyPidSettings fuzzy_pid;
   LqrSettings lqr;
+  /// The dotted keys its file and overrides gave ("plant.dt", "sensors.dvl.rate"); empty for a
+  /// scenario built in code. What is not given is a default, derived again when the key it
+  /// follows changes (derive_defaults()), and an error names a key the user can change.
+  GivenKeys given;
+
+  /// The keys of a scenario file, from the root down (core/settings.hpp). The vehicle and
+  /// trajectory files are paths here; the reader (io layer) loads them after the walk.
+  template <class Self, class V>
+  static void fields(Self& s, V& v) {
+    v.required_string("name", s.name);
+    v.string("description", s.description);
+    v.required_file("vehicle", s.vehicle_file);
+    v.required_number("duration", s.duration, kDurationRange, "s");
+    v.number("sample_time", s.sample_time, kSampleTimeRange, "s");
+    v.choice("controller", s.controller, kControllerNames);
+    v.section("initial", [&s](auto& t) {
+      t.pose("position", s.initial_state.template tail<4>(), Range::any(), "m, rad (deg in files)");
+      t.pose("velocity", s.initial_state.template head<4>(), Range::any(), "m/s, rad/s (deg/s in files)");
+    });
+    v.required_section("reference", [&s](auto& t) {
+      ReferenceSchedule::fields(s.reference, t, s.duration);
+      t.file("trajectory", s.trajectory_file);
+    });
+    v.section("plant", [&s](auto& t) {
+      t.file("vehicle", s.plant_vehicle_file);
+      PlantSettings::fields(s.plant, t);
+    });
+    v.table("actuation", s.actuation);
+    v.section("disturbance", [&s](auto& t) {
+      auto& d = s.plant.disturbance;
+      t.vector_or_tables("current", d.current.before, d.current.series, Range::any(), "m/s, earth frame");
+      t.vector("current_after", d.current.after, Range::any(), "m/s, earth frame");
+      t.number_or_never("current_step_time", d.current.step_time, Range::non_negative(), "s");
+      t.tables("sensor_fault", d.sensor_faults);
+      t.tables("thruster_fault", d.thruster_faults, [](auto& f, auto& w) {
+        w.string("name", f.name);  // one of the plant's thrusters: validate()
+        ThrusterFaultEvent::fields(f, w);
+      });
+      Disturbances::fields(d, t);
+    });
+    v.table("sensors", s.plant.sensors);
+    v.table("estimator", s.estimator);
+    v.section("metrics", [&s](auto& t) {
+      t.choices("outputs", s.evaluated_outputs, kEvaluatedOutputNames);
+      t.optional_number("final_window", s.final_window_s, Range::left_open(0.0, s.duration), "s");
+      t.section("band", [&s](auto& b) {  // absolute half-widths
+        b.optional_number("xi", s.settling_band[0], Range::positive(), "m");
+        b.optional_number("eta", s.settling_band[1], Range::positive(), "m");
+        b.optional_number("zeta", s.settling_band[2], Range::positive(), "m");
+        b.optional_angle("psi_deg", s.settling_band[3], Range::positive(), "rad (deg in files)");
+      });
+    });
+    v.section("plots", [&s](auto& t) { t.optional_array("window", s.plot_window, Range::any(), "s"); });
+    v.table("mpc", s.mpc);
+    v.table("pid", s.pid);
+    v.table("fuzzy_pid", s.fuzzy_pid);
+    v.table("lqr", s.lqr);
+  }
+
+  /// True when the file or an override gave `key`.
+  [[nodiscard]] bool gives(std::string_view key) const { return given.contains(key); }
+
+  /// The rules between keys that no single settings struct can check: sample_time against
+  /// duration and plant.dt, reference and fault times within the run, Nc <= Np for every MPC
+  /// (the thruster-level MPC's actuation.thruster_mpc_Nc too), thruster-level actuation and
+  /// thruster faults against the vehicles' [[thruster]] layouts, the sensors' readings per
+  /// sample, the plant's integrability and the run's size; and each part's own validate().
+  /// Throws SettingError with the dotted key of the scenario file ("actuation.thruster_mpc_Nc");
+  /// the file reader adds the file. A scenario built in code is checked by the same rules.
+  void validate() const;
+
+  /// Sets what a file leaves to follow other keys, each unless `given` names it: the reference's
+  /// initial pose (the initial position), a via-point's components and interpolation (the point
+  /// before's, [reference] interpolation), a waypoint's speed (guidance.speed), current_after
+  /// (the current), a [disturbance.fault]'s DOF (heave), a thruster fault's detect_after
+  /// ([actuation]'s), the sensors (the vehicle's, overridden key by key by [sensors]), the fuzzy
+  /// PID's base (pid, overridden key by key by [fuzzy_pid.pid]) and the evaluated outputs (those
+  /// whose reference moves). Run again after a key changes, it derives from the new value. Throws
+  /// SettingError for a via-point that gives no component.
+  void derive_defaults();
 
   /// The estimator's settings with the sensors it is told of: the declared ones (plant.sensors)
   /// and the disturbance.noise_std shorthand for the outputs none of them serves.
