@@ -124,24 +124,28 @@ py::tuple vehicle_model(const PyVehicle& v, const py::object& state, const py::o
 struct PyScenario {
   Scenario sc;
   toml::table overrides;  ///< what `set` gave (so that run(..., set=) can add to it)
+  /// The file read once: run(..., set=) sets its keys on the scenario's tree, no file read again.
+  std::shared_ptr<const io::ScenarioSource> source;
 };
 
 PyScenario load_scenario(const py::object& path, const std::optional<py::dict>& set) {
   PyScenario s;
   const std::string p = path_string(path);
   if (set) s.overrides = to_table(*set, p, "");
-  s.sc = io::load_scenario(p, s.overrides);
+  s.source = std::make_shared<const io::ScenarioSource>(p);
+  s.sc = s.source->load(s.overrides);
   return s;
 }
 
 PyScenario with_overrides(const PyScenario& base, const py::dict& set) {
-  if (base.sc.file.empty()) throw py::value_error("run: set= needs a scenario loaded from a file");
+  if (!base.source) throw py::value_error("run: set= needs a scenario loaded from a file");
   PyScenario s;
   s.overrides = base.overrides;
+  s.source = base.source;
   for (auto&& [k, v] : to_table(set, base.sc.file, "")) {
     v.visit([&, key = std::string(k.str())](const auto& value) { s.overrides.insert_or_assign(key, value); });
   }
-  s.sc = io::load_scenario(base.sc.file, s.overrides);
+  s.sc = s.source->load(s.overrides);
   return s;
 }
 

@@ -83,8 +83,38 @@ std::vector<std::string> key_parts(const std::string& key, const std::string& pa
   }
 }
 
+/// The overrides as one nested table (a patch: "mpc.Np" = 60 -> [mpc] Np = 60). A key whose
+/// table part is a value in the file (or in the patch) is refused, as if the file were edited:
+/// "override 'duration.x': 'duration' is not a table".
+toml::table override_patch(const toml::table& file, const toml::table& overrides, const std::string& path) {
+  toml::table patch;
+  for (auto&& [k, value] : overrides) {
+    const std::string key(k.str());
+    const std::vector<std::string> parts = key_parts(key, path);
+    toml::table* t = &patch;
+    const toml::table* in_file = &file;
+    std::string done;
+    for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+      done = join_key(done, parts[i]);
+      const toml::node* f = in_file ? in_file->get(parts[i]) : nullptr;
+      toml::node* n = t->get(parts[i]);
+      if ((n != nullptr && !n->is_table()) || (n == nullptr && f != nullptr && !f->is_table())) {
+        throw ConfigError::about(fmt::format("{}: override '{}': '{}' is not a table", path, key, done), path, key);
+      }
+      if (n == nullptr) {
+        t->insert(parts[i], toml::table{});
+        n = t->get(parts[i]);
+      }
+      t = n->as_table();
+      in_file = f ? f->as_table() : nullptr;
+    }
+    value.visit([&](const auto& v) { t->insert_or_assign(parts.back(), v); });
+  }
+  return patch;
+}
+
 /// The overrides written into the file's table, each value replacing its key (a table given as
-/// a value replaces the file's table).
+/// a value replaces the file's table): for a file that is no scenario without them.
 void merge_overrides(toml::table& file, const toml::table& overrides, const std::string& path) {
   for (auto&& [k, value] : overrides) {
     const std::vector<std::string> parts = key_parts(std::string(k.str()), path);
@@ -192,15 +222,17 @@ namespace {
 
 std::string folder_of(const std::string& path) { return std::filesystem::path(path).parent_path().string(); }
 
-/// Sets the keys of `table` on `sc` (Scenario::fields from the root), recording them in sc.given.
-void walk_scenario(const toml::table& table, const std::string& path, Scenario& sc) {
+/// Sets the keys of `table` on `sc` (Scenario::fields from the root; `patch`: only the keys
+/// given, onto a scenario read before), recording them in sc.given.
+void walk_scenario(const toml::table& table, const std::string& path, Scenario& sc, bool patch) {
   TableReader root(table, path, "");
-  const ReadContext context{folder_of(path), &sc.given, false};
+  const ReadContext context{folder_of(path), &sc.given, patch};
   walk_settings(root, sc, context);
 }
 
-/// Reads the files the tree names (vehicles, a trajectory); errors name the key of the file.
-void load_files(Scenario& sc, ScenarioSource::Files& files) {
+/// Reads the files the tree names (vehicles, a trajectory), those that `before` held already
+/// excepted; errors name the key of the file.
+void load_files(Scenario& sc, const Scenario* before, ScenarioSource::Files& files) {
   auto vehicle_at = [&](const std::string& file, const char* key) {
     try {
       return files.vehicle(file);
@@ -208,8 +240,12 @@ void load_files(Scenario& sc, ScenarioSource::Files& files) {
       throw ConfigError(sc.file, key, e.what());
     }
   };
-  sc.vehicle = vehicle_at(sc.vehicle_file, "vehicle");
-  if (!sc.plant_vehicle_file.empty()) sc.plant_vehicle = vehicle_at(sc.plant_vehicle_file, "plant.vehicle");
+  if (before == nullptr || before->vehicle_file != sc.vehicle_file) sc.vehicle = vehicle_at(sc.vehicle_file, "vehicle");
+  if (sc.plant_vehicle_file.empty()) {
+    sc.plant_vehicle.reset();
+  } else if (before == nullptr || before->plant_vehicle_file != sc.plant_vehicle_file || !sc.plant_vehicle) {
+    sc.plant_vehicle = vehicle_at(sc.plant_vehicle_file, "plant.vehicle");
+  }
   if (!sc.trajectory_file.empty()) {
     try {
       sc.reference.points = files.trajectory(sc.trajectory_file, sc.reference.interpolation);
@@ -233,8 +269,8 @@ void derive_and_validate(Scenario& sc) {
 Scenario read_scenario(const toml::table& table, const std::string& path, ScenarioSource::Files& files) {
   Scenario sc;
   sc.file = path;
-  walk_scenario(table, path, sc);
-  load_files(sc, files);
+  walk_scenario(table, path, sc, false);
+  load_files(sc, nullptr, files);
   derive_and_validate(sc);
   return sc;
 }
@@ -248,12 +284,36 @@ Scenario load_scenario(const std::string& path, const toml::table& overrides) {
 }
 
 ScenarioSource::ScenarioSource(std::string path)
-    : path_(std::move(path)), table_(parse_toml_file(path_)), files_(std::make_shared<Files>()) {}
+    : path_(std::move(path)), table_(parse_toml_file(path_)), files_(std::make_shared<Files>()) {
+  // The file's tree once, with its files; a file that is no scenario without its overrides is
+  // read with them at each load instead.
+  try {
+    Scenario sc;
+    sc.file = path_;
+    walk_scenario(table_, path_, sc, false);
+    load_files(sc, nullptr, *files_);
+    base_ = std::make_shared<const Scenario>(std::move(sc));
+  } catch (const ConfigError&) {
+    base_.reset();
+  }
+}
 
 Scenario ScenarioSource::load(const toml::table& overrides) const {
-  toml::table merged = table_;  // a copy of the parsed tree, not a parse of the text
-  merge_overrides(merged, overrides, path_);
-  return read_scenario(merged, path_, *files_);
+  // A table given as a value (`--set 'plant={dt = 0.05}'`) replaces the file's table as a whole,
+  // as written in the file.
+  const bool replaces_table =
+      std::any_of(overrides.begin(), overrides.end(), [](const auto& kv) { return kv.second.is_table(); });
+  if (!base_ || replaces_table) {
+    toml::table merged = table_;
+    merge_overrides(merged, overrides, path_);
+    return read_scenario(merged, path_, *files_);
+  }
+  const toml::table patch = override_patch(table_, overrides, path_);
+  Scenario sc = *base_;
+  walk_scenario(patch, path_, sc, true);
+  load_files(sc, base_.get(), *files_);
+  derive_and_validate(sc);
+  return sc;
 }
 
 }  // namespace uuvmpc::io

@@ -44,21 +44,25 @@ namespace uuvmpc::io {
 /// Loads and validates a scenario (and its vehicle); throws ConfigError naming file and key.
 Scenario load_scenario(const std::string& path);
 
-/// The same, with `overrides` applied to the file's table before it is read: each key of
-/// `overrides` is a dotted scenario key ("mpc.Np", "duration", "plant.dt") and its value replaces
-/// (or adds) that key, in the file's units (degrees for angles). Missing tables on the way are
-/// created; arrays of tables ([[reference.step]]) cannot be addressed. The result is read by the
-/// same strict reader, so an unknown or out-of-range key is refused as in a file. Throws
-/// ConfigError ("f.toml: override 'duration.x': 'duration' is not a table").
+/// The same, with `overrides` set on the scenario the file gives: each key of `overrides` is a
+/// dotted scenario key ("mpc.Np", "duration", "plant.dt") and its value replaces (or adds) that
+/// key, in the file's units (degrees for angles); an array of tables ([[reference.step]]) is
+/// replaced as a whole. The keys are set on the typed tree by the file reader's own walk, so an
+/// unknown or out-of-range key is refused as in a file, and what follows the key is derived
+/// again (a new vehicle's sensors under the scenario's [sensors]). Throws ConfigError
+/// ("f.toml: override 'duration.x': 'duration' is not a table").
 Scenario load_scenario(const std::string& path, const toml::table& overrides);
 
-/// A scenario file parsed once, with the files it names (vehicles, a reference trajectory) read
-/// once each: the variants of a campaign's runs are built from it with their overrides, without
-/// reading a file or parsing TOML text again. load(overrides) gives what load_scenario(path,
-/// overrides) gives, errors included. Safe to use from several threads at once.
+/// A scenario file read once into its typed tree, with the files it names (vehicles, a
+/// reference trajectory) read once each: the variants of a campaign's runs are built from a copy
+/// of that tree with their overrides set on it, without reading a file or parsing TOML again.
+/// load(overrides) is what load_scenario(path, overrides) gives, errors included. Safe to use
+/// from several threads at once.
 class ScenarioSource {
  public:
-  /// Parses the file; throws ConfigError ("no such file", a syntax error).
+  /// Parses and reads the file; throws ConfigError ("no such file", a syntax error). A file that
+  /// is no scenario without overrides (a required key missing, a bad value an override replaces)
+  /// is kept parsed and read with each load's overrides written into its table.
   explicit ScenarioSource(std::string path);
   [[nodiscard]] Scenario load(const toml::table& overrides) const;
   [[nodiscard]] const std::string& path() const noexcept { return path_; }
@@ -68,7 +72,8 @@ class ScenarioSource {
 
  private:
   std::string path_;
-  toml::table table_;
+  toml::table table_;                    ///< the parsed file
+  std::shared_ptr<const Scenario> base_; ///< its tree with its files read (not derived or checked)
   std::shared_ptr<Files> files_;
 };
 
