@@ -246,7 +246,9 @@ void load_files(Scenario& sc, const Scenario* before, ScenarioSource::Files& fil
   } else if (before == nullptr || before->plant_vehicle_file != sc.plant_vehicle_file || !sc.plant_vehicle) {
     sc.plant_vehicle = vehicle_at(sc.plant_vehicle_file, "plant.vehicle");
   }
-  if (!sc.trajectory_file.empty()) {
+  const bool same_trajectory = before != nullptr && before->trajectory_file == sc.trajectory_file &&
+                               before->reference.interpolation == sc.reference.interpolation;
+  if (!sc.trajectory_file.empty() && !same_trajectory) {
     try {
       sc.reference.points = files.trajectory(sc.trajectory_file, sc.reference.interpolation);
     } catch (const ConfigError& e) {
@@ -265,12 +267,18 @@ void derive_and_validate(Scenario& sc) {
   }
 }
 
-/// A scenario from a whole table (the file's, or the file's with overrides merged).
-Scenario read_scenario(const toml::table& table, const std::string& path, ScenarioSource::Files& files) {
+/// The tree of a whole table with the files it names, before its derived defaults.
+Scenario walk_with_files(const toml::table& table, const std::string& path, ScenarioSource::Files& files) {
   Scenario sc;
   sc.file = path;
   walk_scenario(table, path, sc, false);
   load_files(sc, nullptr, files);
+  return sc;
+}
+
+/// A scenario from a whole table (the file's, or the file's with overrides merged).
+Scenario read_scenario(const toml::table& table, const std::string& path, ScenarioSource::Files& files) {
+  Scenario sc = walk_with_files(table, path, files);
   derive_and_validate(sc);
   return sc;
 }
@@ -288,11 +296,7 @@ ScenarioSource::ScenarioSource(std::string path)
   // The file's tree once, with its files; a file that is no scenario without its overrides is
   // read with them at each load instead.
   try {
-    Scenario sc;
-    sc.file = path_;
-    walk_scenario(table_, path_, sc, false);
-    load_files(sc, nullptr, *files_);
-    base_ = std::make_shared<const Scenario>(std::move(sc));
+    base_ = std::make_shared<const Scenario>(walk_with_files(table_, path_, *files_));
   } catch (const ConfigError&) {
     base_.reset();
   }
