@@ -19,6 +19,9 @@
 //    worst_us, worst_over_median: the slowest sample's step() and its ratio to the median one,
 //    on each sample's fastest time over the repetitions; sample_worst_us, sample_median_us,
 //    sample_worst_over_median: the same for prepare() + step(), the whole sample.
+//    Counter sample_mean_us: the mean of prepare() + step(), the whole sample.
+//  - BM_RtiMpcStep/<solver>/<phase>: the same for formulation = "rti" (control/mpc_rti.hpp):
+//    prepare() rolls the shifted plan out and builds Phi and E along it, step() is the feedback.
 //  - BM_ThrusterMpcStep/<solver>/<phase>: the same for the thruster-level MPC
 //    (ThrusterMpcController, 7 thrust inputs of Jiao-long's layout, default settings), on its own
 //    closed-loop hover manoeuvre (same target; rigid-body plant driven by sim/ThrusterPlant's
@@ -131,7 +134,8 @@ Settings settings_for(int solver) {
 }
 
 template <class Mpc, class Settings>
-void mpc_step_benchmark(benchmark::State& state, const HoverRun& run, int nc = 0) {
+void mpc_step_benchmark(benchmark::State& state, const HoverRun& run, int nc = 0,
+                        MpcFormulation formulation = MpcFormulation::kLpv) {
   const int solver = static_cast<int>(state.range(0));
   const int phase = static_cast<int>(state.range(1));  // 0 transient, 1 settled, 2 whole manoeuvre
   const std::size_t first = phase == 1 ? 120 : 0, window = phase == 2 ? run.measurements.size() : 32;
@@ -142,6 +146,7 @@ void mpc_step_benchmark(benchmark::State& state, const HoverRun& run, int nc = 0
   // Step a controller up to the window's start, and keep that state to come back to.
   Settings settings = settings_for<Settings>(solver);
   if (nc > 0) settings.Nc = nc;  // a shorter control horizon (fewer QP unknowns)
+  if constexpr (requires { settings.formulation; }) settings.formulation = formulation;
   Mpc mpc(jiaolong_model(), kTs, settings);
   for (std::size_t k = 0; k < first; ++k) {
     benchmark::DoNotOptimize(mpc.step(run.measurements[k], hover_reference()));
@@ -151,7 +156,7 @@ void mpc_step_benchmark(benchmark::State& state, const HoverRun& run, int nc = 0
   const Vec4 reference = hover_reference();
   std::size_t k = 0;
   long steps = 0, active = 0, fallback = 0, iterations = 0, not_ok = 0;
-  double qp_seconds = 0.0;
+  double qp_seconds = 0.0, sample_seconds = 0.0;
   std::vector<double> step_seconds;  // each step by its own clock, for the median
   step_seconds.reserve(static_cast<std::size_t>(state.max_iterations));
   // The fastest time of each sample of the window over its repetitions: what the step costs
@@ -171,6 +176,7 @@ void mpc_step_benchmark(benchmark::State& state, const HoverRun& run, int nc = 0
     step_seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     best[k] = std::min(best[k], step_seconds.back());
     best_sample[k] = std::min(best_sample[k], prepared_s + step_seconds.back());
+    sample_seconds += prepared_s + step_seconds.back();
     prepared_s = timed_prepare();  // for the next sample (after the window's last: unused)
     benchmark::DoNotOptimize(res.command.data());
     ++steps;
@@ -193,6 +199,7 @@ void mpc_step_benchmark(benchmark::State& state, const HoverRun& run, int nc = 0
   state.counters["not_usable"] = per_step(static_cast<double>(not_ok));
   state.counters["qp_iter"] = per_step(static_cast<double>(iterations));
   state.counters["qp_us"] = per_step(1e6 * qp_seconds);
+  state.counters["sample_mean_us"] = per_step(1e6 * sample_seconds);
   if (!step_seconds.empty()) {
     auto mid = step_seconds.begin() + static_cast<std::ptrdiff_t>(step_seconds.size() / 2);
     std::nth_element(step_seconds.begin(), mid, step_seconds.end());
@@ -215,10 +222,19 @@ void mpc_step_benchmark(benchmark::State& state, const HoverRun& run, int nc = 0
     state.counters["sample_worst_over_median"] = sorted.back() / sorted[sorted.size() / 2];
   }
   const char* phases[] = {"/transient", "/settled", "/whole"};
-  state.SetLabel(std::string(solver == 1 ? "active_set" : "hildreth") + phases[phase]);
+  state.SetLabel(std::string(formulation == MpcFormulation::kRti ? "rti/" : "") +
+                 (solver == 1 ? "active_set" : "hildreth") + phases[phase]);
 }
 void BM_MpcStep(benchmark::State& state) { mpc_step_benchmark<MpcController, MpcSettings>(state, hover_run()); }
 BENCHMARK(BM_MpcStep)
+    ->ArgNames({"solver", "phase"})
+    ->ArgsProduct({{0, 1}, {0, 1, 2}})
+    ->Unit(benchmark::kMicrosecond);
+
+void BM_RtiMpcStep(benchmark::State& state) {
+  mpc_step_benchmark<MpcController, MpcSettings>(state, hover_run(), 0, MpcFormulation::kRti);
+}
+BENCHMARK(BM_RtiMpcStep)
     ->ArgNames({"solver", "phase"})
     ->ArgsProduct({{0, 1}, {0, 1, 2}})
     ->Unit(benchmark::kMicrosecond);

@@ -58,6 +58,7 @@
 #include "uuvmpc/control/mpc.hpp"
 #include "uuvmpc/control/mpc_prediction.hpp"
 #include "uuvmpc/control/mpc_qp.hpp"
+#include "uuvmpc/control/mpc_rti.hpp"
 #include "uuvmpc/control/mpc_settings.hpp"
 #include "uuvmpc/control/mpc_solve.hpp"
 #include "uuvmpc/control/mpc_supervisor.hpp"

@@ -42,6 +42,45 @@ TEST_P(EachVehicle, LpvFormReproducesTheNonlinearRightHandSideExactly) {
   }
 }
 
+TEST_P(EachVehicle, ForceJacobianMatchesCentralDifferencesOfTheBodyForces) {
+  // d(f_RB + f_H)/d nu against central differences, away from the kinks of |.| (a wrong sign or a
+  // missing factor 2 shows as an O(1) relative error; the differences' own is about 1e-9).
+  for (bool munk : {false, true}) {
+    Vehicle v = GetParam().make();
+    v.munk_moment = munk;
+    const VehicleModel model(v);
+    std::mt19937 rng(11);
+    for (int k = 0; k < 200; ++k) {
+      const Vec4 nu = random_state(rng, 2.0).head<4>();
+      if ((nu.cwiseAbs().array() < 0.05).any()) continue;
+      const auto forces = [&](const Vec4& n) { return Vec4(model.rigid_body_coriolis(n) + model.hydrodynamic_forces(n)); };
+      const Mat4 J = model.force_jacobian(nu);
+      Mat4 fd;
+      for (int j = 0; j < 4; ++j) {
+        const double h = 1e-6;
+        Vec4 a = nu, b = nu;
+        a[j] += h;
+        b[j] -= h;
+        fd.col(j) = (forces(a) - forces(b)) / (2.0 * h);
+      }
+      const double scale = 1.0 + fd.cwiseAbs().maxCoeff();
+      ASSERT_LE((J - fd).cwiseAbs().maxCoeff(), 1e-6 * scale) << "munk " << munk << " nu " << nu.transpose();
+    }
+  }
+}
+
+TEST_P(EachVehicle, ForceJacobianAtRestIsTheLinearDamping) {
+  const VehicleModel model(GetParam().make());
+  const HydroCoefficients& h = model.vehicle().hydro;
+  const Mat4 J = model.force_jacobian(Vec4::Zero());
+  Mat4 D = Mat4::Zero();
+  D(kSurge, kU) = h.Xu;
+  D(kSway, kV) = h.Yv;
+  D(kHeave, kW) = h.Zw;
+  D(kYaw, kR) = h.Nr;
+  EXPECT_EQ(J, D);
+}
+
 TEST_P(EachVehicle, MassMatrixIsSymmetricPositiveDefinite) {
   const VehicleModel model(GetParam().make());
   const Mat4& M = model.mass_matrix();

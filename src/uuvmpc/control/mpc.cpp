@@ -28,6 +28,17 @@ IncrementalMpc::IncrementalMpc(const VehicleModel& model, double Ts, const MpcSe
   v_prev_ = Eigen::VectorXd::Zero(nu);
   v_ = Eigen::VectorXd::Zero(nu);
   xa_ = Eigen::VectorXd::Zero(nz_ + kDof);
+  const int n = nu * s_.Nc, nv = static_cast<int>(qp_.linear().size());
+  if (s_.formulation == MpcFormulation::kRti) rti_.emplace(model, Ts, s_.rti, s_.Np, s_.Nc, nu, lag_);
+  moves_lin_ = Eigen::VectorXd::Zero(n);
+  free_ = Eigen::VectorXd::Zero(kDof * s_.Np);
+  trial_ = Eigen::VectorXd::Zero(nv);
+  step_dir_ = Eigen::VectorXd::Zero(nv);
+  work_nv_ = Eigen::VectorXd::Zero(nv);
+  trial_y_ = Eigen::VectorXd::Zero(kDof * s_.Np);
+  plan_v_prev_ = Eigen::VectorXd::Zero(nu);
+  plan_moves_ = Eigen::VectorXd::Zero(n);
+  plan_outputs_ = Eigen::VectorXd::Zero(kDof * s_.Np);
 }
 
 void IncrementalMpc::set_output_weight(const Vec4& Q) noexcept {
@@ -159,6 +170,9 @@ Vec4 IncrementalMpc::reset(const VehicleModel& model, const Vec8& x0, const Eige
   qp_.invalidate_hessian();
   prepared_ = false;
   solver_.reset();
+  plan_valid_ = false;
+  rti_relinearised_ = false;
+  if (rti_) rti_->forget();
   return u_prev_;
 }
 
@@ -181,6 +195,9 @@ bool IncrementalMpc::restore(const State& s) noexcept {
   prediction_current_ = false;  // rebuilt from the restored model at the next step
   qp_.invalidate_hessian();
   prepared_ = false;
+  plan_valid_ = false;
+  rti_relinearised_ = false;
+  if (rti_) rti_->forget();  // the nonlinear MPC's next sample linearises along its plan
   return true;
 }
 
@@ -211,7 +228,7 @@ bool IncrementalMpc::linearise(const VehicleModel& model, const Vec12& zhat) noe
   return true;
 }
 
-bool IncrementalMpc::prepared_for(const VehicleModel& model, const Vec12& zhat) const noexcept {
+bool IncrementalMpc::prepared_for(const VehicleModel& model, const Vec16& zhat) const noexcept {
   return prepared_ && prepared_vehicle_ == &model && (zhat.array() == prepared_zhat_.array()).all();
 }
 
@@ -224,11 +241,32 @@ void IncrementalMpc::update_prediction() noexcept {
   prediction_current_ = true;
 }
 
+bool IncrementalMpc::prepare_rti(const VehicleModel& model, const Vec16& z) noexcept {
+  // The real-time iteration's linearisation point: the last plan one sample on (its move j + 1
+  // is move j now; the last move 0), rolled out from z^(k|k-1).
+  const int nu = nu_, n = nu * s_.Nc;
+  const Eigen::VectorXd& last = solver_.moves();
+  moves_lin_.head(n - nu) = last.segment(nu, n - nu);
+  moves_lin_.tail(nu).setZero();
+  rti_start_ = z;
+  prediction_current_ = false;  // Phi is the nonlinear one
+  // Phi, Gamma and E (with the QP solver's factor) are kept while the plan's Jacobians are
+  // within relinearise_tolerance of those they were taken along (RtiPrediction::keep).
+  if (rti_->keep(model, z, v_prev_, moves_lin_, prediction_.input_matrix(), s_.relinearise_tolerance)) return true;
+  qp_.invalidate_hessian();
+  rti_relinearised_ = true;
+  return rti_->linearise(model, z, v_prev_, moves_lin_, prediction_.input_matrix(), prediction_);
+}
+
 void IncrementalMpc::prepare(const VehicleModel& model) noexcept {
-  const Vec12 zhat = estimator_.estimate().head<12>();
+  const Vec16 zhat = estimator_.estimate();
   if (prepared_for(model, zhat)) return;  // once is enough
-  if (!linearise(model, zhat)) return;    // the step does it again and reports it
-  update_prediction();
+  if (!linearise(model, zhat.head<12>())) return;  // the step does it again and reports it
+  if (rti_) {
+    if (!prepare_rti(model, zhat)) return;
+  } else {
+    update_prediction();
+  }
   // E with the weights as they stand: the step rebuilds it only if its measurement changes them
   // (SaturationPriority). The QP solver factorises it (MpcSolver::prepare).
   qp_.update_hessian(prediction_);
@@ -244,12 +282,15 @@ StepResult IncrementalMpc::step(const VehicleModel& model, const Measurement& m,
   out.command = u_prev_;
   // Steps 1-2 (model and prediction at x^(k|k-1), the estimator's prediction): done by prepare()
   // between the samples when it was called for this estimate, else here.
-  const Vec12 zhat = estimator_.estimate().head<12>();
+  const Vec16 zhat = estimator_.estimate();
   const bool prepared = prepared_for(model, zhat);
   prepared_ = false;
-  const bool finite = prepared || linearise(model, zhat);
-  out.info.relinearised = lin_.relinearised_pending;
+  plan_valid_ = false;
+  iterations_ = 0;
+  const bool finite = prepared || (linearise(model, zhat.head<12>()) && (!rti_ || prepare_rti(model, zhat)));
+  out.info.relinearised = rti_ ? rti_relinearised_ : lin_.relinearised_pending;
   lin_.relinearised_pending = false;
+  rti_relinearised_ = false;
   if (!finite) {
     // Keep estimating with the held command (the model of the last good sample).
     (void)estimator_.correct(m);
@@ -257,7 +298,7 @@ StepResult IncrementalMpc::step(const VehicleModel& model, const Measurement& m,
     out.info.status = StepStatus::kNumericalError;
     return out;
   }
-  update_prediction();
+  if (!rti_) update_prediction();
   // Step 6 first half: this sample's readings into the estimate, z^(k|k) (control/estimator.hpp).
   const bool estimated = estimator_.correct(m) == EstimatorStatus::kOk;
   const Vec16& z_now = estimator_.estimate();
@@ -289,12 +330,28 @@ StepResult IncrementalMpc::step(const VehicleModel& model, const Measurement& m,
     qp_.preview_reference(reference, r, *preview);
   }
   if (qp_.shaped()) qp_.shape_reference(r - y);  // the heading's r is continuous with y[3]
-  qp_.build(prediction_, xa_, v_prev_);
+  if (rti_) {
+    // The feedback: the plan's outputs moved to first order by the correction of the estimate,
+    // and by the offset of the outputs used from the estimate's (output = "measurement").
+    rti_->free_response(prediction_, z_now - rti_start_, free_);
+    y_offset_ = y - z_now.segment<kDof>(kXi);
+    for (int i = 0; i < s_.Np; ++i) free_.segment<kDof>(kDof * i) += y_offset_;
+    qp_.build_from_free_response(prediction_, free_, v_prev_);
+  } else {
+    qp_.build(prediction_, xa_, v_prev_);
+  }
   const auto t_qp = std::chrono::steady_clock::now();
   StepStatus status = solver_.solve(qp_, out.info);
+  iterations_ = 1;
+  bool staged = false;
   if (usable(status) && supervisor_.any_given_up() &&
       supervisor_.solve_stages(prediction_, qp_, solver_.moves(), out.info)) {
     solver_.set_moves(supervisor_.stage_moves());
+    staged = true;
+  }
+  // SQP: further iterations from z^(k|k) (not while a lexicographic stage's answer stands).
+  if (rti_ && s_.rti.max_iterations > 1 && usable(status) && !staged) {
+    status = iterate_sqp(model, z_now, status, out.info);
   }
   out.info.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_qp).count();
   const Eigen::VectorXd& dU = solver_.moves();
@@ -321,12 +378,141 @@ StepResult IncrementalMpc::step(const VehicleModel& model, const Measurement& m,
   if (!(estimated && predicted) && status == StepStatus::kOk) {
     status = StepStatus::kNumericalError;  // the command stands; the estimate was held
   }
-  if (moved) v_prev_ = v_;
+  if (moved) {
+    // The plan (MpcPlan): its start, input and moves, and the outputs its prediction expects,
+    // (Rs - err) + Phi dU (err = Rs - F x_a, or Rs - the free response).
+    plan_valid_ = true;
+    plan_start_ = z_now;
+    plan_v_prev_ = v_prev_;
+    plan_moves_ = dU.head(nu_ * s_.Nc);
+    plan_outputs_.noalias() = prediction_.Phi() * plan_moves_;
+    plan_outputs_ += qp_.reference();
+    plan_outputs_ -= qp_.prediction_error();
+    v_prev_ = v_;
+  }
   supervisor_.update(prediction_, qp_, dU, moved, v_prev_, u);
   u_prev_ = u;
   out.command = u;
   out.info.status = status;
   return out;
+}
+
+double IncrementalMpc::nonlinear_cost(const Eigen::VectorXd& Y, Eigen::VectorXd& x) const noexcept {
+  // J = (Rs - Y)^T Qbar (Rs - Y) + dU^T Rbar dU + sum_b (penalty eps_b + slack_weight eps_b^2)
+  // (eq. 13 with the soft output limits), eps_b the largest violation of bound b along Y.
+  const int nu = nu_, n = nu * s_.Nc, np = s_.Np;
+  const Eigen::VectorXd& Rs = qp_.reference();
+  const Eigen::VectorXd& Qbar = qp_.horizon_output_weight();
+  double J = 0.0;
+  for (int i = 0; i < kDof * np; ++i) J += Qbar[i] * (Rs[i] - Y[i]) * (Rs[i] - Y[i]);
+  const Eigen::MatrixXd& Rv = qp_.input_weight();
+  for (int j = 0; j < s_.Nc; ++j) {
+    for (int a = 0; a < nu; ++a) {
+      for (int c = 0; c < nu; ++c) J += x[nu * j + a] * Rv(a, c) * x[nu * j + c];
+    }
+  }
+  const OutputLimits& ol = s_.output_limits;
+  int b = 0;
+  for (int sign : {+1, -1}) {
+    if ((sign > 0 && !ol.has_upper()) || (sign < 0 && !ol.has_lower())) continue;
+    const double bound = sign > 0 ? ol.upper() : ol.zeta_min;
+    double eps = 0.0;
+    for (int i = 0; i < np; ++i) eps = std::max(eps, sign * (Y[kDof * i + 2] - bound));
+    x[n + b] = eps;
+    J += ol.penalty * eps + ol.slack_weight * eps * eps;
+    ++b;
+  }
+  return J;
+}
+
+StepStatus IncrementalMpc::iterate_sqp(const VehicleModel& model, const Vec16& z, StepStatus status,
+                                       StepInfo& info) noexcept {
+  const RtiSettings& rs = s_.rti;
+  const int nu = nu_, n = nu * s_.Nc;
+  const Eigen::VectorXd& dv_max = qp_.dv_max();
+  const Vec16 no_change = Vec16::Zero();
+  StepInfo qp_info;
+  for (int it = 1; it < rs.max_iterations; ++it) {
+    // Linearise along the present iterate x_i from z^(k|k) itself (no embedding needed).
+    trial_ = solver_.moves();
+    if (!rti_->linearise(model, z, v_prev_, trial_, prediction_.input_matrix(), prediction_)) break;
+    rti_start_ = z;
+    rti_->free_response(prediction_, no_change, free_);
+    for (int i = 0; i < s_.Np; ++i) free_.segment<kDof>(kDof * i) += y_offset_;
+    trial_y_ = rti_->outputs();
+    for (int i = 0; i < s_.Np; ++i) trial_y_.segment<kDof>(kDof * i) += y_offset_;
+    const double J0 = nonlinear_cost(trial_y_, trial_);
+    step_dir_ = trial_;  // x_i with its slacks
+    qp_.invalidate_hessian();
+    qp_.build_from_free_response(prediction_, free_, v_prev_);
+    const StepStatus st = solver_.solve(qp_, qp_info);
+    info.qp_iterations += qp_info.qp_iterations;
+    ++iterations_;
+    if (!usable(st) || !solver_.moves().allFinite()) {
+      solver_.set_moves(step_dir_);  // keep the last accepted iterate
+      break;
+    }
+    // The QP model's decrease from x_i to its answer (the Gauss-Newton model is exact at x_i).
+    const Eigen::MatrixXd& E = qp_.hessian();
+    const Eigen::VectorXd& f = qp_.linear();
+    const Eigen::VectorXd& xq = solver_.moves();
+    work_nv_.noalias() = E * step_dir_;
+    const double q0 = 0.5 * step_dir_.dot(work_nv_) + f.dot(step_dir_);
+    work_nv_.noalias() = E * xq;
+    const double q1 = 0.5 * xq.dot(work_nv_) + f.dot(xq);
+    const double predicted = std::max(q0 - q1, 0.0);
+    // Backtracking from the full step: accept a when J(x_i + a p) <= J(x_i) - armijo a predicted.
+    trial_ = xq - step_dir_;  // p
+    step_dir_.swap(trial_);   // step_dir_ = p, trial_ = x_i
+    double a = 1.0;
+    bool accepted = false;
+    Eigen::VectorXd& x = trial_;
+    while (a >= rs.min_step) {
+      x = solver_.moves() - (1.0 - a) * step_dir_;  // x_i + a p
+      if (rti_->roll_out(model, z, v_prev_, x, prediction_.input_matrix(), trial_y_)) {
+        for (int i = 0; i < s_.Np; ++i) trial_y_.segment<kDof>(kDof * i) += y_offset_;
+        if (nonlinear_cost(trial_y_, x) <= J0 - rs.armijo * a * predicted) {
+          accepted = true;
+          break;
+        }
+      }
+      a *= 0.5;
+    }
+    if (!accepted) {
+      x = solver_.moves() - step_dir_;  // x_i: no step decreases the cost enough; stop there
+      solver_.set_moves(x);
+      break;
+    }
+    solver_.set_moves(x);
+    status = st == StepStatus::kOk ? status : st;
+    info.active_constraints = qp_info.active_constraints;
+    info.qp_max_violation = std::max(info.qp_max_violation, qp_info.qp_max_violation);
+    info.qp_verified = info.qp_verified && qp_info.qp_verified;
+    double largest = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const double scale = std::isfinite(dv_max[i % nu]) && dv_max[i % nu] > 0.0 ? dv_max[i % nu] : 1.0;
+      largest = std::max(largest, a * std::abs(step_dir_[i]) / scale);
+    }
+    if (largest <= rs.tolerance) break;
+  }
+  return status;
+}
+
+MpcPlan IncrementalMpc::plan() const {
+  MpcPlan p;
+  const int np = s_.Np, nu = nu_;
+  p.valid = plan_valid_;
+  p.start = plan_start_;
+  p.thrust = Eigen::MatrixXd::Zero(np, kDof);
+  p.outputs = Eigen::MatrixXd::Zero(np, kDof);
+  if (!plan_valid_) return p;
+  Eigen::VectorXd v = plan_v_prev_;
+  for (int t = 0; t < np; ++t) {
+    if (t < s_.Nc) v += plan_moves_.segment(nu * t, nu);
+    p.thrust.row(t) = (prediction_.input_matrix() * v).transpose();
+    p.outputs.row(t) = plan_outputs_.segment<kDof>(kDof * t).transpose();
+  }
+  return p;
 }
 
 MpcController::MpcController(std::shared_ptr<const VehicleModel> model, double Ts, const MpcSettings& settings)

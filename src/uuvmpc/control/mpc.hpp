@@ -26,12 +26,14 @@
 // IncrementalMpc composes these parts with the estimator; MpcController is the wrench MPC on it.
 #include <array>
 #include <memory>
+#include <optional>
 #include <string_view>
 
 #include "uuvmpc/control/controller.hpp"
 #include "uuvmpc/control/estimator.hpp"
 #include "uuvmpc/control/mpc_prediction.hpp"
 #include "uuvmpc/control/mpc_qp.hpp"
+#include "uuvmpc/control/mpc_rti.hpp"
 #include "uuvmpc/control/mpc_settings.hpp"
 #include "uuvmpc/control/mpc_solve.hpp"
 #include "uuvmpc/control/mpc_supervisor.hpp"
@@ -39,6 +41,16 @@
 #include "uuvmpc/model/dynamics.hpp"
 
 namespace uuvmpc {
+
+/// What the MPC planned at its last step: the QP's moves applied over the whole horizon, and the
+/// outputs its own prediction expects from them (the LPV model of eq. 10, Y = F x_a + Phi dU, or
+/// the nonlinear MPC's linearisation along its plan, control/mpc_rti.hpp).
+struct MpcPlan {
+  bool valid = false;             ///< the step solved a QP whose moves were applied
+  Vec16 start = Vec16::Zero();    ///< z^(k|k) = [x (8); T (4, the delivered thrust); d (4)] it starts from
+  Eigen::MatrixXd thrust;         ///< Np x 4: the wrench u(k) .. u(k+Np-1), N and N m (held after Nc)
+  Eigen::MatrixXd outputs;        ///< Np x 4: the predicted [xi eta zeta psi] at k+1 .. k+Np
+};
 
 /// Steps 1-6 above for a general input: the QP's decision variables v (nu of them per sample)
 /// enter the model's thrust input through a 4 x nu input matrix G, u = G v (N, N*m). The
@@ -120,6 +132,13 @@ class IncrementalMpc {
   /// Sets v_prev(i) (e.g. 0 for a lost thruster) and the wrench that follows. No allocation.
   void set_previous_input(Eigen::Index i, double value) noexcept;
 
+  /// The plan of the last step (MpcPlan). Allocates (not real-time).
+  [[nodiscard]] MpcPlan plan() const;
+  /// The nonlinear prediction (formulation = "rti"), else null.
+  [[nodiscard]] const RtiPrediction* rti() const noexcept { return rti_ ? &*rti_ : nullptr; }
+  /// The QPs solved by the last step's SQP iterations (1 for the RTI and the LPV MPC).
+  [[nodiscard]] int last_iterations() const noexcept { return iterations_; }
+
   /// The prediction (F, Phi) of the discrete model md with this controller's sizes and input
   /// matrix, e.g. at an operating point for the linear loop (control/linear_loop.hpp). Allocates.
   [[nodiscard]] MpcPrediction prediction_at(const ActuatedModel& md) const;
@@ -146,9 +165,17 @@ class IncrementalMpc {
   /// false when it is not finite. Sets relinearised_pending when it re-linearised.
   bool linearise(const VehicleModel& model, const Vec12& zhat) noexcept;
   /// prepare() ran for this estimate and model since the last step, reset() or restore().
-  [[nodiscard]] bool prepared_for(const VehicleModel& model, const Vec12& zhat) const noexcept;
+  [[nodiscard]] bool prepared_for(const VehicleModel& model, const Vec16& zhat) const noexcept;
   /// F and Phi of the model in use, unless they are current (E is stale then).
   void update_prediction() noexcept;
+  /// The nonlinear MPC's preparation at the estimate z (control/mpc_rti.hpp): the last plan's
+  /// moves shifted by one, rolled out from z, Phi along them. False when not finite.
+  bool prepare_rti(const VehicleModel& model, const Vec16& z) noexcept;
+  /// SQP iterations 2 .. max_iterations from the corrected estimate z, after the first QP's
+  /// verified answer (RtiSettings). Returns the status of the answer left in solver_.
+  StepStatus iterate_sqp(const VehicleModel& model, const Vec16& z, StepStatus status, StepInfo& info) noexcept;
+  /// The nonlinear cost of moves x ([dU; eps], eps recomputed) whose outputs are Y. No allocation.
+  double nonlinear_cost(const Eigen::VectorXd& Y, Eigen::VectorXd& x) const noexcept;
 
   // Constants.
   MpcSettings s_;
@@ -163,6 +190,7 @@ class IncrementalMpc {
   MpcQp qp_;
   MpcSolver solver_;
   MpcSupervisor supervisor_;
+  std::optional<RtiPrediction> rti_;  ///< formulation = "rti"
 
   // Run state (with the estimator's, the solver's and the supervisor's: State).
   Eigen::VectorXd v_prev_;  ///< nu
@@ -182,8 +210,26 @@ class IncrementalMpc {
   // prepare(): done for the estimate prepared_zhat_ of the vehicle prepared_vehicle_; a
   // re-linearisation by prepare() is reported by the step that uses it.
   bool prepared_ = false;
-  Vec12 prepared_zhat_ = Vec12::Zero();
+  Vec16 prepared_zhat_ = Vec16::Zero();
   const VehicleModel* prepared_vehicle_ = nullptr;
+  // The nonlinear MPC's work: the shifted plan, the free response, the start it was rolled out
+  // from, the line search's trial moves and outputs, the offset of the used outputs.
+  Eigen::VectorXd moves_lin_;  ///< nu Nc
+  Eigen::VectorXd free_;       ///< 4Np
+  Vec16 rti_start_ = Vec16::Zero();
+  Eigen::VectorXd trial_;      ///< nu Nc + slacks
+  Eigen::VectorXd trial_y_;    ///< 4Np
+  Eigen::VectorXd step_dir_;   ///< nu Nc + slacks
+  Eigen::VectorXd work_nv_;    ///< nu Nc + slacks
+  Vec4 y_offset_ = Vec4::Zero();
+  bool rti_relinearised_ = false;  ///< prepare_rti() took new sensitivities for the next step
+  int iterations_ = 0;
+  // The plan of the last step (MpcPlan).
+  bool plan_valid_ = false;
+  Vec16 plan_start_ = Vec16::Zero();
+  Eigen::VectorXd plan_v_prev_;  ///< nu
+  Eigen::VectorXd plan_moves_;   ///< nu Nc
+  Eigen::VectorXd plan_outputs_; ///< 4Np
 };
 
 class MpcController final : public Controller {
@@ -223,6 +269,8 @@ class MpcController final : public Controller {
   [[nodiscard]] const Eigen::MatrixXd& qp_constraints() const noexcept { return core_.qp().constraints(); }
   [[nodiscard]] const Eigen::VectorXd& qp_bounds() const noexcept { return core_.qp().bounds(); }
   [[nodiscard]] const Eigen::VectorXd& last_move_sequence() const noexcept { return core_.solver().moves(); }
+  /// The last step's plan (MpcPlan). Allocates.
+  [[nodiscard]] MpcPlan plan() const { return core_.plan(); }
   /// The thrust-rate limit per sample (N, N*m).
   [[nodiscard]] Vec4 du_max() const noexcept { return core_.qp().dv_max(); }
 

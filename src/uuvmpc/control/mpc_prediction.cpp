@@ -113,6 +113,7 @@ void MpcPrediction::set_input_matrix(const InputMatrix& G) noexcept {
 
 void MpcPrediction::build(const ActuatedModel& md) noexcept {
   const int nz = nz_, nu = nu_;
+  toeplitz_ = true;
   // The decision variables enter through G: Bm G (G = I for the wrench MPC: Bm itself).
   if (identity_input_) {
     BmG_ = md.Bd.topLeftCorner(nz, kDof);

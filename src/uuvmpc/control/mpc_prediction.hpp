@@ -28,6 +28,15 @@ class MpcPrediction {
   /// No allocation.
   void build(const ActuatedModel& md) noexcept;
 
+  /// Phi to be written by a prediction that is not the LPV one (control/mpc_rti.hpp): a dense
+  /// lower block triangle, not Toeplitz (F is not used then). Effective until the next build().
+  Eigen::MatrixXd& set_general() noexcept {
+    toeplitz_ = false;
+    return Phi_;
+  }
+  /// Phi is block Toeplitz (built by build()): MpcQp takes E and f by that structure.
+  [[nodiscard]] bool toeplitz() const noexcept { return toeplitz_; }
+
   [[nodiscard]] int horizon() const noexcept { return np_; }
   [[nodiscard]] int control_horizon() const noexcept { return nc_; }
   [[nodiscard]] int model_states() const noexcept { return nz_; }
@@ -50,6 +59,7 @@ class MpcPrediction {
   InputMatrix G_;
   Vec4 g_row_max_ = Vec4::Ones();
   bool identity_input_ = false;
+  bool toeplitz_ = true;
   Eigen::MatrixXd F_;    ///< 4Np x (n + 4)
   Eigen::MatrixXd Phi_;  ///< 4Np x nu Nc
   Eigen::MatrixXd BmG_;  ///< n x nu

@@ -30,6 +30,8 @@ MpcQp::MpcQp(const VehicleModel& model, double Ts, const MpcSettings& s, int nu)
   v_max_ = Eigen::VectorXd::Constant(nu, inf);
   dv_max_ = Eigen::VectorXd::Constant(nu, inf);
   QM_ = Eigen::MatrixXd::Zero(kDof * np, nu);
+  QPhi_ = Eigen::MatrixXd::Zero(kDof * np, n);
+  Wg_ = Eigen::MatrixXd::Zero(n, n);
   W_ = Eigen::MatrixXd::Zero(nu, nu);
   E_ = Eigen::MatrixXd::Zero(nv, nv);
   f_ = Eigen::VectorXd::Zero(nv);
@@ -134,6 +136,18 @@ void MpcQp::update_hessian(const MpcPrediction& p) noexcept {
   if (hessian_current_ && qp::same_entries(Qbar_, Qbar_used_) && qp::same_entries(Rv_, Rv_used_)) return;
   const int nu = nu_;
   const int np = np_, nc = nc_;
+  if (!p.toeplitz()) {
+    // A general Phi (the nonlinear MPC's): E/2 = Phi^T Qbar Phi + Rbar, symmetric bit for bit.
+    const auto Phi = p.Phi().leftCols(nu * nc);
+    QPhi_.noalias() = Qbar_.asDiagonal() * Phi;
+    Wg_.noalias() = Phi.transpose() * QPhi_;  // (a product this size needs no heap: Eigen's stack blocks)
+    E_.topLeftCorner(nu * nc, nu * nc) = Wg_ + Wg_.transpose();
+    for (int j = 0; j < nc; ++j) E_.block(nu * j, nu * j, nu, nu) += Rv_ + Rv_.transpose();
+    Qbar_used_ = Qbar_;
+    Rv_used_ = Rv_;
+    hessian_current_ = true;
+    return;
+  }
   // Block Toeplitz Phi(i, j) = M_{i-j}: for k >= j, with d = k - j,
   //   E(j, k)/2 = sum_{i=k..Np-1} M_{i-j}^T Q M_{i-k} + [j = k] Rv = W_d(Np-1-k) + [d = 0] Rv,
   //   W_d(L) = sum_{l=0..L} M_{l+d}^T Q M_l,
@@ -167,19 +181,35 @@ void MpcQp::update_hessian(const MpcPrediction& p) noexcept {
 
 void MpcQp::build(const MpcPrediction& p, const Eigen::Ref<const Eigen::VectorXd>& xa,
                   const Eigen::Ref<const Eigen::VectorXd>& v_prev) noexcept {
+  // Eqs. 12-13: err = Rs - F x_a.
+  err_.noalias() = -p.F() * xa;
+  err_ += rs_;
+  finish_build(p, v_prev);
+}
+
+void MpcQp::build_from_free_response(const MpcPrediction& p, const Eigen::Ref<const Eigen::VectorXd>& free,
+                                     const Eigen::Ref<const Eigen::VectorXd>& v_prev) noexcept {
+  err_ = rs_ - free;
+  finish_build(p, v_prev);
+}
+
+void MpcQp::finish_build(const MpcPrediction& p, const Eigen::Ref<const Eigen::VectorXd>& v_prev) noexcept {
   const int nu = nu_, n = nu * nc_;
   const Eigen::MatrixXd& Phi = p.Phi();
   const Eigen::VectorXd& Rs = rs_;
-  // Eqs. 12-13: err = Rs - F x_a;  E = 2 (Phi^T Qbar Phi + Rbar);  f = -2 Phi^T Qbar err.
-  err_.noalias() = -p.F() * xa;
-  err_ += Rs;
+  // E = 2 (Phi^T Qbar Phi + Rbar);  f = -2 Phi^T Qbar err.
   const int np = np_, nc = nc_;
   update_hessian(p);
-  // f_j = -2 sum_{i>=j} M_{i-j}^T Q err_i  (block row j of -2 Phi^T Qbar err).
   qerr_ = Qbar_.cwiseProduct(err_);
-  for (int j = 0; j < nc; ++j) {
-    const int len = kDof * (np - j);
-    f_.segment(nu * j, nu).noalias() = -2.0 * (Phi.leftCols(nu).topRows(len).transpose() * qerr_.segment(kDof * j, len));
+  if (p.toeplitz()) {
+    // f_j = -2 sum_{i>=j} M_{i-j}^T Q err_i  (block row j of -2 Phi^T Qbar err).
+    for (int j = 0; j < nc; ++j) {
+      const int len = kDof * (np - j);
+      f_.segment(nu * j, nu).noalias() = -2.0 * (Phi.leftCols(nu).topRows(len).transpose() * qerr_.segment(kDof * j, len));
+    }
+  } else {
+    f_.head(n).noalias() = Phi.leftCols(n).transpose() * qerr_;
+    f_.head(n) *= -2.0;
   }
   // Soft output limits: the depth rows of Phi and of F x_a (= Rs - err) for every predicted sample.
   const OutputLimits& ol = limits_;
@@ -192,7 +222,7 @@ void MpcQp::build(const MpcPrediction& p, const Eigen::Ref<const Eigen::VectorXd
       const int r = kDof * i + 2;  // zeta
       // Row r of Phi: M_{i-j}'s row 2 in block column j <= i (zeros beyond: set at construction).
       for (int j = 0; j <= std::min(i, nc - 1); ++j) {
-        M_.row(row0 + i).segment(nu * j, nu) = static_cast<double>(sign) * Phi.row(r - kDof * j).head(nu);
+        M_.row(row0 + i).segment(nu * j, nu) = static_cast<double>(sign) * Phi.row(r).segment(nu * j, nu);
       }
       gamma_[row0 + i] = sign * (bound - (Rs[r] - err_[r]));
     }

@@ -62,6 +62,10 @@ class MpcQp {
   /// variables v_prev. No allocation.
   void build(const MpcPrediction& p, const Eigen::Ref<const Eigen::VectorXd>& xa,
              const Eigen::Ref<const Eigen::VectorXd>& v_prev) noexcept;
+  /// The same with the predicted outputs at no move given directly (4Np; F x_a above): the
+  /// nonlinear MPC's free response (control/mpc_rti.hpp), with p's Phi general or Toeplitz.
+  void build_from_free_response(const MpcPrediction& p, const Eigen::Ref<const Eigen::VectorXd>& free,
+                                const Eigen::Ref<const Eigen::VectorXd>& v_prev) noexcept;
 
   [[nodiscard]] int soft_bounds() const noexcept { return nb_; }
   /// Without soft output limits M is the same at every sample.
@@ -71,7 +75,8 @@ class MpcQp {
   [[nodiscard]] const Eigen::MatrixXd& constraints() const noexcept { return M_; }
   [[nodiscard]] const Eigen::VectorXd& bounds() const noexcept { return gamma_; }
   [[nodiscard]] const Eigen::VectorXd& reference() const noexcept { return rs_; }
-  /// Rs - F x_a of the last build (eqs. 10-12): the predicted error with no further move, 4Np.
+  /// Rs - F x_a of the last build (eqs. 10-12; Rs - the free response): the predicted error
+  /// with no further move, 4Np.
   [[nodiscard]] const Eigen::VectorXd& prediction_error() const noexcept { return err_; }
   /// Qbar's diagonal (4Np) and its first block (Q with the priority factors).
   [[nodiscard]] const Eigen::VectorXd& horizon_output_weight() const noexcept { return Qbar_; }
@@ -88,6 +93,9 @@ class MpcQp {
   [[nodiscard]] const Vec4& reference_pole() const noexcept { return reference_pole_; }
 
  private:
+  /// E, f, M's output rows and gamma once err_ is set.
+  void finish_build(const MpcPrediction& p, const Eigen::Ref<const Eigen::VectorXd>& v_prev) noexcept;
+
   int np_, nc_, nu_;
   int nb_ = 0;  ///< soft output bounds in force (0, 1 or 2), one slack each
   OutputLimits limits_;
@@ -102,6 +110,8 @@ class MpcQp {
   bool qbar_weighted_ = false;
   Eigen::MatrixXd QM_;     ///< 4Np x nu: Qbar [M_0; ...; M_{Np-1}]
   Eigen::MatrixXd W_;      ///< nu x nu work: a running block-Toeplitz sum of E
+  Eigen::MatrixXd QPhi_;   ///< 4Np x nu Nc: Qbar Phi (a general Phi)
+  Eigen::MatrixXd Wg_;     ///< nu Nc x nu Nc: Phi^T Qbar Phi (a general Phi)
   Eigen::MatrixXd E_;      ///< (nv + nb) x (nv + nb)
   Eigen::VectorXd f_;      ///< nv + nb
   Eigen::MatrixXd M_;      ///< (4nv + nb (Np + 1)) x (nv + nb): eq. 15, then the soft output rows

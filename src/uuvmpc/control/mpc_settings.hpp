@@ -24,6 +24,10 @@ enum class WarmStart { kPrevious, kShifted, kNone };
 /// The thrusters in the prediction model: their first-order lag (when the vehicle's time
 /// constant is > 0), or delivered at once (the paper's model).
 enum class ActuatorModel { kLag, kNone };
+/// How the MPC predicts over its horizon (MpcSettings::formulation): kLpv, the paper's quasi-LPV
+/// model at the present estimate held over the horizon (eq. 5); kRti, the nonlinear model
+/// linearised along the shifted previous plan (control/mpc_rti.hpp).
+enum class MpcFormulation { kLpv, kRti };
 /// What the augmented state's output y(k) is (MpcSettings::output).
 enum class MpcOutput { kEstimate, kMeasurement };
 /// What to do when Hildreth stops at its sweep cap.
@@ -136,6 +140,35 @@ struct SaturationPriority {
   void validate() const;
 };
 
+/// The nonlinear MPC's settings ([mpc.rti], with formulation = "rti"; control/mpc_rti.hpp).
+struct RtiSettings {
+  /// QPs per sample. 1: the real-time iteration (one Gauss-Newton step along the shifted plan,
+  /// taken whole). More: sequential quadratic programming, each further step from the corrected
+  /// estimate with a backtracking line search on the nonlinear cost, until `tolerance`.
+  int max_iterations = 1;
+  /// SQP stops when the step's largest move change is at most this fraction of that move's
+  /// rate limit (dimensionless).
+  double tolerance = 1e-8;
+  /// RK4 steps per sample for the prediction and its sensitivities (the thrusters' lag is
+  /// integrated exactly).
+  int substeps = 1;
+  /// Armijo constant of the line search: a step of length a is taken when the nonlinear cost
+  /// falls by at least armijo * a * (the decrease the QP predicted).
+  double armijo = 1e-4;
+  /// The shortest step the line search tries (halving from 1); below it the iteration stops.
+  double min_step = 1.0 / 64.0;
+
+  template <class Self, class V>
+  static void fields(Self& s, V& v) {
+    v.integer("max_iterations", s.max_iterations, 1, 200, "QPs per sample");
+    v.number("tolerance", s.tolerance, Range::left_open(0.0, 1.0), "of the rate limit");
+    v.integer("substeps", s.substeps, 1, 100, "RK4 steps per sample");
+    v.number("armijo", s.armijo, Range{0.0, 0.5, true, true});
+    v.number("min_step", s.min_step, Range::left_open(0.0, 1.0));
+  }
+  void validate() const { validate_fields(*this); }
+};
+
 struct MpcSettings {
   /// Prediction horizon, samples; 0 (the default): from the vehicle's braking time
   /// (mpc_default_horizon, control/default_tuning.hpp), at least Nc.
@@ -168,6 +201,10 @@ struct MpcSettings {
   /// The QP's warm start. "previous" (default): on the hover transient the active set changes by
   /// 1-8 constraints a sample from it, against 6-16 from the shifted one (docs/mpc.md).
   WarmStart warm_start = WarmStart::kPrevious;
+  /// The prediction model: the paper's quasi-LPV (default) or the nonlinear real-time iteration.
+  MpcFormulation formulation = MpcFormulation::kLpv;
+  RtiSettings rti = {};
+  /// With formulation = "lpv": where the model is taken (the RTI linearises along its plan).
   Linearisation linearisation = Linearisation::kTimeVariant;
   /// With linearisation = "time-variant": re-linearise (step 1) only when the operating point has
   /// moved. The model, F, Phi, the Hessian E and the QP solvers' factorisations are kept while
@@ -237,6 +274,8 @@ struct MpcSettings {
        {"hold", UnconvergedPolicy::kHold}});
   static constexpr auto kWarmStartNames = std::to_array<ChoiceName<WarmStart>>(
       {{"previous", WarmStart::kPrevious}, {"shifted", WarmStart::kShifted}, {"none", WarmStart::kNone}});
+  static constexpr auto kFormulationNames = std::to_array<ChoiceName<MpcFormulation>>(
+      {{"lpv", MpcFormulation::kLpv}, {"rti", MpcFormulation::kRti}});
   static constexpr auto kLinearisationNames = std::to_array<ChoiceName<Linearisation>>(
       {{"time-variant", Linearisation::kTimeVariant}, {"fixed", Linearisation::kFixed}});
   static constexpr auto kActuatorModelNames = std::to_array<ChoiceName<ActuatorModel>>(
@@ -256,6 +295,8 @@ struct MpcSettings {
     v.table("active_set", s.active_set);
     v.choice("on_unconverged", s.on_unconverged, kUnconvergedNames);
     v.choice("warm_start", s.warm_start, kWarmStartNames);
+    v.choice("formulation", s.formulation, kFormulationNames);
+    v.table("rti", s.rti);
     v.choice("linearisation", s.linearisation, kLinearisationNames);
     v.number("relinearise_tolerance", s.relinearise_tolerance, Range::closed(0.0, 1.0));
     v.choice("actuator_model", s.actuator_model, kActuatorModelNames);

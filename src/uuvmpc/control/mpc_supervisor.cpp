@@ -72,11 +72,12 @@ void MpcSupervisor::update(const MpcPrediction& pred, const MpcQp& qp, const Eig
     const int last = kDof * (np_ - 1);
     Vec4 ep = qp.prediction_error().segment<4>(last);
     if (moved) {
-      // Phi's last block row times dU, sum_j M_{Np-1-j} dU_j, summed column by column in order.
+      // Phi's last block row times dU (block j: M_{Np-1-j} when Phi is Toeplitz), summed column
+      // by column in order.
       Vec4 planned = Vec4::Zero();
+      const auto last_row = pred.Phi().middleRows<4>(last);
       for (int j = 0; j < nc_; ++j) {
-        const auto Mj = pred.Phi().middleRows<4>(kDof * (np_ - 1 - j));
-        for (int k = 0; k < nu_; ++k) planned += Mj.col(k) * dU[nu_ * j + k];
+        for (int k = 0; k < nu_; ++k) planned += last_row.col(nu_ * j + k) * dU[nu_ * j + k];
       }
       ep -= planned;
     }

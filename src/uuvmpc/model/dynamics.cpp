@@ -163,6 +163,49 @@ void VehicleModel::lpv(const Vec8& x, LpvModel& out) const noexcept {
   out.d.head<4>().noalias() = M_inv_ * restoring_forces();
 }
 
+Mat4 VehicleModel::force_jacobian(const Vec4& nu) const noexcept {
+  const HydroCoefficients& h = vehicle_.hydro;
+  const double m = vehicle_.mass;
+  const double u = nu[kU], v = nu[kV], w = nu[kW], r = nu[kR];
+  const double s = std::sqrt(v * v + w * w);
+  // d s/dv = v/s, d s/dw = w/s; the products v s and w s have gradient 0 at s = 0.
+  const double sv = s > 0.0 ? v / s : 0.0, sw = s > 0.0 ? w / s : 0.0;
+  const double au = std::abs(u), ar = std::abs(r), aw = std::abs(w);
+  const double sgn_w = w > 0.0 ? 1.0 : (w < 0.0 ? -1.0 : 0.0);
+  Mat4 J = Mat4::Zero();
+  // Surge: Xrr r^2 + Xvr v r + Xuu u|u| + Xvv v^2 + Xww w^2 + Xu u + m v r
+  J(kSurge, kU) = 2.0 * h.Xuu * au + h.Xu;
+  J(kSurge, kV) = h.Xvr * r + 2.0 * h.Xvv * v + m * r;
+  J(kSurge, kW) = 2.0 * h.Xww * w;
+  J(kSurge, kR) = 2.0 * h.Xrr * r + h.Xvr * v + m * v;
+  // Sway: Yur u r + Yrr r|r| + Yuv u v + Yvv v s + Yvw v w + Yv v - m u r
+  J(kSway, kU) = h.Yur * r + h.Yuv * v - m * r;
+  J(kSway, kV) = h.Yuv * u + h.Yvv * (s + v * sv) + h.Yvw * w + h.Yv;
+  J(kSway, kW) = h.Yvv * v * sw + h.Yvw * v;
+  J(kSway, kR) = h.Yur * u + 2.0 * h.Yrr * ar - m * u;
+  // Heave: Zrr r^2 + Zvr v r + Zuw u w + Zuaw u|w| + Zww w s + Zvv v^2 + Zw w
+  J(kHeave, kU) = h.Zuw * w + h.Zuaw * aw;
+  J(kHeave, kV) = h.Zvr * r + h.Zww * w * sv + 2.0 * h.Zvv * v;
+  J(kHeave, kW) = h.Zuw * u + h.Zuaw * u * sgn_w + h.Zww * (s + w * sw) + h.Zw;
+  J(kHeave, kR) = 2.0 * h.Zrr * r + h.Zvr * v;
+  // Yaw: Nrr r|r| + Nur u r + Nuv u v + Nvv v s + Nvw v w + Nr r
+  J(kYaw, kU) = h.Nur * r + h.Nuv * v;
+  J(kYaw, kV) = h.Nuv * u + h.Nvv * (s + v * sv) + h.Nvw * w;
+  J(kYaw, kW) = h.Nvv * v * sw + h.Nvw * v;
+  J(kYaw, kR) = 2.0 * h.Nrr * ar + h.Nur * u + h.Nr;
+  if (vehicle_.munk_moment) {
+    // X -(Yvdot v + Yrdot r) r ;  Y Xudot u r ;  N (Yvdot - Xudot) u v + Yrdot u r
+    J(kSurge, kV) += -h.Yvdot * r;
+    J(kSurge, kR) += -h.Yvdot * v - 2.0 * h.Yrdot * r;
+    J(kSway, kU) += h.Xudot * r;
+    J(kSway, kR) += h.Xudot * u;
+    J(kYaw, kU) += (h.Yvdot - h.Xudot) * v + h.Yrdot * r;
+    J(kYaw, kV) += (h.Yvdot - h.Xudot) * u;
+    J(kYaw, kR) += h.Yrdot * u;
+  }
+  return J;
+}
+
 double VehicleModel::kinetic_energy(const Vec4& nu) const noexcept {
   return 0.5 * nu.dot(M_ * nu);
 }

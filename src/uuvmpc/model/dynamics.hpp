@@ -68,6 +68,11 @@ class VehicleModel {
   [[nodiscard]] Mat4 damping_factorisation(const Vec4& nu) const noexcept;
   /// Eq. 5 at state x: A(x), B, d such that A x + B U + d = f(x, U) (no current).
   void lpv(const Vec8& x, LpvModel& out) const noexcept;
+  /// The Jacobian d(f_RB + f_H)/d nu of the body forces of eq. 4 (no current), for the nonlinear
+  /// MPC's sensitivities (control/mpc_rti.hpp). The terms in |u|, |r|, |w| and s = sqrt(v^2+w^2)
+  /// are differentiated where they are smooth and by their one-sided limit 0 at the kink
+  /// (d(v s)/dv = s + v^2/s -> 0 as s -> 0; d(u|w|)/dw = u sign(w), sign(0) = 0).
+  [[nodiscard]] Mat4 force_jacobian(const Vec4& nu) const noexcept;
 
   /// Kinetic energy 1/2 nu^T M nu (rigid body + added mass), J.
   [[nodiscard]] double kinetic_energy(const Vec4& nu) const noexcept;

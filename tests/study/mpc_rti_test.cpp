@@ -1,0 +1,121 @@
+// The nonlinear MPC by real-time iteration (control/mpc_rti.hpp) in closed loop: the plan it
+// expects against the nonlinear model, SQP to convergence, prepare(), real time.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "support/open_water.hpp"
+#include "support/vehicles.hpp"
+#include "uuvmpc/control/mpc.hpp"
+#include "uuvmpc/model/kinematics.hpp"
+#include "uuvmpc/study/closed_loop.hpp"
+
+namespace uuvmpc {
+namespace {
+
+constexpr double kTs = 0.5;
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+MpcSettings rti_settings(int iterations = 1) {
+  MpcSettings s;
+  s.formulation = MpcFormulation::kRti;
+  s.rti.max_iterations = iterations;
+  s.rti.tolerance = 1e-10;
+  return s;
+}
+
+/// The plan's outputs against an independent roll-out of its own thrusts: the continuous
+/// nonlinear model (x' = f(x, T + R(psi)^T d), T' = (u - T) / tau) by RK4 at Ts / 200, from the
+/// plan's start. Returns the largest position error (m) and heading error (rad).
+std::pair<double, double> plan_mismatch(const VehicleModel& model, const MpcPlan& p, bool lag) {
+  const double tau = model.vehicle().thrusters.time_constant;
+  const int fine = 200;
+  const double h = kTs / fine;
+  Vec8 x = p.start.head<8>();
+  Vec4 T = p.start.segment<4>(8);
+  const Vec4 d = p.start.tail<4>();
+  using Vec12d = Eigen::Matrix<double, 12, 1>;
+  const auto rhs = [&](const Vec12d& s, const Vec4& u) {
+    const Vec8 xs = s.head<8>();
+    const double c = std::cos(xs[kPsi]), sn = std::sin(xs[kPsi]);
+    const Vec4 force(c * d[0] + sn * d[1], -sn * d[0] + c * d[1], d[2], d[3]);
+    const Vec4 Ts_ = lag ? Vec4(s.tail<4>()) : u;
+    Vec12d out;
+    out.head<8>() = model.derivative(xs, Ts_ + force);
+    out.tail<4>() = lag ? Vec4((u - s.tail<4>()) / tau) : Vec4::Zero();
+    return out;
+  };
+  double pos = 0.0, psi = 0.0;
+  Vec12d s;
+  s << x, T;
+  for (int t = 0; t < p.thrust.rows(); ++t) {
+    const Vec4 u = p.thrust.row(t).transpose();
+    for (int i = 0; i < fine; ++i) {
+      const Vec12d k1 = rhs(s, u), k2 = rhs(s + 0.5 * h * k1, u), k3 = rhs(s + 0.5 * h * k2, u), k4 = rhs(s + h * k3, u);
+      s += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    }
+    for (int o = 0; o < 3; ++o) pos = std::max(pos, std::abs(s[kXi + o] - p.outputs(t, o)));
+    psi = std::max(psi, std::abs(s[kPsi] - p.outputs(t, 3)));
+  }
+  return {pos, psi};
+}
+
+/// A turn while moving: surge at 1 m/s along the heading, then a 90 deg turn (the reference
+/// moves with the vehicle's path), measured over the first `samples` steps of the turn.
+struct PlanErrors {
+  double pos = 0.0, psi = 0.0;
+  int sqp_iterations_max = 0;
+};
+
+PlanErrors turn_while_moving(const MpcSettings& s, int samples) {
+  static const VehicleModel model(test::jiaolong());
+  MpcController mpc(model, kTs, s);
+  Vec8 x0 = Vec8::Zero();
+  x0[kU] = 1.0;
+  mpc.reset(x0, Vec4::Zero());
+  Plant plant(model, test::open_water(), x0);
+  PlanErrors e;
+  const bool lag = mpc.core().models_lag();
+  for (int k = 0; k < 40 + samples; ++k) {
+    const double t = k * kTs;
+    // 1 m/s north for 20 s, then a 90 deg turn to the east at the same speed.
+    const double t_turn = 20.0;
+    Vec4 r(std::min(t, t_turn) + 5.0, std::max(0.0, t - t_turn), 0.0, t < t_turn ? 0.0 : 90.0 * kDeg);
+    Measurement m = plant.measure();
+    m.t = t;
+    const StepResult res = mpc.step(m, r);
+    EXPECT_TRUE(usable(res.info.status)) << "t " << t;
+    if (k >= 40) {
+      const MpcPlan p = mpc.plan();
+      EXPECT_TRUE(p.valid);
+      const auto [pos, psi] = plan_mismatch(model, p, lag);
+      e.pos = std::max(e.pos, pos);
+      e.psi = std::max(e.psi, psi);
+      e.sqp_iterations_max = std::max(e.sqp_iterations_max, mpc.core().last_iterations());
+    }
+    plant.advance(res.command, kTs);
+  }
+  return e;
+}
+
+TEST(Rti, ConvergedSqpPlanMatchesAFineNonlinearRollOut) {
+  // At convergence the linearisation point is the answer: the plan's outputs are the RK4 map's,
+  // which a roll-out at Ts / 200 of the continuous model must reproduce to 1 mm.
+  const PlanErrors sqp = turn_while_moving(rti_settings(30), 20);
+  const PlanErrors rti = turn_while_moving(rti_settings(1), 20);
+  const PlanErrors lpv = turn_while_moving(MpcSettings{}, 20);
+  std::printf("[ measured ] plan against a fine nonlinear roll-out, 90 deg turn at 1 m/s: "
+              "LPV %.4g m / %.4g deg, RTI %.4g m / %.4g deg, SQP %.4g m / %.4g deg (%d QPs at most)\n",
+              lpv.pos, lpv.psi / kDeg, rti.pos, rti.psi / kDeg, sqp.pos, sqp.psi / kDeg, sqp.sqp_iterations_max);
+  EXPECT_LE(sqp.pos, 1e-3);
+  EXPECT_LE(sqp.psi, 1e-3);
+  EXPECT_LT(sqp.sqp_iterations_max, 30) << "SQP converged within its iterations";
+  // The reason for the nonlinear MPC: the LPV plan's own outputs are far off on this manoeuvre.
+  EXPECT_GT(lpv.pos, 10.0 * sqp.pos);
+}
+
+}  // namespace
+}  // namespace uuvmpc
