@@ -505,6 +505,8 @@ MpcPlan IncrementalMpc::plan() const {
   p.start = plan_start_;
   p.thrust = Eigen::MatrixXd::Zero(np, kDof);
   p.outputs = Eigen::MatrixXd::Zero(np, kDof);
+  p.previous_input = plan_v_prev_;
+  p.moves = plan_moves_;
   if (!plan_valid_) return p;
   Eigen::VectorXd v = plan_v_prev_;
   for (int t = 0; t < np; ++t) {

@@ -50,6 +50,8 @@ struct MpcPlan {
   Vec16 start = Vec16::Zero();    ///< z^(k|k) = [x (8); T (4, the delivered thrust); d (4)] it starts from
   Eigen::MatrixXd thrust;         ///< Np x 4: the wrench u(k) .. u(k+Np-1), N and N m (held after Nc)
   Eigen::MatrixXd outputs;        ///< Np x 4: the predicted [xi eta zeta psi] at k+1 .. k+Np
+  Eigen::VectorXd previous_input; ///< v(k-1), the decision variables the moves start from (nu)
+  Eigen::VectorXd moves;          ///< dU: the QP's moves (nu Nc), v(k+j) = v(k-1) + dU_0 + ... + dU_j
 };
 
 /// Steps 1-6 above for a general input: the QP's decision variables v (nu of them per sample)
