@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <utility>
+#include <vector>
 
 #include "support/open_water.hpp"
 #include "support/vehicles.hpp"
@@ -115,6 +117,137 @@ TEST(Rti, ConvergedSqpPlanMatchesAFineNonlinearRollOut) {
   EXPECT_LT(sqp.sqp_iterations_max, 30) << "SQP converged within its iterations";
   // The reason for the nonlinear MPC: the LPV plan's own outputs are far off on this manoeuvre.
   EXPECT_GT(lpv.pos, 10.0 * sqp.pos);
+}
+
+/// A 5 m dive from rest (the heave thrust saturates), the plan's mismatch over its first samples.
+PlanErrors dive(const MpcSettings& s, int samples) {
+  static const VehicleModel model(test::jiaolong());
+  MpcController mpc(model, kTs, s);
+  mpc.reset(Vec8::Zero(), Vec4::Zero());
+  Plant plant(model, test::open_water(), Vec8::Zero());
+  PlanErrors e;
+  for (int k = 0; k < samples; ++k) {
+    Measurement m = plant.measure();
+    m.t = k * kTs;
+    const StepResult res = mpc.step(m, Vec4(0.0, 0.0, 5.0, 0.0));
+    EXPECT_TRUE(usable(res.info.status));
+    const auto [pos, psi] = plan_mismatch(model, mpc.plan(), mpc.core().models_lag());
+    e.pos = std::max(e.pos, pos);
+    e.psi = std::max(e.psi, psi);
+    e.sqp_iterations_max = std::max(e.sqp_iterations_max, mpc.core().last_iterations());
+    plant.advance(res.command, kTs);
+  }
+  return e;
+}
+
+TEST(Rti, ConvergedSqpPlanOfADiveMatchesAFineNonlinearRollOut) {
+  const PlanErrors sqp = dive(rti_settings(30), 30);
+  const PlanErrors rti = dive(rti_settings(1), 30);
+  const PlanErrors lpv = dive(MpcSettings{}, 30);
+  std::printf("[ measured ] plan against a fine nonlinear roll-out, 5 m dive: LPV %.4g m, RTI %.4g m, SQP %.4g m "
+              "(%d QPs at most)\n",
+              lpv.pos, rti.pos, sqp.pos, sqp.sqp_iterations_max);
+  EXPECT_LE(sqp.pos, 1e-3);
+  EXPECT_LT(sqp.sqp_iterations_max, 30);
+}
+
+/// The hover step of the paper's section IV.D from rest, with or without prepare().
+ClosedLoopResult hover(const MpcSettings& s, double duration, bool prepare) {
+  static const VehicleModel model(test::jiaolong());
+  MpcController mpc(model, kTs, s);
+  mpc.reset(Vec8::Zero(), Vec4::Zero());
+  Plant plant(model, test::open_water(), Vec8::Zero());
+  ReferenceSchedule ref;
+  ref.initial = Vec4(2.0, 1.0, 1.0, 10.0 * kDeg);
+  ClosedLoopOptions o;
+  o.prepare = prepare;
+  return run_closed_loop(plant, mpc, ref, duration, o);
+}
+
+TEST(Rti, HoverTargetIsReachedWithinLimitsAndWithoutSteadyStateError) {
+  for (int iterations : {1, 10}) {
+    const ClosedLoopResult r = hover(rti_settings(iterations), 150.0, true);
+    const LoggedSample& last = r.samples.back();
+    const Vec4 target(2.0, 1.0, 1.0, 10.0 * kDeg);
+    for (int i = 0; i < 4; ++i) EXPECT_NEAR(last.x[4 + i], target[i], 1e-3 * std::abs(target[i])) << "output " << i;
+    EXPECT_EQ(r.unusable_steps(), 0) << iterations;
+  }
+}
+
+TEST(Rti, PrepareBetweenSamplesChangesNothingButWhereTheTimeGoes) {
+  std::vector<std::pair<const char*, MpcSettings>> cases;
+  cases.emplace_back("rti", rti_settings(1));
+  MpcSettings every = rti_settings(1);
+  every.relinearise_tolerance = 0.0;
+  cases.emplace_back("rti, linearised every sample", every);
+  cases.emplace_back("sqp", rti_settings(8));
+  MpcSettings soft = rti_settings(1);
+  soft.output_limits.zeta_max = 0.9;
+  cases.emplace_back("rti, soft depth limit", soft);
+  for (const auto& [label, s] : cases) {
+    const ClosedLoopResult with = hover(s, 30.0, true), without = hover(s, 30.0, false);
+    ASSERT_EQ(with.samples.size(), without.samples.size()) << label;
+    int relinearised = 0, kept = 0;
+    for (std::size_t k = 0; k < with.samples.size(); ++k) {
+      ASSERT_TRUE((with.samples[k].command.array() == without.samples[k].command.array()).all()) << label << " " << k;
+      ASSERT_EQ(with.samples[k].info.qp_iterations, without.samples[k].info.qp_iterations) << label << " " << k;
+      ASSERT_EQ(with.samples[k].info.relinearised, without.samples[k].info.relinearised) << label << " " << k;
+      if (k + 1 < with.samples.size()) (with.samples[k].info.relinearised ? relinearised : kept) += 1;  // (the last: no step)
+    }
+    EXPECT_GT(relinearised, 0) << label;
+    if (s.relinearise_tolerance == 0.0) {
+      EXPECT_EQ(kept, 0) << label;
+    }
+  }
+}
+
+TEST(Rti, StepAllocatesNothing) {
+  const VehicleModel model(test::jiaolong());
+  for (int iterations : {1, 6}) {
+    for (bool soft : {false, true}) {
+      MpcSettings s = rti_settings(iterations);
+      if (soft) s.output_limits.zeta_max = 0.5;
+      MpcController mpc(model, kTs, s);
+      mpc.reset(Vec8::Zero(), Vec4::Zero());
+      const MpcController::State saved = mpc.state();
+      Measurement m;
+      const Vec4 r(2.0, 1.0, 1.0, 0.2);
+      Eigen::internal::set_is_malloc_allowed(false);
+      int unusable = 0, constrained = 0;
+      for (int k = 0; k < 20; ++k) {
+        m.t = kTs * k;
+        m.y = Vec4(0.02, 0.01, 0.01, 0.002) * k;
+        const StepResult res = mpc.step(m, r);
+        unusable += usable(res.info.status) ? 0 : 1;
+        constrained += res.info.active_constraints > 0 ? 1 : 0;
+        if (k % 3 != 0) mpc.prepare();
+      }
+      const bool restored = mpc.restore(saved);
+      Eigen::internal::set_is_malloc_allowed(true);
+      EXPECT_TRUE(restored);
+      EXPECT_EQ(unusable, 0) << iterations << " " << soft;
+      EXPECT_GT(constrained, 0) << iterations << " " << soft;
+    }
+  }
+}
+
+TEST(Rti, SqpStopsAtAStationaryPoint) {
+  // From SQP's answer, one more Gauss-Newton QP moves nothing beyond the tolerance: the answer
+  // is a fixed point of the iteration (the first-order conditions of the OCP, as the QP's are).
+  static const VehicleModel model(test::jiaolong());
+  MpcSettings s = rti_settings(40);
+  MpcController a(model, kTs, s);
+  a.reset(Vec8::Zero(), Vec4::Zero());
+  Plant plant(model, test::open_water(), Vec8::Zero());
+  for (int k = 0; k < 6; ++k) {
+    Measurement m = plant.measure();
+    m.t = k * kTs;
+    const StepResult res = a.step(m, Vec4(2.0, 1.0, 1.0, 0.5));
+    ASSERT_TRUE(usable(res.info.status));
+    EXPECT_LT(a.core().last_iterations(), 40) << "sample " << k;
+    EXPECT_GT(a.core().last_iterations(), 1) << "sample " << k;
+    plant.advance(res.command, kTs);
+  }
 }
 
 }  // namespace
