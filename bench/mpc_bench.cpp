@@ -19,7 +19,8 @@
 //    worst_us, worst_over_median: the slowest sample's step() and its ratio to the median one,
 //    on each sample's fastest time over the repetitions; sample_worst_us, sample_median_us,
 //    sample_worst_over_median: the same for prepare() + step(), the whole sample.
-//    Counter sample_mean_us: the mean of prepare() + step(), the whole sample.
+//    Counters sample_mean_us, step_mean_us: the mean of prepare() + step() (the whole sample) and
+//    of step() alone (the feedback, from measurement to command).
 //  - BM_RtiMpcStep/<solver>/<phase>: the same for formulation = "rti" (control/mpc_rti.hpp):
 //    prepare() rolls the shifted plan out and builds Phi and E along it, step() is the feedback.
 //  - BM_ThrusterMpcStep/<solver>/<phase>: the same for the thruster-level MPC
@@ -201,6 +202,9 @@ void mpc_step_benchmark(benchmark::State& state, const HoverRun& run, int nc = 0
   state.counters["qp_us"] = per_step(1e6 * qp_seconds);
   state.counters["sample_mean_us"] = per_step(1e6 * sample_seconds);
   if (!step_seconds.empty()) {
+    double total = 0.0;
+    for (double t : step_seconds) total += t;
+    state.counters["step_mean_us"] = 1e6 * total / static_cast<double>(step_seconds.size());
     auto mid = step_seconds.begin() + static_cast<std::ptrdiff_t>(step_seconds.size() / 2);
     std::nth_element(step_seconds.begin(), mid, step_seconds.end());
     state.counters["step_median_us"] = 1e6 * *mid;

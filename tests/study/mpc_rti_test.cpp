@@ -195,6 +195,7 @@ TEST(Rti, PrepareBetweenSamplesChangesNothingButWhereTheTimeGoes) {
       if (k + 1 < with.samples.size()) (with.samples[k].info.relinearised ? relinearised : kept) += 1;  // (the last: no step)
     }
     EXPECT_GT(relinearised, 0) << label;
+    std::printf("[ measured ] %s: %d of %d samples re-linearised\n", label, relinearised, relinearised + kept);
     if (s.relinearise_tolerance == 0.0) {
       EXPECT_EQ(kept, 0) << label;
     }

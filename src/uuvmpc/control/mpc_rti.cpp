@@ -23,7 +23,6 @@ RtiPrediction::RtiPrediction(const VehicleModel& model, double Ts, const RtiSett
   A_.assign(static_cast<std::size_t>(np), Mat12::Identity());
   Bd_.assign(static_cast<std::size_t>(np), Mat12x4::Zero());
   lin_z_.assign(static_cast<std::size_t>(np), Vec12::Zero());
-  trial_z_ = lin_z_;
   Y_ = Eigen::VectorXd::Zero(kDof * np);
   trial_y_ = Y_;
   dU_lin_ = Eigen::VectorXd::Zero(nu * nc);
@@ -35,28 +34,28 @@ RtiPrediction::RtiPrediction(const VehicleModel& model, double Ts, const RtiSett
 
 void RtiPrediction::advance(const VehicleModel& model, Vec12& z, const Vec4& u, const Vec4& d,
                             Sensitivity* S) const noexcept {
-  using Tangent = Eigen::Matrix<double, 8, 20>;
+  // The tangents are kept transposed, one column per state (20 parameters [z, u, d] down it), so
+  // that the kinematics' row operations are contiguous columns.
+  using Tangent = Eigen::Matrix<double, 20, 8>;
+  using ThrustTangent = Eigen::Matrix<double, 20, 4>;
   const Mat4& Minv = model.mass_matrix_inverse();
+  const Vec4 g = model.restoring_forces();
   const double h = Ts_ / substeps_;
   // The lag over a part delta of a step: T(delta) = u + (T - u) e(delta), exact for a held u.
   const double e_half = lag_ ? std::exp(-0.5 * h / tau_) : 0.0;
   const double e_full = lag_ ? std::exp(-h / tau_) : 0.0;
   const double e_start = lag_ ? 1.0 : 0.0;  // without the lag T = u from the start
-  if (S != nullptr) {
-    S->setZero();
-    S->leftCols<12>().setIdentity();
-  }
+  const bool tangents = S != nullptr;
   Vec8 x = z.head<8>();
   Vec4 T = z.tail<4>();
-  Tangent X = Tangent::Zero(), K, sum, Xs = Tangent::Zero();
-  Eigen::Matrix<double, 4, 20> PT = Eigen::Matrix<double, 4, 20>::Zero();  // dT / d[z0, u, d]
-  Eigen::Matrix<double, 4, 20> MPT;  // M^-1 dT at the step's start
+  Tangent X = Tangent::Zero(), K = Tangent::Zero(), sum = Tangent::Zero(), Xs = Tangent::Zero();
+  ThrustTangent PT = ThrustTangent::Zero(), MPT = ThrustTangent::Zero();  // dT, (M^-1 dT)^T
+  if (tangents) {
+    X.topRows<8>().setIdentity();
+    PT.middleRows<4>(8).setIdentity();
+  }
   for (int step = 0; step < substeps_; ++step) {
-    if (S != nullptr) {
-      X = S->topRows<8>();
-      PT = S->bottomRows<4>();
-      MPT.noalias() = Minv.lazyProduct(PT);
-    }
+    if (tangents) MPT.noalias() = PT.lazyProduct(Minv.transpose());
     // One RK4 stage: k = f(xs, T(e) + d_b(psi)) and (with S) its tangent dk from the stage's
     // tangent Xi. With F the force, dk_nu = M^-1 (J dnu + dF),
     //   dF = dT(e) + d_b'(psi) dpsi + R^T dd,  dT(e) = e dT + (1 - e) du
@@ -65,55 +64,65 @@ void RtiPrediction::advance(const VehicleModel& model, Vec12& z, const Vec4& u, 
       const Vec4 Tt = u + (T - u) * e;
       const double c = std::cos(xs[kPsi]), s = std::sin(xs[kPsi]);
       const Vec4 db = body_force(d, c, s);
-      k = model.derivative(xs, Tt + db);
-      if (S == nullptr) return;
+      // f of model/dynamics.hpp without current (eqs. 3-4), the heading's sine and cosine taken
+      // once for the force and the kinematics.
       const Vec4 nu = xs.head<4>();
-      const Mat4 MJ = Minv.lazyProduct(model.force_jacobian(nu));
+      const Vec4 forces = model.rigid_body_coriolis(nu) + model.hydrodynamic_forces(nu) + g + Tt + db;
+      k.head<4>().noalias() = Minv * forces;
+      k[kXi] = c * nu[0] - s * nu[1];
+      k[kEta] = s * nu[0] + c * nu[1];
+      k[kZeta] = nu[2];
+      k[kPsi] = nu[3];
+      if (!tangents) return;
+      const Mat4 MJt = model.force_jacobian(nu).transpose().lazyProduct(Minv.transpose());  // (M^-1 J)^T
       const Vec4 m_psi = db[1] * Minv.col(0) - db[0] * Minv.col(1);  // M^-1 d_b'(psi)
-      auto top = dk.topRows<4>();
-      top.noalias() = MJ.lazyProduct(Xi.topRows<4>());
-      top.noalias() += m_psi * Xi.row(kPsi);
+      auto top = dk.leftCols<4>();
+      top.noalias() = Xi.leftCols<4>().lazyProduct(MJt);
+      top.noalias() += Xi.col(kPsi) * m_psi.transpose();
       top += e * MPT;
-      top.middleCols<4>(12) += (1.0 - e) * Minv;
-      top.col(16) += c * Minv.col(0) - s * Minv.col(1);
-      top.col(17) += s * Minv.col(0) + c * Minv.col(1);
-      top.col(18) += Minv.col(2);
-      top.col(19) += Minv.col(3);
+      top.middleRows<4>(12) += (1.0 - e) * Minv.transpose();
+      top.row(16) += (c * Minv.col(0) - s * Minv.col(1)).transpose();
+      top.row(17) += (s * Minv.col(0) + c * Minv.col(1)).transpose();
+      top.row(18) += Minv.col(2).transpose();
+      top.row(19) += Minv.col(3).transpose();
       // Kinematics (eq. 3): [xi' eta'] = R(psi) [u v], zeta' = w, psi' = r.
-      const double xi_dot = c * nu[0] - s * nu[1], eta_dot = s * nu[0] + c * nu[1];
-      dk.row(4) = c * Xi.row(0) - s * Xi.row(1) - eta_dot * Xi.row(kPsi);
-      dk.row(5) = s * Xi.row(0) + c * Xi.row(1) + xi_dot * Xi.row(kPsi);
-      dk.row(6) = Xi.row(2);
-      dk.row(7) = Xi.row(3);
+      dk.col(kXi) = c * Xi.col(0) - s * Xi.col(1) - k[kEta] * Xi.col(kPsi);
+      dk.col(kEta) = s * Xi.col(0) + c * Xi.col(1) + k[kXi] * Xi.col(kPsi);
+      dk.col(kZeta) = Xi.col(2);
+      dk.col(kPsi) = Xi.col(3);
     };
     Vec8 k1, k2, k3, k4;
     stage(x, e_start, X, k1, K);
-    if (S != nullptr) {
+    if (tangents) {
       sum = K;
       Xs = X + 0.5 * h * K;
     }
     stage(x + 0.5 * h * k1, e_half, Xs, k2, K);
-    if (S != nullptr) {
+    if (tangents) {
       sum += 2.0 * K;
       Xs = X + 0.5 * h * K;
     }
     stage(x + 0.5 * h * k2, e_half, Xs, k3, K);
-    if (S != nullptr) {
+    if (tangents) {
       sum += 2.0 * K;
       Xs = X + h * K;
     }
     stage(x + h * k3, e_full, Xs, k4, K);
     x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
     T = u + (T - u) * e_full;
-    if (S != nullptr) {
+    if (tangents) {
       sum += K;
-      S->topRows<8>() = X + (h / 6.0) * sum;
-      S->bottomRows<4>() = e_full * PT;
-      S->bottomRows<4>().middleCols<4>(12).diagonal().array() += 1.0 - e_full;
+      X += (h / 6.0) * sum;
+      PT *= e_full;
+      PT.middleRows<4>(12).diagonal().array() += 1.0 - e_full;
     }
   }
   z.head<8>() = x;
   z.tail<4>() = T;
+  if (tangents) {
+    S->topRows<8>() = X.transpose();
+    S->bottomRows<4>() = PT.transpose();
+  }
 }
 
 bool RtiPrediction::linearise(const VehicleModel& model, const Vec16& z0, const Eigen::VectorXd& v_prev,
@@ -162,20 +171,14 @@ bool RtiPrediction::keep(const VehicleModel& model, const Vec16& z0, const Eigen
   const double m = model.mass_matrix_inverse().cwiseAbs().maxCoeff();
   const double Ts = Ts_;
   if (!(Ts * m * (std::abs(d[0] - lin_d_[0]) + std::abs(d[1] - lin_d_[1])) <= tolerance)) return false;
-  // The roll-out of dU, with the state at each sample's start.
+  // The roll-out of dU, each sample's start checked before it is advanced (the first state out
+  // of tolerance ends it).
+  const Mat4& Minv = model.mass_matrix_inverse();
   Vec12 z = z0.head<12>();
   v_ = v_prev;
   for (int t = 0; t < np_; ++t) {
-    if (t < nc_) v_ += dU.segment(nu_ * t, nu_);
     const auto k = static_cast<std::size_t>(t);
-    trial_z_[k] = z;
-    advance(model, z, G.lazyProduct(v_), d, nullptr);
-    trial_y_.segment<kDof>(kDof * t) = z.segment<kDof>(kXi);
-  }
-  if (!trial_y_.allFinite()) return false;
-  const Mat4& Minv = model.mass_matrix_inverse();
-  for (std::size_t k = 0; k < trial_z_.size(); ++k) {
-    const Vec12& a = trial_z_[k];
+    const Vec12& a = z;
     const Vec12& b = lin_z_[k];
     const Vec4 nu = a.head<4>(), nu_lin = b.head<4>();
     const double dpsi = std::abs(a[kPsi] - b[kPsi]);
@@ -186,7 +189,11 @@ bool RtiPrediction::keep(const VehicleModel& model, const Vec16& z0, const Eigen
     }
     const Mat4 dJ = Minv.lazyProduct(Mat4(model.force_jacobian(nu) - model.force_jacobian(nu_lin)));
     if (!(Ts * dJ.cwiseAbs().maxCoeff() <= tolerance)) return false;
+    if (t < nc_) v_ += dU.segment(nu_ * t, nu_);
+    advance(model, z, G.lazyProduct(v_), d, nullptr);
+    trial_y_.segment<kDof>(kDof * t) = z.segment<kDof>(kXi);
   }
+  if (!trial_y_.allFinite()) return false;
   Y_ = trial_y_;
   dU_lin_ = dU.head(nu_ * nc_);
   return true;

@@ -96,8 +96,8 @@ class RtiPrediction {
   std::vector<Mat12> A_;
   std::vector<Mat12x4> Bd_;
   // The plan the sensitivities were taken along: the state at the start of each sample, the
-  // slow force, the vehicle (keep()); and a trial roll-out's states.
-  std::vector<Vec12> lin_z_, trial_z_;
+  // slow force, the vehicle (keep()); a trial roll-out's outputs.
+  std::vector<Vec12> lin_z_;
   Vec4 lin_d_ = Vec4::Zero();
   const VehicleModel* lin_vehicle_ = nullptr;
   Eigen::VectorXd trial_y_;  ///< 4Np
