@@ -161,6 +161,24 @@ py::dict info_dict(const StepInfo& i) {
   return d;
 }
 
+/// The MPC's plan of its last step (MpcPlan), for the wrench and the thruster-level MPC, either
+/// formulation; None for other controllers and for a step that applied no plan.
+py::object plan_of(const Controller& c) {
+  const IncrementalMpc* core = nullptr;
+  if (const auto* mpc = dynamic_cast<const MpcController*>(&c)) core = &mpc->core();
+  if (const auto* tmpc = dynamic_cast<const ThrusterMpcController*>(&c)) core = &tmpc->core();
+  if (core == nullptr) return py::none();
+  const MpcPlan p = core->plan();
+  if (!p.valid) return py::none();
+  py::dict d;
+  d["x0"] = to_numpy(Vec8(p.start.head<8>()));
+  d["delivered_thrust"] = to_numpy(Vec4(p.start.segment<4>(8)));
+  d["slow_force"] = to_numpy(Vec4(p.start.tail<4>()));
+  d["thrust"] = to_numpy(p.thrust);
+  d["outputs"] = to_numpy(p.outputs);
+  return d;
+}
+
 /// A built-in controller (the Python classes Mpc, Pid, FuzzyPid, Lqr share this base).
 struct PyController {
   std::unique_ptr<Controller> c;
@@ -480,9 +498,14 @@ PYBIND11_MODULE(uuvmpc, m) {
                py::gil_scoped_release release;
                res = c.c->step(meas, r);
              }
-             return py::make_tuple(to_numpy(res.command), info_dict(res.info));
+             py::dict info = info_dict(res.info);
+             if (py::object plan = plan_of(*c.c); !plan.is_none()) info["plan"] = plan;
+             return py::make_tuple(to_numpy(res.command), info);
            }, py::arg("y"), py::arg("reference"), py::arg("t") = 0.0,
-           "one sample: y = [xi eta zeta psi], reference likewise -> (command [Tx Ty Tz Mz], info)")
+           "one sample: y = [xi eta zeta psi], reference likewise -> (command [Tx Ty Tz Mz], info); "
+           "an MPC's info has its plan: x0 (the estimated state it starts from), delivered_thrust, "
+           "slow_force (the estimator's), thrust (Np x 4, commanded over the horizon) and outputs "
+           "(Np x 4, the predicted xi eta zeta psi at k+1..k+Np)")
       .def("prepare", [](PyController& c) {
              py::gil_scoped_release release;
              c.c->prepare();

@@ -73,8 +73,57 @@ def test_builtin_controllers_step(jiaolong):
         assert command.shape == (4,)
         assert info["status"] == "ok", c.name
         assert command[2] > 0, c.name
-        assert set(info) == {"status", "qp_iterations", "active_constraints", "solve_time_s", "qp_max_violation"}
+        keys = {"status", "qp_iterations", "active_constraints", "solve_time_s", "qp_max_violation"}
+        assert set(info) == (keys | {"plan"} if c.name == "mpc" else keys)
     assert uuvmpc.Mpc(jiaolong, 0.5).name == "mpc"
+
+
+def fine_roll_out(jiaolong, plan, Ts):
+    # The plan's thrusts through the nonlinear model with the thrusters' lag, the slow force held
+    # (earth-frame north and east turned into the body), by RK4 at Ts / 100.
+    tau = jiaolong.to_dict()["thrusters"]["time_constant"]
+    x, T, d = plan["x0"].copy(), plan["delivered_thrust"].copy(), plan["slow_force"]
+
+    def rhs(x, T, u):
+        c, s = np.cos(x[7]), np.sin(x[7])
+        force = np.array([c * d[0] + s * d[1], -s * d[0] + c * d[1], d[2], d[3]])
+        return jiaolong.model(x, T + force)[0], (u - T) / tau
+
+    h, out = Ts / 100, []
+    for u in plan["thrust"]:
+        for _ in range(100):
+            k1 = rhs(x, T, u)
+            k2 = rhs(x + h / 2 * k1[0], T + h / 2 * k1[1], u)
+            k3 = rhs(x + h / 2 * k2[0], T + h / 2 * k2[1], u)
+            k4 = rhs(x + h * k3[0], T + h * k3[1], u)
+            x = x + h / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
+            T = T + h / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
+        out.append(x[4:8].copy())
+    return np.array(out)
+
+
+def test_mpc_plan_of_both_formulations(jiaolong):
+    # The plan of step(): shapes, the first thrust is the command, and SQP's outputs are its
+    # thrusts through the nonlinear model (1 mm); the LPV plan's are off by much more.
+    errors = {}
+    for name, kw in (("lpv", {}), ("rti", {"formulation": "rti"}),
+                     ("sqp", {"formulation": "rti", "rti": {"max_iterations": 20, "tolerance": 1e-10}})):
+        c = uuvmpc.Mpc(jiaolong, 0.5, **kw)
+        c.reset(np.zeros(8))
+        command, info = c.step([0, 0, 0, 0], [0, 0, 5, 0])
+        for k in range(1, 6):
+            command, info = c.step([0, 0, 0.05 * k * k, 0], [0, 0, 5, 0], t=0.5 * k)
+        plan = info["plan"]
+        Np = plan["thrust"].shape[0]
+        assert plan["thrust"].shape == (Np, 4) and plan["outputs"].shape == (Np, 4) and plan["x0"].shape == (8,)
+        assert np.allclose(plan["thrust"][0], command, rtol=1e-12, atol=1e-9), name
+        errors[name] = np.abs(fine_roll_out(jiaolong, plan, 0.5)[:, :3] - plan["outputs"][:, :3]).max()
+    assert errors["sqp"] <= 1e-3, errors
+    assert errors["lpv"] > 10 * errors["sqp"], errors
+    with pytest.raises(ValueError, match="formulation"):
+        uuvmpc.Mpc(jiaolong, 0.5, formulation="nonlinear")
+    with pytest.raises(ValueError, match="max_iterations"):
+        uuvmpc.Mpc(jiaolong, 0.5, formulation="rti", rti={"max_iterations": 0})
 
 
 def test_prepare_between_samples_changes_no_command(jiaolong):
