@@ -29,6 +29,7 @@
 //    B f), recorded once the same way. Same phases and counters. Its QP has 7 Nc unknowns and
 //    28 Nc rows (the wrench MPC's: 4 Nc and 16 Nc). Nc: the default 5, or 3 (21 unknowns, about
 //    the wrench MPC's 20; the controller's own settings, not the default).
+//  - BM_RtiThrusterMpcStep/<solver>/<phase>/3: the thruster MPC with formulation = "rti", Nc = 3.
 //  - BM_BuildPrediction: MpcPrediction::build (F and Phi of eqs. 8-10) alone.
 //  - BM_BuildQp: MpcQp::build (E, f, gamma of eqs. 12-15, Rs held) alone.
 //  - BM_Discretise: ZOH of the 8-state model (matrix exponential of the 12 x 12 augmented
@@ -250,6 +251,15 @@ void BM_ThrusterMpcStep(benchmark::State& state) {
 BENCHMARK(BM_ThrusterMpcStep)
     ->ArgNames({"solver", "phase", "Nc"})
     ->ArgsProduct({{0, 1}, {0, 1, 2}, {5, 3}})
+    ->Unit(benchmark::kMicrosecond);
+
+void BM_RtiThrusterMpcStep(benchmark::State& state) {
+  mpc_step_benchmark<ThrusterMpcController, ThrusterMpcSettings>(state, thruster_hover_run(),
+                                                                  static_cast<int>(state.range(2)), MpcFormulation::kRti);
+}
+BENCHMARK(BM_RtiThrusterMpcStep)
+    ->ArgNames({"solver", "phase", "Nc"})
+    ->ArgsProduct({{0, 1}, {0, 1, 2}, {3}})
     ->Unit(benchmark::kMicrosecond);
 
 /// The discrete model at the plant state of an early hover sample (moving, turning).

@@ -279,6 +279,44 @@ TEST(ThrusterMpc, HoverReachesItsTargetAfterLosingASternThruster) {
   }
 }
 
+TEST(ThrusterMpc, TheNonlinearFormulationReachesItsTargetAfterLosingAThrusterWithoutAllocating) {
+  // formulation = "rti" (control/mpc_rti.hpp) with the thrusters as its inputs: u = B f.
+  ThrusterMpcSettings s;
+  s.formulation = MpcFormulation::kRti;
+  ThrusterMpcController c(test::shared_jiaolong_model(), kTs, s);
+  const Vec4 target(2.0, 1.0, 1.0, 10.0 * kDeg);
+  const Eigen::Index lost = *test::shared_jiaolong_model()->vehicle().thruster_layout.index("stern_port_upper");
+  bool told = false;
+  const ThrusterRun run = run_thrusters(
+      c, target, 150.0,
+      [&](double t, ThrusterMpcController& ctrl, ThrusterPlant& tp) {
+        if (t >= 10.0) tp.set_efficiency(lost, 0.0);
+        if (t >= 12.0 && !told) {
+          Eigen::VectorXd health = Eigen::VectorXd::Ones(7);
+          health[lost] = 0.0;
+          ctrl.set_thruster_health({health.data(), 7});
+          told = true;
+        }
+      },
+      true);
+  expect_within_limits(run);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_NEAR(run.x.back()[4 + i], target[i], 2e-3 * std::max(1.0, std::abs(target[i]))) << "output " << i;
+  }
+  // Its steps allocate nothing either (a fresh run from rest, with preparations between).
+  c.reset(Vec8::Zero(), Vec4::Zero());
+  Measurement m;
+  Eigen::internal::set_is_malloc_allowed(false);
+  int unusable = 0;
+  for (int k = 0; k < 10; ++k) {
+    m.t = kTs * k;
+    unusable += usable(c.step(m, target).info.status) ? 0 : 1;
+    c.prepare();
+  }
+  Eigen::internal::set_is_malloc_allowed(true);
+  EXPECT_EQ(unusable, 0);
+}
+
 TEST(ThrusterMpc, PrepareBetweenSamplesChangesNoThrust) {
   // A thruster is lost and the controller told between a prepare() and the step that follows:
   // the step must still answer exactly as without preparation (the health change drops the

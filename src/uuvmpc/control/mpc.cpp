@@ -143,6 +143,7 @@ Vec4 IncrementalMpc::fit_preview_time(const VehicleModel& model, const Vec8& x0)
 void IncrementalMpc::set_input_matrix(const InputMatrix& G) noexcept {
   prediction_.set_input_matrix(G);
   prediction_current_ = false;
+  if (rti_) rti_->forget();  // its Phi was condensed with the old G
   qp_.invalidate_hessian();
   u_prev_.noalias() = prediction_.input_matrix().lazyProduct(v_prev_);
 }
