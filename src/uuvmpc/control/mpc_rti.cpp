@@ -206,8 +206,15 @@ void RtiPrediction::free_response(const MpcPrediction& p, const Vec16& dz0, Eige
   Vec12 dz = dz0.head<12>();
   const Vec4 dd = dz0.tail<4>();
   for (int t = 0; t < np_; ++t) {
-    const auto k = static_cast<std::size_t>(t);
-    const Vec12 next = A_[k].lazyProduct(dz) + Bd_[k].lazyProduct(dd);
+    // A_t by its structure, as in linearise().
+    const Mat12& A = A_[static_cast<std::size_t>(t)];
+    Vec12 next;
+    next.head<8>().noalias() = A.topLeftCorner<8, 4>() * dz.head<4>();
+    next.head<8>().noalias() += A.block<8, 1>(0, kPsi) * dz[kPsi];
+    next.head<8>().noalias() += A.topRightCorner<8, 4>() * dz.tail<4>();
+    next.segment<3>(kXi) += dz.segment<3>(kXi);
+    next.tail<4>() = A(8, 8) * dz.tail<4>();
+    next.noalias() += Bd_[static_cast<std::size_t>(t)] * dd;
     dz = next;
     free.segment<kDof>(kDof * t) += dz.segment<kDof>(kXi);
   }
