@@ -70,6 +70,13 @@ std::pair<double, double> plan_mismatch(const VehicleModel& model, const MpcPlan
 struct PlanErrors {
   double pos = 0.0, psi = 0.0;
   int sqp_iterations_max = 0;
+  std::vector<double> pos_each;  ///< per sample
+  /// The median of the per-sample position errors.
+  [[nodiscard]] double pos_median() const {
+    std::vector<double> v = pos_each;
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return v.empty() ? 0.0 : v[v.size() / 2];
+  }
 };
 
 PlanErrors turn_while_moving(const MpcSettings& s, int samples) {
@@ -96,6 +103,7 @@ PlanErrors turn_while_moving(const MpcSettings& s, int samples) {
       const auto [pos, psi] = plan_mismatch(model, p, lag);
       e.pos = std::max(e.pos, pos);
       e.psi = std::max(e.psi, psi);
+      e.pos_each.push_back(pos);
       e.sqp_iterations_max = std::max(e.sqp_iterations_max, mpc.core().last_iterations());
     }
     plant.advance(res.command, kTs);
@@ -109,9 +117,11 @@ TEST(Rti, ConvergedSqpPlanMatchesAFineNonlinearRollOut) {
   const PlanErrors sqp = turn_while_moving(rti_settings(30), 20);
   const PlanErrors rti = turn_while_moving(rti_settings(1), 20);
   const PlanErrors lpv = turn_while_moving(MpcSettings{}, 20);
-  std::printf("[ measured ] plan against a fine nonlinear roll-out, 90 deg turn at 1 m/s: "
-              "LPV %.4g m / %.4g deg, RTI %.4g m / %.4g deg, SQP %.4g m / %.4g deg (%d QPs at most)\n",
-              lpv.pos, lpv.psi / kDeg, rti.pos, rti.psi / kDeg, sqp.pos, sqp.psi / kDeg, sqp.sqp_iterations_max);
+  std::printf("[ measured ] plan against a fine nonlinear roll-out, 90 deg turn at 1 m/s, largest (median) over "
+              "20 samples: LPV %.4g (%.4g) m / %.4g deg, RTI %.4g (%.4g) m / %.4g deg, SQP %.4g (%.4g) m / %.4g deg "
+              "(%d QPs at most)\n",
+              lpv.pos, lpv.pos_median(), lpv.psi / kDeg, rti.pos, rti.pos_median(), rti.psi / kDeg, sqp.pos,
+              sqp.pos_median(), sqp.psi / kDeg, sqp.sqp_iterations_max);
   EXPECT_LE(sqp.pos, 1e-3);
   EXPECT_LE(sqp.psi, 1e-3);
   EXPECT_LT(sqp.sqp_iterations_max, 30) << "SQP converged within its iterations";
@@ -134,6 +144,7 @@ PlanErrors dive(const MpcSettings& s, int samples) {
     const auto [pos, psi] = plan_mismatch(model, mpc.plan(), mpc.core().models_lag());
     e.pos = std::max(e.pos, pos);
     e.psi = std::max(e.psi, psi);
+    e.pos_each.push_back(pos);
     e.sqp_iterations_max = std::max(e.sqp_iterations_max, mpc.core().last_iterations());
     plant.advance(res.command, kTs);
   }
@@ -144,9 +155,9 @@ TEST(Rti, ConvergedSqpPlanOfADiveMatchesAFineNonlinearRollOut) {
   const PlanErrors sqp = dive(rti_settings(30), 30);
   const PlanErrors rti = dive(rti_settings(1), 30);
   const PlanErrors lpv = dive(MpcSettings{}, 30);
-  std::printf("[ measured ] plan against a fine nonlinear roll-out, 5 m dive: LPV %.4g m, RTI %.4g m, SQP %.4g m "
-              "(%d QPs at most)\n",
-              lpv.pos, rti.pos, sqp.pos, sqp.sqp_iterations_max);
+  std::printf("[ measured ] plan against a fine nonlinear roll-out, 5 m dive, largest (median) over 30 samples: "
+              "LPV %.4g (%.4g) m, RTI %.4g (%.4g) m, SQP %.4g (%.4g) m (%d QPs at most)\n",
+              lpv.pos, lpv.pos_median(), rti.pos, rti.pos_median(), sqp.pos, sqp.pos_median(), sqp.sqp_iterations_max);
   EXPECT_LE(sqp.pos, 1e-3);
   EXPECT_LT(sqp.sqp_iterations_max, 30);
 }
