@@ -5,7 +5,8 @@ set -euo pipefail
 packages=(cmake ninja-build g++ libeigen3-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
           libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox ccache
           pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
-          slurm-wlm munge)  # the last two: a local Slurm for the test slurm.campaign_4_shards
+          slurm-wlm munge  # a local Slurm for the test slurm.campaign_4_shards
+          pkgconf coinor-libipopt-dev)  # IPOPT for the SQP cross-check (tests/crosscheck/)
 # Paths that need more (scripts/fuzz.sh: clang, libFuzzer) name it in UUVMPC_EXTRA_PACKAGES.
 read -r -a extra <<< "${UUVMPC_EXTRA_PACKAGES:-}"
 packages+=("${extra[@]}")

@@ -46,6 +46,19 @@ uuvmpc_tests(study DEPS uuvmpc::study uuvmpc_test_vehicles uuvmpc_test_support)
 uuvmpc_tests(io DEPS uuvmpc::io uuvmpc_test_vehicles uuvmpc_test_support)
 uuvmpc_tests(app DEPS uuvmpc::io uuvmpc_test_vehicles uuvmpc_test_support)
 
+# Cross-checks against an outside solver (no layer's; tests/crosscheck/): the nonlinear MPC's
+# SQP against IPOPT on the same optimal control problem. Built only when IPOPT is found
+# (Debian's coinor-libipopt-dev, which scripts/bootstrap.sh installs, so CI always runs it).
+find_package(PkgConfig)
+if(PkgConfig_FOUND)
+  pkg_check_modules(IPOPT IMPORTED_TARGET ipopt)
+endif()
+if(IPOPT_FOUND)
+  uuvmpc_tests(crosscheck DEPS uuvmpc::control uuvmpc::sim uuvmpc_test_vehicles PkgConfig::IPOPT)
+else()
+  message(STATUS "IPOPT not found (pkg-config ipopt): tests/crosscheck/ is not built")
+endif()
+
 # The installed package, as an outside project sees it: install this build into a temporary
 # prefix, then configure, build and run examples/ against it (find_package(uuvmpc CONFIG REQUIRED)
 # only). Uses the same generator, compiler, flags and compiler launcher as this build.

@@ -89,8 +89,10 @@ TEST(Layering, NoFileIncludesALayerAboveItsOwn) {
 }
 
 // Folders of tests/ that are no layer's: the layering test itself, data files of the tests,
-// the install and Slurm tests (CMake and shell scripts) and the support code.
-const std::set<std::string> kExtraTestFolders = {"architecture", "campaigns", "install", "slurm", "support"};
+// the cross-checks against outside solvers (control and sim against IPOPT), the install and
+// Slurm tests (CMake and shell scripts) and the support code.
+const std::set<std::string> kExtraTestFolders = {"architecture", "campaigns", "crosscheck", "install", "slurm",
+                                                 "support"};
 
 /// Every file under `dir`, by its path relative to `dir`.
 std::vector<std::filesystem::path> files_under(const std::filesystem::path& dir) {
