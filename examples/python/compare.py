@@ -42,7 +42,7 @@ def main():
     evaluated = [OUTPUTS.index(o["output"]) for o in results[0].metrics["outputs"]] or [2]
 
     # One colour per controller in every panel (the tool's figures use the same ones).
-    colours = {"mpc": "#1f77b4", "lqr": "#2ca02c", "pid": "#d62728", "fuzzy-pid": "#ff7f0e"}
+    colours = {"mpc": "#1f77b4", "lqr": "#2ca02c", "pid": "#d62728", "fuzzy-pid": "#ff7f0e", "nmpc": "#9467bd"}
     colour = {r.controller: colours.get(r.controller, f"C{4 + k}") for k, r in enumerate(results)}
     fig, axes = plt.subplots(len(evaluated) + 1, 1, figsize=(8, 2.6 * (len(evaluated) + 1)), sharex=True)
     for ax, i in zip(axes, evaluated):

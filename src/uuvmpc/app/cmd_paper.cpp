@@ -1,5 +1,5 @@
-// `uuvmpc paper`: the paper's three experiments with every controller, Tables 1-3 beside the
-// published values, and a Markdown report.
+// `uuvmpc paper`: the paper's three experiments with its MPC and the three baselines, Tables 1-3
+// beside the published values, and a Markdown report.
 #include <algorithm>
 #include <filesystem>
 #include <map>
@@ -51,7 +51,7 @@ std::map<std::string, std::string> scenarios_by_name(const std::string& dir) {
 
 void add_paper_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
-      "paper", "Reproduce the paper: depth, heading and hover with every controller, Tables 1-3 and a report");
+      "paper", "Reproduce the paper: depth, heading and hover with the MPC and the baselines, Tables 1-3 and a report");
   struct Options {
     std::string out = "results/paper", scenarios;  // default: data_dir() / "scenarios", when the command runs
     bool no_plots = false;

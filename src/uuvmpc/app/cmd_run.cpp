@@ -23,7 +23,7 @@ void add_run_command(CLI::App& app) {
   auto o = std::make_shared<Options>();
   cmd->add_option("SCENARIO", o->scenario, "scenario file (TOML), e.g. scenarios/depth.toml")->required();
   add_scenario_options(*cmd, o->scenario_options);
-  cmd->add_option("--controller", o->controller, "mpc | pid | fuzzy-pid | lqr (default: the scenario's)")
+  cmd->add_option("--controller", o->controller, "mpc | pid | fuzzy-pid | lqr | nmpc (default: the scenario's)")
       ->check(CLI::IsMember(kControllerNames));
   cmd->add_option("--out", o->out, "output directory (default results/<scenario>-<controller>)");
   cmd->add_flag("--no-plots", o->no_plots, "do not draw figures");

@@ -3,7 +3,7 @@
 // Format and definitions: docs/campaigns.md.
 //
 //   scenario = "../scenarios/depth.toml"     base scenario, relative to the campaign file
-//   controllers = ["mpc", "lqr", "pid"]      mpc | pid | fuzzy-pid | lqr
+//   controllers = ["mpc", "lqr", "pid"]      mpc | pid | fuzzy-pid | lqr | nmpc
 //   runs = 500                               samples (each with every grid combination)
 //   seed = 7                                 integer >= 0
 //   [vary]                                   dotted scenario key = distribution

@@ -60,7 +60,7 @@ bool run_gnuplot(const std::string& png, const std::string& script) {
 std::string controller_colour(const std::string& label, std::size_t index) {
   // The label is the controller's name, or starts with it ("mpc (14 of 16 settled)").
   static constexpr std::pair<const char*, const char*> kFixed[] = {
-      {"fuzzy-pid", "#ff7f0e"}, {"mpc", "#1f77b4"}, {"lqr", "#2ca02c"}, {"pid", "#d62728"}};
+      {"fuzzy-pid", "#ff7f0e"}, {"mpc", "#1f77b4"}, {"lqr", "#2ca02c"}, {"pid", "#d62728"}, {"nmpc", "#9467bd"}};
   for (const auto& [name, colour] : kFixed) {
     const std::string n(name);
     if (label.rfind(n, 0) == 0 && (label.size() == n.size() || label[n.size()] == ' ')) return colour;

@@ -19,8 +19,8 @@ bool run_gnuplot(const std::string& png, const std::string& script);
 std::string gnuplot_quoted(const std::string& s);
 
 /// The colour of a controller in every figure (gnuplot '#rrggbb'): the built-in controllers keep
-/// theirs across panels and figures (mpc blue, lqr green, pid red, fuzzy-pid orange); any other
-/// label gets one from a fixed palette by `index`.
+/// theirs across panels and figures (mpc blue, lqr green, pid red, fuzzy-pid orange, nmpc
+/// purple); any other label gets one from a fixed palette by `index`.
 std::string controller_colour(const std::string& label, std::size_t index);
 
 struct Curve {

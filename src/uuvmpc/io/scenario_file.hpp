@@ -5,7 +5,7 @@
 //   vehicle = "../vehicles/jiaolong.toml"      path relative to the scenario file
 //   duration = 120.0                            s
 //   sample_time = 0.5                           s, the controller's (every controller)
-//   controller = "mpc"                          default for `uuvmpc run`: mpc | pid | fuzzy-pid | lqr
+//   controller = "mpc"                          default for `uuvmpc run`: mpc | pid | fuzzy-pid | lqr | nmpc
 //   [initial]   position = [xi, eta, zeta, psi_deg], velocity = [u, v, w, r_deg_per_s]
 //   [reference] initial = [xi, eta, zeta, psi_deg] (default: the initial position)
 //               [[reference.step]] time = s, value = [xi, eta, zeta, psi_deg]

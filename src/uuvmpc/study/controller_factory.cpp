@@ -24,21 +24,26 @@ std::unique_ptr<Controller> make_controller(ControllerKind kind, const Scenario&
   const char* name = choice_name(kControllerKindNames, kind);
   // mode thruster-mpc: the MPC decides the thruster forces itself (the closed loop applies its
   // thruster_command()); the other controllers' wrenches are allocated as in mode allocated.
-  const bool thruster_mpc = sc.actuation.mode == ActuationMode::kThrusterMpc && kind == ControllerKind::kMpc;
+  const bool mpc = kind == ControllerKind::kMpc || kind == ControllerKind::kNmpc;
+  const bool thruster_mpc = sc.actuation.mode == ActuationMode::kThrusterMpc && mpc;
   try {
     // The one estimator of the model-based controllers, told of the scenario's sensors.
     const EstimatorSettings estimator = sc.estimator_settings();
+    // nmpc: the scenario's own [mpc] and [mpc.rti] with the nonlinear formulation, nothing else changed.
+    MpcSettings mpc_settings = sc.mpc;
+    if (kind == ControllerKind::kNmpc) mpc_settings.formulation = MpcFormulation::kRti;
     switch (kind) {
       case ControllerKind::kMpc:
+      case ControllerKind::kNmpc:
         if (thruster_mpc) {
           ThrusterMpcSettings ts;
-          static_cast<MpcSettings&>(ts) = sc.mpc;
+          static_cast<MpcSettings&>(ts) = mpc_settings;
           ts.estimator = estimator;
           ts.Nc = sc.actuation.thruster_mpc_Nc;
           ts.thruster_weight = sc.actuation.thruster_weight;
           c = std::make_unique<ThrusterMpcController>(std::move(model), sc.sample_time, ts);
         } else {
-          MpcSettings ms = sc.mpc;
+          MpcSettings ms = mpc_settings;
           ms.estimator = estimator;
           c = std::make_unique<MpcController>(std::move(model), sc.sample_time, ms);
         }

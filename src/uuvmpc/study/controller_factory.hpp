@@ -8,8 +8,9 @@
 
 namespace uuvmpc {
 
-/// Builds the named controller ("mpc", "pid", "fuzzy-pid", "lqr") on `model` with the scenario's
-/// sample time and settings, reset to the scenario's initial state. Throws SettingError with the
+/// Builds the named controller ("mpc", "pid", "fuzzy-pid", "lqr", "nmpc": the MPC with
+/// formulation = "rti") on `model` with the scenario's sample time and settings, reset to the
+/// scenario's initial state. Throws SettingError with the
 /// key as a scenario file writes it ("mpc.Nc", "lqr.input_weight[1]") for rejected settings, and
 /// std::invalid_argument for an unknown name.
 std::unique_ptr<Controller> make_controller(const std::string& name, const Scenario& scenario,

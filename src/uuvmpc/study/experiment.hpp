@@ -188,7 +188,7 @@ struct ExperimentResult {
 /// as run_closed_loop needs them for scenario_plant(scenario).
 [[nodiscard]] ClosedLoopOptions scenario_loop_options(const Scenario& scenario, const ClosedLoopOptions& options);
 
-/// Runs the named controller ("mpc", "pid", "fuzzy-pid", "lqr", see make_controller) on the
+/// Runs the named controller ("mpc", "pid", "fuzzy-pid", "lqr", "nmpc", see make_controller) on the
 /// scenario. Throws SettingError for settings the controller rejects.
 ExperimentResult run_experiment(const Scenario& scenario, const std::string& controller,
                                 const ClosedLoopOptions& options = {});

@@ -66,7 +66,7 @@ PaperResults run_paper(std::vector<Scenario> scenarios, const ProgressFactory& p
   out.scenarios = std::move(scenarios);
   for (const Scenario& sc : out.scenarios) {
     std::vector<ExperimentResult>& results = out.runs.emplace_back();
-    for (const std::string& c : kControllerNames) {
+    for (const std::string& c : kPaperControllerNames) {
       ClosedLoopOptions options;
       if (progress) options.progress = progress(sc.name + " / " + c);
       results.push_back(run_experiment(sc, c, options));

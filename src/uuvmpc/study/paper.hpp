@@ -28,10 +28,14 @@ const std::vector<PaperExperiment>& paper_experiments();
 /// One experiment's Markdown table: each evaluated output of each result, then the paper's row.
 std::string paper_table_markdown(const PaperExperiment& experiment, const std::vector<ExperimentResult>& results);
 
-/// The paper's experiments run with every controller.
+/// The controllers of the paper's tables: its MPC and the three baselines (docs/results.md; the
+/// nonlinear MPC "nmpc" is compared with the MPC apart, docs/nmpc.md).
+inline const std::vector<std::string> kPaperControllerNames = {"mpc", "pid", "fuzzy-pid", "lqr"};
+
+/// The paper's experiments run with each of kPaperControllerNames.
 struct PaperResults {
   std::vector<Scenario> scenarios;                   ///< one per paper_experiments() entry
-  std::vector<std::vector<ExperimentResult>> runs;   ///< [experiment][controller], kControllerNames order
+  std::vector<std::vector<ExperimentResult>> runs;   ///< [experiment][controller], kPaperControllerNames order
   /// Tables 1-3 in Markdown, each followed by a blank line.
   [[nodiscard]] std::string tables_markdown() const;
   [[nodiscard]] std::size_t total_violations() const;
@@ -41,8 +45,8 @@ struct PaperResults {
 using ProgressFactory = std::function<ProgressCallback(const std::string&)>;
 
 /// Runs every paper experiment (its scenario, in paper_experiments() order) with every
-/// controller. Throws std::invalid_argument when the number of scenarios is not that of the
-/// experiments, SettingError for settings a controller rejects.
+/// controller of kPaperControllerNames. Throws std::invalid_argument when the number of scenarios
+/// is not that of the experiments, SettingError for settings a controller rejects.
 PaperResults run_paper(std::vector<Scenario> scenarios, const ProgressFactory& progress = {});
 
 }  // namespace uuvmpc

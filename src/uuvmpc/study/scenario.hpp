@@ -26,15 +26,18 @@
 
 namespace uuvmpc {
 
-/// The controllers a scenario can be run with.
-enum class ControllerKind { kMpc, kPid, kFuzzyPid, kLqr };
+/// The controllers a scenario can be run with. kNmpc is the MPC of the scenario's [mpc] table
+/// with its nonlinear formulation forced (formulation = "rti", [mpc.rti]): everything else, the
+/// estimator and the actuation included, is kMpc's, so the two compare the formulations.
+enum class ControllerKind { kMpc, kPid, kFuzzyPid, kLqr, kNmpc };
 
 /// Their names as in files and on the command line.
-inline constexpr std::array<ChoiceName<ControllerKind>, 4> kControllerKindNames = {{
+inline constexpr std::array<ChoiceName<ControllerKind>, 5> kControllerKindNames = {{
     {"mpc", ControllerKind::kMpc},
     {"pid", ControllerKind::kPid},
     {"fuzzy-pid", ControllerKind::kFuzzyPid},
     {"lqr", ControllerKind::kLqr},
+    {"nmpc", ControllerKind::kNmpc},
 }};
 
 /// The names alone, in that order.
@@ -53,10 +56,11 @@ inline const std::vector<std::string> kControllerNames = [] {
 }
 
 /// The table of a scenario file that holds the controller's settings: the name with '_' for '-'
-/// (a TOML bare key may hold either; the files have always used "fuzzy_pid").
+/// (a TOML bare key may hold either; the files have always used "fuzzy_pid"); "mpc" for nmpc.
 [[nodiscard]] constexpr const char* settings_table(ControllerKind kind) noexcept {
   switch (kind) {
-    case ControllerKind::kMpc: return "mpc";
+    case ControllerKind::kMpc:
+    case ControllerKind::kNmpc: return "mpc";
     case ControllerKind::kPid: return "pid";
     case ControllerKind::kFuzzyPid: return "fuzzy_pid";
     case ControllerKind::kLqr: return "lqr";
