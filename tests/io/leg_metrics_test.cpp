@@ -60,6 +60,33 @@ TEST(LegMetrics, ViaPointSegmentsCarryRmsAndMaxErrors) {
     EXPECT_NEAR(l.rms_error[0], 0.0, 1e-15);
   }
   EXPECT_NEAR(r.rms_error[2], 0.1, 1e-12);
+  // IAE of the whole run: 0.1 m for the run's length, nothing on the outputs that are held.
+  const double length = r.loop.samples.back().t - r.loop.samples.front().t;
+  EXPECT_NEAR(r.iae[2], 0.1 * length, 1e-9 * length);
+  EXPECT_EQ(r.iae[0], 0.0);
+}
+
+// The whole run's IAE is the integral of |r - y| over every sample: for a step at t = 0 it is
+// the step metrics' IAE (from the step to the end), e^-t/5 integrated exactly for the piecewise
+// linear signal, and a heading error counts wrapped (a vehicle at 359 deg holding 1 deg is 2 deg off).
+TEST(LegMetrics, TheRunsIaeIsTheIntegralOfTheAbsoluteErrorWithTheHeadingWrapped) {
+  Scenario sc = synthetic_base();
+  sc.reference.steps = {{0.0, Vec4(0, 0, 1, 0)}};
+  const double off = 2.0 * std::numbers::pi / 180.0;
+  const ExperimentResult r = synthetic_run(sc, [&](double t) {
+    return Vec4(0, 0, 1.0 - std::exp(-t / 5.0), 2.0 * std::numbers::pi - off);
+  });
+  ASSERT_EQ(r.outputs.size(), 1u);
+  EXPECT_NEAR(r.iae[2], r.outputs[0].m.iae, 1e-12);
+  const double length = r.loop.samples.back().t;
+  double trapezoid = 0.0;  // of e^-t/5 on the 0.5 s grid
+  for (std::size_t k = 1; k < r.loop.samples.size(); ++k) {
+    const double a = r.loop.samples[k - 1].t, b = r.loop.samples[k].t;
+    trapezoid += 0.5 * (b - a) * (std::exp(-a / 5.0) + std::exp(-b / 5.0));
+  }
+  EXPECT_NEAR(r.iae[2], trapezoid, 1e-12);
+  EXPECT_NEAR(r.iae[2], 5.0 * (1.0 - std::exp(-length / 5.0)), 0.01);  // the integral itself
+  EXPECT_NEAR(r.iae[3], off * length, 1e-9);
 }
 
 TEST(LegMetrics, WaypointLegsHaveArrivalAndCrossTrackError) {

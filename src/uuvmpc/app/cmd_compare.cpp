@@ -61,22 +61,27 @@ std::string comparison_table_markdown(const Scenario& sc, const std::vector<Expe
   std::vector<int> outs = sc.evaluated_outputs.empty() ? std::vector<int>{0, 1, 2, 3} : sc.evaluated_outputs;
   std::string head = "| controller |", rule = "|---|";
   for (int o : outs) {
-    head += fmt::format(" rms {} ({}) | max {} ({}) |", kOutputNames[o], io::display_unit(o), kOutputNames[o],
-                        io::display_unit(o));
-    rule += "---|---|";
+    head += fmt::format(" rms {} ({}) | max {} ({}) | IAE {} ({} s) |", kOutputNames[o], io::display_unit(o),
+                        kOutputNames[o], io::display_unit(o), kOutputNames[o], io::display_unit(o));
+    rule += "---|---|---|";
   }
   const bool path = sc.reference.has_waypoints();
   if (path) {
     head += " cross-track rms / max (m) | waypoints reached |";
     rule += "---|---|";
   }
-  head += " effort (kN s) | thrust total variation (kN) | violations | steps not ok |\n";
-  rule += "---|---|---|---|\n";
+  // The wall times last: the only columns that differ between two runs of the same scenario.
+  // step: the controller's work per sample (prepare and step); feedback: step() alone, the
+  // latency from measurement to command.
+  head += " effort (kN s) | thrust total variation (kN) | violations | steps not ok | step mean / max (us) |"
+          " feedback mean / max (us) |\n";
+  rule += "---|---|---|---|---|---|\n";
   std::string t = head + rule;
   for (const ExperimentResult& r : results) {
     t += fmt::format("| {} |", r.controller);
     for (int o : outs) {
-      t += fmt::format(" {:.3f} | {:.3f} |", io::display_value(o, r.rms_error[o]), io::display_value(o, r.max_error[o]));
+      t += fmt::format(" {:.3f} | {:.3f} | {:.3f} |", io::display_value(o, r.rms_error[o]),
+                       io::display_value(o, r.max_error[o]), io::display_value(o, r.iae[o]));
     }
     if (path) {
       int reached = 0;
@@ -88,7 +93,9 @@ std::string comparison_table_markdown(const Scenario& sc, const std::vector<Expe
     for (const DofMetrics& d : r.dof) tv += d.total_variation;
     int not_ok = 0;
     for (int s = 1; s < kStepStatusCount; ++s) not_ok += r.loop.status_counts[s];
-    t += fmt::format(" {:.1f} | {:.1f} | {} | {} |\n", r.total_effort() / 1e3, tv / 1e3, r.total_violations(), not_ok);
+    t += fmt::format(" {:.1f} | {:.1f} | {} | {} | {:.1f} / {:.1f} | {:.1f} / {:.1f} |\n", r.total_effort() / 1e3,
+                     tv / 1e3, r.total_violations(), not_ok, r.loop.step_time_mean_s * 1e6, r.loop.step_time_max_s * 1e6,
+                     r.loop.feedback_time_mean_s * 1e6, r.loop.feedback_time_max_s * 1e6);
   }
   return t;
 }
@@ -103,7 +110,7 @@ void add_compare_command(CLI::App& app) {
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("SCENARIO", o->scenario, "scenario file (TOML)")->required();
-  cmd->add_option("--controllers", o->controllers, "comma-separated: mpc,pid,fuzzy-pid,lqr")->capture_default_str();
+  cmd->add_option("--controllers", o->controllers, "comma-separated, among mpc,pid,fuzzy-pid,lqr,nmpc")->capture_default_str();
   cmd->add_option("--out", o->out, "output directory (default results/<scenario>-compare)");
   cmd->add_flag("--no-plots", o->no_plots, "do not draw figures");
   cmd->add_option("--window", o->window, kWindowHelp);

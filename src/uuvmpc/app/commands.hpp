@@ -85,7 +85,8 @@ inline constexpr const char* kWindowHelp =
     "time axis of the figures, T0,T1 in s (0 <= T0 < T1 <= duration; overrides [plots] window; default: 0 to a "
     "margin after the last event has settled, the whole run when a disturbance comes later)";
 
-/// compare's table: one row per run (tracking errors, cross-track, effort, total variation).
+/// compare's table: one row per run (tracking errors and IAE, cross-track, effort, total variation,
+/// steps not ok, and last the controller's wall time per sample).
 std::string comparison_table_markdown(const Scenario& sc, const std::vector<ExperimentResult>& results);
 
 }  // namespace uuvmpc::app

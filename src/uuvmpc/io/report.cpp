@@ -430,9 +430,10 @@ nlohmann::json experiment_to_json(const ExperimentResult& r) {
     }
     j["disturbances"] = {{"units", kDisturbanceUnits}, {"events", events}};
   }
-  j["tracking"] = {{"units", "m, rad"},
+  j["tracking"] = {{"units", "m, rad; iae m s, rad s"},
                    {"rms_error", per_output(r.rms_error)},
                    {"max_error", per_output(r.max_error)},
+                   {"iae", per_output(r.iae)},
                    {"cross_track_rms_m", opt(r.cross_track_rms)},
                    {"cross_track_max_m", opt(r.cross_track_max)}};
   j["effort_total"] = r.total_effort();

@@ -499,6 +499,12 @@ void evaluate_experiment(const Scenario& sc, ExperimentResult& r) {
     }
     r.rms_error = S.empty() ? Vec4::Zero() : Vec4((sq / static_cast<double>(S.size())).cwiseSqrt());
     r.max_error = mx;
+    // IAE: effort() is the integral of |v| dt that the step metrics' IAE uses, here of r - y.
+    std::vector<double> e(S.size());
+    for (int o = 0; o < kDof; ++o) {
+      for (std::size_t k = 0; k < S.size(); ++k) e[k] = tracking_error(S[k])[o];
+      r.iae[o] = effort(t, e);
+    }
   }
   // The plant's thrusters saturate at their own limits; the controllers' limits come from their
   // model. Either vehicle's limits count (the same unless [plant] vehicle differs).

@@ -161,6 +161,8 @@ struct ExperimentResult {
   Vec4 step_anticipation = Vec4::Zero();  ///< the controller's (Controller::step_anticipation), s
   Vec4 rms_error = Vec4::Zero();        ///< whole run, per output (m, rad)
   Vec4 max_error = Vec4::Zero();
+  /// Integral of |r - y| dt over the whole run, per output (m s, rad s; heading wrapped).
+  Vec4 iae = Vec4::Zero();
   std::optional<double> cross_track_rms, cross_track_max;  ///< waypoint paths, whole path
   DofMetrics dof[4];
   Vec4 dof_limit = Vec4::Ones();        ///< u_max = min(max, -min) per DOF of the controllers' vehicle
