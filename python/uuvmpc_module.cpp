@@ -26,6 +26,7 @@
 #include <vector>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 #include <toml++/toml.h>
 
@@ -360,8 +361,8 @@ RunResult run(const py::object& scenario, const py::object& controller, const st
   if (py::isinstance<py::str>(controller)) {
     const std::string name = controller.cast<std::string>();
     if (std::find(kControllerNames.begin(), kControllerNames.end(), name) == kControllerNames.end()) {
-      throw py::value_error(fmt::format("run: controller '{}': must be one of mpc, pid, fuzzy-pid, lqr or an object "
-                                        "with step(y, reference)", name));
+      throw py::value_error(fmt::format("run: controller '{}': must be one of {} or an object with step(y, reference)",
+                                        name, fmt::join(kControllerNames, ", ")));
     }
     try {
       py::gil_scoped_release release;
@@ -393,8 +394,8 @@ RunResult run(const py::object& scenario, const py::object& controller, const st
       throw std::runtime_error(what);
     }
   } else {
-    throw py::value_error("run: controller must be a name (mpc, pid, fuzzy-pid, lqr), a uuvmpc controller or an "
-                          "object with step(y, reference)");
+    throw py::value_error(fmt::format("run: controller must be a name ({}), a uuvmpc controller or an object with "
+                                      "step(y, reference)", fmt::join(kControllerNames, ", ")));
   }
   return make_result(r);
 }
