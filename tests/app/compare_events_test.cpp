@@ -6,6 +6,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <string>
+
+#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
@@ -37,7 +40,10 @@ const json& output_entry(const json& outputs, const std::string& name) {
 class HoverCurrentCompare : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() / "uuvmpc-compare-events-test" / "hover-current");
+    // ctest runs each test of this suite as its own process, each with this set-up: a folder of
+    // the process's own, so that two of them never write the same files.
+    dir_ = new fs::path(fs::temp_directory_path() / "uuvmpc-compare-events-test" /
+                        ("hover-current-" + std::to_string(::getpid())));
     fs::remove_all(*dir_);
     const auto r = run("compare " + source_path("scenarios/hover-current.toml") + " --controllers lqr,mpc --no-plots --out " +
                        dir_->string());
@@ -45,6 +51,8 @@ class HoverCurrentCompare : public ::testing::Test {
     out_ = new std::string(r.out);
   }
   static void TearDownTestSuite() {
+    std::error_code ignored;
+    fs::remove_all(*dir_, ignored);
     delete dir_;
     delete out_;
   }
