@@ -243,6 +243,36 @@ TEST(Rti, StepAllocatesNothing) {
   }
 }
 
+TEST(Rti, RestoredStateRepeatsTheSameStepsWithNewSensitivitiesEverySample) {
+  // MpcController::restore(): with relinearise_tolerance = 0 nothing outside the state is kept,
+  // so a restored controller repeats the original's steps bit for bit.
+  const VehicleModel model(test::jiaolong());
+  MpcSettings s = rti_settings(1);
+  s.relinearise_tolerance = 0.0;
+  MpcController a(model, kTs, s), b(model, kTs, s);
+  a.reset(Vec8::Zero(), Vec4::Zero());
+  b.reset(Vec8::Zero(), Vec4::Zero());
+  const Vec4 r(2.0, 1.0, 1.0, 0.2);
+  Measurement m;
+  MpcController::State saved;
+  std::vector<Vec4> original;
+  for (int k = 0; k < 12; ++k) {
+    m.t = kTs * k;
+    m.y = Vec4(0.02, 0.01, 0.01, 0.002) * k * k;
+    if (k == 6) saved = a.state();
+    const StepResult res = a.step(m, r);
+    if (k >= 6) original.push_back(res.command);
+    a.prepare();
+  }
+  ASSERT_TRUE(b.restore(saved));
+  for (int k = 6; k < 12; ++k) {
+    m.t = kTs * k;
+    m.y = Vec4(0.02, 0.01, 0.01, 0.002) * k * k;
+    const StepResult res = b.step(m, r);
+    EXPECT_TRUE((res.command.array() == original[static_cast<std::size_t>(k - 6)].array()).all()) << "sample " << k;
+  }
+}
+
 TEST(Rti, SqpStopsAtAStationaryPoint) {
   // From SQP's answer, one more Gauss-Newton QP moves nothing beyond the tolerance: the answer
   // is a fixed point of the iteration (the first-order conditions of the OCP, as the QP's are).

@@ -255,7 +255,10 @@ class MpcController final : public Controller {
 
   /// What changes from sample to sample: save with state(), go back with restore() (e.g. to
   /// replay a window of samples in a benchmark). restore() allocates nothing for a state of
-  /// this controller's sizes and returns false (changing nothing) for one of other sizes.
+  /// this controller's sizes and returns false (changing nothing) for one of other sizes. With
+  /// formulation = "rti" the sensitivities kept by relinearise_tolerance are not part of the
+  /// state: the first sample after a restore takes new ones, so a replay repeats the original
+  /// bit for bit only with relinearise_tolerance = 0 (else to within that tolerance's effect).
   using State = IncrementalMpc::State;
   [[nodiscard]] State state() const { return core_.state(); }
   bool restore(const State& s) noexcept;
