@@ -13,6 +13,16 @@
 
 namespace uuvmpc {
 
+namespace {
+
+/// Adds the offset of the outputs used from the estimate's (MpcSettings::output) to every sample
+/// of a stacked prediction [y(k+1); ...; y(k+Np)].
+void add_output_offset(Eigen::VectorXd& Y, const Vec4& offset) noexcept {
+  for (Eigen::Index i = 0; i < Y.size(); i += kDof) Y.segment<kDof>(i) += offset;
+}
+
+}  // namespace
+
 IncrementalMpc::IncrementalMpc(const VehicleModel& model, double Ts, const MpcSettings& settings, int nu)
     : s_(settings.resolved(model, Ts)),
       Ts_(Ts),
@@ -336,7 +346,7 @@ StepResult IncrementalMpc::step(const VehicleModel& model, const Measurement& m,
     // and by the offset of the outputs used from the estimate's (output = "measurement").
     rti_->free_response(prediction_, z_now - rti_start_, free_);
     y_offset_ = y - z_now.segment<kDof>(kXi);
-    for (int i = 0; i < s_.Np; ++i) free_.segment<kDof>(kDof * i) += y_offset_;
+    add_output_offset(free_, y_offset_);
     qp_.build_from_free_response(prediction_, free_, v_prev_);
   } else {
     qp_.build(prediction_, xa_, v_prev_);
@@ -439,9 +449,9 @@ StepStatus IncrementalMpc::iterate_sqp(const VehicleModel& model, const Vec16& z
     if (!rti_->linearise(model, z, v_prev_, trial_, prediction_.input_matrix(), prediction_)) break;
     rti_start_ = z;
     rti_->free_response(prediction_, no_change, free_);
-    for (int i = 0; i < s_.Np; ++i) free_.segment<kDof>(kDof * i) += y_offset_;
+    add_output_offset(free_, y_offset_);
     trial_y_ = rti_->outputs();
-    for (int i = 0; i < s_.Np; ++i) trial_y_.segment<kDof>(kDof * i) += y_offset_;
+    add_output_offset(trial_y_, y_offset_);
     const double J0 = nonlinear_cost(trial_y_, trial_);
     step_dir_ = trial_;  // x_i with its slacks
     qp_.invalidate_hessian();
@@ -471,7 +481,7 @@ StepStatus IncrementalMpc::iterate_sqp(const VehicleModel& model, const Vec16& z
     while (a >= rs.min_step) {
       x = solver_.moves() - (1.0 - a) * step_dir_;  // x_i + a p
       if (rti_->roll_out(model, z, v_prev_, x, prediction_.input_matrix(), trial_y_)) {
-        for (int i = 0; i < s_.Np; ++i) trial_y_.segment<kDof>(kDof * i) += y_offset_;
+        add_output_offset(trial_y_, y_offset_);
         if (nonlinear_cost(trial_y_, x) <= J0 - rs.armijo * a * predicted) {
           accepted = true;
           break;
