@@ -77,6 +77,16 @@ struct PlanErrors {
     std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
     return v.empty() ? 0.0 : v[v.size() / 2];
   }
+  /// The last step's plan of `mpc` against the fine roll-out, and its SQP iterations.
+  void add(const VehicleModel& model, const MpcController& mpc) {
+    const MpcPlan p = mpc.plan();
+    EXPECT_TRUE(p.valid);
+    const auto [pos_k, psi_k] = plan_mismatch(model, p, mpc.core().models_lag());
+    pos = std::max(pos, pos_k);
+    psi = std::max(psi, psi_k);
+    pos_each.push_back(pos_k);
+    sqp_iterations_max = std::max(sqp_iterations_max, mpc.core().last_iterations());
+  }
 };
 
 PlanErrors turn_while_moving(const MpcSettings& s, int samples) {
@@ -87,7 +97,6 @@ PlanErrors turn_while_moving(const MpcSettings& s, int samples) {
   mpc.reset(x0, Vec4::Zero());
   Plant plant(model, test::open_water(), x0);
   PlanErrors e;
-  const bool lag = mpc.core().models_lag();
   for (int k = 0; k < 40 + samples; ++k) {
     const double t = k * kTs;
     // 1 m/s north for 20 s, then a 90 deg turn to the east at the same speed.
@@ -97,15 +106,7 @@ PlanErrors turn_while_moving(const MpcSettings& s, int samples) {
     m.t = t;
     const StepResult res = mpc.step(m, r);
     EXPECT_TRUE(usable(res.info.status)) << "t " << t;
-    if (k >= 40) {
-      const MpcPlan p = mpc.plan();
-      EXPECT_TRUE(p.valid);
-      const auto [pos, psi] = plan_mismatch(model, p, lag);
-      e.pos = std::max(e.pos, pos);
-      e.psi = std::max(e.psi, psi);
-      e.pos_each.push_back(pos);
-      e.sqp_iterations_max = std::max(e.sqp_iterations_max, mpc.core().last_iterations());
-    }
+    if (k >= 40) e.add(model, mpc);
     plant.advance(res.command, kTs);
   }
   return e;
@@ -141,11 +142,7 @@ PlanErrors dive(const MpcSettings& s, int samples) {
     m.t = k * kTs;
     const StepResult res = mpc.step(m, Vec4(0.0, 0.0, 5.0, 0.0));
     EXPECT_TRUE(usable(res.info.status));
-    const auto [pos, psi] = plan_mismatch(model, mpc.plan(), mpc.core().models_lag());
-    e.pos = std::max(e.pos, pos);
-    e.psi = std::max(e.psi, psi);
-    e.pos_each.push_back(pos);
-    e.sqp_iterations_max = std::max(e.sqp_iterations_max, mpc.core().last_iterations());
+    e.add(model, mpc);
     plant.advance(res.command, kTs);
   }
   return e;
