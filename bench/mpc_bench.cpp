@@ -21,15 +21,18 @@
 //    sample_worst_over_median: the same for prepare() + step(), the whole sample.
 //    Counters sample_mean_us, step_mean_us: the mean of prepare() + step() (the whole sample) and
 //    of step() alone (the feedback, from measurement to command).
-//  - BM_RtiMpcStep/<solver>/<phase>: the same for formulation = "rti" (control/mpc_rti.hpp):
-//    prepare() rolls the shifted plan out and builds Phi and E along it, step() is the feedback.
+//  - BM_RtiMpcStep/<solver>/<phase>: the same for formulation = "rti" (control/mpc_rti.hpp),
+//    on the measurements of the exact nonlinear MPC's own hover (as the LPV MPC's are its own;
+//    replaying the LPV MPC's instead gave the same means within 1 %, 2026-12-24): prepare()
+//    rolls the shifted plan out and builds Phi and E along it, step() is the feedback.
 //  - BM_ThrusterMpcStep/<solver>/<phase>: the same for the thruster-level MPC
 //    (ThrusterMpcController, 7 thrust inputs of Jiao-long's layout, default settings), on its own
 //    closed-loop hover manoeuvre (same target; rigid-body plant driven by sim/ThrusterPlant's
 //    B f), recorded once the same way. Same phases and counters. Its QP has 7 Nc unknowns and
 //    28 Nc rows (the wrench MPC's: 4 Nc and 16 Nc). Nc: the default 5, or 3 (21 unknowns, about
 //    the wrench MPC's 20; the controller's own settings, not the default).
-//  - BM_RtiThrusterMpcStep/<solver>/<phase>/3: the thruster MPC with formulation = "rti", Nc = 3.
+//  - BM_RtiThrusterMpcStep/<solver>/<phase>/3: the thruster MPC with formulation = "rti", Nc = 3,
+//    on its own closed-loop hover.
 //  - BM_BuildPrediction: MpcPrediction::build (F and Phi of eqs. 8-10) alone.
 //  - BM_BuildQp: MpcQp::build (E, f, gamma of eqs. 12-15, Rs held) alone.
 //  - BM_Discretise: ZOH of the 8-state model (matrix exponential of the 12 x 12 augmented
@@ -74,58 +77,67 @@ struct HoverRun {
   std::vector<Vec8> states;
 };
 
-const HoverRun& hover_run() {
-  static const HoverRun run = [] {
-    HoverRun r;
-    MpcSettings s;
-    s.solver = QpSolverChoice::kActiveSet;
-    MpcController mpc(jiaolong_model(), kTs, s);
-    PlantSettings open_water;  // the paper's hover (scenarios/hover.toml): zeta = 0 is no sea surface
-    open_water.free_surface = false;
-    Plant plant(jiaolong_model(), open_water, Vec8::Zero());
-    ReferenceSchedule reference;
-    reference.initial = hover_reference();
-    ClosedLoopOptions options;
-    options.on_sample = [&](const Measurement& m, const StepResult&, const Controller&) {
-      r.measurements.push_back(m);
-      r.states.push_back(plant.state());
-    };
-    (void)run_closed_loop(plant, mpc, reference, 90.0, options);
-    return r;
-  }();
-  return run;
+HoverRun record_hover(MpcFormulation formulation) {
+  HoverRun r;
+  MpcSettings s;
+  s.solver = QpSolverChoice::kActiveSet;
+  s.formulation = formulation;
+  MpcController mpc(jiaolong_model(), kTs, s);
+  PlantSettings open_water;  // the paper's hover (scenarios/hover.toml): zeta = 0 is no sea surface
+  open_water.free_surface = false;
+  Plant plant(jiaolong_model(), open_water, Vec8::Zero());
+  ReferenceSchedule reference;
+  reference.initial = hover_reference();
+  ClosedLoopOptions options;
+  options.on_sample = [&](const Measurement& m, const StepResult&, const Controller&) {
+    r.measurements.push_back(m);
+    r.states.push_back(plant.state());
+  };
+  (void)run_closed_loop(plant, mpc, reference, 90.0, options);
+  return r;
+}
+
+/// The hover manoeuvre of the exact MPC of that formulation in its own closed loop.
+const HoverRun& hover_run(MpcFormulation formulation = MpcFormulation::kLpv) {
+  static const HoverRun lpv = record_hover(MpcFormulation::kLpv);
+  static const HoverRun rti = record_hover(MpcFormulation::kRti);
+  return formulation == MpcFormulation::kRti ? rti : lpv;
 }
 
 /// The thruster MPC's own hover manoeuvre (active-set QP, as hover_run), 90 s: the rigid-body
 /// plant without its per-DOF saturation and lag, driven by the thruster plant's B f.
-const HoverRun& thruster_hover_run() {
-  static const HoverRun run = [] {
-    HoverRun r;
-    ThrusterMpcSettings s;
-    s.solver = QpSolverChoice::kActiveSet;
-    ThrusterMpcController mpc(jiaolong_model(), kTs, s);
-    PlantSettings ps;
-    ps.saturate = false;
-    ps.thruster_lag = false;
-    ps.free_surface = false;  // as hover_run: open water
-    Plant plant(jiaolong_model(), ps, Vec8::Zero());
-    ThrusterPlant thrusters(jiaolong().vehicle().thruster_layout);
-    constexpr double dt = 0.01;
-    for (int k = 0; k < 180; ++k) {
-      const Measurement m = plant.measure();
-      r.measurements.push_back(m);
-      r.states.push_back(plant.state());
-      (void)mpc.step(m, hover_reference());
-      const Eigen::Map<const Eigen::VectorXd> f(mpc.thruster_command().data(),
-                                                static_cast<Eigen::Index>(mpc.thruster_command().size()));
-      for (int j = 0; j < 50; ++j) {
-        (void)thrusters.step(f, dt);
-        plant.step(thrusters.wrench4(), dt);
-      }
+HoverRun record_thruster_hover(MpcFormulation formulation) {
+  HoverRun r;
+  ThrusterMpcSettings s;
+  s.solver = QpSolverChoice::kActiveSet;
+  s.formulation = formulation;
+  ThrusterMpcController mpc(jiaolong_model(), kTs, s);
+  PlantSettings ps;
+  ps.saturate = false;
+  ps.thruster_lag = false;
+  ps.free_surface = false;  // as hover_run: open water
+  Plant plant(jiaolong_model(), ps, Vec8::Zero());
+  ThrusterPlant thrusters(jiaolong().vehicle().thruster_layout);
+  constexpr double dt = 0.01;
+  for (int k = 0; k < 180; ++k) {
+    const Measurement m = plant.measure();
+    r.measurements.push_back(m);
+    r.states.push_back(plant.state());
+    (void)mpc.step(m, hover_reference());
+    const Eigen::Map<const Eigen::VectorXd> f(mpc.thruster_command().data(),
+                                              static_cast<Eigen::Index>(mpc.thruster_command().size()));
+    for (int j = 0; j < 50; ++j) {
+      (void)thrusters.step(f, dt);
+      plant.step(thrusters.wrench4(), dt);
     }
-    return r;
-  }();
-  return run;
+  }
+  return r;
+}
+
+const HoverRun& thruster_hover_run(MpcFormulation formulation = MpcFormulation::kLpv) {
+  static const HoverRun lpv = record_thruster_hover(MpcFormulation::kLpv);
+  static const HoverRun rti = record_thruster_hover(MpcFormulation::kRti);
+  return formulation == MpcFormulation::kRti ? rti : lpv;
 }
 
 template <class Settings>
@@ -237,7 +249,7 @@ BENCHMARK(BM_MpcStep)
     ->Unit(benchmark::kMicrosecond);
 
 void BM_RtiMpcStep(benchmark::State& state) {
-  mpc_step_benchmark<MpcController, MpcSettings>(state, hover_run(), 0, MpcFormulation::kRti);
+  mpc_step_benchmark<MpcController, MpcSettings>(state, hover_run(MpcFormulation::kRti), 0, MpcFormulation::kRti);
 }
 BENCHMARK(BM_RtiMpcStep)
     ->ArgNames({"solver", "phase"})
@@ -254,7 +266,7 @@ BENCHMARK(BM_ThrusterMpcStep)
     ->Unit(benchmark::kMicrosecond);
 
 void BM_RtiThrusterMpcStep(benchmark::State& state) {
-  mpc_step_benchmark<ThrusterMpcController, ThrusterMpcSettings>(state, thruster_hover_run(),
+  mpc_step_benchmark<ThrusterMpcController, ThrusterMpcSettings>(state, thruster_hover_run(MpcFormulation::kRti),
                                                                   static_cast<int>(state.range(2)), MpcFormulation::kRti);
 }
 BENCHMARK(BM_RtiThrusterMpcStep)

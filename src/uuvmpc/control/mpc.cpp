@@ -261,12 +261,16 @@ bool IncrementalMpc::prepare_rti(const VehicleModel& model, const Vec16& z) noex
   moves_lin_.tail(nu).setZero();
   rti_start_ = z;
   prediction_current_ = false;  // Phi is the nonlinear one
-  // Phi, Gamma and E (with the QP solver's factor) are kept while the plan's Jacobians are
-  // within relinearise_tolerance of those they were taken along (RtiPrediction::keep).
-  if (rti_->keep(model, z, v_prev_, moves_lin_, prediction_.input_matrix(), s_.relinearise_tolerance)) return true;
-  qp_.invalidate_hessian();
-  rti_relinearised_ = true;
-  return rti_->linearise(model, z, v_prev_, moves_lin_, prediction_.input_matrix(), prediction_);
+  // Each sample's sensitivities are kept while the plan's Jacobians there are within
+  // relinearise_tolerance of those they were taken at; Phi and E (with the QP solver's factor)
+  // while every sample's are (RtiPrediction::linearise).
+  const bool finite = rti_->linearise(model, z, v_prev_, moves_lin_, prediction_.input_matrix(), prediction_,
+                                      s_.relinearise_tolerance);
+  if (!finite || !rti_->kept_phi()) {
+    qp_.invalidate_hessian();
+    rti_relinearised_ = true;
+  }
+  return finite;
 }
 
 void IncrementalMpc::prepare(const VehicleModel& model) noexcept {

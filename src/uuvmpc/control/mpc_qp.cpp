@@ -31,6 +31,8 @@ MpcQp::MpcQp(const VehicleModel& model, double Ts, const MpcSettings& s, int nu)
   dv_max_ = Eigen::VectorXd::Constant(nu, inf);
   QM_ = Eigen::MatrixXd::Zero(kDof * np, nu);
   QPhi_ = Eigen::MatrixXd::Zero(kDof * np, n);
+  sqrt_qbar_ = Eigen::VectorXd::Zero(kDof * np);
+  sqrt_qbar_of_ = Eigen::VectorXd::Constant(kDof * np, -1.0);  // (no weight is negative: computed at first use)
   Wg_ = Eigen::MatrixXd::Zero(n, n);
   W_ = Eigen::MatrixXd::Zero(nu, nu);
   E_ = Eigen::MatrixXd::Zero(nv, nv);
@@ -137,11 +139,21 @@ void MpcQp::update_hessian(const MpcPrediction& p) noexcept {
   const int nu = nu_;
   const int np = np_, nc = nc_;
   if (!p.toeplitz()) {
-    // A general Phi (the nonlinear MPC's): E/2 = Phi^T Qbar Phi + Rbar, symmetric bit for bit.
-    const auto Phi = p.Phi().leftCols(nu * nc);
-    QPhi_.noalias() = Qbar_.asDiagonal() * Phi;
-    Wg_.noalias() = Phi.transpose() * QPhi_;  // (a product this size needs no heap: Eigen's stack blocks)
-    E_.topLeftCorner(nu * nc, nu * nc) = Wg_ + Wg_.transpose();
+    // A general Phi (the nonlinear MPC's): E/2 = Phi^T Qbar Phi + Rbar = S^T S + Rbar with
+    // S = Qbar^1/2 Phi, one triangle by a symmetric rank update (half the products of Phi^T Qbar
+    // Phi; a product this size needs no heap: Eigen's stack blocks), mirrored: symmetric bit
+    // for bit.
+    const int n = nu * nc;
+    if (!qp::same_entries(Qbar_, sqrt_qbar_of_)) {
+      sqrt_qbar_ = Qbar_.cwiseSqrt();
+      sqrt_qbar_of_ = Qbar_;
+    }
+    QPhi_.noalias() = sqrt_qbar_.asDiagonal() * p.Phi().leftCols(n);
+    Wg_.setZero();
+    Wg_.selfadjointView<Eigen::Lower>().rankUpdate(QPhi_.transpose());
+    auto E = E_.topLeftCorner(n, n);
+    E.triangularView<Eigen::Lower>() = 2.0 * Wg_;
+    E.triangularView<Eigen::StrictlyUpper>() = 2.0 * Wg_.transpose();
     for (int j = 0; j < nc; ++j) E_.block(nu * j, nu * j, nu, nu) += Rv_ + Rv_.transpose();
     Qbar_used_ = Qbar_;
     Rv_used_ = Rv_;

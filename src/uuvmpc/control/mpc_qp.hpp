@@ -110,8 +110,9 @@ class MpcQp {
   bool qbar_weighted_ = false;
   Eigen::MatrixXd QM_;     ///< 4Np x nu: Qbar [M_0; ...; M_{Np-1}]
   Eigen::MatrixXd W_;      ///< nu x nu work: a running block-Toeplitz sum of E
-  Eigen::MatrixXd QPhi_;   ///< 4Np x nu Nc: Qbar Phi (a general Phi)
-  Eigen::MatrixXd Wg_;     ///< nu Nc x nu Nc: Phi^T Qbar Phi (a general Phi)
+  Eigen::MatrixXd QPhi_;   ///< 4Np x nu Nc: Qbar^1/2 Phi (a general Phi)
+  Eigen::MatrixXd Wg_;     ///< nu Nc x nu Nc: Phi^T Qbar Phi's lower triangle (a general Phi)
+  Eigen::VectorXd sqrt_qbar_, sqrt_qbar_of_;  ///< 4Np: Qbar^1/2, and the Qbar it is of
   Eigen::MatrixXd E_;      ///< (nv + nb) x (nv + nb)
   Eigen::VectorXd f_;      ///< nv + nb
   Eigen::MatrixXd M_;      ///< (4nv + nb (Np + 1)) x (nv + nb): eq. 15, then the soft output rows

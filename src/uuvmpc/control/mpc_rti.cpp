@@ -20,47 +20,67 @@ RtiPrediction::RtiPrediction(const VehicleModel& model, double Ts, const RtiSett
   s.validate();
   tau_ = model.vehicle().thrusters.time_constant;
   if (!(tau_ > 0.0)) lag_ = false;
-  A_.assign(static_cast<std::size_t>(np), Mat12::Identity());
-  Bd_.assign(static_cast<std::size_t>(np), Mat12x4::Zero());
-  lin_z_.assign(static_cast<std::size_t>(np), Vec12::Zero());
+  // dT+/dT over the sample, as advance_tangent() composes it from its substeps.
+  const double e_step = lag_ ? std::exp(-(Ts / substeps_) / tau_) : 0.0;
+  e_ = 1.0;
+  for (int i = 0; i < substeps_; ++i) e_ *= e_step;
+  const auto n = static_cast<std::size_t>(np);
+  pool_.assign(2 * n, SampleLinearisation{});
+  at_.resize(n);
+  for (int t = 0; t < np; ++t) at_[static_cast<std::size_t>(t)] = t;
+  next_at_ = at_;
+  in_use_.assign(2 * n, 0);
   Y_ = Eigen::VectorXd::Zero(kDof * np);
-  trial_y_ = Y_;
   dU_lin_ = Eigen::VectorXd::Zero(nu * nc);
-  X_ = Eigen::MatrixXd::Zero(12, nu * nc);
-  work_ = Eigen::MatrixXd::Zero(12, nu * nc);
-  BuG_ = Eigen::MatrixXd::Zero(12, nu);
+  X_ = Eigen::Matrix<double, 8, Eigen::Dynamic>::Zero(8, nu * nc);
+  work_ = X_;
+  BuG_ = Eigen::Matrix<double, 8, Eigen::Dynamic>::Zero(8, nu);
+  TG_ = BuG_;
+  // 1 - e^n: the share of a move n samples on that the lag has delivered.
+  lag_reach_.assign(n + 1, 0.0);
+  double en = 1.0;
+  for (std::size_t i = 0; i <= n; ++i) {
+    lag_reach_[i] = 1.0 - en;
+    en *= e_;
+  }
   v_ = Eigen::VectorXd::Zero(nu);
 }
 
-void RtiPrediction::advance(const VehicleModel& model, Vec12& z, const Vec4& u, const Vec4& d,
-                            Sensitivity* S) const noexcept {
-  // The tangents are kept transposed, one column per state (20 parameters [z, u, d] down it), so
-  // that the kinematics' row operations are contiguous columns.
-  using Tangent = Eigen::Matrix<double, 20, 8>;
-  using ThrustTangent = Eigen::Matrix<double, 20, 4>;
+template <bool kWithTangent>
+void RtiPrediction::step_map(const VehicleModel& model, Vec12& z, const Vec4& u, const Vec4& d,
+                             Tangent* dx) const noexcept {
+  // The tangents are kept transposed, one column per state (the directions down it), so that
+  // the kinematics' row operations are contiguous columns.
+  using ThrustTangent = Eigen::Matrix<double, kDirections, 4>;
   const Mat4& Minv = model.mass_matrix_inverse();
+  const Mat4 MinvT = Minv.transpose();
   const Vec4 g = model.restoring_forces();
   const double h = Ts_ / substeps_;
   // The lag over a part delta of a step: T(delta) = u + (T - u) e(delta), exact for a held u.
   const double e_half = lag_ ? std::exp(-0.5 * h / tau_) : 0.0;
   const double e_full = lag_ ? std::exp(-h / tau_) : 0.0;
   const double e_start = lag_ ? 1.0 : 0.0;  // without the lag T = u from the start
-  const bool tangents = S != nullptr;
+  constexpr bool tangents = kWithTangent;
   Vec8 x = z.head<8>();
   Vec4 T = z.tail<4>();
-  Tangent X = Tangent::Zero(), K = Tangent::Zero(), sum = Tangent::Zero(), Xs = Tangent::Zero();
-  ThrustTangent PT = ThrustTangent::Zero(), MPT = ThrustTangent::Zero();  // dT, (M^-1 dT)^T
-  if (tangents) {
-    X.topRows<8>().setIdentity();
-    PT.middleRows<4>(8).setIdentity();
+  // The tangent's workspace, set up only when it is taken (K, sum, Xs, MPT are written whole
+  // before they are read).
+  Tangent X, K, sum, Xs;
+  ThrustTangent PT, MPT;  // dT, (M^-1 dT)^T
+  if constexpr (tangents) {
+    X.setZero();
+    PT.setZero();
+    X.middleRows<4>(kDirNu).leftCols<4>().setIdentity();
+    X(kDirPsi, kPsi) = 1.0;
+    PT.middleRows<4>(kDirT).setIdentity();
   }
   for (int step = 0; step < substeps_; ++step) {
-    if (tangents) MPT.noalias() = PT.lazyProduct(Minv.transpose());
-    // One RK4 stage: k = f(xs, T(e) + d_b(psi)) and (with S) its tangent dk from the stage's
+    if constexpr (tangents) MPT.noalias() = PT.lazyProduct(MinvT);
+    // One RK4 stage: k = f(xs, T(e) + d_b(psi)) and (with dx) its tangent dk from the stage's
     // tangent Xi. With F the force, dk_nu = M^-1 (J dnu + dF),
     //   dF = dT(e) + d_b'(psi) dpsi + R^T dd,  dT(e) = e dT + (1 - e) du
     // (M^-1 dT is the same at every stage of the step: MPT).
-    const auto stage = [&](const Vec8& xs, double e, const Tangent& Xi, Vec8& k, Tangent& dk) {
+    const auto stage = [&](const Vec8& xs, double e, const Tangent& Xi, Vec8& k, Tangent& dk, bool from_seed) {
       const Vec4 Tt = u + (T - u) * e;
       const double c = std::cos(xs[kPsi]), s = std::sin(xs[kPsi]);
       const Vec4 db = body_force(d, c, s);
@@ -73,148 +93,255 @@ void RtiPrediction::advance(const VehicleModel& model, Vec12& z, const Vec4& u, 
       k[kEta] = s * nu[0] + c * nu[1];
       k[kZeta] = nu[2];
       k[kPsi] = nu[3];
-      if (!tangents) return;
-      const Mat4 MJt = model.force_jacobian(nu).transpose().lazyProduct(Minv.transpose());  // (M^-1 J)^T
-      const Vec4 m_psi = db[1] * Minv.col(0) - db[0] * Minv.col(1);  // M^-1 d_b'(psi)
-      auto top = dk.leftCols<4>();
-      top.noalias() = Xi.leftCols<4>().lazyProduct(MJt);
-      top.noalias() += Xi.col(kPsi) * m_psi.transpose();
-      top += e * MPT;
-      top.middleRows<4>(12) += (1.0 - e) * Minv.transpose();
-      top.row(16) += (c * Minv.col(0) - s * Minv.col(1)).transpose();
-      top.row(17) += (s * Minv.col(0) + c * Minv.col(1)).transpose();
-      top.row(18) += Minv.col(2).transpose();
-      top.row(19) += Minv.col(3).transpose();
-      // Kinematics (eq. 3): [xi' eta'] = R(psi) [u v], zeta' = w, psi' = r.
-      dk.col(kXi) = c * Xi.col(0) - s * Xi.col(1) - k[kEta] * Xi.col(kPsi);
-      dk.col(kEta) = s * Xi.col(0) + c * Xi.col(1) + k[kXi] * Xi.col(kPsi);
-      dk.col(kZeta) = Xi.col(2);
-      dk.col(kPsi) = Xi.col(3);
+      if constexpr (tangents) {
+        const Mat4 MJ = Minv.lazyProduct(model.force_jacobian(nu));
+        const Mat4 MJt = MJ.transpose();  // (M^-1 J)^T
+        const Vec4 m_psi = db[1] * Minv.col(0) - db[0] * Minv.col(1);  // M^-1 d_b'(psi)
+        if (from_seed) {
+          // The first stage from the seed (Xi = [I on nu, psi], PT = I on T): the same sums
+          // with their zero terms left out.
+          dk.setZero();
+          dk.block<4, 4>(kDirNu, 0) = MJt;
+          dk.block<1, 4>(kDirPsi, 0) = m_psi.transpose();
+          dk.block<4, 4>(kDirT, 0) = e * MinvT;
+          dk.block<4, 4>(kDirU, 0) = (1.0 - e) * MinvT;
+          dk.block<1, 4>(kDirD, 0) = (c * Minv.col(0) - s * Minv.col(1)).transpose();
+          dk.block<1, 4>(kDirD + 1, 0) = (s * Minv.col(0) + c * Minv.col(1)).transpose();
+          dk(kDirNu, kXi) = c;
+          dk(kDirNu + 1, kXi) = -s;
+          dk(kDirPsi, kXi) = -k[kEta];
+          dk(kDirNu, kEta) = s;
+          dk(kDirNu + 1, kEta) = c;
+          dk(kDirPsi, kEta) = k[kXi];
+          dk(kDirNu + 2, kZeta) = 1.0;
+          dk(kDirNu + 3, kPsi) = 1.0;
+          return;
+        }
+        auto top = dk.leftCols<4>();
+        top.noalias() = Xi.leftCols<4>().lazyProduct(MJt);
+        top.noalias() += Xi.col(kPsi) * m_psi.transpose();
+        top += e * MPT;
+        top.middleRows<4>(kDirU) += (1.0 - e) * MinvT;
+        top.row(kDirD) += (c * Minv.col(0) - s * Minv.col(1)).transpose();
+        top.row(kDirD + 1) += (s * Minv.col(0) + c * Minv.col(1)).transpose();
+        // Kinematics (eq. 3): [xi' eta'] = R(psi) [u v], zeta' = w, psi' = r.
+        dk.col(kXi) = c * Xi.col(0) - s * Xi.col(1) - k[kEta] * Xi.col(kPsi);
+        dk.col(kEta) = s * Xi.col(0) + c * Xi.col(1) + k[kXi] * Xi.col(kPsi);
+        dk.col(kZeta) = Xi.col(2);
+        dk.col(kPsi) = Xi.col(3);
+      }
     };
     Vec8 k1, k2, k3, k4;
-    stage(x, e_start, X, k1, K);
-    if (tangents) {
+    stage(x, e_start, X, k1, K, step == 0);
+    if constexpr (tangents) {
       sum = K;
       Xs = X + 0.5 * h * K;
     }
-    stage(x + 0.5 * h * k1, e_half, Xs, k2, K);
-    if (tangents) {
+    stage(x + 0.5 * h * k1, e_half, Xs, k2, K, false);
+    if constexpr (tangents) {
       sum += 2.0 * K;
       Xs = X + 0.5 * h * K;
     }
-    stage(x + 0.5 * h * k2, e_half, Xs, k3, K);
-    if (tangents) {
+    stage(x + 0.5 * h * k2, e_half, Xs, k3, K, false);
+    if constexpr (tangents) {
       sum += 2.0 * K;
       Xs = X + h * K;
     }
-    stage(x + h * k3, e_full, Xs, k4, K);
+    stage(x + h * k3, e_full, Xs, k4, K, false);
     x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
     T = u + (T - u) * e_full;
-    if (tangents) {
+    if constexpr (tangents) {
       sum += K;
       X += (h / 6.0) * sum;
       PT *= e_full;
-      PT.middleRows<4>(12).diagonal().array() += 1.0 - e_full;
+      PT.middleRows<4>(kDirU).diagonal().array() += 1.0 - e_full;
     }
   }
   z.head<8>() = x;
   z.tail<4>() = T;
-  if (tangents) {
-    S->topRows<8>() = X.transpose();
-    S->bottomRows<4>() = PT.transpose();
+  if constexpr (tangents) *dx = X;
+}
+
+void RtiPrediction::advance_tangent(const VehicleModel& model, Vec12& z, const Vec4& u, const Vec4& d,
+                                    Tangent* dx) const noexcept {
+  if (dx != nullptr) {
+    step_map<true>(model, z, u, d, dx);
+  } else {
+    step_map<false>(model, z, u, d, nullptr);
   }
 }
 
+void RtiPrediction::advance(const VehicleModel& model, Vec12& z, const Vec4& u, const Vec4& d,
+                            Sensitivity* S) const noexcept {
+  if (S == nullptr) {
+    advance_tangent(model, z, u, d, nullptr);
+    return;
+  }
+  Tangent X;
+  advance_tangent(model, z, u, d, &X);
+  // d z+/d [z, u, d] from the directions and the structure (the Tangent's comment).
+  S->setZero();
+  for (int j = 0; j < 4; ++j) {
+    S->col(j).head<8>() = X.row(kDirNu + j).transpose();
+    S->col(8 + j).head<8>() = X.row(kDirT + j).transpose();
+    S->col(12 + j).head<8>() = X.row(kDirU + j).transpose();
+    (*S)(8 + j, 8 + j) = e_;
+    (*S)(8 + j, 12 + j) = 1.0 - e_;
+  }
+  for (int i = kXi; i <= kZeta; ++i) (*S)(i, i) = 1.0;
+  S->col(kPsi).head<8>() = X.row(kDirPsi).transpose();
+  S->col(16).head<8>() = X.row(kDirD).transpose();
+  S->col(17).head<8>() = X.row(kDirD + 1).transpose();
+  S->col(18).head<8>() = (X.row(kDirT + 2) + X.row(kDirU + 2)).transpose();
+  S->col(19).head<8>() = (X.row(kDirT + 3) + X.row(kDirU + 3)).transpose();
+}
+
+bool RtiPrediction::near(const Vec12& z, const Mat4& mj, const Vec12& lin, const Mat4& mj_lin, const Vec4& d,
+                         const Vec4& d_lin, double m, double tolerance) const noexcept {
+  // The bounds of linearise()'s comment; NaN anywhere keeps nothing.
+  const double Ts = Ts_;
+  const double scale = 1.0 + std::abs(z[0]) + std::abs(z[1]) + m * (std::abs(d[0]) + std::abs(d[1]));
+  return Ts * m * (std::abs(d[0] - d_lin[0]) + std::abs(d[1] - d_lin[1])) <= tolerance &&
+         Ts * (std::abs(z[0] - lin[0]) + std::abs(z[1] - lin[1])) <= tolerance &&
+         Ts * std::abs(z[kPsi] - lin[kPsi]) * scale <= tolerance && Ts * (mj - mj_lin).cwiseAbs().maxCoeff() <= tolerance;
+}
+
 bool RtiPrediction::linearise(const VehicleModel& model, const Vec16& z0, const Eigen::VectorXd& v_prev,
-                              const Eigen::VectorXd& dU, const InputMatrix& G, MpcPrediction& p) noexcept {
+                              const Eigen::VectorXd& dU, const InputMatrix& G, MpcPrediction& p,
+                              double tolerance) noexcept {
   const int nu = nu_;
+  const Mat4& Minv = model.mass_matrix_inverse();
+  const double m = Minv.cwiseAbs().maxCoeff();
+  const bool may_keep = tolerance > 0.0 && lin_vehicle_ == &model;
+  const auto minv_jacobian = [&](const Vec12& z) { return Mat4(Minv.lazyProduct(model.force_jacobian(z.head<4>()))); };
+  // The pool's slots no sample holds now take the samples linearised anew.
+  std::fill(in_use_.begin(), in_use_.end(), 0);
+  for (int slot : at_) in_use_[static_cast<std::size_t>(slot)] = 1;
+  std::size_t free_slot = 0;
   dU_lin_ = dU.head(nu * nc_);
-  Eigen::MatrixXd& Phi = p.set_general();
   Vec12 z = z0.head<12>();
   const Vec4 d = z0.tail<4>();
+  Mat4 mj = minv_jacobian(z);
   v_ = v_prev;
-  X_.setZero();
-  Sensitivity S;
+  renewed_ = 0;
+  bool own = true;  // every sample keeps its own linearisation
   for (int t = 0; t < np_; ++t) {
     if (t < nc_) v_ += dU_lin_.segment(nu * t, nu);
     const Vec4 u = G.lazyProduct(v_);
     const auto k = static_cast<std::size_t>(t);
-    lin_z_[k] = z;
-    advance(model, z, u, d, &S);
-    A_[k] = S.leftCols<12>();
-    Bd_[k] = S.rightCols<4>();
-    // dz_{t+1}/dU = A_t dz_t/dU + Bu_t G on the moves that reach v_t (j <= min(t, Nc - 1)).
-    // A_t by its structure: f depends on neither xi, eta nor zeta (their columns are those of
-    // I exactly), and the lag T+ = e T + (1 - e) u on no x (its block is e I).
-    const Mat12& A = A_[k];
-    work_.topRows(8).noalias() = A.topLeftCorner<8, 4>().lazyProduct(X_.topRows(4));
-    work_.topRows(8).noalias() += A.block<8, 1>(0, kPsi) * X_.row(kPsi);
-    work_.topRows(8).noalias() += A.topRightCorner<8, 4>().lazyProduct(X_.bottomRows(4));
-    work_.middleRows(kXi, 3) += X_.middleRows(kXi, 3);
-    work_.bottomRows(4) = A(8, 8) * X_.bottomRows(4);
-    BuG_.noalias() = S.middleCols<4>(12).lazyProduct(G);
-    for (int j = 0; j <= std::min(t, nc_ - 1); ++j) work_.middleCols(nu * j, nu) += BuG_;
-    X_.swap(work_);
-    Phi.middleRows(kDof * t, kDof) = X_.middleRows(kXi, kDof);
+    const Vec12 start = z;
+    const Mat4 mj_start = mj;
+    // A kept linearisation serves while both ends of the sample are near those it was taken
+    // between; the roll-out is the nonlinear one either way (bit for bit the same state).
+    // The candidates: this sample's own, then the next one's (the plan a sample on). Each one's
+    // end is checked only when its start is near (the sample advanced once for both).
+    const int candidates[2] = {at_[k], at_[std::min(k + 1, static_cast<std::size_t>(np_ - 1))]};
+    int chosen = -1;
+    bool advanced = false;
+    for (int c = 0; c < 2 && may_keep && chosen < 0; ++c) {
+      const SampleLinearisation& l = pool_[static_cast<std::size_t>(candidates[c])];
+      if (!near(start, mj_start, l.start, l.mj_start, d, l.d, m, tolerance)) continue;
+      if (!advanced) {
+        advance_tangent(model, z, u, d, nullptr);
+        mj = minv_jacobian(z);
+        advanced = true;
+      }
+      if (near(z, mj, l.end, l.mj_end, d, l.d, m, tolerance)) chosen = candidates[c];
+    }
+    if (chosen < 0 && advanced) z = start;
+    if (chosen < 0) {
+      while (in_use_[free_slot]) ++free_slot;  // (at most Np of the 2 Np slots are in use)
+      chosen = static_cast<int>(free_slot++);
+      SampleLinearisation& l = pool_[static_cast<std::size_t>(chosen)];
+      advance_tangent(model, z, u, d, &l.tangent);
+      transition_blocks(l);
+      mj = minv_jacobian(z);
+      l.start = start;
+      l.end = z;
+      l.mj_start = mj_start;
+      l.mj_end = mj;
+      l.d = d;
+      ++renewed_;
+    }
+    own = own && chosen == at_[k];
+    next_at_[k] = chosen;
     Y_.segment<kDof>(kDof * t) = z.segment<kDof>(kXi);
   }
-  lin_d_ = d;
-  const bool finite = Y_.allFinite() && X_.allFinite();
+  at_.swap(next_at_);
+  phi_kept_ = own;
+  if (!phi_kept_) condense(G, p.set_general());
+  const bool finite = Y_.allFinite() && (phi_kept_ || X_.allFinite());
   lin_vehicle_ = finite ? &model : nullptr;
   return finite;
 }
 
-bool RtiPrediction::keep(const VehicleModel& model, const Vec16& z0, const Eigen::VectorXd& v_prev,
-                         const Eigen::VectorXd& dU, const InputMatrix& G, double tolerance) noexcept {
-  if (!(tolerance > 0.0) || lin_vehicle_ != &model) return false;
-  const Vec4 d = z0.tail<4>();
-  const double m = model.mass_matrix_inverse().cwiseAbs().maxCoeff();
-  const double Ts = Ts_;
-  if (!(Ts * m * (std::abs(d[0] - lin_d_[0]) + std::abs(d[1] - lin_d_[1])) <= tolerance)) return false;
-  // The roll-out of dU, each sample's start checked before it is advanced (the first state out
-  // of tolerance ends it).
-  const Mat4& Minv = model.mass_matrix_inverse();
-  Vec12 z = z0.head<12>();
-  v_ = v_prev;
-  for (int t = 0; t < np_; ++t) {
-    const auto k = static_cast<std::size_t>(t);
-    const Vec12& a = z;
-    const Vec12& b = lin_z_[k];
-    const Vec4 nu = a.head<4>(), nu_lin = b.head<4>();
-    const double dpsi = std::abs(a[kPsi] - b[kPsi]);
-    const double scale = 1.0 + std::abs(nu[0]) + std::abs(nu[1]) + m * (std::abs(d[0]) + std::abs(d[1]));
-    if (!(Ts * (std::abs(nu[0] - nu_lin[0]) + std::abs(nu[1] - nu_lin[1])) <= tolerance) ||
-        !(Ts * dpsi * scale <= tolerance)) {
-      return false;
+void RtiPrediction::transition_blocks(SampleLinearisation& l) noexcept {
+  // The rows of l.tangent condense() multiplies by, gathered once per linearisation: row i is
+  // x+_{[u v w r psi xi eta zeta]_i}, columns d/d [u v w r psi | T (4) | u (4)].
+  constexpr int out_state[8] = {0, 1, 2, 3, kPsi, kXi, kEta, kZeta};
+  for (int i = 0; i < 8; ++i) {
+    for (int j = 0; j < 4; ++j) {
+      l.blocks(i, j) = l.tangent(kDirNu + j, out_state[i]);
+      l.blocks(i, 5 + j) = l.tangent(kDirT + j, out_state[i]);
+      l.blocks(i, 9 + j) = l.tangent(kDirU + j, out_state[i]);
     }
-    const Mat4 dJ = Minv.lazyProduct(Mat4(model.force_jacobian(nu) - model.force_jacobian(nu_lin)));
-    if (!(Ts * dJ.cwiseAbs().maxCoeff() <= tolerance)) return false;
-    if (t < nc_) v_ += dU.segment(nu_ * t, nu_);
-    advance(model, z, G.lazyProduct(v_), d, nullptr);
-    trial_y_.segment<kDof>(kDof * t) = z.segment<kDof>(kXi);
+    l.blocks(i, 4) = l.tangent(kDirPsi, out_state[i]);
   }
-  if (!trial_y_.allFinite()) return false;
-  Y_ = trial_y_;
-  dU_lin_ = dU.head(nu_ * nc_);
-  return true;
+}
+
+void RtiPrediction::condense(const InputMatrix& G, Eigen::MatrixXd& Phi) noexcept {
+  // dx_t/dU (8 x nu Nc, one column per move direction), its rows in the order
+  //   [u v w r psi | xi eta zeta]:
+  // the five rows a sample's step depends on come first. The delivered thrust needs no rows of
+  // its own: with the lag T+ = e T + (1 - e) u, a move j reaches T_t as (1 - e^(t-j)) G (t >= j).
+  // So a sample's step is, per move j that has reached v_t (j <= min(t, Nc - 1)),
+  //   X+ = L_t X[0..4] + [xi eta zeta: X's own] + (1 - e^(t-j)) A_T,t G + Bu_t G,
+  // L_t, A_T,t, Bu_t the sample's transition blocks (transition_blocks()). Columns of moves
+  // that have not reached v_t yet are zero and skipped.
+  constexpr int kRowPsi = 4;  // (xi eta zeta: the bottom three)
+  X_.setZero();
+  work_.setZero();
+  const int n = nu_ * nc_;
+  for (int t = 0; t < np_; ++t) {
+    const auto& blocks = pool_[static_cast<std::size_t>(at_[static_cast<std::size_t>(t)])].blocks;
+    const int moves = std::min(t + 1, nc_);
+    const int cols = nu_ * moves;
+    const auto X = X_.leftCols(cols);
+    auto W = work_.leftCols(cols);
+    W.noalias() = blocks.leftCols<5>().lazyProduct(X.topRows<5>());
+    W.bottomRows<3>() += X.bottomRows<3>();
+    TG_.noalias() = blocks.middleCols<4>(5).lazyProduct(G);
+    BuG_.noalias() = blocks.rightCols<4>().lazyProduct(G);
+    for (int j = 0; j < moves; ++j) {
+      W.middleCols(nu_ * j, nu_) += BuG_ + lag_reach_[static_cast<std::size_t>(t - j)] * TG_;
+    }
+    X_.swap(work_);
+    Phi.block<3, Eigen::Dynamic>(kDof * t, 0, 3, n) = X_.bottomRows<3>();
+    Phi.row(kDof * t + 3) = X_.row(kRowPsi);
+  }
 }
 
 void RtiPrediction::free_response(const MpcPrediction& p, const Vec16& dz0, Eigen::VectorXd& free) const noexcept {
   free.noalias() = -p.Phi() * dU_lin_;
   free += Y_;
-  // Gamma dz0: the start's change carried along the plan, dz_{t+1} = A_t dz_t + Bd_t dd.
+  // Gamma dz0: the start's change carried along the plan, dz_{t+1} = A_t dz_t + Bd_t dd, in the
+  // Tangent's directions (heave and yaw d3, d4 as T and u together; the command does not move).
   Vec12 dz = dz0.head<12>();
   const Vec4 dd = dz0.tail<4>();
   for (int t = 0; t < np_; ++t) {
-    // A_t by its structure, as in linearise().
-    const Mat12& A = A_[static_cast<std::size_t>(t)];
+    Eigen::Matrix<double, kDirections, 1> w;
+    w.segment<4>(kDirNu) = dz.head<4>();
+    w[kDirPsi] = dz[kPsi];
+    w.segment<4>(kDirT) = dz.tail<4>();
+    w.segment<4>(kDirU).setZero();
+    w.segment<2>(kDirD) = dd.head<2>();
+    w.segment<2>(kDirT + 2) += dd.tail<2>();
+    w.segment<2>(kDirU + 2) = dd.tail<2>();
     Vec12 next;
-    next.head<8>().noalias() = A.topLeftCorner<8, 4>() * dz.head<4>();
-    next.head<8>().noalias() += A.block<8, 1>(0, kPsi) * dz[kPsi];
-    next.head<8>().noalias() += A.topRightCorner<8, 4>() * dz.tail<4>();
+    const Tangent& Tg = pool_[static_cast<std::size_t>(at_[static_cast<std::size_t>(t)])].tangent;
+    next.head<8>().noalias() = Tg.transpose() * w;
     next.segment<3>(kXi) += dz.segment<3>(kXi);
-    next.tail<4>() = A(8, 8) * dz.tail<4>();
-    next.noalias() += Bd_[static_cast<std::size_t>(t)] * dd;
+    next.tail<4>() = e_ * dz.tail<4>();
     dz = next;
     free.segment<kDof>(kDof * t) += dz.segment<kDof>(kXi);
   }
@@ -229,7 +356,7 @@ bool RtiPrediction::roll_out(const VehicleModel& model, const Vec16& z0, const E
   for (int t = 0; t < np_; ++t) {
     if (t < nc_) v_ += dU.segment(nu * t, nu);
     const Vec4 u = G.lazyProduct(v_);
-    advance(model, z, u, d, nullptr);
+    advance_tangent(model, z, u, d, nullptr);
     Y.segment<kDof>(kDof * t) = z.segment<kDof>(kXi);
   }
   return Y.allFinite();

@@ -17,7 +17,9 @@
 // Sensitivities: the exact derivative of that discrete map (the RK4 stages' variational
 // equations, with the analytic Jacobian VehicleModel::force_jacobian), per sample
 //   dz_{t+1} = A_t dz_t + Bu_t du_t + Bd_t dd,
-// condensed to Phi = dY/dU (4Np x nu Nc, dense lower block triangle, not Toeplitz).
+// condensed to Phi = dY/dU (4Np x nu Nc, dense lower block triangle, not Toeplitz). A sample's
+// sensitivities are kept while its states stay within MpcSettings::relinearise_tolerance of
+// those they were taken between (linearise()).
 //
 // Real-time iteration (Diehl, Bock and Schloeder, "A real-time iteration scheme for nonlinear
 // optimization in optimal feedback control", SIAM J. Control Optim. 43(5), 2005): the previous
@@ -42,29 +44,32 @@ namespace uuvmpc {
 class RtiPrediction {
  public:
   using InputMatrix = MpcPrediction::InputMatrix;
-  using Mat12x4 = Eigen::Matrix<double, 12, 4>;
 
   /// Np, Nc samples, nu decision variables per sample; `lag` with the vehicle's time constant
   /// (else the thrust is delivered at once). Allocates every buffer.
   RtiPrediction(const VehicleModel& model, double Ts, const RtiSettings& s, int np, int nc, int nu, bool lag);
 
-  /// Rolls the moves dU (nu Nc) out from z0 = [x; T; d] with the previous input v_prev, and
-  /// writes Phi = dY/dU into p (MpcPrediction::set_general) and the outputs Y(dU) (outputs()).
-  /// False when the roll-out is not finite. No allocation.
-  bool linearise(const VehicleModel& model, const Vec16& z0, const Eigen::VectorXd& v_prev,
-                 const Eigen::VectorXd& dU, const InputMatrix& G, MpcPrediction& p) noexcept;
-  /// MpcSettings::relinearise_tolerance for the nonlinear MPC: rolls dU out from z0 (no
-  /// sensitivities) and, when the plan's Jacobians are within `tolerance` of those of the last
-  /// linearise() along it, per sample t
-  ///   Ts max_ij |M^-1 (J(nu_t) - J(nu_t,lin))_ij| <= tol,  Ts (|du_t| + |dv_t|) <= tol,
-  ///   Ts |dpsi_t| (1 + |u_t| + |v_t| + m (|d1| + |d2|)) <= tol,  Ts m (|dd1| + |dd2|) <= tol
+  /// Rolls the moves dU (nu Nc) out from z0 = [x; T; d] with the previous input v_prev, takes
+  /// the sensitivities along it, writes Phi = dY/dU into p (MpcPrediction::set_general) and the
+  /// outputs Y(dU) (outputs()). False when the roll-out is not finite. No allocation.
+  ///
+  /// `tolerance` > 0 (MpcSettings::relinearise_tolerance) keeps a sample's sensitivities from
+  /// the last linearisation, those of the same sample or of the next (the previous plan one
+  /// sample on, as the real-time iteration shifts it), when both ends of the sample are within
+  /// it of the states they were taken between (the same vehicle):
+  ///   Ts max_ij |M^-1 (J(nu) - J(nu_lin))_ij| <= tol,  Ts (|du| + |dv|) <= tol,
+  ///   Ts |dpsi| (1 + |u| + |v| + m (|d1| + |d2|)) <= tol,  and  Ts m (|dd1| + |dd2|) <= tol
   /// (J = VehicleModel::force_jacobian, m the largest entry of M^-1: the changes of the entries
-  /// of the one-step transition the kept sensitivities would miss), keeps Phi, Gamma and the
-  /// QP's Hessian, takes the new outputs and moves, and returns true. False (nothing changed)
-  /// otherwise, and without a linearisation of this vehicle to keep. No allocation.
-  bool keep(const VehicleModel& model, const Vec16& z0, const Eigen::VectorXd& v_prev, const Eigen::VectorXd& dU,
-            const InputMatrix& G, double tolerance) noexcept;
-  /// Nothing to keep: the next preparation linearises (reset, restore).
+  /// of the one-step transition a kept sensitivity misses). The outputs are always the nonlinear
+  /// roll-out's. When every sample keeps its own, Phi (and so the QP's Hessian) is left as it is
+  /// (kept_phi()). With 0 every sample is linearised anew.
+  bool linearise(const VehicleModel& model, const Vec16& z0, const Eigen::VectorXd& v_prev,
+                 const Eigen::VectorXd& dU, const InputMatrix& G, MpcPrediction& p, double tolerance = 0.0) noexcept;
+  /// How many samples the last linearise() took new sensitivities for.
+  [[nodiscard]] int renewed_samples() const noexcept { return renewed_; }
+  /// Whether the last linearise() kept every sample's at its own index, and so Phi.
+  [[nodiscard]] bool kept_phi() const noexcept { return phi_kept_; }
+  /// Nothing to keep: the next linearisation takes every sample anew (reset, restore).
   void forget() noexcept { lin_vehicle_ = nullptr; }
   /// The linearised outputs with the moves at zero and the start moved by dz0 (16: x, T, d):
   /// free = Y(dUbar) - Phi dUbar + Gamma dz0, 4Np. No allocation.
@@ -87,26 +92,56 @@ class RtiPrediction {
   void advance(const VehicleModel& model, Vec12& z, const Vec4& u, const Vec4& d, Sensitivity* S) const noexcept;
 
  private:
+  // The derivative of one sample in the directions the map depends on, transposed (one column
+  // per state of x, the directions down it): nu (4), psi, T (4), u (4), the slow force's north
+  // and east d1, d2. The rest is structure: xi, eta, zeta enter nothing (their columns of
+  // d z+/d z are those of I), T+ = e T + (1 - e) u with the same e every sample (e_), and heave
+  // and yaw d3, d4 act as T and u together (a force that is there from the start of the step).
+  static constexpr int kDirections = 15;
+  static constexpr int kDirNu = 0, kDirPsi = 4, kDirT = 5, kDirU = 9, kDirD = 13;
+  using Tangent = Eigen::Matrix<double, kDirections, 8>;
+  void advance_tangent(const VehicleModel& model, Vec12& z, const Vec4& u, const Vec4& d, Tangent* dx) const noexcept;
+  template <bool kWithTangent>
+  void step_map(const VehicleModel& model, Vec12& z, const Vec4& u, const Vec4& d, Tangent* dx) const noexcept;
+  /// Whether the state z (M^-1 J at it: mj) is within tolerance of lin (at it: mj_lin).
+  [[nodiscard]] bool near(const Vec12& z, const Mat4& mj, const Vec12& lin, const Mat4& mj_lin, const Vec4& d,
+                          const Vec4& d_lin, double m, double tolerance) const noexcept;
+  /// Phi from the samples' tangents, dz_{t+1}/dU = A_t dz_t/dU + Bu_t G on the moves that reach
+  /// v_t (j <= min(t, Nc - 1)).
+  void condense(const InputMatrix& G, Eigen::MatrixXd& Phi) noexcept;
+
   double Ts_;
   int np_, nc_, nu_;
   int substeps_;
   bool lag_;
   double tau_ = 0.0;
-  // Per sample t: A_t = dz_{t+1}/dz_t (12 x 12), Bd_t = dz_{t+1}/dd (12 x 4).
-  std::vector<Mat12> A_;
-  std::vector<Mat12x4> Bd_;
-  // The plan the sensitivities were taken along: the state at the start of each sample, the
-  // slow force, the vehicle (keep()); a trial roll-out's outputs.
-  std::vector<Vec12> lin_z_;
-  Vec4 lin_d_ = Vec4::Zero();
+  double e_ = 0.0;  ///< dT+/dT of one sample
+  // A sample's linearisation: its tangent, the states it was taken between, M^-1 J at them and
+  // the slow force. The samples' are slots of a pool twice the horizon (at_[t]: sample t's), so
+  // that a new linearisation can keep a sample's at its own index or one on (the plan shifted
+  // by a sample) while it takes the others anew, without copying any.
+  struct SampleLinearisation {
+    Tangent tangent = Tangent::Zero();
+    Vec12 start = Vec12::Zero(), end = Vec12::Zero();
+    Mat4 mj_start = Mat4::Zero(), mj_end = Mat4::Zero();
+    Vec4 d = Vec4::Zero();
+    Eigen::Matrix<double, 8, 13> blocks = Eigen::Matrix<double, 8, 13>::Zero();  ///< transition_blocks()
+  };
+  /// Gathers l.blocks from l.tangent.
+  static void transition_blocks(SampleLinearisation& l) noexcept;
+  std::vector<SampleLinearisation> pool_;
+  std::vector<int> at_, next_at_;
+  std::vector<char> in_use_;
   const VehicleModel* lin_vehicle_ = nullptr;
-  Eigen::VectorXd trial_y_;  ///< 4Np
+  int renewed_ = 0;
+  bool phi_kept_ = false;
   Eigen::VectorXd Y_;       ///< 4Np
   Eigen::VectorXd dU_lin_;  ///< nu Nc
-  Eigen::MatrixXd X_;       ///< 12 x nu Nc: dz_t/dU, running
-  Eigen::MatrixXd BuG_;     ///< 12 x nu: Bu_t G
-  Eigen::MatrixXd work_;    ///< 12 x nu Nc
-  Eigen::VectorXd v_;       ///< nu: the input of a sample
+  // dx_t/dU (8 x nu Nc, its rows in condense()'s order), running, and its next value.
+  Eigen::Matrix<double, 8, Eigen::Dynamic> X_, work_;
+  Eigen::Matrix<double, 8, Eigen::Dynamic> BuG_, TG_;  ///< Bu_t G, A_T,t G (condense())
+  std::vector<double> lag_reach_;                      ///< 1 - e^n, n = 0 .. Np
+  Eigen::VectorXd v_;   ///< nu: the input of a sample
 };
 
 }  // namespace uuvmpc
