@@ -97,11 +97,20 @@ HoverRun record_hover(MpcFormulation formulation) {
   return r;
 }
 
+/// A recording of that formulation's run, made once, when it is first asked for.
+template <HoverRun (*record)(MpcFormulation)>
+const HoverRun& recorded(MpcFormulation formulation) {
+  if (formulation == MpcFormulation::kRti) {
+    static const HoverRun rti = record(MpcFormulation::kRti);
+    return rti;
+  }
+  static const HoverRun lpv = record(MpcFormulation::kLpv);
+  return lpv;
+}
+
 /// The hover manoeuvre of the exact MPC of that formulation in its own closed loop.
 const HoverRun& hover_run(MpcFormulation formulation = MpcFormulation::kLpv) {
-  static const HoverRun lpv = record_hover(MpcFormulation::kLpv);
-  static const HoverRun rti = record_hover(MpcFormulation::kRti);
-  return formulation == MpcFormulation::kRti ? rti : lpv;
+  return recorded<record_hover>(formulation);
 }
 
 /// The thruster MPC's own hover manoeuvre (active-set QP, as hover_run), 90 s: the rigid-body
@@ -135,9 +144,7 @@ HoverRun record_thruster_hover(MpcFormulation formulation) {
 }
 
 const HoverRun& thruster_hover_run(MpcFormulation formulation = MpcFormulation::kLpv) {
-  static const HoverRun lpv = record_thruster_hover(MpcFormulation::kLpv);
-  static const HoverRun rti = record_thruster_hover(MpcFormulation::kRti);
-  return formulation == MpcFormulation::kRti ? rti : lpv;
+  return recorded<record_thruster_hover>(formulation);
 }
 
 template <class Settings>
