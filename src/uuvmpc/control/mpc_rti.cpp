@@ -20,7 +20,7 @@ RtiPrediction::RtiPrediction(const VehicleModel& model, double Ts, const RtiSett
   s.validate();
   tau_ = model.vehicle().thrusters.time_constant;
   if (!(tau_ > 0.0)) lag_ = false;
-  // dT+/dT over the sample, as advance_tangent() composes it from its substeps.
+  // dT+/dT over the sample, as step_map() composes it from its substeps.
   const double e_step = lag_ ? std::exp(-(Ts / substeps_) / tau_) : 0.0;
   e_ = 1.0;
   for (int i = 0; i < substeps_; ++i) e_ *= e_step;
@@ -162,23 +162,14 @@ void RtiPrediction::step_map(const VehicleModel& model, Vec12& z, const Vec4& u,
   if constexpr (tangents) *dx = X;
 }
 
-void RtiPrediction::advance_tangent(const VehicleModel& model, Vec12& z, const Vec4& u, const Vec4& d,
-                                    Tangent* dx) const noexcept {
-  if (dx != nullptr) {
-    step_map<true>(model, z, u, d, dx);
-  } else {
-    step_map<false>(model, z, u, d, nullptr);
-  }
-}
-
 void RtiPrediction::advance(const VehicleModel& model, Vec12& z, const Vec4& u, const Vec4& d,
                             Sensitivity* S) const noexcept {
   if (S == nullptr) {
-    advance_tangent(model, z, u, d, nullptr);
+    step_map<false>(model, z, u, d, nullptr);
     return;
   }
   Tangent X;
-  advance_tangent(model, z, u, d, &X);
+  step_map<true>(model, z, u, d, &X);
   // d z+/d [z, u, d] from the directions and the structure (the Tangent's comment).
   S->setZero();
   for (int j = 0; j < 4; ++j) {
@@ -242,7 +233,7 @@ bool RtiPrediction::linearise(const VehicleModel& model, const Vec16& z0, const 
       const SampleLinearisation& l = pool_[static_cast<std::size_t>(candidates[c])];
       if (!near(start, mj_start, l.start, l.mj_start, d, l.d, m, tolerance)) continue;
       if (!advanced) {
-        advance_tangent(model, z, u, d, nullptr);
+        step_map<false>(model, z, u, d, nullptr);
         mj = minv_jacobian(z);
         advanced = true;
       }
@@ -253,7 +244,7 @@ bool RtiPrediction::linearise(const VehicleModel& model, const Vec16& z0, const 
       while (in_use_[free_slot]) ++free_slot;  // (at most Np of the 2 Np slots are in use)
       chosen = static_cast<int>(free_slot++);
       SampleLinearisation& l = pool_[static_cast<std::size_t>(chosen)];
-      advance_tangent(model, z, u, d, &l.tangent);
+      step_map<true>(model, z, u, d, &l.tangent);
       transition_blocks(l);
       mj = minv_jacobian(z);
       l.start = start;
@@ -356,7 +347,7 @@ bool RtiPrediction::roll_out(const VehicleModel& model, const Vec16& z0, const E
   for (int t = 0; t < np_; ++t) {
     if (t < nc_) v_ += dU.segment(nu * t, nu);
     const Vec4 u = G.lazyProduct(v_);
-    advance_tangent(model, z, u, d, nullptr);
+    step_map<false>(model, z, u, d, nullptr);
     Y.segment<kDof>(kDof * t) = z.segment<kDof>(kXi);
   }
   return Y.allFinite();

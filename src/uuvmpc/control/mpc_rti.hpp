@@ -100,7 +100,8 @@ class RtiPrediction {
   static constexpr int kDirections = 15;
   static constexpr int kDirNu = 0, kDirPsi = 4, kDirT = 5, kDirU = 9, kDirD = 13;
   using Tangent = Eigen::Matrix<double, kDirections, 8>;
-  void advance_tangent(const VehicleModel& model, Vec12& z, const Vec4& u, const Vec4& d, Tangent* dx) const noexcept;
+  /// One sample of the map (advance()), and with kWithTangent its derivative in the directions
+  /// above into *dx.
   template <bool kWithTangent>
   void step_map(const VehicleModel& model, Vec12& z, const Vec4& u, const Vec4& d, Tangent* dx) const noexcept;
   /// Whether the state z (M^-1 J at it: mj) is within tolerance of lin (at it: mj_lin).
