@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "support/hover_loop.hpp"
 #include "support/open_water.hpp"
 #include "support/vehicles.hpp"
 #include "uuvmpc/control/mpc.hpp"
@@ -159,22 +160,9 @@ TEST(Rti, ConvergedSqpPlanOfADiveMatchesAFineNonlinearRollOut) {
   EXPECT_LT(sqp.sqp_iterations_max, 30);
 }
 
-/// The hover step of the paper's section IV.D from rest, with or without prepare().
-ClosedLoopResult hover(const MpcSettings& s, double duration, bool prepare) {
-  static const VehicleModel model(test::jiaolong());
-  MpcController mpc(model, kTs, s);
-  mpc.reset(Vec8::Zero(), Vec4::Zero());
-  Plant plant(model, test::open_water(), Vec8::Zero());
-  ReferenceSchedule ref;
-  ref.initial = Vec4(2.0, 1.0, 1.0, 10.0 * kDeg);
-  ClosedLoopOptions o;
-  o.prepare = prepare;
-  return run_closed_loop(plant, mpc, ref, duration, o);
-}
-
 TEST(Rti, HoverTargetIsReachedWithinLimitsAndWithoutSteadyStateError) {
   for (int iterations : {1, 10}) {
-    const ClosedLoopResult r = hover(rti_settings(iterations), 150.0, true);
+    const ClosedLoopResult r = test::hover_loop(rti_settings(iterations), kTs, 150.0, true);
     const LoggedSample& last = r.samples.back();
     const Vec4 target(2.0, 1.0, 1.0, 10.0 * kDeg);
     for (int i = 0; i < 4; ++i) EXPECT_NEAR(last.x[4 + i], target[i], 1e-3 * std::abs(target[i])) << "output " << i;
@@ -193,7 +181,7 @@ TEST(Rti, PrepareBetweenSamplesChangesNothingButWhereTheTimeGoes) {
   soft.output_limits.zeta_max = 0.9;
   cases.emplace_back("rti, soft depth limit", soft);
   for (const auto& [label, s] : cases) {
-    const ClosedLoopResult with = hover(s, 30.0, true), without = hover(s, 30.0, false);
+    const ClosedLoopResult with = test::hover_loop(s, kTs, 30.0, true), without = test::hover_loop(s, kTs, 30.0, false);
     ASSERT_EQ(with.samples.size(), without.samples.size()) << label;
     int relinearised = 0, kept = 0;
     for (std::size_t k = 0; k < with.samples.size(); ++k) {

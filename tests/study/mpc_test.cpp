@@ -10,6 +10,7 @@
 
 #include <Eigen/Dense>
 
+#include "support/hover_loop.hpp"
 #include "support/open_water.hpp"
 #include "support/vehicles.hpp"
 #include "uuvmpc/control/mpc.hpp"
@@ -311,19 +312,6 @@ TEST(Mpc, WarmStartsChangeTheWorkNotTheAnswer) {
   EXPECT_LT(changes[1], changes[2]);
 }
 
-/// The closed loop of hover_run with or without Controller::prepare() between the samples.
-ClosedLoopResult hover_loop(const MpcSettings& s, double duration, bool prepare) {
-  static const VehicleModel model(test::jiaolong());
-  MpcController mpc(model, kTs, s);
-  mpc.reset(Vec8::Zero(), Vec4::Zero());
-  Plant plant(model, test::open_water(), Vec8::Zero());
-  ReferenceSchedule ref;
-  ref.initial = Vec4(2.0, 1.0, 1.0, 10.0 * std::numbers::pi / 180.0);
-  ClosedLoopOptions o;
-  o.prepare = prepare;
-  return run_closed_loop(plant, mpc, ref, duration, o);
-}
-
 TEST(Mpc, PrepareBetweenSamplesChangesNothingButWhereTheTimeGoes) {
   // prepare() does, between the samples, the work the next step would do before reading its
   // measurement (re-linearisation, prediction, Hessian, the QP's factor): the same computations
@@ -345,8 +333,8 @@ TEST(Mpc, PrepareBetweenSamplesChangesNothingButWhereTheTimeGoes) {
   shifted.warm_start = WarmStart::kShifted;
   cases.emplace_back("shifted warm start", shifted);
   for (const auto& [label, s] : cases) {
-    const ClosedLoopResult with = hover_loop(s, 30.0, true);
-    const ClosedLoopResult without = hover_loop(s, 30.0, false);
+    const ClosedLoopResult with = test::hover_loop(s, kTs, 30.0, true);
+    const ClosedLoopResult without = test::hover_loop(s, kTs, 30.0, false);
     ASSERT_EQ(with.samples.size(), without.samples.size()) << label;
     int relinearised = 0, constrained = 0;
     for (std::size_t k = 0; k < with.samples.size(); ++k) {

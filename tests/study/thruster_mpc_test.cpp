@@ -42,6 +42,19 @@ struct ThrusterRun {
 
 using Event = std::function<void(double t, ThrusterMpcController&, ThrusterPlant&)>;
 
+/// The plant loses thruster `lost` from t_lose on; the controller is told once, at t_tell.
+Event lose_then_tell(Eigen::Index lost, double t_lose, double t_tell) {
+  return [lost, t_lose, t_tell, told = false](double t, ThrusterMpcController& ctrl, ThrusterPlant& tp) mutable {
+    if (t >= t_lose) tp.set_efficiency(lost, 0.0);
+    if (t >= t_tell && !told) {
+      Eigen::VectorXd health = Eigen::VectorXd::Ones(7);
+      health[lost] = 0.0;
+      ctrl.set_thruster_health({health.data(), 7});
+      told = true;
+    }
+  };
+}
+
 ThrusterRun run_thrusters(ThrusterMpcController& c, const Vec4& target, double duration, const Event& event = {},
                           bool prepare = false) {
   PlantSettings ps = test::open_water();
@@ -251,16 +264,7 @@ TEST(ThrusterMpc, HoverReachesItsTargetAfterLosingASternThruster) {
   const Vec4 target(2.0, 1.0, 1.0, 10.0 * kDeg);
   const Eigen::Index lost = *test::shared_jiaolong_model()->vehicle().thruster_layout.index("stern_port_upper");
   constexpr double kFault = 10.0, kDetect = 2.0;  // s: mid-manoeuvre, then a detection delay
-  bool told = false;
-  const ThrusterRun run = run_thrusters(c, target, 150.0, [&](double t, ThrusterMpcController& ctrl, ThrusterPlant& tp) {
-    if (t >= kFault) tp.set_efficiency(lost, 0.0);
-    if (t >= kFault + kDetect && !told) {
-      Eigen::VectorXd health = Eigen::VectorXd::Ones(7);
-      health[lost] = 0.0;
-      ctrl.set_thruster_health({health.data(), 7});
-      told = true;
-    }
-  });
+  const ThrusterRun run = run_thrusters(c, target, 150.0, lose_then_tell(lost, kFault, kFault + kDetect));
   expect_within_limits(run);
   std::printf("    thruster-mpc hover, stern_port_upper lost at 10 s (told at 12 s): final error %.2e %.2e %.2e %.2e, "
               "2 %% settling xi %.1f eta %.1f zeta %.1f psi %.1f s\n",
@@ -286,19 +290,7 @@ TEST(ThrusterMpc, TheNonlinearFormulationReachesItsTargetAfterLosingAThrusterWit
   ThrusterMpcController c(test::shared_jiaolong_model(), kTs, s);
   const Vec4 target(2.0, 1.0, 1.0, 10.0 * kDeg);
   const Eigen::Index lost = *test::shared_jiaolong_model()->vehicle().thruster_layout.index("stern_port_upper");
-  bool told = false;
-  const ThrusterRun run = run_thrusters(
-      c, target, 150.0,
-      [&](double t, ThrusterMpcController& ctrl, ThrusterPlant& tp) {
-        if (t >= 10.0) tp.set_efficiency(lost, 0.0);
-        if (t >= 12.0 && !told) {
-          Eigen::VectorXd health = Eigen::VectorXd::Ones(7);
-          health[lost] = 0.0;
-          ctrl.set_thruster_health({health.data(), 7});
-          told = true;
-        }
-      },
-      true);
+  const ThrusterRun run = run_thrusters(c, target, 150.0, lose_then_tell(lost, 10.0, 12.0), true);
   expect_within_limits(run);
   for (int i = 0; i < 4; ++i) {
     EXPECT_NEAR(run.x.back()[4 + i], target[i], 2e-3 * std::max(1.0, std::abs(target[i]))) << "output " << i;
@@ -326,16 +318,7 @@ TEST(ThrusterMpc, PrepareBetweenSamplesChangesNoThrust) {
   std::vector<ThrusterRun> runs;
   for (const bool prepare : {false, true}) {
     ThrusterMpcController c(test::shared_jiaolong_model(), kTs);
-    bool told = false;
-    runs.push_back(run_thrusters(c, target, 30.0, [&](double t, ThrusterMpcController& ctrl, ThrusterPlant& tp) {
-      if (t >= 5.0) tp.set_efficiency(lost, 0.0);
-      if (t >= 7.0 && !told) {
-        Eigen::VectorXd health = Eigen::VectorXd::Ones(7);
-        health[lost] = 0.0;
-        ctrl.set_thruster_health({health.data(), 7});
-        told = true;
-      }
-    }, prepare));
+    runs.push_back(run_thrusters(c, target, 30.0, lose_then_tell(lost, 5.0, 7.0), prepare));
   }
   ASSERT_EQ(runs[0].f.size(), runs[1].f.size());
   for (std::size_t k = 0; k < runs[0].f.size(); ++k) {
