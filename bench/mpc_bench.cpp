@@ -33,6 +33,10 @@
 //    the wrench MPC's 20; the controller's own settings, not the default).
 //  - BM_RtiThrusterMpcStep/<solver>/<phase>/3: the thruster MPC with formulation = "rti", Nc = 3,
 //    on its own closed-loop hover.
+//  - BM_RtiLinearise/<part>: the nonlinear MPC's preparation in parts, on a plan from the hover's
+//    state at sample 10 (moving, turning): part 0, RtiPrediction::linearise with every sample's
+//    sensitivities taken anew (tolerance 0: the roll-out, 40 RK4 variational steps, Phi
+//    condensed); part 1, RtiPrediction::roll_out alone (the nonlinear outputs).
 //  - BM_BuildPrediction: MpcPrediction::build (F and Phi of eqs. 8-10) alone.
 //  - BM_BuildQp: MpcQp::build (E, f, gamma of eqs. 12-15, Rs held) alone.
 //  - BM_Discretise: ZOH of the 8-state model (matrix exponential of the 12 x 12 augmented
@@ -48,6 +52,7 @@
 #include <benchmark/benchmark.h>
 
 #include "uuvmpc/control/mpc.hpp"
+#include "uuvmpc/control/mpc_rti.hpp"
 #include "uuvmpc/control/thruster_mpc.hpp"
 #include "uuvmpc/io/vehicle_file.hpp"
 #include "uuvmpc/model/discretise.hpp"
@@ -280,6 +285,41 @@ BENCHMARK(BM_RtiThrusterMpcStep)
     ->ArgNames({"solver", "phase", "Nc"})
     ->ArgsProduct({{0, 1}, {0, 1, 2}, {3}})
     ->Unit(benchmark::kMicrosecond);
+
+void BM_RtiLinearise(benchmark::State& state) {
+  const bool renew = state.range(0) == 0;
+  const MpcSettings s;
+  const MpcController mpc(jiaolong_model(), kTs, s);
+  MpcPrediction prediction = mpc.core().prediction();
+  const int np = prediction.horizon(), nc = prediction.control_horizon(), nu = kDof;
+  RtiPrediction rti(jiaolong(), kTs, s.rti, np, nc, nu, true);
+  // From the hover's state at sample 10 with thrust delivered and a plan that changes it.
+  Vec16 z0 = Vec16::Zero();
+  z0.head<8>() = hover_run(MpcFormulation::kRti).states[10];
+  const Vec4 thrust(500.0, 200.0, 400.0, 300.0);
+  z0.segment<4>(8) = thrust;
+  const Eigen::VectorXd v_prev = thrust;
+  Eigen::VectorXd dU = Eigen::VectorXd::Zero(nu * nc);
+  for (int j = 0; j < nc; ++j) dU.segment<4>(nu * j) = Vec4(-150.0, 60.0, -90.0, 40.0) / (1.0 + j);
+  const MpcPrediction::InputMatrix G = Mat4::Identity();
+  prediction.set_input_matrix(G);
+  Eigen::VectorXd Y = Eigen::VectorXd::Zero(kDof * np);
+  bool finite = true;
+  for (auto _ : state) {
+    if (renew) {
+      finite = rti.linearise(jiaolong(), z0, v_prev, dU, G, prediction, 0.0) && finite;
+      benchmark::DoNotOptimize(prediction.Phi().data());
+    } else {
+      finite = rti.roll_out(jiaolong(), z0, v_prev, dU, G, Y) && finite;
+      benchmark::DoNotOptimize(Y.data());
+    }
+    benchmark::ClobberMemory();
+  }
+  if (!finite) state.SkipWithError("not finite");
+  state.counters["Np"] = np;
+  state.SetLabel(renew ? "renew_all" : "roll_out");
+}
+BENCHMARK(BM_RtiLinearise)->ArgName("part")->DenseRange(0, 1)->Unit(benchmark::kMicrosecond);
 
 /// The discrete model at the plant state of an early hover sample (moving, turning).
 DiscreteModel hover_discrete_model(double Ts) {

@@ -90,6 +90,52 @@ TEST_P(RtiMap, TheLagIsIntegratedExactly) {
   EXPECT_LE((z.tail<4>() - expected).cwiseAbs().maxCoeff(), 1e-9 * u.cwiseAbs().maxCoeff());
 }
 
+TEST_P(RtiMap, IsClassicalRk4OfTheModelAtEveryTurnRate) {
+  // One sample against RK4 written here on VehicleModel::derivative (eqs. 3-4, no current) with
+  // the library's sine and cosine at every stage, the slow force turned into body axes and the
+  // lag's thrust at the stage times: the map takes the heading's sine and cosine once a step
+  // and turns them by a series (|delta| <= 0.2 rad) or by the library (faster turns). At
+  // r = 0.35 rad/s (delta = 0.175 rad) a coefficient of the series up to delta^7 off by 1 %
+  // shows (checked by mutation; the higher terms are below what the tolerance sees, as they are
+  // below what the map needs); rounding differs at about 1e-15.
+  const VehicleModel model(test::jiaolong());
+  const int substeps = GetParam().substeps;
+  RtiSettings rs;
+  rs.substeps = substeps;
+  const RtiPrediction rti(model, kTs, rs, 4, 2, 4, GetParam().lag);
+  const double tau = model.vehicle().thrusters.time_constant;
+  for (double r : {0.0, 0.08, -0.35, 0.35, 1.2}) {
+    Vec12 z0;
+    Vec4 u, d;
+    moving_state(z0, u, d);
+    z0[kR] = r;
+    if (!GetParam().lag) z0.tail<4>() = u;
+    Vec12 z = z0;
+    rti.advance(model, z, u, d, nullptr);
+    // The reference: T(t) = u + (T0 - u) exp(-t / tau) (without the lag T = u).
+    const double h = kTs / substeps;
+    Vec8 x = z0.head<8>();
+    Vec4 T = z0.tail<4>();
+    const auto rate = [&](const Vec8& xs, double t) {
+      const Vec4 Tt = GetParam().lag ? Vec4(u + (T - u) * std::exp(-t / tau)) : u;
+      const double c = std::cos(xs[kPsi]), s = std::sin(xs[kPsi]);
+      const Vec4 db(c * d[0] + s * d[1], -s * d[0] + c * d[1], d[2], d[3]);
+      return model.derivative(xs, Tt + db, Current::Zero());
+    };
+    for (int i = 0; i < substeps; ++i) {
+      const Vec8 k1 = rate(x, 0.0);
+      const Vec8 k2 = rate(x + 0.5 * h * k1, 0.5 * h);
+      const Vec8 k3 = rate(x + 0.5 * h * k2, 0.5 * h);
+      const Vec8 k4 = rate(x + h * k3, h);
+      x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+      if (GetParam().lag) T = u + (T - u) * std::exp(-h / tau);
+    }
+    for (int i = 0; i < 8; ++i) {
+      EXPECT_NEAR(z[i], x[i], 1e-12 * (1.0 + std::abs(x[i] - z0[i]))) << "state " << i << ", r = " << r;
+    }
+  }
+}
+
 /// Np = 12, Nc = 3 along a turning plan with the moving state; nu = 4 (G = I) or 7 (a thruster
 /// layout's G, 4 x 7).
 struct Plan {

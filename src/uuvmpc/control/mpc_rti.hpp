@@ -11,7 +11,8 @@
 //   x' = f(x, T + d_b(psi)),  T' = (u - T) / tau,   d_b = [c d1 + s d2, -s d1 + c d2, d3, d4]
 // (f of model/dynamics.hpp without current; without the lag T = u at once). One sample is
 // `substeps` classical RK4 steps on x, with T(t) = u + (T_0 - u) exp(-t / tau) taken exactly at
-// the RK4 stage times. The outputs y_t = [xi eta zeta psi](z_t), t = 1 .. Np, enter the cost
+// the RK4 stage times (the later stages' sine and cosine of the heading turned from the first's
+// by the angle sum: the same to rounding). The outputs y_t = [xi eta zeta psi](z_t), t = 1 .. Np, enter the cost
 //   J = (Rs - Y)^T Qbar (Rs - Y) + dU^T Rbar dU (+ the soft output limits' slack terms).
 //
 // Sensitivities: the exact derivative of that discrete map (the RK4 stages' variational
@@ -93,17 +94,23 @@ class RtiPrediction {
 
  private:
   // The derivative of one sample in the directions the map depends on, transposed (one column
-  // per state of x, the directions down it): nu (4), psi, T (4), u (4), the slow force's north
-  // and east d1, d2. The rest is structure: xi, eta, zeta enter nothing (their columns of
+  // per state of x, the directions down it): nu (4), T (4), u (4), psi, the slow force's north
+  // and east d1, d2, and one direction that is always zero, so that a column is a whole number
+  // of SIMD packets (and each group of four starts on one). The rest is structure: xi, eta, zeta enter nothing (their columns of
   // d z+/d z are those of I), T+ = e T + (1 - e) u with the same e every sample (e_), and heave
   // and yaw d3, d4 act as T and u together (a force that is there from the start of the step).
-  static constexpr int kDirections = 15;
-  static constexpr int kDirNu = 0, kDirPsi = 4, kDirT = 5, kDirU = 9, kDirD = 13;
+  static constexpr int kDirections = 16;
+  static constexpr int kDirNu = 0, kDirT = 4, kDirU = 8, kDirPsi = 12, kDirD = 13;
+  // The columns: the states in the order [u v w r psi | xi eta zeta], the five an RK4 stage
+  // reads first (the positions enter nothing), so that a stage's input is the leading block.
+  static constexpr int kColPsi = 4, kColXi = 5, kColEta = 6, kColZeta = 7;
+  static constexpr int kStateOfCol[8] = {kU, kV, kW, kR, kPsi, kXi, kEta, kZeta};
   using Tangent = Eigen::Matrix<double, kDirections, 8>;
   /// One sample of the map (advance()), and with kWithTangent its derivative in the directions
-  /// above into *dx.
+  /// above into *dx; mj0, when given, is M^-1 J at z (the first stage's, as linearise() has it).
   template <bool kWithTangent>
-  void step_map(const VehicleModel& model, Vec12& z, const Vec4& u, const Vec4& d, Tangent* dx) const noexcept;
+  void step_map(const VehicleModel& model, Vec12& z, const Vec4& u, const Vec4& d, Tangent* dx,
+                const Mat4* mj0 = nullptr) const noexcept;
   /// Whether the state z (M^-1 J at it: mj) is within tolerance of lin (at it: mj_lin).
   [[nodiscard]] bool near(const Vec12& z, const Mat4& mj, const Vec12& lin, const Mat4& mj_lin, const Vec4& d,
                           const Vec4& d_lin, double m, double tolerance) const noexcept;
@@ -117,6 +124,7 @@ class RtiPrediction {
   bool lag_;
   double tau_ = 0.0;
   double e_ = 0.0;  ///< dT+/dT of one sample
+  double e_half_ = 0.0, e_full_ = 0.0;  ///< the lag's e over half an RK4 step and a whole one
   // A sample's linearisation: its tangent, the states it was taken between, M^-1 J at them and
   // the slow force. The samples' are slots of a pool twice the horizon (at_[t]: sample t's), so
   // that a new linearisation can keep a sample's at its own index or one on (the plan shifted
@@ -138,7 +146,7 @@ class RtiPrediction {
   bool phi_kept_ = false;
   Eigen::VectorXd Y_;       ///< 4Np
   Eigen::VectorXd dU_lin_;  ///< nu Nc
-  // dx_t/dU (8 x nu Nc, its rows in condense()'s order), running, and its next value.
+  // dx_t/dU (8 x nu Nc, its rows in condense()'s order), running.
   Eigen::Matrix<double, 8, Eigen::Dynamic> X_, work_;
   Eigen::Matrix<double, 8, Eigen::Dynamic> BuG_, TG_;  ///< Bu_t G, A_T,t G (condense())
   std::vector<double> lag_reach_;                      ///< 1 - e^n, n = 0 .. Np
