@@ -427,16 +427,12 @@ double IncrementalMpc::nonlinear_cost(const Eigen::VectorXd& Y, Eigen::VectorXd&
     }
   }
   const OutputLimits& ol = s_.output_limits;
-  int b = 0;
-  for (int sign : {+1, -1}) {
-    if ((sign > 0 && !ol.has_upper()) || (sign < 0 && !ol.has_lower())) continue;
-    const double bound = sign > 0 ? ol.upper() : ol.zeta_min;
+  ol.for_each_bound([&](int b, int sign, double bound) {
     double eps = 0.0;
     for (int i = 0; i < np; ++i) eps = std::max(eps, sign * (Y[kDof * i + 2] - bound));
     x[n + b] = eps;
     J += ol.penalty * eps + ol.slack_weight * eps * eps;
-    ++b;
-  }
+  });
   return J;
 }
 

@@ -148,7 +148,7 @@ void MpcQp::update_hessian(const MpcPrediction& p) noexcept {
       sqrt_qbar_ = Qbar_.cwiseSqrt();
       sqrt_qbar_of_ = Qbar_;
     }
-    QPhi_.noalias() = sqrt_qbar_.asDiagonal() * p.Phi().leftCols(n);
+    for (int j = 0; j < n; ++j) QPhi_.col(j) = sqrt_qbar_.cwiseProduct(p.Phi().col(j));  // (whole columns: SIMD)
     Wg_.setZero();
     Wg_.selfadjointView<Eigen::Lower>().rankUpdate(QPhi_.transpose());
     auto E = E_.topLeftCorner(n, n);
@@ -225,10 +225,7 @@ void MpcQp::finish_build(const MpcPrediction& p, const Eigen::Ref<const Eigen::V
   }
   // Soft output limits: the depth rows of Phi and of F x_a (= Rs - err) for every predicted sample.
   const OutputLimits& ol = limits_;
-  int b = 0;
-  for (int sign : {+1, -1}) {
-    if ((sign > 0 && !ol.has_upper()) || (sign < 0 && !ol.has_lower())) continue;
-    const double bound = sign > 0 ? ol.upper() : ol.zeta_min;
+  ol.for_each_bound([&](int b, int sign, double bound) {
     const int row0 = 4 * n + b * np;
     for (int i = 0; i < np; ++i) {
       const int r = kDof * i + 2;  // zeta
@@ -241,8 +238,7 @@ void MpcQp::finish_build(const MpcPrediction& p, const Eigen::Ref<const Eigen::V
     E_(n + b, n + b) = 2.0 * ol.slack_weight;
     f_[n + b] = ol.penalty;
     gamma_[4 * n + nb_ * np + b] = 0.0;
-    ++b;
-  }
+  });
   // Eq. 15: gamma = [-Umin + C1 u(k-1); Umax - C1 u(k-1); -dUmin; dUmax], dUmin = -dUmax.
   for (int j = 0; j < nc; ++j) {
     gamma_.segment(nu * j, nu) = v_prev - v_min_;

@@ -67,6 +67,14 @@ struct OutputLimits {
   [[nodiscard]] bool has_upper() const noexcept { return upper() < kOff; }
   [[nodiscard]] bool has_lower() const noexcept { return zeta_min > -kOff; }
   [[nodiscard]] int count() const noexcept { return int(has_upper()) + int(has_lower()); }
+  /// f(b, sign, bound) for each bound in force, b = 0 .. count() - 1 in the QP's slack order:
+  /// the upper (sign +1: zeta <= bound), then the lower (sign -1: zeta >= bound).
+  template <class F>
+  void for_each_bound(F&& f) const {
+    int b = 0;
+    if (has_upper()) f(b++, 1, upper());
+    if (has_lower()) f(b, -1, zeta_min);
+  }
 };
 
 /// Priorities when a DOF saturates ([mpc.saturation_priority]): depth and heading
