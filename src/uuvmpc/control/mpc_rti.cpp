@@ -13,14 +13,15 @@ Vec4 body_force(const Vec4& d, double c, double s) noexcept {
   return Vec4(c * d[0] + s * d[1], -s * d[0] + c * d[1], d[2], d[3]);
 }
 
-/// cos and sin of psi + delta from c0, s0 those of psi: the angle sum, with the Taylor series
-/// of the small delta of an RK4 stage (|delta| <= 0.2 rad: both series' remainders below 1e-18),
-/// else the library's. Three of a step's four stages turn this way, so each step takes one
-/// sine and cosine of the library.
-inline void turned(double c0, double s0, double psi, double delta, double& c, double& s) noexcept {
+/// cos and sin of a stage's heading psi from c0, s0 those of the step's psi0: the angle sum over
+/// delta = psi - psi0, with its Taylor series (|delta| <= 0.2 rad: both series' remainders below
+/// 1e-18), else the library's. Three of a step's four stages turn this way, so each step takes
+/// one sine and cosine of the library.
+inline void turned(double c0, double s0, double psi0, double psi, double& c, double& s) noexcept {
+  const double delta = psi - psi0;
   if (!(std::abs(delta) <= 0.2)) {
-    c = std::cos(psi + delta);
-    s = std::sin(psi + delta);
+    c = std::cos(psi);
+    s = std::sin(psi);
     return;
   }
   // Horner in q = delta^2 with the coefficients 1/n! (products only).
@@ -168,21 +169,21 @@ void RtiPrediction::step_map(const VehicleModel& model, Vec12& z, const Vec4& u,
     stage(x, c0, s0, e_start, X.data(), k1, sum, step == 0, step == 0 ? mj0 : nullptr);  // dk1 into sum
     if constexpr (tangents) Xs = X.leftCols<5>() + 0.5 * h * sum.leftCols<5>();
     xs = x + 0.5 * h * k1;
-    turned(c0, s0, psi, xs[kPsi] - psi, c, s);
+    turned(c0, s0, psi, xs[kPsi], c, s);
     stage(xs, c, s, e_half, Xs.data(), k2, K, false, nullptr);
     if constexpr (tangents) {
       sum += 2.0 * K;
       Xs = X.leftCols<5>() + 0.5 * h * K.leftCols<5>();
     }
     xs = x + 0.5 * h * k2;
-    turned(c0, s0, psi, xs[kPsi] - psi, c, s);
+    turned(c0, s0, psi, xs[kPsi], c, s);
     stage(xs, c, s, e_half, Xs.data(), k3, K, false, nullptr);
     if constexpr (tangents) {
       sum += 2.0 * K;
       Xs = X.leftCols<5>() + h * K.leftCols<5>();
     }
     xs = x + h * k3;
-    turned(c0, s0, psi, xs[kPsi] - psi, c, s);
+    turned(c0, s0, psi, xs[kPsi], c, s);
     stage(xs, c, s, e_full, Xs.data(), k4, K, false, nullptr);
     x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
     T = u + (T - u) * e_full;

@@ -12,7 +12,8 @@
 // (f of model/dynamics.hpp without current; without the lag T = u at once). One sample is
 // `substeps` classical RK4 steps on x, with T(t) = u + (T_0 - u) exp(-t / tau) taken exactly at
 // the RK4 stage times (the later stages' sine and cosine of the heading turned from the first's
-// by the angle sum: the same to rounding). The outputs y_t = [xi eta zeta psi](z_t), t = 1 .. Np, enter the cost
+// by the angle sum: the same to rounding). The outputs y_t = [xi eta zeta psi](z_t),
+// t = 1 .. Np, enter the cost
 //   J = (Rs - Y)^T Qbar (Rs - Y) + dU^T Rbar dU (+ the soft output limits' slack terms).
 //
 // Sensitivities: the exact derivative of that discrete map (the RK4 stages' variational
@@ -96,9 +97,10 @@ class RtiPrediction {
   // The derivative of one sample in the directions the map depends on, transposed (one column
   // per state of x, the directions down it): nu (4), T (4), u (4), psi, the slow force's north
   // and east d1, d2, and one direction that is always zero, so that a column is a whole number
-  // of SIMD packets (and each group of four starts on one). The rest is structure: xi, eta, zeta enter nothing (their columns of
-  // d z+/d z are those of I), T+ = e T + (1 - e) u with the same e every sample (e_), and heave
-  // and yaw d3, d4 act as T and u together (a force that is there from the start of the step).
+  // of SIMD packets (and each group of four starts on one). The rest is structure: xi, eta,
+  // zeta enter nothing (their columns of d z+/d z are those of I), T+ = e T + (1 - e) u with
+  // the same e every sample (e_), and heave and yaw d3, d4 act as T and u together (a force
+  // that is there from the start of the step).
   static constexpr int kDirections = 16;
   static constexpr int kDirNu = 0, kDirT = 4, kDirU = 8, kDirPsi = 12, kDirD = 13;
   // The columns: the states in the order [u v w r psi | xi eta zeta], the five an RK4 stage
